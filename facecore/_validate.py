@@ -1,0 +1,118 @@
+"""Input checks shared by every public function: they raise FaceError naming the argument.
+
+Checks are O(1) or O(selection) where a hot path needs it: a transform never scans all vertices
+just to validate (that would cost as much as the transform itself).
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from .errors import FaceError
+
+
+def _show(value, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def points_array(points, name: str = "points") -> np.ndarray:
+    """Return ``points`` as a (V, 3) float64 array (no copy when it already is one)."""
+    try:
+        array = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise FaceError(f"{name} must be a (V, 3) array of numbers, got {_show(points)}") from exc
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise FaceError(f"{name} must have shape (V, 3), got shape {array.shape}")
+    return array
+
+
+def finite_points(points, name: str = "points") -> np.ndarray:
+    """Like points_array, and every coordinate must be finite (a full scan: use at load time)."""
+    array = points_array(points, name)
+    if not np.isfinite(array).all():
+        bad = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
+        raise FaceError(f"{name} has a non-finite coordinate at vertex {bad}: {array[bad].tolist()}")
+    return array
+
+
+def faces_array(faces, n_vertices: int, name: str = "faces") -> np.ndarray:
+    """Return ``faces`` as an (F, 3) int64 array whose entries index ``n_vertices`` vertices."""
+    try:
+        array = np.asarray(faces)
+    except (TypeError, ValueError) as exc:
+        raise FaceError(f"{name} must be an (F, 3) array of vertex indices, got {_show(faces)}") from exc
+    if array.size == 0:
+        array = array.reshape(0, 3)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise FaceError(f"{name} must have shape (F, 3), got shape {array.shape}")
+    if array.dtype.kind == "f":
+        if not np.all(np.isfinite(array)) or not np.all(array == np.round(array)):
+            raise FaceError(f"{name} must hold whole vertex indices")
+    elif array.dtype.kind not in "iu":
+        raise FaceError(f"{name} must hold integer vertex indices, got dtype {array.dtype}")
+    array = array.astype(np.int64, copy=False)
+    if array.size and (array.min() < 0 or array.max() >= n_vertices):
+        bad = array[(array < 0) | (array >= n_vertices)][0]
+        raise FaceError(f"{name} references vertex {int(bad)}, but the mesh has {n_vertices} vertices")
+    return array
+
+
+def vector3(value, name: str, nonzero: bool = False) -> np.ndarray:
+    """Return a finite 3-vector; with ``nonzero`` its length must be positive."""
+    try:
+        array = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise FaceError(f"{name} must be a 3D vector, got {_show(value)}") from exc
+    if array.shape != (3,) or not np.isfinite(array).all():
+        raise FaceError(f"{name} must be a finite 3D vector, got {_show(value)}")
+    if nonzero and not np.linalg.norm(array) > 0:
+        raise FaceError(f"{name} must not be the zero vector, got {array.tolist()}")
+    return array
+
+
+def number(value, name: str, low: float | None = None, high: float | None = None) -> float:
+    """Return a finite float, optionally within [low, high]."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise FaceError(f"{name} must be a number, got {_show(value)}")
+    result = float(value)
+    if not np.isfinite(result):
+        raise FaceError(f"{name} must be finite, got {result}")
+    if (low is not None and result < low) or (high is not None and result > high):
+        raise FaceError(f"{name} must lie in [{low}, {high}], got {result}")
+    return result
+
+
+def vertex_index(value, n_vertices: int, name: str) -> int:
+    """Return ``value`` as a vertex index in [0, n_vertices)."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
+        raise FaceError(f"{name} must be a vertex index, got {_show(value)}")
+    index = int(value)
+    if not 0 <= index < n_vertices:
+        raise FaceError(f"{name} is vertex {index}, but the mesh has {n_vertices} vertices")
+    return index
+
+
+def vertex_or_point(value, points: np.ndarray, name: str) -> np.ndarray:
+    """Resolve a vertex index (int) or a 3D point into a 3D point."""
+    if isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, bool):
+        return points[vertex_index(value, len(points), name)].copy()
+    return vector3(value, name)
+
+
+def interval(value, name: str) -> tuple[float, float]:
+    """Return a (lo, hi) pair of finite floats."""
+    try:
+        lo, hi = value
+    except (TypeError, ValueError) as exc:
+        raise FaceError(f"{name} must be a pair (lo, hi), got {_show(value)}") from exc
+    return number(lo, f"{name}[0]"), number(hi, f"{name}[1]")
+
+
+def ordered_interval(value, name: str) -> tuple[float, float]:
+    """Like interval, and lo must not exceed hi."""
+    lo, hi = interval(value, name)
+    if lo > hi:
+        raise FaceError(f"{name} must have lo <= hi, got ({lo}, {hi})")
+    return lo, hi

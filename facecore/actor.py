@@ -1,0 +1,143 @@
+"""Actor: one face mesh with its colours, landmarks, named regions and edit history."""
+from __future__ import annotations
+
+import weakref
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from . import _validate as v
+from .errors import FaceError
+from .regions import Region
+
+DEFAULT_SKIN = (0.87, 0.72, 0.62)
+
+
+_DERIVED: "weakref.WeakKeyDictionary[Actor, dict]" = weakref.WeakKeyDictionary()
+
+
+def derived(actor: "Actor", key, compute):
+    """Cache of data derived from an (immutable) actor, e.g. adjacency or its mirror map."""
+    store = _DERIVED.setdefault(actor, {})
+    if key not in store:
+        store[key] = compute()
+    return store[key]
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, copy=True)
+    array.setflags(write=False)
+    return array
+
+
+class Actor:
+    """An immutable face: changing it means making a new one (``with_points``, ``replace``).
+
+    Attributes
+    ----------
+    points : (V, 3) float64, read-only
+    faces : (F, 3) int64 triangles, read-only (polygons of the source file are fanned)
+    colors : (V, 3) float64 RGB in [0, 1], read-only
+    landmarks : mapping name -> vertex index
+    regions : mapping name -> Region
+    name : str
+    history : tuple of Operation records applied since ``base_points``
+    base_points : (V, 3) float64, the points the history starts from
+    """
+
+    __slots__ = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base", "__weakref__")
+    _FIELDS = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "base_points")
+
+    def __init__(self, points, faces, colors=None, landmarks=None, regions=None, name: str = "",
+                 history=(), base_points=None, *, _trusted: bool = False):
+        if _trusted:  # internal fast path: arrays already validated and frozen
+            pts, fcs, cols = points, faces, colors
+        else:
+            pts = _frozen(v.finite_points(points))
+            if len(pts) == 0:
+                raise FaceError("points is empty: an actor needs at least one vertex")
+            fcs = _frozen(v.faces_array(faces, len(pts)))
+            if colors is None:
+                cols = np.empty((len(pts), 3))
+                cols[:] = DEFAULT_SKIN
+            else:
+                cols = v.finite_points(colors, "colors")
+                if len(cols) != len(pts):
+                    raise FaceError(f"colors must have one row per vertex ({len(pts)}), got {len(cols)}")
+                if cols.size and (cols.min() < 0 or cols.max() > 1):
+                    raise FaceError("colors must be RGB values in [0, 1]")
+            cols = _frozen(cols)
+        n = len(pts)
+        marks = {}
+        for key, index in dict(landmarks or {}).items():
+            if not isinstance(key, str) or not key:
+                raise FaceError(f"landmark names must be non-empty strings, got {key!r}")
+            marks[key] = v.vertex_index(index, n, f"landmark {key!r}")
+        regs = {}
+        for key, region in dict(regions or {}).items():
+            if not isinstance(key, str) or not key:
+                raise FaceError(f"region names must be non-empty strings, got {key!r}")
+            if not isinstance(region, Region) or region.n_vertices != n:
+                raise FaceError(f"region {key!r} must be a Region over this mesh's {n} vertices")
+            regs[key] = region
+        if not isinstance(name, str):
+            raise FaceError(f"name must be a string, got {name!r}")
+        history = tuple(history)
+        base = None
+        if history and base_points is not None and base_points is not pts:
+            base = base_points if _trusted else _frozen(v.finite_points(base_points, "base_points"))
+            if base.shape != pts.shape:
+                raise FaceError(f"base_points must have shape {pts.shape}, got {base.shape}")
+        setter = object.__setattr__
+        setter(self, "points", pts)
+        setter(self, "faces", fcs)
+        setter(self, "colors", cols)
+        setter(self, "landmarks", MappingProxyType(marks))
+        setter(self, "regions", MappingProxyType(regs))
+        setter(self, "name", name)
+        setter(self, "history", history)
+        setter(self, "_base", base)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Actor is immutable: use with_points() or replace()")
+
+    @property
+    def base_points(self) -> np.ndarray:
+        """(V, 3) the points before the recorded history; ``points`` when there is none."""
+        return self.points if self._base is None else self._base
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self.points)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(min, max) corners of the bounding box, each (3,)."""
+        return self.points.min(axis=0), self.points.max(axis=0)
+
+    def with_points(self, points) -> "Actor":
+        """A new actor of the same topology with other points (history is kept as it is)."""
+        pts = v.points_array(points)
+        if pts.shape != self.points.shape:
+            raise FaceError(f"points must have shape {self.points.shape}, got {pts.shape}")
+        if not np.isfinite(pts).all():
+            raise FaceError("points has non-finite coordinates")
+        return self._copy(points=_frozen(pts))
+
+    def replace(self, **changes) -> "Actor":
+        """A new actor with some fields changed (validated like the constructor)."""
+        unknown = set(changes) - set(self._FIELDS)
+        if unknown:
+            raise FaceError(f"Actor has no field {sorted(unknown)[0]!r}")
+        fields = {name: getattr(self, name) for name in self._FIELDS}
+        fields.update(changes)
+        return Actor(**fields)
+
+    def _copy(self, **changes) -> "Actor":
+        fields = {name: getattr(self, name) for name in self._FIELDS}
+        fields.update(changes)
+        return Actor(_trusted=True, **fields)
+
+    def __repr__(self) -> str:
+        return (f"Actor({self.name!r}, {self.n_vertices} vertices, {len(self.faces)} triangles, "
+                f"{len(self.landmarks)} landmarks, {len(self.regions)} regions)")

@@ -1,0 +1,109 @@
+"""Reading and writing face meshes: OBJ (own reader), PLY, STL, OFF, GLB/GLTF (trimesh).
+
+Loading keeps the file's vertex numbering: OBJ through ``_obj``, the others through
+trimesh with ``process=False`` (no merging, no reordering). STL has no shared vertices,
+so its exactly coincident corners are merged into one vertex each.
+"""
+from __future__ import annotations
+
+import io
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from . import _obj
+from ._atomic import atomic_write
+from .actor import Actor
+from .errors import FaceError
+
+log = logging.getLogger(__name__)
+
+READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+WRITE_FORMATS = (".obj", ".ply", ".glb")
+
+
+def _suffix(path: Path, allowed: tuple[str, ...], verb: str) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in allowed:
+        raise FaceError(f"cannot {verb} {path.name}: unknown mesh format {suffix or '(none)'!r}; "
+                        f"use one of {', '.join(allowed)}")
+    return suffix
+
+
+def load_actor(path, name: str | None = None) -> Actor:
+    """Read a mesh file into an Actor, keeping the file's vertex numbering.
+
+    Raises FaceError for a missing or unreadable file, an empty mesh, non-finite
+    coordinates or faces that reference missing vertices.
+    """
+    path = Path(path)
+    suffix = _suffix(path, READ_FORMATS, "read")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise FaceError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    try:
+        if suffix == ".obj":
+            points, colors, faces = _obj.read_obj(data)
+        else:
+            points, colors, faces = _read_with_trimesh(data, suffix)
+    except FaceError as exc:
+        raise FaceError(f"cannot read {path.name}: {exc}") from None
+    except Exception as exc:  # trimesh/numpy raise many types on malformed files
+        raise FaceError(f"cannot read {path.name}: not a valid {suffix[1:].upper()} mesh ({exc})") from None
+    if len(points) == 0:
+        raise FaceError(f"cannot read {path.name}: the mesh has no vertices")
+    if len(faces) == 0:
+        raise FaceError(f"cannot read {path.name}: the mesh has no faces")
+    try:
+        return Actor(points, faces, colors, name=path.stem if name is None else name)
+    except FaceError as exc:
+        raise FaceError(f"cannot read {path.name}: {exc}") from None
+
+
+def _read_with_trimesh(data: bytes, suffix: str):
+    import trimesh
+
+    kind = suffix[1:]
+    loaded = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
+    if isinstance(loaded, trimesh.Scene):
+        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
+        if not meshes:
+            raise FaceError("the file holds no triangle mesh")
+        mesh = meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)
+    elif isinstance(loaded, trimesh.Trimesh):
+        mesh = loaded
+    else:
+        raise FaceError(f"the file holds a {type(loaded).__name__}, not a triangle mesh")
+    if suffix == ".stl":
+        mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    points = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    colors = None
+    visual = mesh.visual
+    if getattr(visual, "kind", None) == "vertex":
+        rgba = np.asarray(visual.vertex_colors)
+        if len(rgba) == len(points):
+            colors = rgba[:, :3].astype(np.float64) / 255.0
+    return points, colors, faces
+
+
+def save_actor(actor: Actor, path) -> Path:
+    """Write an actor's mesh (points, triangles, vertex colours) atomically as OBJ, PLY or GLB.
+
+    Landmarks, regions and history do not fit these formats: save a project for those.
+    """
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    path = Path(path)
+    suffix = _suffix(path, WRITE_FORMATS, "write")
+    if suffix == ".obj":
+        data = _obj.write_obj(actor.points, actor.faces, actor.colors, actor.name)
+    else:
+        import trimesh
+
+        rgba = np.hstack([np.round(actor.colors * 255), np.full((actor.n_vertices, 1), 255)]).astype(np.uint8)
+        mesh = trimesh.Trimesh(actor.points, actor.faces, vertex_colors=rgba, process=False)
+        data = mesh.export(file_type=suffix[1:])
+    return atomic_write(path, data)

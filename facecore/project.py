@@ -1,0 +1,210 @@
+"""Project files: several actors with their regions, landmarks, colours and history.
+
+A project file is a zip archive:
+
+- ``project.json``: human-readable metadata (format name, schema version, actors, their
+  landmarks, region selections and edit history);
+- ``arrays/<key>.npy``: every array (points, faces, colours, region indices and weights).
+
+The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
+(truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ._atomic import atomic_write
+from .actor import Actor
+from .errors import FaceError
+from .operations import Operation
+from .regions import Region
+
+FORMAT = "human-factory-project"
+VERSION = 1
+SUFFIX = ".hfp"
+_DIGEST_TAG = b"HF-SHA256:"
+_DIGEST_LENGTH = len(_DIGEST_TAG) + 64
+
+
+class Project:
+    """Actors in order, by unique name.
+
+    ``extras`` holds sections added by later subsystems (morphs, scripts) as JSON-able data.
+    """
+
+    def __init__(self, actors=(), extras: dict | None = None):
+        self.actors: dict[str, Actor] = {}
+        for actor in actors:
+            self.add(actor)
+        self.extras = dict(extras or {})
+
+    def add(self, actor: Actor, name: str | None = None) -> Actor:
+        """Add an actor under ``name`` (default: its own name); names must be unique."""
+        if not isinstance(actor, Actor):
+            raise FaceError(f"a project holds Actors, got {type(actor).__name__}")
+        name = actor.name if name is None else name
+        if not name:
+            raise FaceError("an actor in a project needs a name")
+        if name in self.actors:
+            raise FaceError(f"the project already has an actor named {name!r}")
+        if actor.name != name:
+            actor = actor.replace(name=name)
+        self.actors[name] = actor
+        return actor
+
+    def __eq__(self, other):
+        return isinstance(other, Project) and list(self.actors) == list(other.actors) and all(
+            actors_equal(a, other.actors[n]) for n, a in self.actors.items()) and self.extras == other.extras
+
+    def __repr__(self):
+        return f"Project({', '.join(self.actors) or 'no actors'})"
+
+
+def actors_equal(a: Actor, b: Actor) -> bool:
+    """Exact equality of everything an actor holds."""
+    return (
+        a.name == b.name
+        and np.array_equal(a.points, b.points)
+        and np.array_equal(a.faces, b.faces)
+        and np.array_equal(a.colors, b.colors)
+        and dict(a.landmarks) == dict(b.landmarks)
+        and list(a.regions) == list(b.regions)
+        and all(a.regions[k] == b.regions[k] and a.regions[k].source == b.regions[k].source for k in a.regions)
+        and np.array_equal(a.base_points, b.base_points)
+        and len(a.history) == len(b.history)
+        and all(_op_json(x, {}, "") == _op_json(y, {}, "") and x.region == y.region
+                for x, y in zip(a.history, b.history))
+    )
+
+
+# writing ----------------------------------------------------------------------------------
+def _region_json(region: Region, arrays: dict, key: str) -> dict:
+    arrays[key + ".indices"] = region.indices
+    entry = {"indices": key + ".indices", "n_vertices": region.n_vertices, "source": region.source}
+    if not region.is_hard:
+        arrays[key + ".weights"] = region.weights
+        entry["weights"] = key + ".weights"
+    return entry
+
+
+def _op_json(op: Operation, arrays: dict, key: str) -> dict:
+    return {"transform": op.transform, "params": dict(op.params), "symmetric": op.symmetric,
+            "anchor_points": dict(op.anchor_points), "region": _region_json(op.region, arrays, key + ".region")}
+
+
+def _actor_json(actor: Actor, arrays: dict, key: str) -> dict:
+    arrays[key + ".points"] = actor.points
+    arrays[key + ".faces"] = actor.faces
+    arrays[key + ".colors"] = actor.colors
+    entry = {
+        "name": actor.name,
+        "points": key + ".points", "faces": key + ".faces", "colors": key + ".colors",
+        "landmarks": dict(actor.landmarks),
+        "regions": {name: _region_json(r, arrays, f"{key}.region{i}") for i, (name, r) in enumerate(actor.regions.items())},
+        "history": [_op_json(op, arrays, f"{key}.op{i}") for i, op in enumerate(actor.history)],
+    }
+    if actor.history:
+        arrays[key + ".base_points"] = actor.base_points
+        entry["base_points"] = key + ".base_points"
+    return entry
+
+
+def project_bytes(project: Project) -> bytes:
+    """The project file's bytes (see the module docstring for the layout)."""
+    if not isinstance(project, Project):
+        raise FaceError(f"project must be a Project, got {type(project).__name__}")
+    arrays: dict[str, np.ndarray] = {}
+    meta = {
+        "format": FORMAT,
+        "version": VERSION,
+        "actors": [_actor_json(a, arrays, f"actor{i}") for i, a in enumerate(project.actors.values())],
+        "extras": project.extras,
+    }
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
+        archive.writestr("project.json", json.dumps(meta, indent=1))
+        for key, array in arrays.items():
+            payload = io.BytesIO()
+            np.save(payload, np.ascontiguousarray(array), allow_pickle=False)
+            archive.writestr(f"arrays/{key}.npy", payload.getvalue())
+        archive.comment = b"\0" * _DIGEST_LENGTH
+    data = bytearray(buffer.getvalue())
+    body = bytes(data[:-_DIGEST_LENGTH])
+    data[-_DIGEST_LENGTH:] = _DIGEST_TAG + hashlib.sha256(body).hexdigest().encode()
+    return bytes(data)
+
+
+def save_project(project: Project, path) -> Path:
+    """Write the project atomically: a crash during save leaves the previous file intact."""
+    return atomic_write(Path(path), project_bytes(project))
+
+
+# reading ----------------------------------------------------------------------------------
+def _fail(path, why: str):
+    raise FaceError(f"cannot open project {Path(path).name}: {why}")
+
+
+def load_project(path) -> Project:
+    """Read a project file; a damaged, truncated, newer or non-project file raises FaceError."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise FaceError(f"cannot open project {path.name}: {exc.strerror or exc}") from None
+    return project_from_bytes(data, path)
+
+
+def project_from_bytes(data: bytes, path="project") -> Project:
+    if not data.startswith(b"PK"):
+        _fail(path, "it is not a Human Factory project (not a zip archive)")
+    tail = data[-_DIGEST_LENGTH:]
+    if not tail.startswith(_DIGEST_TAG):
+        _fail(path, "the file is truncated or damaged (no checksum at its end)")
+    if hashlib.sha256(data[:-_DIGEST_LENGTH]).hexdigest().encode() != tail[len(_DIGEST_TAG):]:
+        _fail(path, "the file is damaged (checksum mismatch)")
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            meta = json.loads(archive.read("project.json"))
+            if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+                _fail(path, "it is not a Human Factory project")
+            version = meta.get("version")
+            if not isinstance(version, int) or version < 1:
+                _fail(path, f"unknown schema version {version!r}")
+            if version > VERSION:
+                _fail(path, f"it was written by a newer Human Factory (schema {version}; this one reads up to {VERSION})")
+
+            def array(key: str) -> np.ndarray:
+                return np.load(io.BytesIO(archive.read(f"arrays/{key}.npy")), allow_pickle=False)
+
+            actors = [_actor_from(entry, array) for entry in meta["actors"]]
+            return Project(actors, meta.get("extras") or {})
+    except FaceError:
+        raise
+    except (zipfile.BadZipFile, KeyError, ValueError, TypeError, OSError, EOFError) as exc:
+        _fail(path, f"the file is damaged ({type(exc).__name__}: {exc})")
+
+
+def _region_from(entry: dict, array) -> Region:
+    weights = array(entry["weights"]) if "weights" in entry else None
+    return Region(array(entry["indices"]), entry["n_vertices"], weights, entry["source"])
+
+
+def _actor_from(entry: dict, array) -> Actor:
+    history = [
+        Operation(op["transform"], op["params"], _region_from(op["region"], array), op["symmetric"],
+                  op["anchor_points"])
+        for op in entry["history"]
+    ]
+    return Actor(
+        array(entry["points"]), array(entry["faces"]), array(entry["colors"]),
+        landmarks=entry["landmarks"],
+        regions={name: _region_from(r, array) for name, r in entry["regions"].items()},
+        name=entry["name"], history=history,
+        base_points=array(entry["base_points"]) if "base_points" in entry else None,
+    )
