@@ -27,6 +27,7 @@ from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from ..actor import Actor
 from ..regions import Region
+from ..topology import mirror_map
 from .conformation import Conformation
 
 ALPHA_MAX = np.radians(172.0)   # polar angle of the neck's rim, from the crown
@@ -255,54 +256,73 @@ def _loop_segments(start: int, count: int) -> np.ndarray:
 
 
 def _triangulate_disk(shape: HeadShape, target_vertices: int):
-    """Triangulate the parameter disk: holes for the eyes, a cut for the mouth."""
-    rim = 256
-    t = np.linspace(0, 2 * np.pi, rim, endpoint=False)
-    points = [np.c_[np.sin(t), np.cos(t)]]
-    segments = [_loop_segments(0, rim)]
-    markers = [np.full(rim, 1)]
-    holes = []
-    n = rim
-    for side, marker in ((-1.0, 3), (1.0, 4)):
-        outline = shape.front_to_disk(shape.eye_outline(side))
-        points.append(outline)
-        segments.append(_loop_segments(n, len(outline)))
-        markers.append(np.full(len(outline), marker))
-        holes.append(shape.front_to_disk(shape.eye_outline(side).mean(axis=0, keepdims=True))[0])
-        n += len(outline)
-    mouth = shape.front_to_disk(shape.mouth_line())
-    points.append(mouth)
-    segments.append(np.c_[n + np.arange(len(mouth) - 1), n + np.arange(1, len(mouth))])
-    markers.append(np.full(len(mouth) - 1, 2))
-    n += len(mouth)
-    # the face (finer mesh) is the region inside an ellipse of front coordinates
-    ang = np.linspace(0, 2 * np.pi, 96, endpoint=False)
+    """Triangulate the parameter disk: holes for the eyes, a cut for the mouth.
+
+    Only the right half (x <= 0) is meshed; the left is its exact mirror image, so every
+    vertex has a mirror partner and the midline vertices lie exactly on x = 0.
+    """
+    def on_midline(q):
+        q = np.array(q, dtype=float)
+        q[[0, -1], 0] = 0.0
+        return q
+
+    t = np.linspace(np.pi, 2 * np.pi, 129)
+    rim = on_midline(np.c_[np.sin(t), np.cos(t)])
+    eye = shape.front_to_disk(shape.eye_outline(-1.0))
+    mouth_xy = shape.mouth_line(25)[:13]
+    mouth_xy[-1, 0] = 0.0
+    mouth = shape.front_to_disk(mouth_xy)
+    mouth[-1, 0] = 0.0
     c = shape.c
-    face_xy = np.c_[0.40 * c.head_width * np.sin(ang),
-                    0.5 * (shape.y_top * 0.55 + shape.y_chin - 6) + 0.5 * (shape.y_top * 0.55 - shape.y_chin + 14) * np.cos(ang)]
-    face = shape.front_to_disk(face_xy)
-    points.append(face)
-    segments.append(_loop_segments(n, len(face)))
-    markers.append(np.full(len(face), 5))
-    inside_face = shape.front_to_disk(np.array([[0.0, shape.y_nose - 4]]))[0]
-    outside_face = np.array([0.0, -0.05])  # near the crown
-    geometry = dict(vertices=np.vstack(points), segments=np.vstack(segments),
-                    segment_markers=np.concatenate(markers)[:, None], holes=np.array(holes),
-                    regions=np.array([[*inside_face, 1, 0], [*outside_face, 2, 0]]))
-    first = triangle.triangulate(geometry, "pq28a0.002AY")
+    ang = np.linspace(np.pi, 2 * np.pi, 49)
+    top, bottom = shape.y_top * 0.55, shape.y_chin - 6.0
+    face_xy = np.c_[0.40 * c.head_width * np.sin(ang), 0.5 * (top + bottom) - 0.5 * (top - bottom) * np.cos(ang)]
+    face_xy[[0, -1], 0] = 0.0
+    face = on_midline(shape.front_to_disk(face_xy))
+    parts = [rim, eye, mouth, face]
+    starts = np.cumsum([0] + [len(p) for p in parts])
+    r0, e0, m0, f0 = starts[:4]
+    chain = lambda s0, k: np.c_[s0 + np.arange(k - 1), s0 + np.arange(1, k)]
+    segments = [chain(r0, len(rim)), _loop_segments(e0, len(eye)), chain(m0, len(mouth)), chain(f0, len(face))]
+    markers = [np.full(len(rim) - 1, 1), np.full(len(eye), 3), np.full(len(mouth) - 1, 2), np.full(len(face) - 1, 5)]
+    # the midline: from the front of the rim to its back through the points that lie on it
+    on_line = np.array([m0 + len(mouth) - 1, f0, f0 + len(face) - 1])
+    vertices = np.vstack(parts)
+    on_line = on_line[np.argsort(-vertices[on_line, 1])]
+    midline = np.r_[r0 + len(rim) - 1, on_line, r0]
+    segments.append(np.c_[midline[:-1], midline[1:]])
+    markers.append(np.full(len(midline) - 1, 6))
+    inside_face = shape.front_to_disk(np.array([[-5.0, shape.y_nose - 4]]))[0]
+    geometry = dict(vertices=vertices, segments=np.vstack(segments),
+                    segment_markers=np.concatenate(markers)[:, None],
+                    holes=shape.front_to_disk(shape.eye_outline(-1.0).mean(axis=0, keepdims=True)),
+                    regions=np.array([[*inside_face, 1, 0], [-0.05, -0.05, 2, 0]]))
+    first = triangle.triangulate(geometry, "pq28a0.002A")
     # second pass: even 3D triangle sizes (the disk map is conformal, not equal-area)
-    skin_area = _surface_area(shape, first)
     face_factor = 0.33
     region = first["triangle_attributes"][:, 0]
     tri3 = _triangle_areas_3d(shape, first)
     tri2 = _triangle_areas_2d(first)
-    # vertices ~ 0.5 * triangles; triangles ~ area / target area
     face_area = tri3[region == 1].sum()
-    rest_area = skin_area - face_area
-    target = (face_area / face_factor + rest_area) / target_vertices
+    rest_area = tri3.sum() - face_area
+    # a half mesh: vertices ~ triangles / 2, and the mirror doubles them
+    target = 2.0 * (face_area / face_factor + rest_area) / target_vertices
     wanted = np.where(region == 1, target * face_factor, target)
     first["triangle_max_area"] = tri2 * wanted / np.maximum(tri3, 1e-9)
-    return triangle.triangulate(first, "rpq28aAY")
+    return _mirror_half(triangle.triangulate(first, "rpq28aA"))
+
+
+def _mirror_half(half: dict) -> dict:
+    """The whole disk mesh from its x <= 0 half: vertices on x = 0 are shared."""
+    q, tris = half["vertices"], half["triangles"]
+    markers = half["vertex_markers"].ravel()
+    mid = q[:, 0] == 0.0
+    twin = np.arange(len(q))
+    twin[~mid] = len(q) + np.arange(int((~mid).sum()))
+    mirrored = q[~mid] * np.array([-1.0, 1.0])
+    return {"vertices": np.vstack([q, mirrored]),
+            "triangles": np.vstack([tris, twin[tris][:, ::-1]]),
+            "vertex_markers": np.r_[markers, markers[~mid]]}
 
 
 def _triangle_areas_2d(mesh) -> np.ndarray:
@@ -315,10 +335,6 @@ def _triangle_areas_3d(shape: HeadShape, mesh) -> np.ndarray:
     p = shape.embed(mesh["vertices"], with_lids=False)
     f = mesh["triangles"]
     return 0.5 * np.linalg.norm(np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]), axis=1)
-
-
-def _surface_area(shape, mesh) -> float:
-    return float(_triangle_areas_3d(shape, mesh).sum())
 
 
 def _split_mouth(shape: HeadShape, mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -458,13 +474,23 @@ def generate_face(**conformation) -> Actor:
         parts_faces.append(_outward(pts, fcs, shape.eye_center(side)) + offset)
         parts_colours.append(col)
         offset += len(pts)
-    points = np.vstack(parts_points)
+    points = _exactly_symmetric(np.vstack(parts_points))
     faces = np.vstack(parts_faces)
     colors = np.vstack(parts_colours)
     n = len(points)
     landmarks = _landmarks(shape, points, len(skin), eyeballs, lip_pairs)
     regions = _regions(shape, points, len(skin), masks, eyeballs, landmarks)
     return Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
+
+
+def _exactly_symmetric(points: np.ndarray) -> np.ndarray:
+    """Copy each right-side point onto its mirror partner, removing rounding differences."""
+    partner = mirror_map(points, tolerance=1e-6)
+    right = np.flatnonzero((points[:, 0] < 0) & (partner >= 0))
+    out = points.copy()
+    out[partner[right]] = points[right] * np.array([-1.0, 1.0, 1.0])
+    out[np.abs(points[:, 0]) < 1e-9, 0] = 0.0
+    return out
 
 
 def _nearest(points: np.ndarray, candidates: np.ndarray, target) -> int:

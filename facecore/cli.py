@@ -1,0 +1,290 @@
+"""The ``facecore`` command line: info, select, transform, generate.
+
+A FILE is a mesh (OBJ, PLY, STL, OFF, GLB, GLTF), a project (.hfp) or ``builtin:NAME``.
+Bad input prints one line ``facecore: error: ...`` and exits with status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import logging
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import selection as sel
+from .actor import Actor
+from .builtin import build_builtins, builtin_actor, builtin_actors
+from .errors import FaceError
+from .generator import Conformation, generate_face
+from .meshio import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
+from .operations import PARAMETERS, apply_transform
+from .project import SUFFIX, Project, load_project, save_project
+from .regions import Region
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line and status 2, like FaceError
+        self.exit(2, f"facecore: error: {message}\n")
+
+
+# reading inputs -------------------------------------------------------------------------------
+def open_source(spec: str, actor_name: str | None = None) -> tuple[Project, Actor]:
+    """The project and the chosen actor of FILE (a single mesh becomes a one-actor project)."""
+    if spec.startswith("builtin:"):
+        project = Project([builtin_actor(spec.split(":", 1)[1])])
+    elif Path(spec).suffix.lower() == SUFFIX:
+        project = load_project(spec)
+    elif Path(spec).suffix.lower() in READ_FORMATS:
+        project = Project([load_actor(spec)])
+    else:
+        raise FaceError(f"cannot open {spec!r}: give a mesh ({', '.join(READ_FORMATS)}), a {SUFFIX} project "
+                        f"or builtin:NAME (built-ins: {', '.join(builtin_actors())})")
+    if not project.actors:
+        raise FaceError(f"{spec} holds no actor")
+    if actor_name is None:
+        return project, next(iter(project.actors.values()))
+    if actor_name not in project.actors:
+        raise FaceError(f"{spec} has no actor {actor_name!r} (it has: {', '.join(project.actors)})")
+    return project, project.actors[actor_name]
+
+
+def parse_anchor(text: str, actor: Actor):
+    """A vertex number ('120'), a landmark name ('nose_tip') or a point ('1.5,0,-2')."""
+    text = text.strip()
+    if text.lstrip("-").isdigit():
+        return int(text)
+    if text in actor.landmarks:
+        return int(actor.landmarks[text])
+    parts = text.split(",")
+    if len(parts) == 3:
+        try:
+            return [float(p) for p in parts]
+        except ValueError:
+            pass
+    raise FaceError(f"cannot read anchor {text!r}: give a vertex number, a landmark name "
+                    f"or a point x,y,z")
+
+
+def parse_vector(text: str, name: str) -> list[float]:
+    parts = text.split(",")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) != 3:
+        raise FaceError(f"{name} must be three numbers x,y,z, got {text!r}")
+    return values
+
+
+# selection flags shared by select and transform ----------------------------------------------
+def add_selection_flags(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("region (the selections are combined left to right with --combine)")
+    group.add_argument("--vertices", metavar="SPEC", action="append", help="vertex numbers, e.g. '0-9,15'")
+    group.add_argument("--box", nargs=6, type=float, action="append",
+                       metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"), help="a 3D box, inclusive")
+    group.add_argument("--circle", nargs=2, action="append", metavar=("A", "B"),
+                       help="percentage and angle on a circle about the axis A->B (vertex, landmark or x,y,z)")
+    group.add_argument("--percent-range", nargs=2, type=float, default=(0.0, 1.0), metavar=("LO", "HI"),
+                       help="--circle: bounds of s along A->B (0 at A, 1 at B)")
+    group.add_argument("--angle-range", nargs=2, type=float, default=(0.0, 360.0), metavar=("LO", "HI"),
+                       help="--circle: angle bounds in degrees (wraps when LO > HI)")
+    group.add_argument("--hue", nargs=2, type=float, action="append", metavar=("HUE", "TOLERANCE"),
+                       help="vertex colour hue within TOLERANCE degrees")
+    group.add_argument("--sphere", nargs=2, action="append", metavar=("CENTER", "RADIUS"),
+                       help="vertices within RADIUS of CENTER (vertex, landmark or x,y,z)")
+    group.add_argument("--region", action="append", metavar="NAME", help="a named region of the actor")
+    group.add_argument("--combine", default="union",
+                       choices=["union", "intersection", "difference", "symmetric_difference"],
+                       help="how several selections combine (default union)")
+    group.add_argument("--complement", action="store_true", help="take the complement of the result")
+
+
+def region_from_flags(args, actor: Actor) -> Region:
+    regions: list[Region] = []
+    for spec in args.vertices or []:
+        regions.append(sel.select_vertices(actor, spec))
+    for box in args.box or []:
+        regions.append(sel.select_box(actor, *box))
+    for a, b in args.circle or []:
+        regions.append(sel.select_circle(actor, parse_anchor(a, actor), parse_anchor(b, actor),
+                                         tuple(args.percent_range), tuple(args.angle_range)))
+    for hue, tolerance in args.hue or []:
+        regions.append(sel.select_hue(actor, hue, tolerance))
+    for center, radius in args.sphere or []:
+        try:
+            radius = float(radius)
+        except ValueError:
+            raise FaceError(f"sphere radius must be a number, got {radius!r}") from None
+        regions.append(sel.select_sphere(actor, parse_anchor(center, actor), radius))
+    for name in args.region or []:
+        regions.append(sel.select_region(actor, name))
+    if not regions:
+        raise FaceError("no region given: use --vertices, --box, --circle, --hue, --sphere or --region")
+    operator = {"union": Region.__or__, "intersection": Region.__and__, "difference": Region.__sub__,
+                "symmetric_difference": Region.__xor__}[args.combine]
+    result = regions[0]
+    for other in regions[1:]:
+        result = operator(result, other)
+    return ~result if args.complement else result
+
+
+# commands ---------------------------------------------------------------------------------------
+def cmd_info(args) -> int:
+    project, _ = open_source(args.file)
+    for actor in project.actors.values():
+        lo, hi = actor.bounds()
+        print(f"actor {actor.name!r}: {actor.n_vertices} vertices, {len(actor.faces)} triangles")
+        print(f"  bounds: min {np.round(lo, 4).tolist()} max {np.round(hi, 4).tolist()}")
+        print(f"  landmarks ({len(actor.landmarks)}): "
+              + (", ".join(f"{k}={v}" for k, v in actor.landmarks.items()) or "none"))
+        print(f"  regions ({len(actor.regions)}): "
+              + (", ".join(f"{k} ({len(r)})" for k, r in actor.regions.items()) or "none"))
+        if actor.history:
+            print(f"  history: {len(actor.history)} edits: " + "; ".join(op.label for op in actor.history))
+    return 0
+
+
+def _write(project: Project, actor: Actor, output: str) -> None:
+    suffix = Path(output).suffix.lower()
+    if suffix == SUFFIX:
+        save_project(project, output)
+    elif suffix in WRITE_FORMATS:
+        save_actor(actor, output)
+    else:
+        raise FaceError(f"cannot write {output!r}: use {SUFFIX} or a mesh format ({', '.join(WRITE_FORMATS)})")
+
+
+def _replace_actor(project: Project, old: Actor, new: Actor) -> Project:
+    return Project([new if a is old else a for a in project.actors.values()], project.extras)
+
+
+def cmd_select(args) -> int:
+    project, actor = open_source(args.file, args.actor)
+    region = region_from_flags(args, actor)
+    print(f"{len(region)} of {actor.n_vertices} vertices")
+    print(sel.format_vertex_spec(region.indices))
+    if args.output:
+        if not args.name:
+            raise FaceError("--output needs --name for the new region")
+        regions = dict(actor.regions)
+        regions[args.name] = region
+        new = actor.replace(regions=regions)
+        if Path(args.output).suffix.lower() != SUFFIX:
+            raise FaceError(f"a region is saved in a project: give an output ending in {SUFFIX}")
+        save_project(_replace_actor(project, actor, new), args.output)
+    return 0
+
+
+def cmd_transform(args) -> int:
+    project, actor = open_source(args.file, args.actor)
+    region = region_from_flags(args, actor)
+    params = {}
+    kinds = PARAMETERS[args.transform]
+    for name, kind in kinds.items():
+        value = getattr(args, name)
+        if value is None:
+            continue
+        if kind == "anchor":
+            params[name] = parse_anchor(value, actor)
+        elif kind == "vector":
+            params[name] = parse_vector(value, f"--{name}")
+        else:
+            params[name] = value
+    new = apply_transform(actor, args.transform, region, symmetric=args.symmetric, **params)
+    moved = int(np.count_nonzero(np.any(new.points != actor.points, axis=1)))
+    print(f"{args.transform}: {len(region)} vertices selected, {moved} moved")
+    _write(_replace_actor(project, actor, new), new, args.output)
+    return 0
+
+
+def cmd_generate(args) -> int:
+    params = {}
+    for f in dataclasses.fields(Conformation):
+        value = getattr(args, f.name)
+        if value is not None:
+            params[f.name] = value
+    actor = generate_face(**params)
+    print(f"generated {actor.name!r}: {actor.n_vertices} vertices, {len(actor.faces)} triangles")
+    _write(Project([actor]), actor, args.output)
+    return 0
+
+
+def cmd_build_builtins(args) -> int:
+    for path in build_builtins(args.folder):
+        print(path)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="facecore", description="Human Factory's face model from the command line.")
+    parser.add_argument("--verbose", action="store_true", help="log progress")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    info = sub.add_parser("info", help="vertices, faces, bounds, landmarks and regions of FILE")
+    info.add_argument("file", help="mesh, .hfp project or builtin:NAME")
+    info.set_defaults(run=cmd_info)
+
+    select = sub.add_parser("select", help="print (or save in a project) a region of FILE")
+    select.add_argument("file")
+    select.add_argument("--actor", help="which actor of a project (default: the first)")
+    add_selection_flags(select)
+    select.add_argument("--name", help="name of the region to save")
+    select.add_argument("-o", "--output", help="write the actor with the new region to this .hfp")
+    select.set_defaults(run=cmd_select)
+
+    transform = sub.add_parser("transform", help="apply one local transformation to a region of FILE")
+    transform.add_argument("file")
+    transform.add_argument("transform", choices=list(PARAMETERS))
+    transform.add_argument("--actor", help="which actor of a project (default: the first)")
+    add_selection_flags(transform)
+    params = transform.add_argument_group("parameters (anchors: vertex number, landmark name or x,y,z)")
+    params.add_argument("--reference", help="percentage_to_vertex: the vertex R")
+    params.add_argument("--a", help="guided_translation: guide start A")
+    params.add_argument("--b", help="guided_translation: guide end B")
+    params.add_argument("--percent", type=float, help="percentage_to_vertex, guided_translation: 0..1")
+    params.add_argument("--origin", help="scale_to_plane: a point of the plane")
+    params.add_argument("--normal", help="scale_to_plane: the plane's normal x,y,z")
+    params.add_argument("--factor", type=float, help="scale_to_plane: 1 = identity, 0 = flatten")
+    params.add_argument("--translation", help="variable_translation: x,y,z")
+    params.add_argument("--variation", type=float, help="variable_translation: 0..1")
+    params.add_argument("--acceleration", type=float, help="variable_translation: <0 decelerate, >0 accelerate")
+    params.add_argument("--center", help="variable_translation: falloff centre (default: region centroid)")
+    transform.add_argument("--symmetric", action="store_true", help="also apply the mirrored edit")
+    transform.add_argument("-o", "--output", required=True, help="mesh file or .hfp project (keeps history)")
+    transform.set_defaults(run=cmd_transform)
+
+    generate = sub.add_parser("generate", help="a new face from conformation parameters")
+    for f in dataclasses.fields(Conformation):
+        flag = "--" + f.name.replace("_", "-")
+        if isinstance(f.default, tuple):
+            generate.add_argument(flag, dest=f.name, type=lambda t: tuple(parse_vector(t, "colour")),
+                                  help=f"RGB r,g,b in [0,1] (default {','.join(map(str, f.default))})")
+        else:
+            generate.add_argument(flag, dest=f.name, type=type(f.default), help=f"default {f.default}")
+    generate.add_argument("-o", "--output", required=True, help="mesh file or .hfp project")
+    generate.set_defaults(run=cmd_generate)
+
+    builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp")
+    builtins.add_argument("--folder", help="where to write (default: resources/actors)")
+    builtins.set_defaults(run=cmd_build_builtins)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
+    try:
+        return args.run(args)
+    except FaceError as exc:
+        print(f"facecore: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("facecore: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
