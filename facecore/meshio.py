@@ -1,6 +1,6 @@
 """Reading and writing face meshes: OBJ (own reader), PLY, STL, OFF, GLB/GLTF (trimesh).
 
-Loading keeps the file's vertex numbering: OBJ through ``_obj``, the others through
+Loading keeps the file's vertex numbering: OBJ through ``_meshfiles``, the others through
 trimesh with ``process=False`` (no merging, no reordering). STL has no shared vertices,
 so its exactly coincident corners are merged into one vertex each.
 """
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _obj
+from . import _meshfiles
 from ._atomic import atomic_write
 from .actor import Actor
 from .errors import FaceError
@@ -45,7 +45,7 @@ def load_actor(path, name: str | None = None) -> Actor:
         raise FaceError(f"cannot read {path}: {exc.strerror or exc}") from exc
     try:
         if suffix == ".obj":
-            points, colors, faces = _obj.read_obj(data)
+            points, colors, faces = _meshfiles.read_obj(data)
         else:
             points, colors, faces = _read_with_trimesh(data, suffix)
     except FaceError as exc:
@@ -99,7 +99,9 @@ def save_actor(actor: Actor, path) -> Path:
     path = Path(path)
     suffix = _suffix(path, WRITE_FORMATS, "write")
     if suffix == ".obj":
-        data = _obj.write_obj(actor.points, actor.faces, actor.colors, actor.name)
+        data = _meshfiles.write_obj(actor.points, actor.faces, actor.colors, actor.name)
+    elif suffix == ".ply":
+        data = _meshfiles.write_ply(actor.points, actor.faces, actor.colors)
     else:
         import trimesh
 

@@ -164,9 +164,16 @@ def select_circle(actor, a, b, percent=(0.0, 1.0), angle=(0.0, 360.0), reference
     for name, value in (("angle[0]", a_lo), ("angle[1]", a_hi)):
         if not 0.0 <= value <= 360.0:
             raise FaceError(f"{name} must be in [0, 360] degrees, got {value}")
-    s, ang = circle_coordinates(p, pa, pb, ref)
+    whole_turn = a_hi - a_lo >= 360.0
+    if whole_turn:  # the reference plays no part
+        axis = pb - pa
+        if not float(axis @ axis) > 0:
+            raise FaceError("anchors a and b coincide: the circle's axis has no direction")
+        s = (p - pa) @ axis / float(axis @ axis)
+    else:
+        s, ang = circle_coordinates(p, pa, pb, ref)
     mask = (s >= s_lo) & (s <= s_hi)
-    if a_hi - a_lo < 360.0:
+    if not whole_turn:
         inside = (ang >= a_lo) & (ang <= a_hi) if a_lo <= a_hi else (ang >= a_lo) | (ang <= a_hi)
         radial = (p - pa) - s[:, None] * (pb - pa)
         on_axis = np.einsum("ij,ij->i", radial, radial) <= 1e-18 * float((pb - pa) @ (pb - pa))
@@ -327,7 +334,7 @@ def shrink_region(actor, region, steps: int = 1) -> Region:
 def symmetry_map(actor) -> np.ndarray:
     """(V,) the mirror partner of each vertex across the sagittal plane x = 0 (-1 if none)."""
     actor = _actor(actor)
-    return derived(actor, "mirror_map", lambda: mirror_map(actor.points))
+    return derived(actor, "mirror_map", lambda: mirror_map(actor.points, actor.faces))
 
 
 def mirror_region(actor, region) -> Region:

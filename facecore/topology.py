@@ -38,18 +38,45 @@ def edge_graph(points: np.ndarray, faces: np.ndarray) -> sparse.csr_matrix:
     return graph + graph.T
 
 
-def mirror_map(points: np.ndarray, axis: int = 0, center: float = 0.0, tolerance: float | None = None) -> np.ndarray:
+def ring_centroids(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(V, 3) mean position of each vertex's edge neighbours (the vertex itself when it has none)."""
+    adj = adjacency(faces, len(points)).astype(np.float64)
+    degree = np.asarray(adj.sum(axis=1)).ravel()
+    ring = adj @ points
+    return np.where(degree[:, None] > 0, ring / np.maximum(degree, 1)[:, None], points)
+
+
+def mirror_map(points: np.ndarray, faces: np.ndarray | None = None, axis: int = 0, center: float = 0.0,
+               tolerance: float | None = None) -> np.ndarray:
     """For each vertex, the vertex nearest to its mirror image across the plane ``x[axis] = center``.
 
-    points : (V, 3) float  ->  (V,) int64, -1 where no vertex lies within ``tolerance`` of the
-    mirror image (default: 5% of the mesh's extent, so an asymmetric scan still pairs up).
+    points : (V, 3) float; faces : (F, 3) int, optional  ->  (V,) int64, -1 where no vertex
+    lies within ``tolerance`` of the mirror image (default: 5% of the mesh's extent, so an
+    asymmetric scan still pairs up). With ``faces``, coincident vertices (the two lips of a
+    closed mouth) are told apart by where their edge neighbours lie.
     """
     if axis not in (0, 1, 2):
         raise FaceError(f"axis must be 0, 1 or 2, got {axis!r}")
-    reflected = np.array(points, dtype=np.float64, copy=True)
-    reflected[:, axis] = 2.0 * center - reflected[:, axis]
+    points = np.asarray(points, dtype=np.float64)
     if tolerance is None:
         extent = float(np.ptp(points, axis=0).max()) if len(points) else 0.0
         tolerance = 0.05 * extent
-    distance, nearest = cKDTree(points).query(reflected, distance_upper_bound=max(tolerance, 1e-12))
+    flip = np.ones(3)
+    flip[axis] = -1.0
+    reflected = points * flip
+    reflected[:, axis] += 2.0 * center
+    k = min(8 if faces is not None else 1, len(points))
+    distance, nearest = cKDTree(points).query(reflected, k=k, distance_upper_bound=max(tolerance, 1e-12))
+    if k == 1 or faces is None or not len(faces):
+        distance, nearest = distance.reshape(-1, k)[:, 0], nearest.reshape(-1, k)[:, 0]
+    else:
+        # among the candidates tied for nearest, take the one whose neighbours mirror best
+        found = np.isfinite(distance)
+        tie = found & (distance <= distance[:, :1] + 1e-9 * (tolerance + 1.0))
+        offset = ring_centroids(points, faces) - points
+        candidate = np.where(found, nearest, 0)
+        mismatch = np.linalg.norm(offset[candidate] - (offset * flip)[:, None, :], axis=2)
+        best = np.argmin(np.where(tie, mismatch, np.inf), axis=1)
+        rows = np.arange(len(points))
+        distance, nearest = distance[rows, best], candidate[rows, best]
     return np.where(np.isfinite(distance), nearest, -1).astype(np.int64)

@@ -474,8 +474,8 @@ def generate_face(**conformation) -> Actor:
         parts_faces.append(_outward(pts, fcs, shape.eye_center(side)) + offset)
         parts_colours.append(col)
         offset += len(pts)
-    points = _exactly_symmetric(np.vstack(parts_points))
     faces = np.vstack(parts_faces)
+    points = _exactly_symmetric(np.vstack(parts_points), faces)
     colors = np.vstack(parts_colours)
     n = len(points)
     landmarks = _landmarks(shape, points, len(skin), eyeballs, lip_pairs)
@@ -483,9 +483,9 @@ def generate_face(**conformation) -> Actor:
     return Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
 
 
-def _exactly_symmetric(points: np.ndarray) -> np.ndarray:
+def _exactly_symmetric(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Copy each right-side point onto its mirror partner, removing rounding differences."""
-    partner = mirror_map(points, tolerance=1e-6)
+    partner = mirror_map(points, faces, tolerance=1e-3)
     right = np.flatnonzero((points[:, 0] < 0) & (partner >= 0))
     out = points.copy()
     out[partner[right]] = points[right] * np.array([-1.0, 1.0, 1.0])

@@ -1,4 +1,4 @@
-"""Wavefront OBJ reading and writing that keeps the file's own vertex numbering.
+"""OBJ reading and writing that keeps the file's vertex numbering, and an exact PLY writer.
 
 trimesh splits vertices at UV seams and reorders them; vertex numbers are how designers
 select and how same-topology expression shapes line up, so OBJ gets its own reader.
@@ -81,8 +81,27 @@ def write_obj(points: np.ndarray, faces: np.ndarray, colors: np.ndarray | None, 
     header = "# Human Factory\n" + (f"o {name}\n" if name else "")
     if colors is not None:
         vert = np.hstack([points, colors])
-        vtext = ("v %.9g %.9g %.9g %.6g %.6g %.6g\n" * len(vert)) % tuple(vert.ravel())
+        vtext = ("v %.17g %.17g %.17g %.17g %.17g %.17g\n" * len(vert)) % tuple(vert.ravel())
     else:
-        vtext = ("v %.9g %.9g %.9g\n" * len(points)) % tuple(points.ravel())
+        vtext = ("v %.17g %.17g %.17g\n" * len(points)) % tuple(points.ravel())
     ftext = ("f %d %d %d\n" * len(faces)) % tuple((faces + 1).ravel())
     return (header + vtext + ftext).encode()
+
+
+def write_ply(points: np.ndarray, faces: np.ndarray, colors: np.ndarray) -> bytes:
+    """Binary PLY with double-precision coordinates (exact round trip) and 8-bit colours."""
+    vertex = np.empty(len(points), dtype=[("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
+                                          ("red", "u1"), ("green", "u1"), ("blue", "u1")])
+    vertex["x"], vertex["y"], vertex["z"] = points.T
+    rgb = np.round(np.clip(colors, 0, 1) * 255).astype(np.uint8)
+    vertex["red"], vertex["green"], vertex["blue"] = rgb.T
+    face = np.empty(len(faces), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    face["n"] = 3
+    face["v"] = faces
+    header = (
+        "ply\nformat binary_little_endian 1.0\ncomment Human Factory\n"
+        f"element vertex {len(points)}\nproperty double x\nproperty double y\nproperty double z\n"
+        "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+        f"element face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    return header.encode() + vertex.tobytes() + face.tobytes()
