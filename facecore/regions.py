@@ -36,7 +36,7 @@ class Region:
         selection can be evaluated again on another face), or None for hand-made regions.
     """
 
-    __slots__ = ("indices", "weights", "n_vertices", "source", "is_hard", "is_full")
+    __slots__ = ("indices", "weights", "n_vertices", "source", "is_hard", "is_full", "_flat")
 
     def __init__(self, indices, n_vertices: int, weights=None, source: dict | None = None):
         n_vertices = int(n_vertices)
@@ -75,6 +75,7 @@ class Region:
         # flags the transforms use to skip the weight product and the gather/scatter
         object.__setattr__(self, "is_hard", bool(np.all(w == 1.0)))
         object.__setattr__(self, "is_full", idx.size == n_vertices)
+        object.__setattr__(self, "_flat", None)
 
     def __setattr__(self, name, value):
         raise AttributeError("Region is immutable")
@@ -96,6 +97,15 @@ class Region:
     @classmethod
     def full(cls, n_vertices: int) -> "Region":
         return cls(np.arange(n_vertices), n_vertices, None, {"method": "all"})
+
+    @property
+    def flat_indices(self) -> np.ndarray:
+        """(3K,) indices of the selected coordinates in a flattened (V, 3) array (cached)."""
+        if self._flat is None:
+            flat = (np.repeat(self.indices * 3, 3).reshape(-1, 3) + np.arange(3)).reshape(-1)
+            flat.setflags(write=False)
+            object.__setattr__(self, "_flat", flat)
+        return self._flat
 
     def dense(self) -> np.ndarray:
         """(V,) float64 weights, 0 outside the region."""

@@ -11,6 +11,7 @@ import re
 import numpy as np
 from scipy.sparse import csgraph
 
+from . import _rows as rows
 from . import _validate as v
 from .actor import Actor, derived
 from .errors import FaceError
@@ -24,6 +25,12 @@ def _actor(actor) -> Actor:
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     return actor
+
+
+def sorted_unique(values) -> np.ndarray:
+    """Sorted unique int64 values (a sort and a mask: numpy's hash-based unique is slower here)."""
+    values = np.sort(np.asarray(values, dtype=np.int64).reshape(-1))
+    return values[np.r_[True, values[1:] != values[:-1]]] if values.size else values
 
 
 def _anchor_json(value):
@@ -67,12 +74,12 @@ def parse_vertex_spec(spec, n_vertices: int) -> np.ndarray:
     bad = indices[(indices < 0) | (indices >= n_vertices)]
     if bad.size:
         raise FaceError(f"vertex {int(bad[0])} does not exist: the mesh has {n_vertices} vertices (0-{n_vertices - 1})")
-    return np.unique(indices.astype(np.int64))
+    return sorted_unique(indices)
 
 
 def format_vertex_spec(indices) -> str:
     """The compact text form of vertex numbers: [0, 1, 2, 3, 7] -> '0-3,7'."""
-    idx = np.unique(np.asarray(indices, dtype=np.int64))
+    idx = sorted_unique(indices)
     if idx.size == 0:
         return ""
     breaks = np.flatnonzero(np.diff(idx) != 1)
@@ -129,8 +136,9 @@ def circle_coordinates(points, a, b, reference=(0.0, 0.0, 1.0)) -> tuple[np.ndar
         raise FaceError(f"reference {reference.tolist()} is parallel to the axis a->b: it gives no angle 0")
     ref = ref / np.linalg.norm(ref)
     third = np.cross(unit, ref)
-    rel = points - a
-    s = rel @ axis / length2
+    rel = rows.add_vector(points, -a)
+    s = rel @ axis
+    s /= length2
     angle = np.degrees(np.arctan2(rel @ third, rel @ ref)) % 360.0
     return s, angle
 
@@ -169,14 +177,16 @@ def select_circle(actor, a, b, percent=(0.0, 1.0), angle=(0.0, 360.0), reference
         axis = pb - pa
         if not float(axis @ axis) > 0:
             raise FaceError("anchors a and b coincide: the circle's axis has no direction")
-        s = (p - pa) @ axis / float(axis @ axis)
+        s = (p @ axis - pa @ axis) / float(axis @ axis)
     else:
         s, ang = circle_coordinates(p, pa, pb, ref)
     mask = (s >= s_lo) & (s <= s_hi)
     if not whole_turn:
         inside = (ang >= a_lo) & (ang <= a_hi) if a_lo <= a_hi else (ang >= a_lo) | (ang <= a_hi)
-        radial = (p - pa) - s[:, None] * (pb - pa)
-        on_axis = np.einsum("ij,ij->i", radial, radial) <= 1e-18 * float((pb - pa) @ (pb - pa))
+        # |radial|^2 = |v - a|^2 - s^2 |b - a|^2
+        length2 = float((pb - pa) @ (pb - pa))
+        radial2 = rows.squared_norms(rows.add_vector(p, -pa)) - s * s * length2
+        on_axis = radial2 <= 1e-18 * length2
         mask &= inside | on_axis
     source = {"method": "circle", "a": _anchor_json(a), "b": _anchor_json(b), "percent": [s_lo, s_hi],
               "angle": [a_lo, a_hi], "reference": ref.tolist()}
@@ -188,8 +198,8 @@ def rgb_to_hsv(rgb) -> np.ndarray:
     """(V, 3) RGB in [0, 1] -> (V, 3) HSV: hue in degrees [0, 360), saturation and value in [0, 1]."""
     rgb = np.asarray(rgb, dtype=np.float64)
     r, g, b = rgb[:, 0], rgb[:, 1], rgb[:, 2]
-    high = rgb.max(axis=1)
-    low = rgb.min(axis=1)
+    high = np.maximum(np.maximum(r, g), b)  # column-wise: a reduce over an axis of 3 is slow
+    low = np.minimum(np.minimum(r, g), b)
     delta = high - low
     safe = np.where(delta > 0, delta, 1.0)
     hue = np.select(
@@ -258,11 +268,12 @@ def select_sphere(actor, center, radius, geodesic: bool = False, falloff: str = 
     if falloff not in FALLOFFS:
         raise FaceError(f"falloff must be one of {', '.join(FALLOFFS)}, got {falloff!r}")
     if geodesic:
-        start = int(center) if isinstance(center, (int, np.integer)) else int(np.argmin(((p - c) ** 2).sum(1)))
+        start = int(center) if isinstance(center, (int, np.integer)) else int(
+            np.argmin(rows.squared_norms(rows.add_vector(p, -c))))
         graph = derived(actor, "edge_graph", lambda: edge_graph(p, actor.faces))
         distance = csgraph.dijkstra(graph, indices=start, limit=radius * (1 + 1e-12))
     else:
-        distance = np.sqrt(((p - c) ** 2).sum(axis=1))
+        distance = np.sqrt(rows.squared_norms(rows.add_vector(p, -c)))
     inside = np.flatnonzero(distance <= radius)
     weights = falloff_weights(distance[inside], radius, falloff)
     source = {"method": "sphere", "center": _anchor_json(center), "radius": radius,

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _rows as rows
 from . import _validate as v
 from .errors import FaceError
 from .regions import Region
@@ -28,20 +29,24 @@ def _check(points, region) -> np.ndarray:
 
 
 def _selected(points: np.ndarray, region: Region) -> np.ndarray:
-    """(K, 3) the selected points (a view, not a copy, for a full selection)."""
-    return points if region.is_full else points[region.indices]
+    """(K, 3) the selected points (the points themselves, not a copy, for a full selection)."""
+    return points if region.is_full else np.take(points, region.indices, axis=0)
 
 
-def _displace(points: np.ndarray, region: Region, displacement: np.ndarray) -> np.ndarray:
-    """points + weight * displacement on the region; displacement is (K, 3) or (3,), may be reused."""
-    if not region.is_hard:
-        displacement = displacement * region.weights[:, None]
+def _write(points: np.ndarray, region: Region, moved: np.ndarray) -> np.ndarray:
+    """The new (V, 3) points with the selected rows replaced by ``moved`` (K, 3)."""
     if region.is_full:
-        return np.add(points, displacement)
+        return moved
     out = points.copy()
-    if len(region):
-        out[region.indices] += displacement
+    np.put(out.reshape(-1), region.flat_indices, moved)
     return out
+
+
+def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """selected + scale[:, None] * vector, (K, 3), with one allocation."""
+    moved = rows.outer(scale, vector)
+    moved += selected
+    return moved
 
 
 def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
@@ -54,9 +59,14 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     target = v.vertex_or_point(reference, pts, "reference")
     percent = v.number(percent, "percent")
     selected = _selected(pts, region)
-    displacement = np.subtract(target, selected)
-    displacement *= percent
-    return _displace(pts, region, displacement)
+    if region.is_hard:  # v' = (1 - p) v + p R
+        moved = selected * (1.0 - percent)
+        rows.add_vector(moved, percent * target, out=moved)
+    else:  # v' = (1 - w p) v + w p R
+        amount = region.weights * percent
+        moved = rows.scale_rows(selected, 1.0 - amount)
+        moved += rows.outer(amount, target)
+    return _write(pts, region, moved)
 
 
 def guided_translation(points, region, a, b, percent) -> np.ndarray:
@@ -69,9 +79,10 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
     pb = v.vertex_or_point(b, pts, "b")
     percent = v.number(percent, "percent")
     step = percent * (pb - pa)
+    selected = _selected(pts, region)
     if region.is_hard:
-        return _displace(pts, region, step)
-    return _displace(pts, region, np.broadcast_to(step, (len(region), 3)))
+        return _write(pts, region, rows.add_vector(selected, step))
+    return _write(pts, region, _move_by(selected, region.weights, step))
 
 
 def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
@@ -86,10 +97,12 @@ def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
     n = n / np.linalg.norm(n)
     factor = v.number(factor, "factor")
     selected = _selected(pts, region)
-    distance = selected @ n
-    distance -= o @ n
-    distance *= factor - 1.0
-    return _displace(pts, region, distance[:, None] * n)
+    amount = selected @ n
+    amount -= o @ n
+    amount *= factor - 1.0
+    if not region.is_hard:
+        amount *= region.weights
+    return _write(pts, region, _move_by(selected, amount, n))
 
 
 def ease(r, acceleration: float) -> np.ndarray:
@@ -123,14 +136,25 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     if center is None:
         if len(region) == 0:
             return pts.copy()
-        c = np.average(selected, axis=0, weights=region.weights)
+        c = (region.weights @ selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
-    r = np.sqrt(np.einsum("ij,ij->i", selected - c, selected - c))
+    # |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no (K, 3) temporary of v - c
+    r2 = rows.squared_norms(selected)
+    r2 -= 2.0 * (selected @ c)
+    r2 += c @ c
+    r = np.sqrt(np.maximum(r2, 0.0, out=r2), out=r2)
     r_max = float(r.max()) if r.size else 0.0
-    r = r / r_max if r_max > 0 else np.zeros_like(r)
-    w = 1.0 - variation * ease(r, acceleration)
-    return _displace(pts, region, w[:, None] * t)
+    if r_max > 0:
+        r /= r_max
+    else:
+        r[:] = 0.0
+    w = ease(r, acceleration)
+    w *= -variation
+    w += 1.0
+    if not region.is_hard:
+        w *= region.weights
+    return _write(pts, region, _move_by(selected, w, t))
 
 
 TRANSFORMS = {

@@ -21,11 +21,14 @@ sagittal plane is x = 0 (the head is exactly symmetric), y = 0 at the eye level.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import triangle
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from ..actor import Actor
+from ..errors import FaceError
 from ..regions import Region
 from ..topology import mirror_map
 from .conformation import Conformation
@@ -451,7 +454,11 @@ def generate_face(**conformation) -> Actor:
     sclera, iris, pupil), landmarks and named regions. Deterministic: the same parameters
     give the same mesh.
     """
-    c = Conformation(**conformation)
+    try:
+        c = Conformation(**conformation)
+    except TypeError as exc:  # an unknown keyword
+        known = ", ".join(f.name for f in dataclasses.fields(Conformation))
+        raise FaceError(f"generate_face: {exc}; conformation parameters are: {known}") from None
     shape = HeadShape(c)
     mesh = _triangulate_disk(shape, c.vertices)
     q, tris, lip_pairs = _split_mouth(shape, mesh)

@@ -1,0 +1,24 @@
+"""Run every benchmark and print its tables: ``python -m benchmarks``."""
+import platform
+import sys
+
+import numpy as np
+
+from . import bench_foundation
+
+SUITES = {"foundation": bench_foundation.run}
+
+
+def main(argv=None) -> int:
+    names = (argv if argv is not None else sys.argv[1:]) or list(SUITES)
+    print(f"Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}\n")
+    for name in names:
+        if name not in SUITES:
+            print(f"unknown benchmark {name!r}; choose from {', '.join(SUITES)}", file=sys.stderr)
+            return 2
+        print(SUITES[name]())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
