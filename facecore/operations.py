@@ -20,7 +20,7 @@ from . import _validate as v
 from .actor import Actor, _frozen, derived
 from .errors import FaceError
 from .regions import Region
-from .selection import evaluate_selection, symmetry_map
+from .selection import evaluate_selection, resolve_anchor, symmetry_map
 from .transforms import TRANSFORMS
 
 # what each parameter is: "anchor" (vertex index or point), "vector" (direction), "scalar"
@@ -95,6 +95,9 @@ def record(actor: Actor, transform: str, region: Region, symmetric: bool = False
     """An Operation for ``actor``, remembering where its index anchors are."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    if transform in PARAMETERS:
+        params = {name: resolve_anchor(actor, value, name) if PARAMETERS[transform].get(name) == "anchor" else value
+                  for name, value in params.items()}
     op = Operation(transform, params, region, symmetric)
     anchors = {}
     for name, kind in PARAMETERS[transform].items():

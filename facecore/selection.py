@@ -33,6 +33,16 @@ def sorted_unique(values) -> np.ndarray:
     return values[np.r_[True, values[1:] != values[:-1]]] if values.size else values
 
 
+def resolve_anchor(actor: Actor, value, name: str):
+    """A landmark name becomes its vertex index; vertex indices and points pass through."""
+    if isinstance(value, str):
+        if value not in actor.landmarks:
+            known = ", ".join(sorted(actor.landmarks)) or "none"
+            raise FaceError(f"{name}: actor {actor.name!r} has no landmark {value!r} (it has: {known})")
+        return int(actor.landmarks[value])
+    return value
+
+
 def _anchor_json(value):
     """A vertex index stays an int; a point becomes a list, for the JSON source record."""
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
@@ -164,6 +174,7 @@ def select_circle(actor, a, b, percent=(0.0, 1.0), angle=(0.0, 360.0), reference
     """
     actor = _actor(actor)
     p = actor.points
+    a, b = resolve_anchor(actor, a, "a"), resolve_anchor(actor, b, "b")
     pa = v.vertex_or_point(a, p, "a")
     pb = v.vertex_or_point(b, p, "b")
     ref = v.vector3(reference, "reference", nonzero=True)
@@ -263,6 +274,7 @@ def select_sphere(actor, center, radius, geodesic: bool = False, falloff: str = 
     """
     actor = _actor(actor)
     p = actor.points
+    center = resolve_anchor(actor, center, "center")
     c = v.vertex_or_point(center, p, "center")
     radius = v.number(radius, "radius", 0.0)
     if falloff not in FALLOFFS:

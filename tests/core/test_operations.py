@@ -6,7 +6,7 @@ import facecore as fc
 
 def test_apply_transform_records_history_and_replays(ada):
     nose = fc.select_region(ada, "nose")
-    one = fc.apply_transform(ada, "guided_translation", nose, a="nose_tip" and ada.landmarks["nose_tip"],
+    one = fc.apply_transform(ada, "guided_translation", nose, a="nose_tip",
                              b=[0, 0, 500], percent=0.01)
     two = fc.apply_transform(one, "scale_to_plane", fc.select_region(one, "chin"), origin=ada.landmarks["chin"],
                              normal=[0, 0, 1], factor=1.5)

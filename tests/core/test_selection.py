@@ -114,7 +114,7 @@ def test_grow_shrink_mirror_landmarks(grid):
 def test_selections_replay_on_another_actor(ada, bruno):
     lips = fc.select_hue(ada, 350, 15, saturation=(0.3, 1))
     nose_box = fc.select_box(ada, -15, 15, -40, 10, 80, 200)
-    combined = (nose_box | fc.select_sphere(ada, "chin" and ada.landmarks["chin"], 15)) - lips
+    combined = (nose_box | fc.select_sphere(ada, "chin", 15)) - lips
     again = fc.evaluate_selection(ada, combined.source)
     assert again == combined
     on_bruno = fc.evaluate_selection(bruno, fc.select_box(ada, -15, 15, -40, 10, 80, 200).source)
