@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import selection as sel
+from .selection import parse_anchor
 from .actor import Actor
 from .builtin import build_builtins, builtin_actor, builtin_actors
 from .errors import FaceError
@@ -48,23 +49,6 @@ def open_source(spec: str, actor_name: str | None = None) -> tuple[Project, Acto
     if actor_name not in project.actors:
         raise FaceError(f"{spec} has no actor {actor_name!r} (it has: {', '.join(project.actors)})")
     return project, project.actors[actor_name]
-
-
-def parse_anchor(text: str, actor: Actor):
-    """A vertex number ('120'), a landmark name ('nose_tip') or a point ('1.5,0,-2')."""
-    text = text.strip()
-    if text.lstrip("-").isdigit():
-        return int(text)
-    if text in actor.landmarks:
-        return int(actor.landmarks[text])
-    parts = text.split(",")
-    if len(parts) == 3:
-        try:
-            return [float(p) for p in parts]
-        except ValueError:
-            pass
-    raise FaceError(f"cannot read anchor {text!r}: give a vertex number, a landmark name "
-                    f"or a point x,y,z")
 
 
 def parse_vector(text: str, name: str) -> list[float]:

@@ -43,6 +43,23 @@ def resolve_anchor(actor: Actor, value, name: str):
     return value
 
 
+def parse_anchor(text: str, actor: Actor):
+    """Anchor text: a vertex number ('120'), a landmark name ('nose_tip') or a point ('1.5,0,-2')."""
+    text = text.strip()
+    if text.lstrip("-").isdigit():
+        return int(text)
+    if text in actor.landmarks:
+        return int(actor.landmarks[text])
+    parts = text.split(",")
+    if len(parts) == 3:
+        try:
+            return [float(p) for p in parts]
+        except ValueError:
+            pass
+    raise FaceError(f"cannot read anchor {text!r}: give a vertex number, a landmark name "
+                    f"or a point x,y,z")
+
+
 def _anchor_json(value):
     """A vertex index stays an int; a point becomes a list, for the JSON source record."""
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool):

@@ -80,3 +80,27 @@ def mirror_map(points: np.ndarray, faces: np.ndarray | None = None, axis: int = 
         rows = np.arange(len(points))
         distance, nearest = distance[rows, best], candidate[rows, best]
     return np.where(np.isfinite(distance), nearest, -1).astype(np.int64)
+
+
+def face_incidence(faces: np.ndarray, n_vertices: int) -> sparse.csr_matrix:
+    """(V, F) sparse matrix with a 1 where vertex v is a corner of triangle f."""
+    rows = faces.reshape(-1)
+    cols = np.repeat(np.arange(len(faces)), 3)
+    return sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_vertices, len(faces)))
+
+
+def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_matrix | None = None) -> np.ndarray:
+    """Area-weighted unit vertex normals, (V, 3), via the sparse incidence matrix (no loops).
+
+    Pass ``incidence = face_incidence(faces, V)`` to reuse it across calls (it depends on the
+    topology only). Isolated vertices get the normal (0, 0, 1).
+    """
+    if incidence is None:
+        incidence = face_incidence(faces, len(points))
+    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    face_normal = np.cross(b - a, c - a)  # length = twice the area: area weighting for free
+    normal = incidence @ face_normal
+    length = np.sqrt(np.square(normal) @ np.ones(3))
+    normal /= np.where(length > 0, length, 1.0)[:, None]
+    normal[length == 0] = (0.0, 0.0, 1.0)
+    return normal

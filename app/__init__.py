@@ -1,0 +1,1 @@
+"""Human Factory's desktop editor (PySide6 + pyvistaqt) on facecore."""

@@ -1,0 +1,62 @@
+"""Undo commands: each holds the immutable facecore actors before and after, so undo restores
+the exact previous arrays."""
+from __future__ import annotations
+
+from PySide6.QtGui import QUndoCommand
+
+import facecore as fc
+
+TRANSFORM_ID = 1001
+
+
+class ReplaceActorCommand(QUndoCommand):
+    """Swap one version of an actor for another (regions, points, history)."""
+
+    def __init__(self, document, before: fc.Actor, after: fc.Actor, text: str):
+        super().__init__(text)
+        self.document = document
+        self.before = before
+        self.after = after
+
+    def redo(self):
+        self.document._put_actor(self.after)
+
+    def undo(self):
+        self.document._put_actor(self.before)
+
+
+class ApplyTransformCommand(ReplaceActorCommand):
+    """One local transformation; a dial drag's successive commits merge into one step."""
+
+    def __init__(self, document, before: fc.Actor, after: fc.Actor, op: fc.Operation, session: int):
+        super().__init__(document, before, after, op.label)
+        self.op = op
+        self.session = session
+
+    def id(self):
+        return TRANSFORM_ID
+
+    def mergeWith(self, other) -> bool:
+        if not isinstance(other, ApplyTransformCommand) or other.session != self.session \
+                or other.before is not self.before:
+            return False
+        self.after = other.after
+        self.op = other.op
+        self.setText(other.op.label)
+        return True
+
+
+class AddActorCommand(QUndoCommand):
+    def __init__(self, document, actor: fc.Actor):
+        super().__init__(f"Add actor {actor.name!r}")
+        self.document = document
+        self.actor = actor
+        self.previous = document.current
+
+    def redo(self):
+        self.document._insert_actor(self.actor)
+
+    def undo(self):
+        self.document._remove_actor(self.actor.name)
+        if self.previous in self.document.project.actors:
+            self.document.set_current(self.previous)

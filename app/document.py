@@ -1,0 +1,210 @@
+"""The document: one project, the actor being edited, the working selection, one undo stack.
+
+Widgets never change the model directly: they call the document, which pushes small undo
+commands (``app.commands``) and emits signals. Every edit calls facecore.
+"""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from PySide6 import QtCore
+from PySide6.QtGui import QUndoStack
+
+import facecore as fc
+
+from . import commands
+
+log = logging.getLogger(__name__)
+
+
+class FaceDocument(QtCore.QObject):
+    """The open project, its undo stack and the editing state shared by every panel."""
+
+    actors_changed = QtCore.Signal()            # an actor was added, removed or renamed
+    current_changed = QtCore.Signal(str)        # another actor is being edited
+    actor_changed = QtCore.Signal(str)          # an actor's points, regions or history changed
+    selection_changed = QtCore.Signal()         # the working selection changed
+    preview_changed = QtCore.Signal(object)     # (V, 3) points to show, or None for the actor's own
+    path_changed = QtCore.Signal(object)        # Path or None
+    dirty_changed = QtCore.Signal(bool)
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.undo_stack = QUndoStack(self)
+        self.undo_stack.cleanChanged.connect(lambda clean: self.dirty_changed.emit(not clean))
+        self.project = fc.Project()
+        self.current: str | None = None
+        self.selection: fc.Region | None = None
+        self.path: Path | None = None
+        self._session = 0  # transform session: consecutive dial releases merge into one step
+
+    # project-level -------------------------------------------------------------------------
+    def new_project(self, actors=()) -> None:
+        self._replace_project(fc.Project(actors), None)
+
+    def open(self, path) -> None:
+        """Open a project or a mesh file; raises FaceError (the open project stays as it was)."""
+        path = Path(path)
+        if path.suffix.lower() == fc.project.SUFFIX:
+            project = fc.load_project(path)
+            self._replace_project(project, path)
+        else:
+            actor = fc.load_actor(path)
+            self._replace_project(fc.Project([actor]), None)
+
+    def save(self, path=None) -> Path:
+        """Save atomically; raises FaceError."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise fc.FaceError("the project has no file yet: use Save As")
+        if target.suffix.lower() != fc.project.SUFFIX:
+            target = target.with_suffix(fc.project.SUFFIX)
+        fc.save_project(self.project, target)
+        self.path = target
+        self.undo_stack.setClean()
+        self.path_changed.emit(target)
+        return target
+
+    def import_mesh(self, path) -> str:
+        """Add a mesh file as a new actor (undoable); returns its name."""
+        actor = fc.load_actor(path)
+        name = self.unique_name(actor.name or "actor")
+        self.undo_stack.push(commands.AddActorCommand(self, actor.replace(name=name)))
+        return name
+
+    def add_actor(self, actor: fc.Actor) -> str:
+        name = self.unique_name(actor.name or "actor")
+        self.undo_stack.push(commands.AddActorCommand(self, actor.replace(name=name)))
+        return name
+
+    def export_mesh(self, path) -> Path:
+        return fc.save_actor(self.actor, path)
+
+    def unique_name(self, base: str) -> str:
+        name, k = base, 2
+        while name in self.project.actors:
+            name, k = f"{base} {k}", k + 1
+        return name
+
+    def _replace_project(self, project: fc.Project, path: Path | None) -> None:
+        self.project = project
+        self.path = path
+        self.selection = None
+        self.undo_stack.clear()
+        self.actors_changed.emit()
+        self.path_changed.emit(path)
+        self.set_current(next(iter(project.actors), None))
+
+    # the edited actor ------------------------------------------------------------------------
+    @property
+    def actor(self) -> fc.Actor | None:
+        return self.project.actors.get(self.current) if self.current else None
+
+    def set_current(self, name: str | None) -> None:
+        if name is not None and name not in self.project.actors:
+            raise fc.FaceError(f"the project has no actor {name!r}")
+        if name == self.current and name is not None:
+            return
+        self.current = name
+        self.end_session()
+        self.selection = None
+        self.current_changed.emit(name or "")
+        self.selection_changed.emit()
+
+    # called by undo commands only
+    def _put_actor(self, actor: fc.Actor) -> None:
+        self.project.actors[actor.name] = actor
+        self.actor_changed.emit(actor.name)
+
+    def _insert_actor(self, actor: fc.Actor) -> None:
+        self.project.actors[actor.name] = actor
+        self.actors_changed.emit()
+        self.set_current(actor.name)
+
+    def _remove_actor(self, name: str) -> None:
+        del self.project.actors[name]
+        self.actors_changed.emit()
+        if self.current == name:
+            self.current = None
+            self.set_current(next(iter(self.project.actors), None))
+
+    # selection --------------------------------------------------------------------------------
+    def set_selection(self, region: fc.Region | None) -> None:
+        """The working selection that transforms act on (not an undo step, as in most editors)."""
+        actor = self.actor
+        if region is not None and (actor is None or region.n_vertices != actor.n_vertices):
+            raise fc.FaceError("the selection does not belong to the edited actor")
+        self.selection = region if region is None or len(region) else None
+        self.end_session()
+        self.selection_changed.emit()
+
+    # regions ----------------------------------------------------------------------------------
+    def add_region(self, name: str, region: fc.Region) -> None:
+        actor = self._require_actor()
+        name = name.strip()
+        if not name:
+            raise fc.FaceError("a region needs a name")
+        regions = dict(actor.regions)
+        regions[name] = region
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(regions=regions),
+                                                          f"Add region {name!r}"))
+
+    def rename_region(self, old: str, new: str) -> None:
+        actor = self._require_actor()
+        new = new.strip()
+        if not new or new == old:
+            return
+        if new in actor.regions:
+            raise fc.FaceError(f"there is already a region named {new!r}")
+        regions = {(new if k == old else k): r for k, r in actor.regions.items()}
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(regions=regions),
+                                                          f"Rename region {old!r} to {new!r}"))
+
+    def delete_region(self, name: str) -> None:
+        actor = self._require_actor()
+        regions = {k: r for k, r in actor.regions.items() if k != name}
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(regions=regions),
+                                                          f"Delete region {name!r}"))
+
+    # transforms -------------------------------------------------------------------------------
+    def preview(self, transform: str, symmetric: bool, params: dict) -> None:
+        """Show the transform's result without committing it (a dial is turning)."""
+        op = self._operation(transform, symmetric, params)
+        base = self._session_base()
+        self.preview_changed.emit(fc.operations.transform_points(
+            base.points, op, fc.symmetry_map(base) if symmetric else None))
+
+    def commit(self, transform: str, symmetric: bool, params: dict) -> None:
+        """One undoable step; consecutive commits of one session merge (a whole dial drag)."""
+        op = self._operation(transform, symmetric, params)
+        base = self._session_base()
+        after = fc.apply_operation(base, op)
+        self.undo_stack.push(commands.ApplyTransformCommand(self, base, after, op, self._session))
+        self.preview_changed.emit(None)
+
+    def end_session(self) -> None:
+        """The next commit starts a new undo step (Apply pressed, other region or transform)."""
+        self._session += 1
+
+    def cancel_preview(self) -> None:
+        self.preview_changed.emit(None)
+
+    def _session_base(self) -> fc.Actor:
+        actor = self._require_actor()
+        top = self.undo_stack.command(self.undo_stack.index() - 1) if self.undo_stack.index() else None
+        if isinstance(top, commands.ApplyTransformCommand) and top.session == self._session and \
+                top.after is actor:
+            return top.before
+        return actor
+
+    def _operation(self, transform: str, symmetric: bool, params: dict) -> fc.Operation:
+        self._require_actor()
+        if self.selection is None:
+            raise fc.FaceError("select a region first: the transform acts on the selection")
+        return fc.record(self._session_base(), transform, self.selection, symmetric, **params)
+
+    def _require_actor(self) -> fc.Actor:
+        if self.actor is None:
+            raise fc.FaceError("the project has no actor: open or import a face first")
+        return self.actor

@@ -1,0 +1,498 @@
+"""The main window: viewport in the middle, panels in docks, menus, status bar."""
+from __future__ import annotations
+
+import logging
+import os
+from pathlib import Path
+
+from PySide6 import QtCore, QtGui, QtWidgets
+
+import facecore as fc
+
+from .background import run_in_background
+from .document import FaceDocument
+from .panels.actors import QtActorList
+from .panels.regions import QtRegionsPanel
+from .panels.selection import QtSelectionPanel
+from .panels.transform import QtTransformPanel
+from .viewport import QtViewport
+
+log = logging.getLogger(__name__)
+
+MAX_RECENT = 8
+MESH_FILTER = "Meshes (*.obj *.ply *.stl *.off *.glb *.gltf)"
+PROJECT_FILTER = "Human Factory projects (*.hfp)"
+KEYS = """<table>
+<tr><td><b>Left drag</b></td><td>rotate</td></tr>
+<tr><td><b>Middle drag</b> / <b>Shift + left drag</b></td><td>pan</td></tr>
+<tr><td><b>Wheel</b> / <b>right drag</b></td><td>zoom</td></tr>
+<tr><td><b>Click</b> (Vertices tool)</td><td>pick a vertex; Shift adds, Ctrl removes</td></tr>
+<tr><td><b>Ctrl+Z</b> / <b>Ctrl+Shift+Z</b></td><td>undo / redo</td></tr>
+<tr><td><b>Ctrl+O</b>, <b>Ctrl+S</b>, <b>Ctrl+Shift+S</b></td><td>open, save, save as</td></tr>
+<tr><td><b>1</b>, <b>3</b>, <b>7</b></td><td>front, three-quarter, profile view</td></tr>
+<tr><td><b>Home</b></td><td>reset the camera</td></tr>
+<tr><td><b>W</b></td><td>wireframe</td></tr>
+<tr><td><b>Esc</b></td><td>clear the selection</td></tr>
+</table>"""
+
+
+def settings() -> QtCore.QSettings:
+    """The app's settings; $HUMANFACTORY_SETTINGS names an INI file instead (tests use it)."""
+    path = os.environ.get("HUMANFACTORY_SETTINGS")
+    if path:
+        return QtCore.QSettings(path, QtCore.QSettings.IniFormat)
+    return QtCore.QSettings("HumanFactory", "Human Factory")
+
+
+class QtMainWindow(QtWidgets.QMainWindow):
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setObjectName("mainWindow")
+        self.setWindowTitle("Human Factory")
+        self.setDockOptions(QtWidgets.QMainWindow.AnimatedDocks | QtWidgets.QMainWindow.AllowTabbedDocks)
+        self.document = FaceDocument(self)
+        self.viewport = QtViewport(self)
+        self.compare_view: QtViewport | None = None
+        self.splitter = QtWidgets.QSplitter()
+        self.splitter.addWidget(self.viewport)
+        self.setCentralWidget(self.splitter)
+        self.last_error: str | None = None
+        self._jobs = []
+        self._fps = 0.0
+
+        self.actor_list = QtActorList(self.document)
+        self.regions_panel = QtRegionsPanel(self.document)
+        self.selection_panel = QtSelectionPanel(self.document)
+        self.transform_panel = QtTransformPanel(self.document)
+        self.history_view = QtWidgets.QUndoView(self.document.undo_stack)
+        self.history_view.setEmptyLabel("<original>")
+        self.docks = {}
+        self._dock("Actors", self.actor_list, QtCore.Qt.LeftDockWidgetArea)
+        self._dock("Regions", self.regions_panel, QtCore.Qt.LeftDockWidgetArea)
+        self._dock("Select", self.selection_panel, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Transform", self.transform_panel, QtCore.Qt.RightDockWidgetArea)
+        self._dock("History", self.history_view, QtCore.Qt.LeftDockWidgetArea)
+        self.tabifyDockWidget(self.docks["Regions"], self.docks["History"])
+        self.docks["Regions"].raise_()
+        self.resizeDocks([self.docks["Actors"], self.docks["Regions"]], [160, 320], QtCore.Qt.Vertical)
+        self.resizeDocks([self.docks["Actors"], self.docks["Select"]], [230, 400], QtCore.Qt.Horizontal)
+        self.docks["Select"].setMinimumWidth(390)
+        self.docks["Transform"].setMinimumWidth(390)
+
+        self._build_status_bar()
+        self._build_menus()
+        self._connect()
+        self.selection_panel.activate()
+        self._restore_settings()
+        self._update_title()
+
+    # layout ----------------------------------------------------------------------------------
+    def _dock(self, title: str, widget: QtWidgets.QWidget, area) -> QtWidgets.QDockWidget:
+        dock = QtWidgets.QDockWidget(title, self)
+        dock.setObjectName(f"dock{title}")
+        dock.setWidget(widget)
+        dock.setFeatures(QtWidgets.QDockWidget.DockWidgetMovable | QtWidgets.QDockWidget.DockWidgetFloatable
+                         | QtWidgets.QDockWidget.DockWidgetClosable)
+        self.addDockWidget(area, dock)
+        self.docks[title] = dock
+        return dock
+
+    def _build_status_bar(self) -> None:
+        bar = self.statusBar()
+        self.vertex_label = QtWidgets.QLabel("no actor")
+        self.selected_label = QtWidgets.QLabel("")
+        self.fps_label = QtWidgets.QLabel("")
+        for label in (self.vertex_label, self.selected_label, self.fps_label):
+            label.setContentsMargins(8, 0, 8, 0)
+            bar.addPermanentWidget(label)
+
+    def _action(self, menu, text, slot=None, shortcut=None, checkable=False, checked=False, name=None):
+        action = QtGui.QAction(text, self)
+        if shortcut is not None:
+            action.setShortcut(shortcut)
+        if checkable:
+            action.setCheckable(True)
+            action.setChecked(checked)
+        if slot is not None:
+            (action.toggled if checkable else action.triggered).connect(slot)
+        if name:
+            action.setObjectName(name)
+        menu.addAction(action)
+        return action
+
+    def _build_menus(self) -> None:
+        bar = self.menuBar()
+        Key = QtGui.QKeySequence
+        file = bar.addMenu("&File")
+        self._action(file, "&New", self.new_project, Key.New, name="actionNew")
+        self._action(file, "&Open…", self.open_dialog, Key.Open, name="actionOpen")
+        self.recent_menu = file.addMenu("Open &Recent")
+        self._action(file, "&Save", self.save, Key.Save, name="actionSave")
+        self._action(file, "Save &As…", self.save_as_dialog, Key("Ctrl+Shift+S"), name="actionSaveAs")
+        file.addSeparator()
+        self._action(file, "&Import mesh…", self.import_dialog, Key("Ctrl+I"), name="actionImport")
+        self._action(file, "&Export mesh…", self.export_dialog, Key("Ctrl+E"), name="actionExport")
+        self._action(file, "Screens&hot…", self.screenshot_dialog, Key("F12"), name="actionScreenshot")
+        file.addSeparator()
+        self._action(file, "&Quit", self.close, Key.Quit, name="actionQuit")
+
+        edit = bar.addMenu("&Edit")
+        undo = self.document.undo_stack.createUndoAction(self, "&Undo")
+        undo.setShortcut(Key.Undo)
+        redo = self.document.undo_stack.createRedoAction(self, "&Redo")
+        redo.setShortcuts([Key("Ctrl+Shift+Z"), Key.Redo])
+        undo.setObjectName("actionUndo")
+        redo.setObjectName("actionRedo")
+        edit.addAction(undo)
+        edit.addAction(redo)
+        edit.addSeparator()
+        self._action(edit, "Clear selection", lambda: self.document.set_selection(None), Key("Esc"))
+        self._action(edit, "&Preferences…", self.preferences_dialog, Key.Preferences)
+
+        view = bar.addMenu("&View")
+        self._action(view, "&Front", lambda: self.viewport.set_camera("front"), Key("1"))
+        self._action(view, "&Three-quarter", lambda: self.viewport.set_camera("three-quarter"), Key("3"))
+        self._action(view, "&Profile", lambda: self.viewport.set_camera("profile"), Key("7"))
+        self._action(view, "&Reset camera", lambda: self.viewport.set_camera("reset"), Key("Home"))
+        view.addSeparator()
+        self.wireframe_action = self._action(view, "&Wireframe", self.viewport.set_wireframe, Key("W"),
+                                             checkable=True, name="actionWireframe")
+        self._action(view, "&Smooth shading", self.viewport.set_smooth, checkable=True, checked=True)
+        self.landmarks_action = self._action(view, "Show &landmarks", self.viewport.set_show_landmarks,
+                                             checkable=True, name="actionLandmarks")
+        self._action(view, "Show vertex &numbers (small selections)", self.viewport.set_show_numbers,
+                     checkable=True, checked=True)
+        self.compare_action = self._action(view, "&Compare side by side", self.set_compare, checkable=True,
+                                           name="actionCompare")
+        view.addSeparator()
+        for dock in self.docks.values():
+            view.addAction(dock.toggleViewAction())
+
+        help_menu = bar.addMenu("&Help")
+        self._action(help_menu, "&Keyboard reference", self.keyboard_dialog, Key.HelpContents)
+        self._action(help_menu, "&About Human Factory", self.about_dialog)
+
+    def _connect(self) -> None:
+        d, v = self.document, self.viewport
+        d.current_changed.connect(self._on_current_changed)
+        d.actor_changed.connect(self._on_actor_changed)
+        d.selection_changed.connect(self._on_selection_changed)
+        d.preview_changed.connect(self._on_preview)
+        d.dirty_changed.connect(lambda dirty: self._update_title())
+        d.path_changed.connect(lambda path: self._update_title())
+        v.frame_rendered.connect(self._on_frame)
+        for panel in (self.selection_panel, self.transform_panel):
+            panel.tool_requested.connect(v.set_tool)
+            panel.error.connect(self.show_status_error)
+        self.regions_panel.error.connect(self.show_status_error)
+        v.vertex_picked.connect(self.selection_panel.on_vertex_picked)
+        v.point_picked.connect(self.selection_panel.on_point_picked)
+        v.rectangle_selected.connect(self.selection_panel.on_rectangle)
+        v.anchor_picked.connect(self._on_anchor_picked)
+        v.box_changed.connect(self.selection_panel.on_box_widget_changed)
+        self.selection_panel.box_widget_requested.connect(self._on_box_widget_requested)
+        self.selection_panel.box_widget_moved.connect(v.place_box_widget)
+        self.transform_panel.plane_widget_requested.connect(self._on_plane_widget_requested)
+        self.transform_panel.markers_changed.connect(self._on_markers)
+        v.plane_changed.connect(self.transform_panel.on_plane_changed)
+        self.actor_list.import_button.clicked.connect(self.import_dialog)
+        self.docks["Select"].visibilityChanged.connect(lambda on: on and self.selection_panel.activate())
+        self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel._update_plane_widget())
+
+    # document -> view ------------------------------------------------------------------------
+    def _on_current_changed(self, name: str) -> None:
+        actor = self.document.actor
+        self.viewport.show_actor(actor)
+        self.viewport.set_wireframe(self.wireframe_action.isChecked())
+        self._update_vertex_label()
+        if self.compare_view is not None:
+            self._refresh_compare()
+
+    def _on_actor_changed(self, name: str) -> None:
+        if name == self.document.current:
+            self.viewport.update_actor(self.document.actor)
+            self.viewport.set_highlight(self.document.selection)
+            self._update_vertex_label()
+
+    def _on_selection_changed(self) -> None:
+        self.viewport.set_highlight(self.document.selection)
+        sel = self.document.selection
+        self.selected_label.setText(f"{len(sel)} selected" if sel is not None else "")
+
+    def _on_preview(self, points) -> None:
+        self.viewport.set_points(self.document.actor.points if points is None else points)
+
+    def _on_frame(self, seconds: float) -> None:
+        if seconds > 0:
+            self._fps = 0.8 * self._fps + 0.2 * (1.0 / seconds) if self._fps else 1.0 / seconds
+            self.fps_label.setText(f"{self._fps:.0f} fps")
+
+    def _on_anchor_picked(self, vertex: int, point) -> None:
+        if self.transform_panel.pending_anchor is not None:
+            self.transform_panel.on_anchor_picked(vertex, point)
+        else:
+            self.selection_panel.on_anchor_picked(vertex, point)
+
+    def _on_box_widget_requested(self, bounds) -> None:
+        if bounds is None:
+            self.viewport.hide_box_widget()
+        else:
+            self.viewport.show_box_widget(bounds)
+
+    def _on_plane_widget_requested(self, origin, normal) -> None:
+        if origin is None:
+            self.viewport.hide_plane_widget()
+        else:
+            self.viewport.show_plane_widget(origin, normal)
+
+    def _on_markers(self, markers: dict) -> None:
+        for name in ("reference", "a", "b", "origin", "center"):
+            if name in markers:
+                self.viewport.show_marker(name, markers[name])
+            else:
+                self.viewport.hide_marker(name)
+
+    def _update_vertex_label(self) -> None:
+        actor = self.document.actor
+        self.vertex_label.setText(f"{actor.name}: {actor.n_vertices} vertices, {len(actor.faces)} triangles"
+                                  if actor is not None else "no actor")
+
+    def _update_title(self) -> None:
+        name = self.document.path.name if self.document.path else "untitled"
+        self.setWindowTitle(f"{name}[*] — Human Factory")
+        self.setWindowModified(not self.document.undo_stack.isClean())
+
+    # files ------------------------------------------------------------------------------------
+    def new_project(self, with_builtins: bool = True) -> None:
+        if not self.maybe_save():
+            return
+        actors = [fc.builtin_actor(name) for name in fc.builtin_actors()] if with_builtins else []
+        self.document.new_project(actors)
+
+    def open_dialog(self) -> None:
+        if not self.maybe_save():
+            return
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open", str(self._last_folder()),
+                                                        f"{PROJECT_FILTER};;{MESH_FILTER};;All files (*)")
+        if path:
+            self.open_file(path)
+
+    def open_file(self, path, wait: bool = False) -> None:
+        """Open a project or mesh in the background; errors show a message, the open project stays."""
+        path = Path(path)
+
+        def load():
+            if path.suffix.lower() == fc.project.SUFFIX:
+                return fc.load_project(path), path
+            return fc.Project([fc.load_actor(path)]), None
+
+        def done(result):
+            project, project_path = result
+            self.document._replace_project(project, project_path)
+            self._add_recent(path)
+            self.statusBar().showMessage(f"opened {path.name}", 4000)
+
+        self._start(f"Opening {path.name}…", load, done, f"Cannot open {path.name}", wait)
+
+    def import_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import mesh", str(self._last_folder()),
+                                                        f"{MESH_FILTER};;All files (*)")
+        if path:
+            self.import_file(path)
+
+    def import_file(self, path, wait: bool = False) -> None:
+        path = Path(path)
+        self._start(f"Importing {path.name}…", lambda: fc.load_actor(path), self.document.add_actor,
+                    f"Cannot import {path.name}", wait)
+
+    def save(self) -> bool:
+        if self.document.path is None:
+            return self.save_as_dialog()
+        return self.save_to(self.document.path)
+
+    def save_as_dialog(self) -> bool:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save project", str(self._last_folder() / "faces.hfp"),
+                                                        PROJECT_FILTER)
+        return self.save_to(path) if path else False
+
+    def save_to(self, path) -> bool:
+        try:
+            saved = self.document.save(path)
+        except fc.FaceError as exc:
+            self.show_error("Cannot save", str(exc))
+            return False
+        self._add_recent(saved)
+        self.statusBar().showMessage(f"saved {saved.name}", 4000)
+        return True
+
+    def export_dialog(self) -> None:
+        if self.document.actor is None:
+            return
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export mesh",
+                                                        str(self._last_folder() / f"{self.document.current}.ply"),
+                                                        "PLY (*.ply);;OBJ (*.obj);;glTF binary (*.glb)")
+        if path:
+            self.export_file(path)
+
+    def export_file(self, path) -> bool:
+        try:
+            self.document.export_mesh(path)
+        except fc.FaceError as exc:
+            self.show_error("Cannot export", str(exc))
+            return False
+        return True
+
+    def screenshot_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Screenshot of the viewport",
+                                                        str(self._last_folder() / "face.png"), "PNG (*.png)")
+        if path:
+            self.viewport.plotter.screenshot(path)
+
+    def save_window_screenshot(self, path) -> bool:
+        """The whole main window as a PNG."""
+        QtWidgets.QApplication.processEvents()
+        self.viewport.plotter.render()
+        return self.grab().save(str(path), "PNG")
+
+    def maybe_save(self) -> bool:
+        """True when it is fine to drop the open project (saved, discarded, or nothing to lose)."""
+        if self.document.undo_stack.isClean():
+            return True
+        choice = self.ask_save_changes()
+        if choice == QtWidgets.QMessageBox.Save:
+            return self.save()
+        return choice == QtWidgets.QMessageBox.Discard
+
+    def ask_save_changes(self):
+        return QtWidgets.QMessageBox.question(
+            self, "Unsaved changes", "The project has unsaved changes. Save them?",
+            QtWidgets.QMessageBox.Save | QtWidgets.QMessageBox.Discard | QtWidgets.QMessageBox.Cancel,
+            QtWidgets.QMessageBox.Save)
+
+    def _start(self, label: str, work, done, error_title: str, wait: bool) -> None:
+        progress = QtWidgets.QProgressDialog(label, None, 0, 0, self)
+        progress.setWindowModality(QtCore.Qt.WindowModal)
+        progress.setMinimumDuration(400)
+        progress.setCancelButton(None)
+
+        def finished(result):
+            progress.close()
+            done(result)
+
+        def failed(message):
+            progress.close()
+            self.show_error(error_title, message)
+
+        job = run_in_background(work, finished, failed)
+        self._jobs.append(job)
+        job.finished.connect(lambda *a: self._jobs.remove(job) if job in self._jobs else None)
+        if wait:
+            job.wait()
+
+    # messages -----------------------------------------------------------------------------------
+    def show_error(self, title: str, message: str) -> None:
+        """A message box that does not block (window-modal): a bad file never ends the session."""
+        self.last_error = message
+        log.warning("%s: %s", title, message)
+        box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Warning, title, message, QtWidgets.QMessageBox.Ok, self)
+        box.setObjectName("errorBox")
+        box.setAttribute(QtCore.Qt.WA_DeleteOnClose)
+        box.open()
+
+    def show_status_error(self, message: str) -> None:
+        self.last_error = message
+        self.statusBar().showMessage(message, 6000)
+
+    def about_dialog(self) -> None:
+        QtWidgets.QMessageBox.about(self, "About Human Factory",
+                                    f"<h3>Human Factory {fc.__version__}</h3><p>Design, transform and animate "
+                                    "3D human faces, after Magnenat-Thalmann, Minh, de Angelis and Thalmann.</p>")
+
+    def keyboard_dialog(self) -> None:
+        QtWidgets.QMessageBox.information(self, "Keyboard reference", KEYS)
+
+    def preferences_dialog(self) -> None:
+        dialog = QtWidgets.QDialog(self)
+        dialog.setWindowTitle("Preferences")
+        form = QtWidgets.QFormLayout(dialog)
+        background = QtWidgets.QComboBox()
+        background.addItems(["Dark", "Light"])
+        form.addRow("Viewport background:", background)
+        buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+        form.addRow(buttons)
+        buttons.accepted.connect(dialog.accept)
+        buttons.rejected.connect(dialog.reject)
+        if dialog.exec() == QtWidgets.QDialog.Accepted:
+            dark = background.currentIndex() == 0
+            self.viewport.plotter.set_background("#30343b" if dark else "#e8e8e8", top="#596273" if dark else "white")
+            settings().setValue("background", "dark" if dark else "light")
+
+    # compare -------------------------------------------------------------------------------------
+    def set_compare(self, on: bool) -> None:
+        if on and self.compare_view is None:
+            self.compare_view = QtViewport(self)
+            self.splitter.addWidget(self.compare_view)
+            self.compare_view.plotter.renderer.camera = self.viewport.plotter.renderer.camera
+            self.viewport.plotter.iren.interactor.AddObserver(
+                "InteractionEvent", lambda *a: self.compare_view and self.compare_view.plotter.render())
+            self._refresh_compare()
+        elif not on and self.compare_view is not None:
+            self.compare_view.close()
+            self.compare_view.setParent(None)
+            self.compare_view = None
+
+    def _refresh_compare(self) -> None:
+        others = [a for n, a in self.document.project.actors.items() if n != self.document.current]
+        self.compare_view.show_actor(others[0] if others else self.document.actor, reset_camera=False)
+
+    # settings ------------------------------------------------------------------------------------
+    def _restore_settings(self) -> None:
+        s = settings()
+        geometry = s.value("geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        else:
+            self.resize(1480, 900)
+        state = s.value("windowState")
+        if state is not None:
+            self.restoreState(state)
+        self._refresh_recent_menu()
+
+    def _save_settings(self) -> None:
+        s = settings()
+        s.setValue("geometry", self.saveGeometry())
+        s.setValue("windowState", self.saveState())
+
+    def recent_files(self) -> list[str]:
+        value = settings().value("recent", [])
+        return [value] if isinstance(value, str) else list(value or [])
+
+    def _add_recent(self, path) -> None:
+        path = str(Path(path).resolve())
+        recent = [path] + [p for p in self.recent_files() if p != path]
+        settings().setValue("recent", recent[:MAX_RECENT])
+        self._refresh_recent_menu()
+
+    def _refresh_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        for path in self.recent_files():
+            action = self.recent_menu.addAction(Path(path).name)
+            action.setToolTip(path)
+            action.triggered.connect(lambda checked=False, p=path: self.maybe_save() and self.open_file(p))
+        self.recent_menu.setEnabled(bool(self.recent_files()))
+
+    def _last_folder(self) -> Path:
+        recent = self.recent_files()
+        return Path(recent[0]).parent if recent else Path.cwd()
+
+    def closeEvent(self, event) -> None:
+        if not self.maybe_save():
+            event.ignore()
+            return
+        self._save_settings()
+        for job in list(self._jobs):
+            job.wait()
+        if self.compare_view is not None:
+            self.compare_view.close()
+        self.viewport.close()
+        event.accept()

@@ -1,0 +1,1 @@
+"""The editor's dock panels."""

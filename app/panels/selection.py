@@ -1,0 +1,360 @@
+"""Selection tools: one tab for each way of selecting in the design, plus brush and rubber band.
+
+Every tool makes a facecore Region and hands it to the document as the working selection,
+replacing it, adding to it (shift) or removing from it (ctrl), like every 3D editor.
+"""
+from __future__ import annotations
+
+import numpy as np
+from PySide6 import QtCore, QtGui, QtWidgets
+
+import facecore as fc
+
+from ..widgets import QtAnchorField, signals_blocked
+
+MODES = ("replace", "add", "remove")
+
+
+def combine(current: fc.Region | None, region: fc.Region, mode: str) -> fc.Region:
+    if current is None or mode == "replace":
+        return region
+    return current | region if mode == "add" else current - region
+
+
+def _spin(low, high, value, decimals=2, step=1.0, suffix=""):
+    spin = QtWidgets.QDoubleSpinBox()
+    spin.setRange(low, high)
+    spin.setDecimals(decimals)
+    spin.setSingleStep(step)
+    spin.setValue(value)
+    spin.setSuffix(suffix)
+    spin.setKeyboardTracking(False)
+    return spin
+
+
+class QtSelectionPanel(QtWidgets.QWidget):
+    """Tabs: Vertices, Box, Circle, Colour, Sets, Brush. Emits the viewport tool each tab needs."""
+
+    tool_requested = QtCore.Signal(str)            # viewport tool: navigate, vertex, brush, rubber, anchor
+    box_widget_requested = QtCore.Signal(object)   # bounds (6,) to show the box widget, None to hide
+    box_widget_moved = QtCore.Signal(object)       # bounds (6,) typed in the spin boxes
+    error = QtCore.Signal(str)
+
+    def __init__(self, document, parent=None):
+        super().__init__(parent)
+        self.document = document
+        self.pending_anchor: QtAnchorField | None = None
+        self.tabs = QtWidgets.QTabWidget()
+        self.tabs.setObjectName("selectionTabs")
+        self.tabs.addTab(self._vertices_tab(), "Vertices")
+        self.tabs.addTab(self._box_tab(), "Box")
+        self.tabs.addTab(self._circle_tab(), "Circle")
+        self.tabs.addTab(self._colour_tab(), "Colour")
+        self.tabs.addTab(self._sets_tab(), "Sets")
+        self.tabs.addTab(self._brush_tab(), "Brush")
+        self.count = QtWidgets.QLabel("nothing selected")
+        self.count.setObjectName("selectionCount")
+        row = QtWidgets.QHBoxLayout()
+        self.grow_button = QtWidgets.QPushButton("Grow")
+        self.shrink_button = QtWidgets.QPushButton("Shrink")
+        self.mirror_button = QtWidgets.QPushButton("Mirror")
+        self.clear_button = QtWidgets.QPushButton("Clear")
+        for b in (self.grow_button, self.shrink_button, self.mirror_button, self.clear_button):
+            row.addWidget(b)
+        layout = QtWidgets.QVBoxLayout(self)
+        layout.addWidget(self.tabs)
+        layout.addLayout(row)
+        layout.addWidget(self.count)
+        self.grow_button.clicked.connect(lambda: self._apply(lambda a, s: fc.grow_region(a, s), need_selection=True))
+        self.shrink_button.clicked.connect(lambda: self._apply(lambda a, s: fc.shrink_region(a, s), need_selection=True))
+        self.mirror_button.clicked.connect(
+            lambda: self._apply(lambda a, s: s | fc.mirror_region(a, s), need_selection=True))
+        self.clear_button.clicked.connect(lambda: self.document.set_selection(None))
+        self.tabs.currentChanged.connect(self._on_tab_changed)
+        document.selection_changed.connect(self._on_selection_changed)
+        document.current_changed.connect(lambda name: self._on_actor_changed())
+        document.actor_changed.connect(lambda name: self._refresh_region_names())
+
+    # tabs --------------------------------------------------------------------------------
+    def _vertices_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(page)
+        self.vertex_spec = QtWidgets.QLineEdit()
+        self.vertex_spec.setObjectName("vertexSpec")
+        self.vertex_spec.setPlaceholderText("e.g. 0-9,15,20-22")
+        self.vertex_select = QtWidgets.QPushButton("Select")
+        self.vertex_spec.returnPressed.connect(self._select_vertices)
+        self.vertex_select.clicked.connect(self._select_vertices)
+        form.addRow("Numbers:", self.vertex_spec)
+        form.addRow("", self.vertex_select)
+        hint = QtWidgets.QLabel("Click a vertex on the face to pick it; shift-click adds, ctrl-click removes.")
+        hint.setWordWrap(True)
+        form.addRow(hint)
+        return page
+
+    def _box_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        grid = QtWidgets.QGridLayout(page)
+        self.box_spins = []
+        for row, axis in enumerate("XYZ"):
+            lo, hi = _spin(-1e5, 1e5, -10, step=1.0, suffix=" mm"), _spin(-1e5, 1e5, 10, step=1.0, suffix=" mm")
+            lo.setObjectName(f"box{axis}min")
+            hi.setObjectName(f"box{axis}max")
+            grid.addWidget(QtWidgets.QLabel(f"{axis} from"), row, 0)
+            grid.addWidget(lo, row, 1)
+            grid.addWidget(QtWidgets.QLabel("to"), row, 2)
+            grid.addWidget(hi, row, 3)
+            self.box_spins += [lo, hi]
+            lo.valueChanged.connect(self._on_box_spins)
+            hi.valueChanged.connect(self._on_box_spins)
+        hint = QtWidgets.QLabel("Drag the box's faces in the viewport, or type the six thresholds.")
+        hint.setWordWrap(True)
+        grid.addWidget(hint, 3, 0, 1, 4)
+        grid.setRowStretch(4, 1)
+        return page
+
+    def _circle_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(page)
+        self.circle_a = QtAnchorField("A:")
+        self.circle_b = QtAnchorField("B:")
+        self.percent_lo = _spin(-1000, 1000, 0, 1, 5, " %")
+        self.percent_hi = _spin(-1000, 1000, 100, 1, 5, " %")
+        self.angle_lo = _spin(0, 360, 0, 1, 5, "°")
+        self.angle_hi = _spin(0, 360, 360, 1, 5, "°")
+        self.reference = QtWidgets.QComboBox()
+        self.reference.addItems(["+Z (front)", "+Y (up)", "+X (left)", "-Z (back)"])
+        form.addRow(self.circle_a)
+        form.addRow(self.circle_b)
+        for label, lo, hi in (("Along A→B:", self.percent_lo, self.percent_hi),
+                              ("Angle:", self.angle_lo, self.angle_hi)):
+            row = QtWidgets.QHBoxLayout()
+            row.addWidget(lo)
+            row.addWidget(QtWidgets.QLabel("to"))
+            row.addWidget(hi)
+            form.addRow(label, row)
+        form.addRow("Angle 0 at:", self.reference)
+        for anchor in (self.circle_a, self.circle_b):
+            anchor.changed.connect(self._select_circle)
+            anchor.pick_requested.connect(self._request_anchor)
+        for spin in (self.percent_lo, self.percent_hi, self.angle_lo, self.angle_hi):
+            spin.valueChanged.connect(self._select_circle)
+        self.reference.currentIndexChanged.connect(self._select_circle)
+        return page
+
+    def _colour_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(page)
+        self.hue = _spin(0, 360, 0, 1, 1, "°")
+        self.hue.setWrapping(True)
+        self.tolerance = _spin(0, 180, 15, 1, 1, "°")
+        self.min_saturation = _spin(0, 1, 0.2, 2, 0.05)
+        self.swatch = QtWidgets.QPushButton("Choose colour…")
+        self.sample = QtWidgets.QPushButton("Sample on face")
+        self.sample.setCheckable(True)
+        form.addRow("Hue:", self.hue)
+        form.addRow("Tolerance:", self.tolerance)
+        form.addRow("Min. saturation:", self.min_saturation)
+        form.addRow(self.sample, self.swatch)
+        for spin in (self.hue, self.tolerance, self.min_saturation):
+            spin.valueChanged.connect(self._select_hue)
+        self.swatch.clicked.connect(self._choose_colour)
+        self.sample.toggled.connect(lambda on: self.tool_requested.emit("anchor" if on else "vertex"))
+        return page
+
+    def _sets_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(page)
+        self.set_a = QtWidgets.QComboBox()
+        self.set_b = QtWidgets.QComboBox()
+        self.set_a.setObjectName("setA")
+        self.set_b.setObjectName("setB")
+        form.addRow("Region A:", self.set_a)
+        form.addRow("Region B:", self.set_b)
+        grid = QtWidgets.QGridLayout()
+        self.set_buttons = {}
+        for k, (op, label) in enumerate((("union", "A ∪ B"), ("intersection", "A ∩ B"), ("difference", "A − B"),
+                                         ("symmetric_difference", "A △ B"), ("complement", "not A"))):
+            button = QtWidgets.QPushButton(label)
+            button.setObjectName(f"set_{op}")
+            button.clicked.connect(lambda checked=False, op=op: self._set_operation(op))
+            grid.addWidget(button, k // 3, k % 3)
+            self.set_buttons[op] = button
+        form.addRow(grid)
+        hint = QtWidgets.QLabel("“Selection” is the current selection; the result becomes the selection.")
+        hint.setWordWrap(True)
+        form.addRow(hint)
+        return page
+
+    def _brush_tab(self) -> QtWidgets.QWidget:
+        page = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(page)
+        self.brush_radius = _spin(0.1, 1000, 12, 1, 1, " mm")
+        self.brush_geodesic = QtWidgets.QCheckBox("Along the surface")
+        self.brush_falloff = QtWidgets.QComboBox()
+        self.brush_falloff.addItems(list(fc.selection.FALLOFFS))
+        self.rubber = QtWidgets.QPushButton("Rubber band (drag a rectangle)")
+        self.rubber.setCheckable(True)
+        form.addRow("Radius:", self.brush_radius)
+        form.addRow("", self.brush_geodesic)
+        form.addRow("Falloff:", self.brush_falloff)
+        form.addRow(self.rubber)
+        hint = QtWidgets.QLabel("Click on the face to brush; shift adds, ctrl removes. The rubber band "
+                                "selects the visible vertices in a rectangle.")
+        hint.setWordWrap(True)
+        form.addRow(hint)
+        self.rubber.toggled.connect(lambda on: self.tool_requested.emit("rubber" if on else "brush"))
+        return page
+
+    # model -> widgets ------------------------------------------------------------------------
+    def _on_actor_changed(self) -> None:
+        actor = self.document.actor
+        self._refresh_region_names()
+        if actor is None:
+            return
+        lo, hi = actor.bounds()
+        centre, half = (lo + hi) / 2, (hi - lo) / 4
+        with signals_blocked(*self.box_spins):
+            for axis in range(3):
+                self.box_spins[2 * axis].setValue(centre[axis] - half[axis])
+                self.box_spins[2 * axis + 1].setValue(centre[axis] + half[axis])
+        if self.tabs.currentIndex() == 1:
+            self.box_widget_requested.emit(self.box_bounds())
+
+    def _refresh_region_names(self) -> None:
+        actor = self.document.actor
+        names = ["Selection"] + (list(actor.regions) if actor is not None else [])
+        for combo in (self.set_a, self.set_b):
+            current = combo.currentText()
+            with signals_blocked(combo):
+                combo.clear()
+                combo.addItems(names)
+                if current in names:
+                    combo.setCurrentText(current)
+
+    def _on_selection_changed(self) -> None:
+        selection, actor = self.document.selection, self.document.actor
+        if selection is None or actor is None:
+            self.count.setText("nothing selected")
+        else:
+            soft = "" if selection.is_hard else " (soft)"
+            self.count.setText(f"{len(selection)} of {actor.n_vertices} vertices selected{soft}")
+
+    def _on_tab_changed(self, index: int) -> None:
+        tool = {0: "vertex", 1: "navigate", 2: "navigate", 3: "vertex", 4: "navigate", 5: "brush"}[index]
+        if index == 5 and self.rubber.isChecked():
+            tool = "rubber"
+        self.tool_requested.emit(tool)
+        self.box_widget_requested.emit(self.box_bounds() if index == 1 else None)
+
+    def activate(self) -> None:
+        """Re-emit the current tab's tool (when the panel gets focus back)."""
+        self._on_tab_changed(self.tabs.currentIndex())
+
+    # viewport -> selection --------------------------------------------------------------------
+    def on_vertex_picked(self, vertex: int, mode: str) -> None:
+        if self.tabs.currentIndex() == 3:  # the colour tab picks a colour, not a vertex
+            return
+        self._apply(lambda a, s: combine(s, fc.select_vertices(a, [vertex]), mode))
+
+    def on_point_picked(self, vertex: int, point, mode: str) -> None:
+        radius = self.brush_radius.value()
+        falloff = self.brush_falloff.currentText()
+        geodesic = self.brush_geodesic.isChecked()
+        center = vertex if geodesic else np.asarray(point)
+        self._apply(lambda a, s: combine(s, fc.select_sphere(a, center, radius, geodesic, falloff), mode))
+
+    def on_rectangle(self, vertices, mode: str) -> None:
+        self._apply(lambda a, s: combine(s, fc.select_vertices(a, np.asarray(vertices, dtype=np.int64)), mode))
+
+    def on_anchor_picked(self, vertex: int, point) -> None:
+        if self.pending_anchor is not None:
+            field, self.pending_anchor = self.pending_anchor, None
+            field.set_vertex(vertex)
+            self.tool_requested.emit("navigate")
+        elif self.sample.isChecked():
+            actor = self.document.actor
+            hsv = fc.selection.rgb_to_hsv(actor.colors[[vertex]])[0]
+            with signals_blocked(self.sample):
+                self.sample.setChecked(False)
+            self.hue.setValue(float(hsv[0]))
+            self.tool_requested.emit("vertex")
+
+    def on_box_widget_changed(self, bounds) -> None:
+        with signals_blocked(*self.box_spins):
+            for spin, value in zip(self.box_spins, bounds):
+                spin.setValue(float(value))
+        self._select_box()
+
+    # selections -------------------------------------------------------------------------------
+    def _apply(self, make, need_selection: bool = False) -> None:
+        actor = self.document.actor
+        if actor is None:
+            return
+        if need_selection and self.document.selection is None:
+            self.error.emit("select something first")
+            return
+        try:
+            self.document.set_selection(make(actor, self.document.selection))
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+
+    def _select_vertices(self) -> None:
+        spec = self.vertex_spec.text()
+        self._apply(lambda a, s: fc.select_vertices(a, spec))
+
+    def box_bounds(self) -> list[float]:
+        return [s.value() for s in self.box_spins]
+
+    def _on_box_spins(self) -> None:
+        self.box_widget_moved.emit(self.box_bounds())
+        self._select_box()
+
+    def _select_box(self) -> None:
+        bounds = self.box_bounds()
+        self._apply(lambda a, s: fc.select_box(a, *bounds))
+
+    def _select_circle(self) -> None:
+        if not self.circle_a.text() or not self.circle_b.text():
+            return
+        reference = [(0, 0, 1), (0, 1, 0), (1, 0, 0), (0, 0, -1)][self.reference.currentIndex()]
+        percent = (self.percent_lo.value() / 100.0, self.percent_hi.value() / 100.0)
+        angle = (self.angle_lo.value(), self.angle_hi.value())
+
+        def make(actor, selection):
+            return fc.select_circle(actor, self.circle_a.value(actor), self.circle_b.value(actor),
+                                    percent, angle, reference)
+        self._apply(make)
+
+    def _select_hue(self) -> None:
+        hue, tolerance, saturation = self.hue.value(), self.tolerance.value(), self.min_saturation.value()
+        self._apply(lambda a, s: fc.select_hue(a, hue, tolerance, saturation=(saturation, 1.0)))
+
+    def _choose_colour(self) -> None:
+        colour = QtWidgets.QColorDialog.getColor(QtGui.QColor.fromHsvF(self.hue.value() / 360.0, 0.7, 0.8), self,
+                                                 "Select by colour")
+        if colour.isValid():
+            self.hue.setValue(max(colour.hsvHueF(), 0.0) * 360.0)
+
+    def _request_anchor(self, field) -> None:
+        self.pending_anchor = field
+        self.tool_requested.emit("anchor" if field is not None else "navigate")
+
+    def _set_operation(self, op: str) -> None:
+        def region(actor, selection, name):
+            if name == "Selection":
+                if selection is None:
+                    raise fc.FaceError("the selection is empty")
+                return selection
+            return fc.select_region(actor, name)
+
+        a_name, b_name = self.set_a.currentText(), self.set_b.currentText()
+
+        def make(actor, selection):
+            a = region(actor, selection, a_name)
+            if op == "complement":
+                return ~a
+            operator = {"union": fc.Region.__or__, "intersection": fc.Region.__and__,
+                        "difference": fc.Region.__sub__, "symmetric_difference": fc.Region.__xor__}[op]
+            return operator(a, region(actor, selection, b_name))
+        self._apply(make)

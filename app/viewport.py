@@ -1,0 +1,328 @@
+"""The 3D viewport: a pyvistaqt QtInteractor showing the edited actor, with picking tools.
+
+The mesh is built once per actor (``pv.PolyData.from_regular_faces``); a dial step only
+writes the new points and normals into its arrays and renders. The selection is shown as a
+colour blend in the point-data colour array, also updated in place.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pyvista as pv
+import vtk
+from pyvistaqt import QtInteractor
+from PySide6 import QtCore, QtWidgets
+
+import facecore as fc
+from facecore.topology import face_incidence, vertex_normals
+
+HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
+CAMERAS = {"front": (0.0, 0.0), "three-quarter": (35.0, 10.0), "profile": (90.0, 0.0)}
+TOOLS = ("navigate", "vertex", "brush", "rubber", "anchor")
+
+
+class QtViewport(QtWidgets.QWidget):
+    """The face in 3D. Tools: navigate; vertex (click / shift-add / ctrl-remove); brush;
+    rubber (drag a rectangle over visible vertices); anchor (one pick for a tool's point)."""
+
+    vertex_picked = QtCore.Signal(int, str)          # vertex, mode: "replace" | "add" | "remove"
+    point_picked = QtCore.Signal(int, object, str)   # nearest vertex, (3,) surface point, mode
+    rectangle_selected = QtCore.Signal(object, str)  # (K,) visible vertices, mode
+    anchor_picked = QtCore.Signal(int, object)       # vertex, (3,) point
+    frame_rendered = QtCore.Signal(float)            # seconds the last render took
+    box_changed = QtCore.Signal(object)              # (6,) bounds of the box widget
+    plane_changed = QtCore.Signal(object, object)    # origin (3,), normal (3,)
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        layout = QtWidgets.QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        self.plotter = QtInteractor(self)
+        self.plotter.set_background("#30343b", top="#596273")
+        layout.addWidget(self.plotter.interactor)
+        self.actor: fc.Actor | None = None
+        self.mesh: pv.PolyData | None = None
+        self._mesh_actor = None
+        self._base_rgb = None
+        self._incidence = None
+        self._highlight = None
+        self.tool = "navigate"
+        self.show_landmarks = False
+        self.show_numbers = True
+        self._overlay_names: list[str] = []
+        self._press = None
+        self._last_render = 0.0
+        self.box_widget = None
+        self.plane_widget = None
+        self._picker = vtk.vtkCellPicker()
+        self._picker.SetTolerance(0.0005)
+        self._default_style = None
+        # pyvista registers release observers on its interactor style: the interactor swallows them
+        self.plotter.iren.add_observer("LeftButtonPressEvent", self._on_press)
+        self.plotter.iren.add_observer("LeftButtonReleaseEvent", self._on_release)
+        self.plotter.ren_win.AddObserver("StartEvent", self._on_render_start)
+        self.plotter.ren_win.AddObserver("EndEvent", self._on_render_end)
+        self.plotter.add_axes(interactive=False)
+
+    # showing an actor --------------------------------------------------------------------------
+    def show_actor(self, actor: fc.Actor | None, reset_camera: bool = True) -> None:
+        """Build the mesh for a new actor (topology changed), or clear the view."""
+        self.plotter.clear_actors()
+        self._overlay_names = []
+        self.actor = actor
+        self.mesh = None
+        if actor is None:
+            self.plotter.render()
+            return
+        points = np.array(actor.points)
+        self.mesh = pv.PolyData.from_regular_faces(points, np.asarray(actor.faces))
+        self._incidence = face_incidence(np.asarray(actor.faces), actor.n_vertices)
+        self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces, self._incidence)
+        self.mesh.point_data.active_normals_name = "Normals"
+        self._base_rgb = np.asarray(actor.colors) * 255.0
+        self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
+        self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
+                                                 specular=0.15, specular_power=12, reset_camera=False)
+        self._mesh_actor.prop.interpolation = "gouraud"  # smooth, with our own normals (no mesh copy)
+        self._highlight = None
+        if reset_camera:
+            self.set_camera("front")
+        self._refresh_overlays()
+        self.plotter.render()
+
+    def update_actor(self, actor: fc.Actor) -> None:
+        """Same topology, new points or regions: update in place."""
+        if self.actor is None or self.mesh is None or actor.n_vertices != self.actor.n_vertices \
+                or not np.array_equal(actor.faces, self.actor.faces):
+            self.show_actor(actor, reset_camera=self.actor is None)
+            return
+        self.actor = actor
+        self.set_points(actor.points)
+
+    def set_points(self, points) -> None:
+        """Write new (V, 3) points (and normals) into the mesh and render: one dial step."""
+        if self.mesh is None:
+            return
+        self.mesh.points[:] = points
+        self.mesh.point_data["Normals"][:] = vertex_normals(np.asarray(points), self.actor.faces, self._incidence)
+        self.mesh.GetPoints().Modified()
+        self.mesh.GetPointData().GetNormals().Modified()
+        self._refresh_overlays()
+        self.plotter.render()
+
+    def set_highlight(self, region: fc.Region | None) -> None:
+        """Blend the selection's weights into the colours (orange = fully selected)."""
+        if self.mesh is None:
+            return
+        rgb = self._base_rgb.copy()
+        if region is not None and len(region):
+            w = region.weights[:, None] * 0.75
+            rgb[region.indices] = rgb[region.indices] * (1 - w) + HIGHLIGHT * w
+        self.mesh.point_data["display"][:] = rgb.astype(np.uint8)
+        self.mesh.GetPointData().GetArray("display").Modified()
+        self._highlight = region
+        self._refresh_overlays()
+        self.plotter.render()
+
+    # display options ---------------------------------------------------------------------------
+    def set_camera(self, preset: str) -> None:
+        if preset == "reset" or preset not in CAMERAS:
+            preset = "front"
+        azimuth, elevation = CAMERAS[preset]
+        self.plotter.view_xy()
+        self.plotter.camera.azimuth = azimuth
+        self.plotter.camera.elevation = elevation
+        self.plotter.reset_camera()
+        self.plotter.camera.zoom(1.25)
+        self.plotter.render()
+
+    def set_wireframe(self, on: bool) -> None:
+        if self._mesh_actor is not None:
+            self._mesh_actor.prop.show_edges = on
+            self._mesh_actor.prop.edge_color = "#202020"
+            self.plotter.render()
+
+    def set_smooth(self, smooth: bool) -> None:
+        if self._mesh_actor is not None:
+            self._mesh_actor.prop.interpolation = "gouraud" if smooth else "flat"
+            self.plotter.render()
+
+    def set_show_landmarks(self, on: bool) -> None:
+        self.show_landmarks = on
+        self._refresh_overlays()
+        self.plotter.render()
+
+    def set_show_numbers(self, on: bool) -> None:
+        self.show_numbers = on
+        self._refresh_overlays()
+        self.plotter.render()
+
+    def _refresh_overlays(self) -> None:
+        for name in self._overlay_names:
+            self.plotter.remove_actor(name, render=False)
+        self._overlay_names = []
+        if self.actor is None or self.mesh is None:
+            return
+        points = self.mesh.points
+        if self.show_landmarks and self.actor.landmarks:
+            idx = np.array(list(self.actor.landmarks.values()))
+            self.plotter.add_point_labels(points[idx], list(self.actor.landmarks), name="landmarks",
+                                          point_size=8, font_size=10, point_color="#4fc3f7",
+                                          shape_opacity=0.4, render_points_as_spheres=True)
+            self._overlay_names.append("landmarks")
+        region = self._highlight
+        if self.show_numbers and region is not None and 0 < len(region) <= 40:
+            self.plotter.add_point_labels(points[region.indices], [str(i) for i in region.indices],
+                                          name="numbers", font_size=10, point_size=6, point_color="#ff8c00",
+                                          shape_opacity=0.3, always_visible=True)
+            self._overlay_names.append("numbers")
+
+    # tools -----------------------------------------------------------------------------------
+    def set_tool(self, tool: str) -> None:
+        if tool not in TOOLS:
+            raise ValueError(f"unknown viewport tool {tool!r}")
+        self.tool = tool
+        iren = self.plotter.iren.interactor
+        if tool == "rubber":
+            if self._default_style is None:
+                self._default_style = iren.GetInteractorStyle()
+            style = vtk.vtkInteractorStyleRubberBand2D()
+            style.AddObserver("SelectionChangedEvent", self._on_rubber_band)
+            iren.SetInteractorStyle(style)
+        elif self._default_style is not None:
+            iren.SetInteractorStyle(self._default_style)
+            self._default_style = None
+
+    def display_position(self, vertex: int) -> tuple[int, int]:
+        """Widget pixel coordinates (Qt, origin top-left) of a vertex: for tests and tooltips."""
+        renderer = self.plotter.renderer
+        renderer.SetWorldPoint(*self.mesh.points[vertex], 1.0)
+        renderer.WorldToDisplay()
+        x, y, _ = renderer.GetDisplayPoint()
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        height = self.plotter.ren_win.GetSize()[1]
+        return int(round(x / ratio)), int(round((height - y) / ratio))
+
+    def pick(self, x: int, y: int) -> tuple[int, np.ndarray] | None:
+        """The vertex nearest to the surface point under VTK display position (x, y), or None."""
+        if self.mesh is None:
+            return None
+        if not self._picker.Pick(x, y, 0, self.plotter.renderer) or self._picker.GetCellId() < 0:
+            return None
+        if self._picker.GetActor() is not self._mesh_actor:
+            return None
+        position = np.array(self._picker.GetPickPosition())
+        corners = np.asarray(self.actor.faces)[self._picker.GetCellId()]
+        nearest = corners[np.argmin(np.linalg.norm(self.mesh.points[corners] - position, axis=1))]
+        return int(nearest), position
+
+    def _modifier_mode(self) -> str:
+        iren = self.plotter.iren.interactor
+        if iren.GetControlKey():
+            return "remove"
+        if iren.GetShiftKey():
+            return "add"
+        return "replace"
+
+    def _on_press(self, *args):
+        self._press = self.plotter.iren.interactor.GetEventPosition()
+
+    def _on_release(self, *args):
+        if self._press is None or self.tool in ("navigate", "rubber"):
+            return
+        x, y = self.plotter.iren.interactor.GetEventPosition()
+        moved = abs(x - self._press[0]) + abs(y - self._press[1])
+        self._press = None
+        if moved > 4:  # a drag rotated the camera: not a pick
+            return
+        hit = self.pick(x, y)
+        if hit is None:
+            return
+        vertex, position = hit
+        mode = self._modifier_mode()
+        if self.tool == "vertex":
+            self.vertex_picked.emit(vertex, mode)
+        elif self.tool == "brush":
+            self.point_picked.emit(vertex, position, mode)
+        elif self.tool == "anchor":
+            self.anchor_picked.emit(vertex, position)
+
+    def _on_rubber_band(self, style, event):
+        start, end = style.GetStartPosition(), style.GetEndPosition()
+        self.rectangle_selected.emit(self.visible_vertices_in(start, end), self._modifier_mode())
+
+    def visible_vertices_in(self, start, end) -> np.ndarray:
+        """(K,) vertices inside the display rectangle and not hidden behind the surface."""
+        if self.mesh is None:
+            return np.zeros(0, dtype=np.int64)
+        x0, x1 = sorted((int(start[0]), int(end[0])))
+        y0, y1 = sorted((int(start[1]), int(end[1])))
+        cloud = pv.PolyData(self.mesh.points.copy())
+        cloud.point_data["vid"] = np.arange(self.mesh.n_points)
+        visible = vtk.vtkSelectVisiblePoints()
+        visible.SetInputData(cloud)
+        visible.SetRenderer(self.plotter.renderer)
+        visible.SelectionWindowOn()
+        visible.SetSelection(x0, x1, y0, y1)
+        visible.SetTolerance(0.002)
+        visible.Update()
+        out = pv.wrap(visible.GetOutput())
+        return np.asarray(out.point_data["vid"], dtype=np.int64) if out.n_points else np.zeros(0, dtype=np.int64)
+
+    # widgets ---------------------------------------------------------------------------------
+    def show_box_widget(self, bounds) -> None:
+        self.hide_box_widget()
+        self.box_widget = self.plotter.add_box_widget(
+            lambda box: self.box_changed.emit(np.array(box.bounds)), bounds=list(bounds),
+            rotation_enabled=False, color="#ff8c00", interaction_event="end")
+
+    def place_box_widget(self, bounds) -> None:
+        if self.box_widget is not None:
+            self.box_widget.PlaceWidget(list(bounds))
+            self.plotter.render()
+
+    def hide_box_widget(self) -> None:
+        if self.box_widget is not None:
+            self.plotter.clear_box_widgets()
+            self.box_widget = None
+
+    def show_plane_widget(self, origin, normal) -> None:
+        self.hide_plane_widget()
+        bounds = self.mesh.bounds if self.mesh is not None else None
+        self.plane_widget = self.plotter.add_plane_widget(
+            lambda n, o: self.plane_changed.emit(np.array(o), np.array(n)), normal=tuple(normal),
+            origin=tuple(origin), bounds=bounds, color="#4fc3f7", interaction_event="end", tubing=False)
+
+    def place_plane_widget(self, origin, normal) -> None:
+        if self.plane_widget is not None:
+            self.plane_widget.SetOrigin(*origin)
+            self.plane_widget.SetNormal(*normal)
+            self.plotter.render()
+
+    def hide_plane_widget(self) -> None:
+        if self.plane_widget is not None:
+            self.plotter.clear_plane_widgets()
+            self.plane_widget = None
+
+    def show_marker(self, name: str, point, color: str = "#4fc3f7") -> None:
+        """A small sphere at a picked anchor (A, B, reference, centre)."""
+        size = 0.012 * (self.mesh.length if self.mesh is not None else 100.0)
+        self.plotter.add_mesh(pv.Sphere(radius=size, center=tuple(point)), color=color, name=f"marker-{name}",
+                              reset_camera=False, pickable=False)
+
+    def hide_marker(self, name: str) -> None:
+        self.plotter.remove_actor(f"marker-{name}")
+
+    # frame timing --------------------------------------------------------------------------
+    def _on_render_start(self, *args):
+        self._render_started = time.perf_counter()
+
+    def _on_render_end(self, *args):
+        started = getattr(self, "_render_started", None)
+        if started is not None:
+            self.frame_rendered.emit(time.perf_counter() - started)
+
+    def close(self) -> bool:
+        self.plotter.close()
+        return super().close()

@@ -1,0 +1,136 @@
+"""Small reusable widgets: a dial with its value, and helpers for blocking signals."""
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+from PySide6 import QtCore, QtWidgets
+
+
+@contextmanager
+def signals_blocked(*widgets):
+    """Update widgets from the model without their signals writing back (no loops)."""
+    previous = [w.blockSignals(True) for w in widgets]
+    try:
+        yield
+    finally:
+        for w, was in zip(widgets, previous):
+            w.blockSignals(was)
+
+
+class QtDialSpin(QtWidgets.QWidget):
+    """A QDial with its numeric value in an editable spin box beside it.
+
+    ``previewed(value)`` while the dial turns or the spin box steps; ``committed(value)`` when
+    the dial is released or a typed value is confirmed: one gesture, one undo step.
+    """
+
+    previewed = QtCore.Signal(float)
+    committed = QtCore.Signal(float)
+
+    STEPS = 1000
+
+    def __init__(self, label: str, low: float, high: float, value: float = 0.0, decimals: int = 2,
+                 suffix: str = "", parent=None):
+        super().__init__(parent)
+        self.low, self.high = float(low), float(high)
+        self.label = QtWidgets.QLabel(label)
+        self.label.setAlignment(QtCore.Qt.AlignHCenter)
+        self.dial = QtWidgets.QDial()
+        self.dial.setRange(0, self.STEPS)
+        self.dial.setNotchesVisible(True)
+        self.dial.setWrapping(False)
+        self.dial.setFixedSize(64, 64)
+        self.spin = QtWidgets.QDoubleSpinBox()
+        self.spin.setRange(self.low, self.high)
+        self.spin.setDecimals(decimals)
+        self.spin.setSingleStep((self.high - self.low) / 100.0)
+        self.spin.setSuffix(suffix)
+        self.spin.setKeyboardTracking(False)
+        self.spin.setAccelerated(True)
+        layout = QtWidgets.QVBoxLayout(self)
+        layout.setContentsMargins(2, 2, 2, 2)
+        layout.setSpacing(2)
+        layout.addWidget(self.label)
+        layout.addWidget(self.dial, 0, QtCore.Qt.AlignHCenter)
+        layout.addWidget(self.spin)
+        self.setValue(value)
+        self.dial.valueChanged.connect(self._on_dial_changed)
+        self.dial.sliderReleased.connect(self._on_dial_released)
+        self.spin.valueChanged.connect(self._on_spin_changed)
+
+    def value(self) -> float:
+        return float(self.spin.value())
+
+    def setValue(self, value: float) -> None:
+        with signals_blocked(self.dial, self.spin):
+            self.spin.setValue(value)
+            self.dial.setValue(self._to_dial(value))
+
+    def _to_dial(self, value: float) -> int:
+        span = self.high - self.low
+        return int(round((value - self.low) / span * self.STEPS)) if span > 0 else 0
+
+    def _from_dial(self, position: int) -> float:
+        return self.low + (self.high - self.low) * position / self.STEPS
+
+    def _on_dial_changed(self, position: int) -> None:
+        value = self._from_dial(position)
+        with signals_blocked(self.spin):
+            self.spin.setValue(value)
+        if self.dial.isSliderDown():
+            self.previewed.emit(self.value())
+        else:  # wheel, keyboard or a click on the dial's rim: a whole gesture at once
+            self.committed.emit(self.value())
+
+    def _on_dial_released(self) -> None:
+        self.committed.emit(self.value())
+
+    def _on_spin_changed(self, value: float) -> None:
+        with signals_blocked(self.dial):
+            self.dial.setValue(self._to_dial(value))
+        self.committed.emit(value)
+
+
+class QtAnchorField(QtWidgets.QWidget):
+    """A point for a transform or a selection: a vertex number, a landmark name or x,y,z,
+    typed or picked on the face (``pick_requested`` asks the viewport for one pick)."""
+
+    changed = QtCore.Signal()
+    pick_requested = QtCore.Signal(object)  # self
+
+    def __init__(self, label: str, placeholder: str = "vertex, landmark or x,y,z", parent=None):
+        super().__init__(parent)
+        self.label = QtWidgets.QLabel(label)
+        self.label.setMinimumWidth(70)
+        self.edit = QtWidgets.QLineEdit()
+        self.edit.setPlaceholderText(placeholder)
+        self.button = QtWidgets.QToolButton()
+        self.button.setText("Pick")
+        self.button.setToolTip(f"Pick {label.rstrip(':')} on the face")
+        self.button.setCheckable(True)
+        layout = QtWidgets.QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.label)
+        layout.addWidget(self.edit, 1)
+        layout.addWidget(self.button)
+        self.edit.editingFinished.connect(self.changed)
+        self.button.clicked.connect(lambda on: self.pick_requested.emit(self if on else None))
+
+    def text(self) -> str:
+        return self.edit.text().strip()
+
+    def set_vertex(self, vertex: int) -> None:
+        with signals_blocked(self.edit):
+            self.edit.setText(str(int(vertex)))
+        self.button.setChecked(False)
+        self.changed.emit()
+
+    def setText(self, text: str) -> None:
+        with signals_blocked(self.edit):
+            self.edit.setText(text)
+
+    def value(self, actor):
+        """The anchor as facecore takes it: vertex index, or a 3D point (FaceError if unreadable)."""
+        from facecore.selection import parse_anchor
+
+        return parse_anchor(self.text(), actor)

@@ -1,0 +1,32 @@
+"""Fixtures for driving the real main window (pytest-qt). The viewport needs OpenGL: these
+tests run under a virtual X display (the README's test command starts Xvfb)."""
+from __future__ import annotations
+
+import os
+
+import pytest
+
+if not os.environ.get("DISPLAY") and os.environ.get("QT_QPA_PLATFORM") != "offscreen":
+    pytest.skip("the viewport needs a display: run under xvfb-run (make test does)", allow_module_level=True)
+
+
+@pytest.fixture(autouse=True)
+def isolated_settings(tmp_path, monkeypatch):
+    monkeypatch.setenv("HUMANFACTORY_SETTINGS", str(tmp_path / "settings.ini"))
+
+
+@pytest.fixture
+def window(qtbot, monkeypatch):
+    from PySide6 import QtWidgets
+
+    from app.mainwindow import QtMainWindow
+
+    win = QtMainWindow()  # closed below, not by qtbot: its close may ask about unsaved changes
+    win.new_project()
+    win.show()
+    qtbot.waitExposed(win)
+    yield win
+    monkeypatch.setattr(win, "ask_save_changes", lambda: QtWidgets.QMessageBox.Discard)
+    assert win.close()
+    assert win.viewport.plotter._closed, "the VTK interactor outlived the window"
+    win.deleteLater()
