@@ -17,10 +17,9 @@ DEBIAN_PACKAGES := xvfb xauth libgl1 libegl1 libgl1-mesa-dri libglx-mesa0 libosm
 .PHONY: run test benchmark system-packages venv screenshot clean
 
 run: system-packages venv
-	$(PY) -m facecore info builtin:ada
-	$(PY) -m facecore transform builtin:ada guided_translation --region nose --a 0,0,0 --b 0,0,4 --percent 1 \
-		--symmetric -o ada-longer-nose.hfp
-	$(PY) -m facecore info ada-longer-nose.hfp
+	@if [ -n "$$DISPLAY" ] || [ -n "$$WAYLAND_DISPLAY" ]; then $(PY) -m app; \
+	else echo "no display here: the editor runs on a virtual screen (use 'make screenshot' to see it)"; \
+		xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m app; fi
 
 test: system-packages venv
 	xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m pytest

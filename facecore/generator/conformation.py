@@ -53,8 +53,8 @@ class Conformation:
                     raise FaceError(f"{f.name} must be an RGB triple in [0, 1], got {value!r}")
                 object.__setattr__(self, f.name, tuple(float(c) for c in value))
             elif f.name == "vertices":
-                if not isinstance(value, int) or not 1500 <= value <= 400_000:
-                    raise FaceError(f"vertices must be a whole number in [1500, 400000], got {value!r}")
+                if not isinstance(value, int) or not 1500 <= value <= 2_000_000:
+                    raise FaceError(f"vertices must be a whole number in [1500, 2000000], got {value!r}")
             else:
                 if not isinstance(value, (int, float)) or isinstance(value, bool) or value != value:
                     raise FaceError(f"{f.name} must be a number, got {value!r}")
