@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import facecore as fc
-from conftest import grid_actor, shared_face
+from facehelpers import grid_actor, shared_face
 
 
 @pytest.mark.parametrize("relative, vertices", [

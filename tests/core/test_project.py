@@ -62,7 +62,7 @@ def test_save_into_missing_folder(tmp_path, edited_project):
 
 @pytest.fixture(scope="module")
 def small_bytes():
-    from conftest import grid_actor
+    from facehelpers import grid_actor
 
     return proj.project_bytes(fc.Project([grid_actor()]))
 

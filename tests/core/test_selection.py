@@ -4,7 +4,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import facecore as fc
-from conftest import grid_actor
+from facehelpers import grid_actor
 
 
 def line_actor(points, colors=None):
