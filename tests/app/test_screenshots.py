@@ -14,7 +14,8 @@ import facecore as fc
 def image_array(path) -> np.ndarray:
     image = QtGui.QImage(str(path)).convertToFormat(QtGui.QImage.Format_RGB888)
     width, height = image.width(), image.height()
-    buffer = np.frombuffer(image.constBits(), dtype=np.uint8, count=image.sizeInBytes())
+    bits = image.constBits()  # a view into ``image``: copy before the image goes away
+    buffer = np.frombuffer(bits, dtype=np.uint8, count=image.sizeInBytes()).copy()
     return buffer.reshape(height, image.bytesPerLine())[:, : width * 3].reshape(height, width, 3)
 
 
