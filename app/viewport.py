@@ -10,8 +10,9 @@ import time
 
 import numpy as np
 import pyvista as pv
-import vtk
 from pyvistaqt import QtInteractor
+from vtkmodules.vtkInteractionStyle import vtkInteractorStyleRubberBand2D
+from vtkmodules.vtkRenderingCore import vtkCellPicker, vtkSelectVisiblePoints
 from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
@@ -55,7 +56,7 @@ class QtViewport(QtWidgets.QWidget):
         self._last_render = 0.0
         self.box_widget = None
         self.plane_widget = None
-        self._picker = vtk.vtkCellPicker()
+        self._picker = vtkCellPicker()
         self._picker.SetTolerance(0.0005)
         self._default_style = None
         # pyvista registers release observers on its interactor style: the interactor swallows them
@@ -187,7 +188,7 @@ class QtViewport(QtWidgets.QWidget):
         if tool == "rubber":
             if self._default_style is None:
                 self._default_style = iren.GetInteractorStyle()
-            style = vtk.vtkInteractorStyleRubberBand2D()
+            style = vtkInteractorStyleRubberBand2D()
             style.AddObserver("SelectionChangedEvent", self._on_rubber_band)
             iren.SetInteractorStyle(style)
         elif self._default_style is not None:
@@ -260,7 +261,7 @@ class QtViewport(QtWidgets.QWidget):
         y0, y1 = sorted((int(start[1]), int(end[1])))
         cloud = pv.PolyData(self.mesh.points.copy())
         cloud.point_data["vid"] = np.arange(self.mesh.n_points)
-        visible = vtk.vtkSelectVisiblePoints()
+        visible = vtkSelectVisiblePoints()
         visible.SetInputData(cloud)
         visible.SetRenderer(self.plotter.renderer)
         visible.SelectionWindowOn()

@@ -21,6 +21,12 @@ def combine(current: fc.Region | None, region: fc.Region, mode: str) -> fc.Regio
     return current | region if mode == "add" else current - region
 
 
+def _hint(text: str) -> QtWidgets.QLabel:
+    label = QtWidgets.QLabel(text)
+    label.setWordWrap(True)
+    return label
+
+
 def _spin(low, high, value, decimals=2, step=1.0, suffix=""):
     spin = QtWidgets.QDoubleSpinBox()
     spin.setRange(low, high)
@@ -87,9 +93,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         self.vertex_select.clicked.connect(self._select_vertices)
         form.addRow("Numbers:", self.vertex_spec)
         form.addRow("", self.vertex_select)
-        hint = QtWidgets.QLabel("Click a vertex on the face to pick it; shift-click adds, ctrl-click removes.")
-        hint.setWordWrap(True)
-        form.addRow(hint)
+        form.addRow(_hint("Click a vertex on the face to pick it; shift-click adds, ctrl-click removes."))
         return page
 
     def _box_tab(self) -> QtWidgets.QWidget:
@@ -107,9 +111,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
             self.box_spins += [lo, hi]
             lo.valueChanged.connect(self._on_box_spins)
             hi.valueChanged.connect(self._on_box_spins)
-        hint = QtWidgets.QLabel("Drag the box's faces in the viewport, or type the six thresholds.")
-        hint.setWordWrap(True)
-        grid.addWidget(hint, 3, 0, 1, 4)
+        grid.addWidget(_hint("Drag the box's faces in the viewport, or type the six thresholds."), 3, 0, 1, 4)
         grid.setRowStretch(4, 1)
         return page
 
@@ -181,9 +183,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
             grid.addWidget(button, k // 3, k % 3)
             self.set_buttons[op] = button
         form.addRow(grid)
-        hint = QtWidgets.QLabel("“Selection” is the current selection; the result becomes the selection.")
-        hint.setWordWrap(True)
-        form.addRow(hint)
+        form.addRow(_hint("“Selection” is the current selection; the result becomes the selection."))
         return page
 
     def _brush_tab(self) -> QtWidgets.QWidget:
@@ -199,10 +199,8 @@ class QtSelectionPanel(QtWidgets.QWidget):
         form.addRow("", self.brush_geodesic)
         form.addRow("Falloff:", self.brush_falloff)
         form.addRow(self.rubber)
-        hint = QtWidgets.QLabel("Click on the face to brush; shift adds, ctrl removes. The rubber band "
-                                "selects the visible vertices in a rectangle.")
-        hint.setWordWrap(True)
-        form.addRow(hint)
+        form.addRow(_hint("Click on the face to brush; shift adds, ctrl removes. The rubber band "
+                                "selects the visible vertices in a rectangle."))
         self.rubber.toggled.connect(lambda on: self.tool_requested.emit("rubber" if on else "brush"))
         return page
 
