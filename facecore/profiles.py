@@ -1,0 +1,215 @@
+"""Profiles: the polylines where planes cut a face (design, grid generation, step 1).
+
+An edge (v1, v2) crosses plane (O, N) when d1 and d2 = (v - O).N have different signs; the
+crossing point is I = v1 + t (v2 - v1) with t = d1 / (d1 - d2) (the design's printed ratio is
+wrong; this is the correct one). A vertex exactly on the plane counts as being on its positive
+side, so it yields exactly one point, never two or none. The crossing points are chained
+through the mesh's triangles (each crossed triangle links its two crossed edges), not sorted
+by angle, so concave profiles come out right.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse import csgraph
+
+from . import _validate as v
+from .actor import Actor, derived
+from .errors import FaceError
+from .planes import Plane
+from .regions import Region
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Where one plane cuts the face: ordered pieces, from the end nearest the start point.
+
+    pieces : tuple of (k_i, 3) float arrays, the polylines in order along the profile
+    edges : tuple of (k_i, 2) int arrays, the mesh edge each point lies on
+    t : tuple of (k_i,) float arrays, the point's position along its edge
+    closed : bool, whether a closing segment joins the last point to the first
+    """
+
+    plane: Plane
+    pieces: tuple
+    edges: tuple
+    t: tuple
+    closed: bool
+
+    @property
+    def points(self) -> np.ndarray:
+        """(K, 3) every point, piece after piece."""
+        return np.vstack(self.pieces) if self.pieces else np.zeros((0, 3))
+
+    @property
+    def length(self) -> float:
+        """Arc length, without the gaps between pieces (holes), with the closing segment."""
+        total = sum(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) for p in self.pieces)
+        if self.closed and self.pieces:
+            total += float(np.linalg.norm(self.pieces[-1][-1] - self.pieces[0][0]))
+        return total
+
+
+def _topology(actor: Actor, region: Region | None):
+    """Edges (E, 2) and each usable triangle's three edge ids (F', 3), cached per actor."""
+    key = ("profile_topology", None if region is None else region.indices.tobytes())
+
+    def compute():
+        faces = np.asarray(actor.faces)
+        if region is not None:
+            inside = region.mask()
+            faces = faces[inside[faces].all(axis=1)]
+        corners = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+        corners = np.sort(corners, axis=1)
+        edges, inverse = np.unique(corners, axis=0, return_inverse=True)
+        face_edges = inverse.reshape(3, -1).T
+        return edges, face_edges
+
+    return derived(actor, key, compute)
+
+
+def _chains(n_nodes: int, links: np.ndarray) -> list[tuple[np.ndarray, bool]]:
+    """Order the nodes of a graph of degree <= 2 into chains: [(nodes in order, is_cycle)]."""
+    graph = sparse.csr_matrix((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n_nodes, n_nodes))
+    graph = ((graph + graph.T) > 0).astype(np.int8)
+    degree = np.asarray(graph.sum(axis=1)).ravel()
+    count, label = csgraph.connected_components(graph, directed=False)
+    chains = []
+    order = np.argsort(label, kind="stable")
+    bounds = np.searchsorted(label[order], np.arange(count + 1))
+    for c in range(count):
+        members = order[bounds[c]:bounds[c + 1]]
+        ends = members[degree[members] == 1]
+        first = int(ends[0]) if len(ends) else int(members[0])
+        walk = csgraph.depth_first_order(graph, first, directed=False, return_predecessors=False)
+        chains.append((walk, len(ends) == 0 and len(members) > 2))
+    return chains
+
+
+def _dedupe(points, edges, t):
+    """Drop consecutive repeats (a vertex on the plane is reached through several edges)."""
+    if len(points) < 2:
+        return points, edges, t
+    keep = np.r_[True, np.any(np.diff(points, axis=0) != 0, axis=1)]
+    return points[keep], edges[keep], t[keep]
+
+
+def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> list[tuple]:
+    """The unordered pieces where one plane cuts the mesh: [(points, edges, t, is_cycle)]."""
+    edges, face_edges = _topology(actor, region)
+    p = actor.points
+    d = plane.distances(p)
+    positive = d >= 0
+    crossed = positive[edges[:, 0]] != positive[edges[:, 1]]
+    crossed_ids = np.flatnonzero(crossed)
+    if not len(crossed_ids):
+        return []
+    node = np.full(len(edges), -1)
+    node[crossed_ids] = np.arange(len(crossed_ids))
+    hit = crossed[face_edges]
+    tri = face_edges[hit.sum(axis=1) == 2]
+    pick = np.argsort(~crossed[tri], axis=1, kind="stable")[:, :2]
+    links = node[np.take_along_axis(tri, pick, axis=1)]
+    e = edges[crossed_ids]
+    d0, d1 = d[e[:, 0]], d[e[:, 1]]
+    t = d0 / (d0 - d1)
+    points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
+    pieces = []
+    for chain, cycle in _chains(len(crossed_ids), links):
+        pts, es, ts = _dedupe(points[chain], e[chain], t[chain])
+        if cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+            pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+        pieces.append((pts, es, ts, cycle))
+    return pieces
+
+
+def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tuple[list[tuple], bool]:
+    """Order and orient the pieces of one profile; returns (pieces, is_ring).
+
+    Angles are measured about the plane's normal around the centroid of the cut, with angle 0
+    towards the start point. A ring (a closed loop, or pieces that together go most of the way
+    round, e.g. a head cut through its eye holes) runs counter-clockwise about the normal from
+    its point nearest the start, so that neighbouring profiles run the same way. An arc (an
+    open face mask) runs from its end nearest the start.
+    """
+    allpts = np.vstack([p[0] for p in pieces])
+    centre = allpts.mean(axis=0)
+    u = (start - centre) - ((start - centre) @ normal) * normal
+    if np.linalg.norm(u) < 1e-12:
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
+    u /= np.linalg.norm(u)
+    w = np.cross(normal, u)
+    oriented, turn = [], 0.0
+    for pts, es, ts, cycle in pieces:
+        angle = np.unwrap(np.arctan2((pts - centre) @ w, (pts - centre) @ u))
+        if len(pts) > 1 and angle[-1] < angle[0]:
+            pts, es, ts, angle = pts[::-1], es[::-1], ts[::-1], angle[::-1]
+        turn += (angle[-1] - angle[0]) if len(pts) > 1 else 0.0
+        oriented.append((pts, es, ts, cycle, angle[0] % (2 * np.pi)))
+    ring = any(p[3] for p in oriented) or turn > 0.85 * 2 * np.pi
+    oriented.sort(key=lambda p: p[4])
+    ordered = [p[:4] for p in oriented]
+    if ring:
+        # start at the point nearest the start point, splitting its piece there
+        k = int(np.argmin([np.linalg.norm(p[0] - start, axis=1).min() for p in ordered]))
+        pts, es, ts, cycle = ordered[k]
+        q = int(np.argmin(np.linalg.norm(pts - start, axis=1)))
+        if cycle:
+            ordered[k] = (np.roll(pts, -q, axis=0), np.roll(es, -q, axis=0), np.roll(ts, -q), cycle)
+            ordered = ordered[k:] + ordered[:k]
+        else:
+            head, tail = (pts[q:], es[q:], ts[q:], False), (pts[:q], es[:q], ts[:q], False)
+            ordered = [head] + ordered[k + 1:] + ordered[:k] + ([tail] if q > 0 else [])
+    else:
+        first, last = ordered[0][0][0], ordered[-1][0][-1]
+        if np.linalg.norm(last - start) < np.linalg.norm(first - start):
+            ordered = [(p[::-1], e[::-1], t[::-1], c) for p, e, t, c in ordered[::-1]]
+    return ordered, ring
+
+
+def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]:
+    """One Profile per plane (design step 1).
+
+    actor : Actor;  planes : list of Plane;  start : (3,) point or vertex index, the designer's
+    start point A: each profile starts at its end nearest to it.
+    threshold : when the first and last points are farther apart than this, the profile is
+    open; closer, it is closed. None: closed exactly when the cut is one closed loop.
+    region : Region or region name: slice only the triangles inside it (e.g. "skin", without
+    the eyeballs).
+    """
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    planes = list(planes) if not isinstance(planes, Plane) else [planes]
+    if not planes:
+        raise FaceError("planes is empty: give at least one Plane")
+    for k, plane in enumerate(planes):
+        if not isinstance(plane, Plane):
+            raise FaceError(f"planes[{k}] must be a Plane, got {type(plane).__name__}")
+    a = v.vertex_or_point(start, actor.points, "start")
+    if threshold is not None:
+        threshold = v.number(threshold, "threshold", 0.0)
+    if isinstance(region, str):
+        if region not in actor.regions:
+            raise FaceError(f"actor {actor.name!r} has no region {region!r}")
+        region = actor.regions[region]
+    extent = float(np.linalg.norm(np.ptp(actor.points, axis=0)))
+    result = []
+    for k, plane in enumerate(planes):
+        pieces = plane_pieces(actor, plane, region)
+        if not pieces:
+            raise FaceError(f"plane {k} (origin {np.round(plane.origin, 3).tolist()}, normal "
+                            f"{np.round(plane.normal, 3).tolist()}) misses the face")
+        nearest = min(float(np.linalg.norm(pts - a, axis=1).min()) for pts, _, _, _ in pieces)
+        if nearest > extent:
+            raise FaceError(f"start point {a.tolist()} is far from profile {k}: {nearest:.3g} away, "
+                            f"more than the face's size {extent:.3g}")
+        ordered, ring = _arrange(pieces, np.asarray(plane.normal), a)
+        if threshold is None:
+            closed = ring
+        else:
+            closed = float(np.linalg.norm(ordered[-1][0][-1] - ordered[0][0][0])) <= threshold
+        result.append(Profile(plane, tuple(o[0] for o in ordered), tuple(o[1] for o in ordered),
+                              tuple(o[2] for o in ordered), bool(closed)))
+    return result
