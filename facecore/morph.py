@@ -61,7 +61,7 @@ def inbetween(grid_a: Grid, grid_b: Grid, t: float) -> Grid:
         raise FaceError("inbetween needs two Grids")
     t = v.number(t, "t", -CARICATURE_LIMIT, 1.0 + CARICATURE_LIMIT)
     va, wb, (rows_a, _, cols_a, _) = corresponding_points(grid_a, grid_b)
-    points = va + t * (wb - va)
+    points = wb.copy() if t == 1.0 else va + t * (wb - va)  # exact at both ends
     structure = grid_a if grid_a.shape == points.shape[:2] else None
     if structure is not None:
         return structure.with_points(points)
@@ -69,3 +69,218 @@ def inbetween(grid_a: Grid, grid_b: Grid, t: float) -> Grid:
     colors = None if grid_a.colors is None else grid_a.colors[rows_a][:, cols_a]
     regions = {k: w[rows_a][:, cols_a] for k, w in grid_a.region_weights.items()}
     return Grid(points, piece, colors=colors, region_weights=regions)
+
+
+# -- bands, morphs and composition ----------------------------------------------------------
+BANDS = ("forehead", "brows", "eyes", "nose", "upper_lip", "chin", "neck")
+
+
+def band_levels(actor) -> np.ndarray:
+    """(6,) the heights of the borders between the 7 bands, top to bottom: brows, the eyes
+    (eye corners lie on it), mid-nose, the nose tip, the mouth (its corners lie on it), the
+    chin's lowest point. From landmarks, or estimated for a face without them."""
+    from .landmarks import key_levels
+
+    k = key_levels(actor)
+    eye, nose = k["eye"], k["nose"]
+    levels = np.array([eye + 0.45 * (eye - nose), eye, 0.5 * (eye + nose), nose, k["mouth"], k["menton"]])
+    if not np.all(np.diff(levels) < 0):
+        raise FaceError(f"actor {actor.name!r}: its landmark heights are not in face order "
+                        f"(brows, eyes, nose, mouth, chin): {np.round(levels, 3).tolist()}")
+    return levels
+
+
+def face_bands(actor, levels=None) -> dict:
+    """The 7 bands of a face (forehead ... neck) as Regions cut by horizontal planes at
+    ``levels`` ((6,) heights, top to bottom; default ``band_levels``)."""
+    from .regions import Region
+
+    levels = band_levels(actor) if levels is None else np.asarray(levels, dtype=float)
+    if levels.shape != (6,) or not np.all(np.diff(levels) < 0):
+        raise FaceError(f"levels must be 6 heights from top to bottom, got {np.asarray(levels).tolist()}")
+    y = actor.points[:, 1]
+    band = np.searchsorted(-levels, -y, side="left")  # 0 above the first level ... 6 below the last
+    return {name: Region.from_mask(band == k, {"method": "band", "band": name}) for k, name in enumerate(BANDS)}
+
+
+def band_planes(actor, levels: np.ndarray, counts: np.ndarray):
+    """Horizontal planes, ``counts[k]`` in band k; each band's lower border is a plane shared
+    with the next band (so the bands stitch without cracks); the two extremes are excluded."""
+    from .planes import Plane
+
+    top, bottom = float(actor.points[:, 1].max()), float(actor.points[:, 1].min())
+    borders = np.r_[top, levels, bottom]
+    heights, rows = [], []
+    for k in range(7):
+        hi, lo, n = borders[k], borders[k + 1], int(counts[k])
+        steps = np.arange(1, n + 1) / (n + 1 if k == 6 else n)
+        heights.append(hi - (hi - lo) * steps)
+        rows.append(np.full(n, k))
+    y = np.concatenate(heights)
+    return [Plane((0.0, float(h), 0.0), (0.0, 1.0, 0.0)) for h in y], np.concatenate(rows)
+
+
+class Morph:
+    """Everything needed to inbetween actor A and actor B, computed once.
+
+    Both faces are cut by horizontal planes placed band by band at each face's own landmark
+    heights (so mouth rows meet mouth rows), resampled with ``spacing`` into ``m`` points, and
+    B is normalised into A's frame (nose tips aligned, scaled by the nasion-to-chin height).
+    ``at(t)`` blends the grids and undoes the normalisation progressively, so at(0) is A's
+    grid and at(1) is B's grid in B's own frame.
+    """
+
+    def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
+                 region="skin"):
+        from .actor import Actor
+        from .grid import generate_grid
+        from .landmarks import key_levels
+
+        for name, actor in (("actor_a", actor_a), ("actor_b", actor_b)):
+            if not isinstance(actor, Actor):
+                raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
+        if isinstance(planes, bool) or not isinstance(planes, (int, np.integer)) or planes < 14:
+            raise FaceError(f"planes must be a whole number >= 14 (two per band), got {planes!r}")
+        self.actor_a, self.actor_b = actor_a, actor_b
+        self.params = {"planes": int(planes), "m": int(m), "spacing": spacing, "region": region}
+        levels_a, levels_b = band_levels(actor_a), band_levels(actor_b)
+        borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
+        counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
+        self.band_of_row = None
+        grids = []
+        for actor, levels in ((actor_a, levels_a), (actor_b, levels_b)):
+            cut, rows = band_planes(actor, levels, counts)
+            use = region if isinstance(region, str) and region in actor.regions else None
+            lo, hi = actor.bounds()
+            start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
+            grids.append(generate_grid(actor, cut, m, start, spacing=spacing, region=use))
+            self.band_of_row = rows
+        self.grid_a, self.grid_b = grids
+        ka, kb = key_levels(actor_a), key_levels(actor_b)
+        tip_a = actor_a.points[actor_a.landmarks["nose_tip"]] if "nose_tip" in actor_a.landmarks else None
+        tip_b = actor_b.points[actor_b.landmarks["nose_tip"]] if "nose_tip" in actor_b.landmarks else None
+        from .landmarks import estimate_landmarks
+
+        if tip_a is None:
+            tip_a = actor_a.points[estimate_landmarks(actor_a)["nose_tip"]]
+        if tip_b is None:
+            tip_b = actor_b.points[estimate_landmarks(actor_b)["nose_tip"]]
+        self.scale = (ka["nasion"] - ka["menton"]) / (kb["nasion"] - kb["menton"])
+        self.tip_a, self.tip_b = np.asarray(tip_a, float), np.asarray(tip_b, float)
+        self._v = self.grid_a.points
+        self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
+        self._delta = self._w - self._v
+        both = Grid(self._v, self.grid_a.piece * 100_000 + self.grid_b.piece)
+        faces = both.triangles("quad")
+        faces.setflags(write=False)
+        self._faces = faces
+        self._colors_a = np.clip(self.grid_a.colors.reshape(-1, 3), 0, 1)
+        self._colors_b = np.clip(self.grid_b.colors.reshape(-1, 3), 0, 1)
+        self._regions = self._grid_regions()
+        flat = self._v.reshape(-1, 3)
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(flat)
+        self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
+                           if use_region_contains(actor_a, region, i)}
+        self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
+
+    def _grid_regions(self) -> dict:
+        from .regions import Region
+
+        n, m = self.grid_a.shape
+        out = {}
+        for k, name in enumerate(BANDS):
+            mask = np.repeat(self.band_of_row == k, m)
+            if mask.any():
+                out[name] = Region.from_mask(mask, {"method": "region", "name": name})
+        for name, w in self.grid_a.region_weights.items():
+            mask = w.reshape(-1) >= 0.5
+            if mask.any() and name not in out:
+                out[name] = Region.from_mask(mask, {"method": "region", "name": name})
+        return out
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.grid_a.shape
+
+    def t_field(self, t: float, weights: dict | None = None, feather: float = 2.0) -> np.ndarray:
+        """(n, m) the t of every grid point: ``t``, with each named part's own t blended in
+        over a Gaussian feather of ``feather`` grid cells (composition by parts)."""
+        from scipy.ndimage import gaussian_filter
+
+        n, m = self.shape
+        field = np.full((n, m), float(t))
+        for name, part_t in (weights or {}).items():
+            if name not in self._regions:
+                raise FaceError(f"no band or region {name!r}; the parts are: {', '.join(self._regions)}")
+            part_t = v.number(part_t, f"weights[{name!r}]", -CARICATURE_LIMIT, 1 + CARICATURE_LIMIT)
+            mask = self._regions[name].mask().reshape(n, m).astype(float)
+            if feather > 0:
+                mask = gaussian_filter(mask, sigma=feather, mode=("nearest", "wrap" if self.ring else "nearest"))
+            field += mask * (part_t - field)
+        return field
+
+    def points_at(self, t: float, weights: dict | None = None, feather: float = 2.0) -> np.ndarray:
+        """(n*m, 3) the inbetween points: u = v + t (w - v), then A's frame eased to B's."""
+        t = v.number(t, "t", -CARICATURE_LIMIT, 1 + CARICATURE_LIMIT)
+        if weights:
+            field = self.t_field(t, weights, feather)[..., None]
+            blended = self._v + field * self._delta
+            frame_t = field
+        else:
+            blended = self._v + t * self._delta
+            frame_t = t
+        # undo the normalisation as t goes to 1: scale about A's tip, then move the tip to B's
+        scale = 1.0 + frame_t * (1.0 / self.scale - 1.0)
+        tip = self.tip_a + frame_t * (self.tip_b - self.tip_a)
+        return ((blended - self.tip_a) * scale + tip).reshape(-1, 3)
+
+    def at(self, t: float, weights: dict | None = None, feather: float = 2.0, name: str | None = None):
+        """The inbetween Actor at t (0 = A, 1 = B) with colours, landmarks and regions;
+        ``weights`` gives named bands or regions their own t (composition by parts)."""
+        from .actor import Actor, _frozen
+
+        points = _frozen(self.points_at(t, weights, feather))
+        tc = float(np.clip(t, 0.0, 1.0))
+        colors = _frozen(self._colors_a + tc * (self._colors_b - self._colors_a))
+        label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
+        return Actor(points, self._faces, colors, landmarks=self._landmarks, regions=self._regions, name=label,
+                     _trusted=True)
+
+
+def use_region_contains(actor, region, vertex: int) -> bool:
+    if isinstance(region, str) and region in actor.regions:
+        return vertex in actor.regions[region]
+    return True
+
+
+def compose(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 96):
+    """A new actor from parts of several faces: ``parts`` = {band or region name: source actor}.
+
+    Every source is brought onto the base's grid (a Morph from the base to it, in the base's
+    frame) and each part takes the source's shape over its band or region, feathered over
+    ``feather`` grid cells so the seams are smooth. The skin colours stay the base's (a nose
+    from B, not B's complexion).
+    """
+    from .actor import Actor, _frozen
+
+    if not parts:
+        raise FaceError("parts is empty: give at least one {part name: source actor}")
+    morphs = {}
+    result = None
+    colours = None
+    for part, source in parts.items():
+        key = id(source)
+        if key not in morphs:
+            morphs[key] = Morph(base, source, planes=planes, m=m)
+        morph = morphs[key]
+        if result is None:
+            result = morph._v.copy()
+            colours = morph._colors_a.copy().reshape(result.shape)
+        weight = morph.t_field(0.0, {part: 1.0}, feather)[..., None]
+        result += weight * morph._delta
+    first = next(iter(morphs.values()))
+    name = f"{base.name} + " + ", ".join(f"{p} of {s.name}" for p, s in parts.items())
+    return Actor(_frozen(result.reshape(-1, 3)), first._faces, _frozen(np.clip(colours.reshape(-1, 3), 0, 1)),
+                 landmarks=first._landmarks, regions=first._regions, name=name, _trusted=True)

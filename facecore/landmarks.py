@@ -1,0 +1,102 @@
+"""Finding a face's main landmarks from its geometry (for imported faces without any).
+
+The face must look towards +Z with +Y up. Along the midline (vertices near the nose tip's x)
+the front-most surface z(y) is read bin by bin: the nose tip is its maximum, the nasion the
+deepest point above it, the chin the most prominent point well below it, the mouth the deepest
+point between nose and chin; the eye level lies just below the nasion.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .actor import Actor
+from .errors import FaceError
+
+LEVELS = ("eye_level", "mouth_level")
+
+
+def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120):
+    """(bins,) y centres and the largest z of the midline vertices in each y bin (NaN if empty)."""
+    mid = np.abs(points[:, 0] - x0) < 0.04 * width
+    if mid.sum() < 10:
+        mid = np.abs(points[:, 0] - x0) < 0.1 * width
+    y, z = points[mid, 1], points[mid, 2]
+    edges = np.linspace(points[:, 1].min(), points[:, 1].max(), bins + 1)
+    which = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, bins - 1)
+    front = np.full(bins, -np.inf)
+    np.maximum.at(front, which, z)
+    front[~np.isfinite(front)] = np.nan
+    return 0.5 * (edges[:-1] + edges[1:]), front
+
+
+def estimate_landmarks(actor: Actor) -> dict[str, int]:
+    """Vertex indices of nose_tip, nasion, mouth (on the midline at the mouth), chin and
+    menton (the lowest front point), found from the geometry of a face looking towards +Z."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    p = actor.points
+    width = float(np.ptp(p[:, 0]))
+    height = float(np.ptp(p[:, 1]))
+    if width <= 0 or height <= 0:
+        raise FaceError(f"actor {actor.name!r} is flat: it has no face to find landmarks on")
+    # the nose tip: the most forward vertex of the middle half of the face's width
+    central = np.abs(p[:, 0] - np.median(p[:, 0])) < 0.25 * width
+    tip = int(np.flatnonzero(central)[np.argmax(p[central, 2])])
+    y_c, front = _front_profile(p, p[tip, 0], width)
+    valid = np.isfinite(front)
+    front = np.interp(y_c, y_c[valid], front[valid])
+    kernel = np.ones(5) / 5
+    front = np.convolve(np.pad(front, 2, mode="edge"), kernel, mode="valid")
+    yt, zt = p[tip, 1], front[np.argmin(np.abs(y_c - p[tip, 1]))]
+    # the face runs down from the tip until the surface falls back under the jaw
+    below = np.flatnonzero(y_c < yt)[::-1]
+    floor = np.nanmin(front)
+    facial = front[below] > zt - 0.55 * (zt - floor)
+    run = below[: np.argmin(facial)] if not facial.all() else below
+    y_end = float(y_c[run[-1]]) if len(run) else float(y_c.min())
+    span = max(yt - y_end, 1e-9)
+
+    def extreme(lo, hi, best):
+        window = (y_c >= lo) & (y_c <= hi)
+        if not window.any():
+            return 0.5 * (lo + hi)
+        return float(y_c[np.flatnonzero(window)[best(front[window])]])
+
+    y_chin = extreme(y_end, y_end + 0.4 * span, np.argmax)
+    y_mouth = extreme(y_chin + 0.15 * (yt - y_chin), yt - 0.3 * (yt - y_chin), np.argmin)
+    y_brow = extreme(yt + 0.3 * span, yt + 1.1 * span, np.argmax)
+    y_nasion = extreme(yt + 0.1 * span, y_brow, np.argmin)
+    face_height = span
+
+    def midline_vertex(y):
+        near = np.abs(p[:, 0] - p[tip, 0]) < 0.05 * width
+        candidates = np.flatnonzero(near & (np.abs(p[:, 1] - y) < 0.03 * face_height))
+        if not len(candidates):
+            candidates = np.flatnonzero(near)
+        return int(candidates[np.argmax(p[candidates, 2] - 10 * np.abs(p[candidates, 1] - y))])
+
+    menton = midline_vertex(y_end)
+    return {"nose_tip": tip, "nasion": midline_vertex(y_nasion), "mouth": midline_vertex(y_mouth),
+            "chin": midline_vertex(y_chin), "menton": menton}
+
+
+def key_levels(actor: Actor) -> dict[str, float]:
+    """Heights (y) used by band cuts and morph normalisation: eyes, nose tip, mouth, chin.
+
+    From the actor's landmarks when it has them (eye corners, mouth corners, nose_tip, chin),
+    else from ``estimate_landmarks``.
+    """
+    marks = actor.landmarks
+    p = actor.points
+    if all(k in marks for k in ("right_eye_inner", "left_eye_outer", "mouth_left", "nose_tip", "chin")):
+        eye = float(np.mean(p[[marks["right_eye_inner"], marks["right_eye_outer"], marks["left_eye_inner"],
+                                marks["left_eye_outer"]], 1]))
+        mouth = float(np.mean(p[[marks["mouth_left"], marks["mouth_right"]], 1]))
+        nasion = float(p[marks["nasion"], 1]) if "nasion" in marks else eye + 0.1 * (eye - mouth)
+        return {"eye": eye, "nasion": nasion, "nose": float(p[marks["nose_tip"], 1]), "mouth": mouth,
+                "chin": float(p[marks["chin"], 1]), "menton": float(p[marks.get("menton", marks["chin"]), 1])}
+    est = estimate_landmarks(actor)
+    nasion, tip = float(p[est["nasion"], 1]), float(p[est["nose_tip"], 1])
+    return {"eye": nasion - 0.15 * (nasion - tip), "nasion": nasion, "nose": tip,
+            "mouth": float(p[est["mouth"], 1]), "chin": float(p[est["chin"], 1]),
+            "menton": float(p[est["menton"], 1])}

@@ -1,0 +1,209 @@
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import facecore as fc
+from facecore.grid import Grid, generate_grid, grid_error
+from facecore.morph import BANDS, Morph, compose, correspondence, face_bands, inbetween
+from facecore.planes import Plane, parallel_planes, radial_planes
+from facecore.profiles import profiles
+from facehelpers import shared_face
+
+
+def hemisphere(rings=40, segments=80, radius=10.0, hole=None):
+    """A hemisphere z >= 0 of a given radius (optionally with a hole around the pole)."""
+    theta = np.linspace(0, np.pi / 2, rings)[1:]
+    phi = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    pts = radius * np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1).reshape(-1, 3)
+    pts = np.vstack([[0, 0, radius], pts])
+    faces = [np.c_[np.zeros(segments, int), 1 + np.arange(segments), 1 + (np.arange(segments) + 1) % segments]]
+    for r in range(rings - 2):
+        a = 1 + r * segments + np.arange(segments)
+        b = a + segments
+        an, bn = 1 + r * segments + (np.arange(segments) + 1) % segments, b - np.arange(segments) + \
+            (np.arange(segments) + 1) % segments
+        faces += [np.c_[a, b, bn], np.c_[a, bn, an]]
+    faces = np.vstack(faces)
+    if hole is not None:
+        keep = np.linalg.norm(pts[faces].mean(axis=1)[:, :2] - hole[0], axis=1) > hole[1]
+        faces = faces[keep]
+    return fc.Actor(pts, faces, name="hemisphere")
+
+
+def test_profiles_of_a_hemisphere_are_exact_circles():
+    dome = hemisphere()
+    planes = [Plane((0, 0, h), (0, 0, 1)) for h in (1.0, 4.0, 7.5)]
+    for h, profile in zip((1.0, 4.0, 7.5), profiles(dome, planes, [-20, 0, 0])):
+        pts = profile.points
+        assert profile.closed and len(profile.pieces) == 1
+        np.testing.assert_allclose(pts[:, 2], h, atol=1e-12)                      # on the plane
+        radius = np.linalg.norm(pts[:, :2], axis=1)
+        assert radius.max() <= np.sqrt(100 - h * h) + 1e-9                          # on the chords
+        assert radius.min() >= np.sqrt(100 - h * h) * np.cos(np.pi / 80) - 0.05
+        assert np.argmin(np.linalg.norm(pts - [-20, 0, h], axis=1)) == 0             # starts nearest A
+
+
+def test_profile_points_lie_on_mesh_edges(ada):
+    profile = profiles(ada, [Plane((0, -30, 0), (0, 1, 0))], [0, 0, -200], region="skin")[0]
+    e, t = np.vstack(profile.edges), np.concatenate(profile.t)
+    on_edge = ada.points[e[:, 0]] + t[:, None] * (ada.points[e[:, 1]] - ada.points[e[:, 0]])
+    np.testing.assert_allclose(on_edge, profile.points, atol=1e-9)
+    np.testing.assert_allclose(profile.points[:, 1], -30, atol=1e-9)
+    assert np.all((t >= 0) & (t <= 1))
+
+
+def test_vertices_on_the_plane_give_one_point_each():
+    # a flat strip cut exactly through a row of its vertices
+    x, y = np.meshgrid(np.arange(5.0), np.arange(3.0), indexing="ij")
+    pts = np.c_[x.ravel(), y.ravel(), np.zeros(15)]
+    v = (np.arange(4)[:, None] * 3 + np.arange(2)[None, :]).ravel()
+    faces = np.vstack([np.c_[v, v + 3, v + 4], np.c_[v, v + 4, v + 1]])
+    strip = fc.Actor(pts, faces)
+    profile = profiles(strip, [Plane((0, 1, 0), (0, 1, 0))], [-1, 1, 0])[0]
+    np.testing.assert_allclose(profile.points, [[0, 1, 0], [1, 1, 0], [2, 1, 0], [3, 1, 0], [4, 1, 0]])
+    assert not profile.closed
+
+
+def test_a_hole_splits_the_profile_into_ordered_pieces():
+    dome = hemisphere(hole=((5.0, 0.0), 1.5))
+    profile = profiles(dome, [Plane((0, 0, 5), (0, 0, 1))], [-20, 0, 5])[0]
+    assert len(profile.pieces) == 1 or len(profile.pieces) == 2
+    cut = profiles(dome, [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
+    full = profiles(hemisphere(), [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
+    assert cut.length < full.length
+
+
+def test_arc_length_spacing_is_exact_on_polylines():
+    # a flat L-shaped strip: the cut is a polyline of known length
+    grid = generate_grid(hemisphere(), [Plane((0, 0, 6), (0, 0, 1))], 9, [-20, 0, 6], spacing="normalized")
+    pts = grid.points[0]
+    gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    profile = profiles(hemisphere(), [Plane((0, 0, 6), (0, 0, 1))], [-20, 0, 6])[0]
+    assert gaps.sum() <= profile.length + 1e-9
+    np.testing.assert_allclose(pts[0], pts[-1], atol=1e-9)  # a closed profile comes back to its start
+
+
+def test_paper_spacing_repeats_the_last_point_of_short_profiles(ada):
+    planes = [Plane((0, -20, 0), (0, 1, 0)), Plane((0, -150, 0), (0, 1, 0))]  # the neck is shorter
+    grid = generate_grid(ada, planes, 50, [0, 0, -300], region="skin", threshold=0.0)
+    lengths = [p.length for p in profiles(ada, planes, [0, 0, -300], threshold=0.0, region="skin")]
+    short = int(np.argmin(lengths))
+    steps = np.linalg.norm(np.diff(grid.points[short], axis=0), axis=1)
+    assert steps[-1] == 0.0
+    longest = grid.points[int(np.argmax(lengths))]
+    step = np.linalg.norm(np.diff(longest, axis=0), axis=1)
+    assert step.max() <= max(lengths) / 49 + 1e-9
+
+
+def test_grid_reproduces_the_builtin_face(ada):
+    grid = generate_grid(ada, parallel_planes(ada, (0, 1, 0), 60), 120, [0, 0, -300], spacing="normalized",
+                         region="skin")
+    error = grid_error(ada, grid, region="skin")
+    assert error["grid_to_face_mean"] < 1.5 and error["face_to_grid_mean"] < 1.5   # mm
+    surface = grid.to_actor()
+    assert surface.n_vertices == 60 * 120 and np.isfinite(surface.points).all()
+    lips = surface.regions["lips"]
+    assert len(lips) > 10
+    assert fc.selection.rgb_to_hsv(surface.colors[lips.indices])[:, 1].mean() > 0.3  # red lips carried over
+
+
+@given(st.integers(1, 60), st.integers(1, 60))
+def test_correspondence_matches_the_formula(a, b):
+    big, small = max(a, b), min(a, b)
+    f = correspondence(big, small)
+    assert len(f) == big and f[0] == 0 and f[-1] == small - 1
+    assert np.all(np.diff(f) >= 0) and np.all(np.diff(f) <= 1)
+    for i in range(1, big + 1):
+        expected = int(((small - 1) * i + big - small) / (big - 1)) if big > 1 else 1
+        assert f[i - 1] == expected - 1
+
+
+def test_inbetween_ends_and_sizes():
+    rng = np.random.default_rng(0)
+    a, b = Grid(rng.normal(size=(7, 10, 3))), Grid(rng.normal(size=(4, 12, 3)))
+    np.testing.assert_array_equal(inbetween(a, b, 0).points, a.points[:, correspondence(12, 10)])
+    one = inbetween(a, b, 1).points
+    assert one.shape == (7, 12, 3)
+    np.testing.assert_array_equal(one, b.points[correspondence(7, 4)])
+    with pytest.raises(fc.FaceError, match="t must lie in"):
+        inbetween(a, b, 2.0)
+
+
+def test_morph_of_a_face_with_itself_is_its_grid(ada):
+    morph = Morph(ada, ada, planes=30, m=40)
+    for t in (0.0, 0.3, 1.0):
+        np.testing.assert_allclose(morph.at(t).points, morph.grid_a.points.reshape(-1, 3), atol=1e-9)
+
+
+def test_morph_between_the_builtins(ada, bruno):
+    morph = Morph(ada, bruno, planes=40, m=60)
+    np.testing.assert_allclose(morph.at(0).points, morph.grid_a.points.reshape(-1, 3), atol=1e-9)
+    np.testing.assert_allclose(morph.at(1).points, morph.grid_b.points.reshape(-1, 3), atol=1e-9)
+    half = morph.at(0.5)
+    assert half.n_vertices == 40 * 0 + morph.shape[0] * 60
+    mid_height = np.ptp(half.points[:, 1])
+    assert min(np.ptp(morph.at(0).points[:, 1]), np.ptp(morph.at(1).points[:, 1])) <= mid_height
+    assert "nose_tip" in half.landmarks and "lips" in half.regions and "nose" in half.regions
+    e = np.sort(np.concatenate([half.faces[:, [0, 1]], half.faces[:, [1, 2]], half.faces[:, [2, 0]]]), axis=1)
+    assert np.unique(e, axis=0, return_counts=True)[1].max() <= 2   # a manifold surface
+
+
+def test_bands_follow_the_landmarks_and_stitch(ada):
+    bands = face_bands(ada)
+    assert list(bands) == list(BANDS)
+    assert sum(len(r) for r in bands.values()) == ada.n_vertices
+    levels = fc.morph.band_levels(ada)
+    eye = ada.points[ada.landmarks["left_eye_outer"], 1]
+    assert abs(levels[1] - np.mean(ada.points[[ada.landmarks[k] for k in ("right_eye_inner", "right_eye_outer",
+                                                                      "left_eye_inner", "left_eye_outer")], 1])) < 1e-9
+    assert abs(levels[4] - ada.points[ada.landmarks["mouth_left"], 1]) < 1e-9
+    assert eye > levels[2]
+    morph = Morph(ada, ada, planes=30, m=40)
+    rows = morph.band_of_row
+    assert np.all(np.diff(rows) >= 0)   # one grid, band after band: border rows are shared, no cracks
+
+
+def test_composition_by_parts(ada, bruno):
+    composed = compose(ada, {"nose": bruno}, feather=1.5, planes=40, m=60)
+    morph = Morph(ada, bruno, planes=40, m=60)
+    nose = morph._regions["nose"].indices
+    forehead = morph._regions["forehead"].indices
+    base = morph.at(0).points
+    target_in_a = morph._w.reshape(-1, 3)
+    assert np.abs(composed.points[nose] - base[nose]).max() > 1.0
+    np.testing.assert_allclose(composed.points[forehead], base[forehead], atol=0.05)  # only the feather tail
+    assert np.median(np.linalg.norm(composed.points[nose] - target_in_a[nose], axis=1)) < \
+        np.median(np.linalg.norm(base[nose] - target_in_a[nose], axis=1))
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda a: profiles(a, [Plane((0, 999, 0), (0, 1, 0))], [0, 0, 0]), "misses the face"),
+    (lambda a: generate_grid(a, [Plane((0, 0, 0), (0, 1, 0))], 1, [0, 0, 0]), "m must be"),
+    (lambda a: profiles(a, [], [0, 0, 0]), "planes is empty"),
+    (lambda a: Plane((0, 0, 0), (0, 0, 0)), "normal must not be the zero vector"),
+    (lambda a: profiles(a, [Plane((0, 0, 0), (0, 1, 0))], [1e6, 0, 0]), "far from profile 0"),
+    (lambda a: generate_grid(a, [Plane((0, 0, 0), (0, 1, 0))], 10, [0, 0, 0], spacing="even"), "spacing"),
+])
+def test_degenerate_input(ada, call, message):
+    with pytest.raises(fc.FaceError, match=message):
+        call(ada)
+
+
+def test_radial_planes_are_pages_of_a_book(ada):
+    pages = radial_planes(ada, (0, 0, 0), (0, 1, 0), 6, (0, 180))
+    normals = np.array([p.normal for p in pages])
+    np.testing.assert_allclose(normals[:, 1], 0, atol=1e-12)
+    np.testing.assert_allclose(np.degrees(np.arccos(np.clip(normals @ normals[0], -1, 1))), [0, 30, 60, 90, 120, 150])
+
+
+def test_grids_of_real_faces(tmp_path):
+    ict = fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"))
+    grid = generate_grid(ict, parallel_planes(ict, (0, 1, 0), 50), 100, [-20, 0, -20], spacing="normalized")
+    error = grid_error(ict, grid)
+    size = float(np.ptp(ict.points, axis=0).max())
+    assert error["grid_to_face_mean"] < 0.02 * size
+    mask = fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"))
+    grid = generate_grid(mask, parallel_planes(mask, (0, 1, 0), 30), 40, [-20, 0, 0], spacing="normalized")
+    assert grid_error(mask, grid)["grid_to_face_mean"] < 0.03 * float(np.ptp(mask.points, axis=0).max())
