@@ -4,9 +4,9 @@ import sys
 
 import numpy as np
 
-from . import bench_app, bench_foundation
+from . import bench_app, bench_foundation, bench_morph
 
-SUITES = {"foundation": bench_foundation.run, "app": bench_app.run}
+SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "app": bench_app.run}
 
 
 def main(argv=None) -> int:

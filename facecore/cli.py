@@ -195,6 +195,66 @@ def cmd_generate(args) -> int:
     return 0
 
 
+def cmd_grid(args) -> int:
+    from .grid import generate_grid, grid_error
+    from .planes import parallel_planes
+
+    _, actor = open_source(args.file, args.actor)
+    region = "skin" if "skin" in actor.regions else None
+    lo, hi = actor.bounds()
+    start = [lo[0], 0.5 * (lo[1] + hi[1]), lo[2]]
+    planes = parallel_planes(actor, parse_vector(args.direction, "--direction"), args.planes)
+    grid = generate_grid(actor, planes, args.points, start, spacing=args.spacing, region=region)
+    error = grid_error(actor, grid, region=region)
+    print(f"grid {grid.shape[0]} x {grid.shape[1]}: mean error {error['grid_to_face_mean']:.4g} / "
+          f"{error['face_to_grid_mean']:.4g}, Hausdorff {error['hausdorff']:.4g}")
+    save_actor(grid.to_actor(name=f"{actor.name} grid"), args.output)
+    return 0
+
+
+def _strip(text: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        values = []
+    if not values:
+        raise FaceError(f"--strip must be numbers like 0,0.25,0.5, got {text!r}")
+    return values
+
+
+def cmd_morph(args) -> int:
+    from .morph import Morph
+
+    _, a = open_source(args.a)
+    _, b = open_source(args.b)
+    morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing)
+    if args.strip:
+        folder = Path(args.output)
+        folder.mkdir(parents=True, exist_ok=True)
+        for t in _strip(args.strip):
+            path = save_actor(morph.at(t), folder / f"{a.name}-{b.name}-{round(100 * t):03d}.ply")
+            print(path)
+    else:
+        save_actor(morph.at(args.t), args.output)
+    return 0
+
+
+def cmd_compose(args) -> int:
+    from .morph import compose
+
+    _, base = open_source(args.base)
+    parts = {}
+    for spec in args.part:
+        name, _, source = spec.partition("=")
+        if not name or not source:
+            raise FaceError(f"--part must be NAME=FILE (e.g. nose=builtin:bruno), got {spec!r}")
+        parts[name] = open_source(source)[1]
+    actor = compose(base, parts, feather=args.feather, planes=args.planes, m=args.points)
+    save_actor(actor, args.output)
+    print(f"composed {actor.name!r}")
+    return 0
+
+
 def cmd_build_builtins(args) -> int:
     for path in build_builtins(args.folder):
         print(path)
@@ -249,6 +309,37 @@ def build_parser() -> argparse.ArgumentParser:
             generate.add_argument(flag, dest=f.name, type=type(f.default), help=f"default {f.default}")
     generate.add_argument("-o", "--output", required=True, help="mesh file or .hfp project")
     generate.set_defaults(run=cmd_generate)
+
+    grid = sub.add_parser("grid", help="slice a face into profiles and resample them into a grid")
+    grid.add_argument("file")
+    grid.add_argument("--actor", help="which actor of a project (default: the first)")
+    grid.add_argument("--planes", type=int, default=60, help="number of parallel planes (default 60)")
+    grid.add_argument("--points", type=int, default=120, help="points per profile (default 120)")
+    grid.add_argument("--direction", default="0,1,0", help="the planes' normal x,y,z (default 0,1,0)")
+    grid.add_argument("--spacing", choices=["paper", "normalized"], default="normalized")
+    grid.add_argument("-o", "--output", required=True, help="the grid surface (OBJ, PLY or GLB)")
+    grid.set_defaults(run=cmd_grid)
+
+    morph = sub.add_parser("morph", help="an inbetween of two faces (any topologies)")
+    morph.add_argument("a")
+    morph.add_argument("b")
+    morph.add_argument("--t", type=float, default=0.5, help="0 = A, 1 = B (default 0.5)")
+    morph.add_argument("--strip", help="several t, e.g. 0,0.2,0.4,0.5: one file each into the -o folder")
+    morph.add_argument("--planes", type=int, default=80)
+    morph.add_argument("--points", type=int, default=120)
+    morph.add_argument("--spacing", choices=["paper", "normalized"], default="normalized")
+    morph.add_argument("-o", "--output", required=True, help="a mesh file, or a folder with --strip")
+    morph.set_defaults(run=cmd_morph)
+
+    compose = sub.add_parser("compose", help="a face from parts of several faces")
+    compose.add_argument("base")
+    compose.add_argument("--part", action="append", required=True, metavar="NAME=FILE",
+                         help="a band (forehead, brows, eyes, nose, upper_lip, chin, neck) or region from FILE")
+    compose.add_argument("--feather", type=float, default=2.0, help="seam width in grid cells (default 2)")
+    compose.add_argument("--planes", type=int, default=80)
+    compose.add_argument("--points", type=int, default=120)
+    compose.add_argument("-o", "--output", required=True)
+    compose.set_defaults(run=cmd_compose)
 
     builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp")
     builtins.add_argument("--folder", help="where to write (default: resources/actors)")
