@@ -146,27 +146,18 @@ class Morph:
         levels_a, levels_b = band_levels(actor_a), band_levels(actor_b)
         borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
         counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
-        self.band_of_row = None
         grids = []
         for actor, levels in ((actor_a, levels_a), (actor_b, levels_b)):
-            cut, rows = band_planes(actor, levels, counts)
+            cut, rows = band_planes(actor, levels, counts)  # the same rows per band on both faces
             use = region if isinstance(region, str) and region in actor.regions else None
             lo, hi = actor.bounds()
             start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
             grids.append(generate_grid(actor, cut, m, start, spacing=spacing, region=use))
-            self.band_of_row = rows
+        self.band_of_row = rows
         self.grid_a, self.grid_b = grids
         ka, kb = key_levels(actor_a), key_levels(actor_b)
-        tip_a = actor_a.points[actor_a.landmarks["nose_tip"]] if "nose_tip" in actor_a.landmarks else None
-        tip_b = actor_b.points[actor_b.landmarks["nose_tip"]] if "nose_tip" in actor_b.landmarks else None
-        from .landmarks import estimate_landmarks
-
-        if tip_a is None:
-            tip_a = actor_a.points[estimate_landmarks(actor_a)["nose_tip"]]
-        if tip_b is None:
-            tip_b = actor_b.points[estimate_landmarks(actor_b)["nose_tip"]]
         self.scale = (ka["nasion"] - ka["menton"]) / (kb["nasion"] - kb["menton"])
-        self.tip_a, self.tip_b = np.asarray(tip_a, float), np.asarray(tip_b, float)
+        self.tip_a, self.tip_b = _nose_tip(actor_a), _nose_tip(actor_b)
         self._v = self.grid_a.points
         self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
         self._delta = self._w - self._v
@@ -181,8 +172,9 @@ class Morph:
         from scipy.spatial import cKDTree
 
         tree = cKDTree(flat)
+        inside = actor_a.regions[region] if isinstance(region, str) and region in actor_a.regions else None
         self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
-                           if use_region_contains(actor_a, region, i)}
+                           if inside is None or i in inside}
         self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
 
     def _grid_regions(self) -> dict:
@@ -249,10 +241,14 @@ class Morph:
                      _trusted=True)
 
 
-def use_region_contains(actor, region, vertex: int) -> bool:
-    if isinstance(region, str) and region in actor.regions:
-        return vertex in actor.regions[region]
-    return True
+def _nose_tip(actor) -> np.ndarray:
+    """(3,) the nose tip: the landmark, or found from the geometry."""
+    from .landmarks import estimate_landmarks
+
+    index = actor.landmarks.get("nose_tip")
+    if index is None:
+        index = estimate_landmarks(actor)["nose_tip"]
+    return np.asarray(actor.points[index], dtype=float)
 
 
 def compose(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 96):

@@ -417,6 +417,10 @@ def evaluate_selection(actor, source: dict) -> Region:
             return select_landmarks(actor, s["names"], s["radius"])
         if method == "region":
             return _region(actor, s["name"])
+        if method == "band":
+            from .morph import face_bands
+
+            return face_bands(actor)[s["band"]]
         if method == "grow":
             return grow_region(actor, operands[0], s["steps"])
         if method == "shrink":

@@ -207,3 +207,8 @@ def test_grids_of_real_faces(tmp_path):
     mask = fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"))
     grid = generate_grid(mask, parallel_planes(mask, (0, 1, 0), 30), 40, [-20, 0, 0], spacing="normalized")
     assert grid_error(mask, grid)["grid_to_face_mean"] < 0.03 * float(np.ptp(mask.points, axis=0).max())
+
+
+def test_band_selections_replay_on_another_face(ada, bruno):
+    nose_band = face_bands(ada)["nose"]
+    assert fc.evaluate_selection(bruno, nose_band.source) == face_bands(bruno)["nose"]
