@@ -96,6 +96,17 @@ def _dedupe(points, edges, t):
     return points[keep], edges[keep], t[keep]
 
 
+def _pieces_from(points, edge_pairs, t, links, n_nodes):
+    """Chain crossing nodes (points on edges) into pieces: [(points, edges, t, is_cycle)]."""
+    pieces = []
+    for chain, cycle in _chains(n_nodes, links):
+        pts, es, ts = _dedupe(points[chain], edge_pairs[chain], t[chain])
+        if cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+            pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+        pieces.append((pts, es, ts, cycle))
+    return pieces
+
+
 def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> list[tuple]:
     """The unordered pieces where one plane cuts the mesh: [(points, edges, t, is_cycle)]."""
     edges, face_edges = _topology(actor, region)
@@ -116,13 +127,61 @@ def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> li
     d0, d1 = d[e[:, 0]], d[e[:, 1]]
     t = d0 / (d0 - d1)
     points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
-    pieces = []
-    for chain, cycle in _chains(len(crossed_ids), links):
-        pts, es, ts = _dedupe(points[chain], e[chain], t[chain])
-        if cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
-            pts, es, ts = pts[:-1], es[:-1], ts[:-1]
-        pieces.append((pts, es, ts, cycle))
-    return pieces
+    return _pieces_from(points, e, t, links, len(crossed_ids))
+
+
+def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = None) -> list[list[tuple]]:
+    """``plane_pieces`` for many parallel planes at once: one projection of the vertices, and
+    each edge and triangle visits only the planes between its lowest and highest vertex."""
+    edges, face_edges = _topology(actor, region)
+    p = actor.points
+    normal = np.asarray(planes[0].normal)
+    offsets = np.array([np.asarray(pl.origin) @ normal for pl in planes])
+    order = np.argsort(offsets, kind="stable")
+    sorted_offsets = offsets[order]
+    s = p @ normal
+    # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi
+    se = s[edges]
+    lo, hi = se.min(axis=1), se.max(axis=1)
+    first = np.searchsorted(sorted_offsets, lo, side="right")
+    last = np.searchsorted(sorted_offsets, hi, side="right")
+    count = last - first
+    edge_of = np.repeat(np.arange(len(edges)), count)
+    rank = np.arange(len(edge_of)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(first, count)
+    # nodes sorted by (plane, edge): a node id is its position in that order
+    key = rank * len(edges) + edge_of
+    sort = np.argsort(key, kind="stable")
+    key, edge_of, rank = key[sort], edge_of[sort], rank[sort]
+    e = edges[edge_of]
+    d0 = s[e[:, 0]] - sorted_offsets[rank]
+    d1 = s[e[:, 1]] - sorted_offsets[rank]
+    t = d0 / (d0 - d1)
+    points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
+    # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
+    ftri_lo, ftri_hi = lo[face_edges].min(axis=1), hi[face_edges].max(axis=1)
+    tf, tl = np.searchsorted(sorted_offsets, ftri_lo, side="right"), np.searchsorted(sorted_offsets, ftri_hi, side="right")
+    tcount = tl - tf
+    tri_of = np.repeat(np.arange(len(face_edges)), tcount)
+    trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
+    fe = face_edges[tri_of]
+    o = sorted_offsets[trank][:, None]
+    crosses = (lo[fe] < o) & (o <= hi[fe])
+    two = crosses.sum(axis=1) == 2
+    fe, trank, crosses = fe[two], trank[two], crosses[two]
+    pick = np.argsort(~crosses, axis=1, kind="stable")[:, :2]
+    pair_edges = np.take_along_axis(fe, pick, axis=1)
+    node_ids = np.searchsorted(key, trank[:, None] * len(edges) + pair_edges)
+    # split per plane
+    node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
+    link_order = np.argsort(trank, kind="stable")
+    trank, node_ids = trank[link_order], node_ids[link_order]
+    link_bounds = np.searchsorted(trank, np.arange(len(planes) + 1))
+    result = [None] * len(planes)
+    for k in range(len(planes)):
+        a, b = node_bounds[k], node_bounds[k + 1]
+        links = node_ids[link_bounds[k]:link_bounds[k + 1]] - a
+        result[order[k]] = _pieces_from(points[a:b], e[a:b], t[a:b], links, b - a) if b > a else []
+    return result
 
 
 def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tuple[list[tuple], bool]:
@@ -195,9 +254,13 @@ def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]
             raise FaceError(f"actor {actor.name!r} has no region {region!r}")
         region = actor.regions[region]
     extent = float(np.linalg.norm(np.ptp(actor.points, axis=0)))
+    normals = np.array([pl.normal for pl in planes])
+    if len(planes) > 1 and np.allclose(normals, normals[0], atol=1e-12):
+        all_pieces = parallel_pieces(actor, planes, region)
+    else:
+        all_pieces = [plane_pieces(actor, pl, region) for pl in planes]
     result = []
-    for k, plane in enumerate(planes):
-        pieces = plane_pieces(actor, plane, region)
+    for k, (plane, pieces) in enumerate(zip(planes, all_pieces)):
         if not pieces:
             raise FaceError(f"plane {k} (origin {np.round(plane.origin, 3).tolist()}, normal "
                             f"{np.round(plane.normal, 3).tolist()}) misses the face")

@@ -212,3 +212,14 @@ def test_grids_of_real_faces(tmp_path):
 def test_band_selections_replay_on_another_face(ada, bruno):
     nose_band = face_bands(ada)["nose"]
     assert fc.evaluate_selection(bruno, nose_band.source) == face_bands(bruno)["nose"]
+
+
+def test_batched_parallel_planes_match_one_plane_at_a_time(bruno):
+    from facecore.profiles import parallel_pieces, plane_pieces
+
+    planes = parallel_planes(bruno, (0, 1, 0), 25)
+    skin = bruno.regions["skin"]
+    for many, plane in zip(parallel_pieces(bruno, planes, skin), planes):
+        one = plane_pieces(bruno, plane, skin)
+        key = lambda pieces: sorted((len(p[0]), round(float(p[0].sum()), 9)) for p in pieces)
+        assert key(many) == key(one)
