@@ -27,10 +27,11 @@ class Grid:
     sources, source_weights : (n, m, 4) vertex indices and weights of the source mesh that
         each point interpolates (None for a grid made from bare points), used to carry colours
         and regions over.
+    closed : (n,) bool, which profiles are closed loops (a head) rather than arcs (a mask)
     """
 
     def __init__(self, points, piece=None, sources=None, source_weights=None, colors=None,
-                 region_weights=None):
+                 region_weights=None, closed=None):
         pts = np.array(points, dtype=np.float64)
         if pts.ndim != 3 or pts.shape[2] != 3 or pts.shape[0] < 1 or pts.shape[1] < 2:
             raise FaceError(f"grid points must have shape (n, m, 3) with n >= 1 and m >= 2, got {pts.shape}")
@@ -42,6 +43,7 @@ class Grid:
         self.source_weights = source_weights
         self.colors = colors
         self.region_weights = dict(region_weights or {})
+        self.closed = np.zeros(pts.shape[0], dtype=bool) if closed is None else np.asarray(closed, dtype=bool)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -49,7 +51,8 @@ class Grid:
 
     def with_points(self, points) -> "Grid":
         """Same structure (holes, colours, regions), other points (an inbetween)."""
-        return Grid(points, self.piece, self.sources, self.source_weights, self.colors, self.region_weights)
+        return Grid(points, self.piece, self.sources, self.source_weights, self.colors, self.region_weights,
+                    self.closed)
 
     def triangles(self, kind: str = "quad") -> np.ndarray:
         """(T, 3) triangles over the grid's (n*m) points, leaving holes and empty cells out.
@@ -138,7 +141,7 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     points, piece, sources, weights = (np.stack(parts) for parts in zip(*rows))
     colors = np.einsum("nmk,nmkc->nmc", weights, actor.colors[sources])
     region_weights = {name: np.einsum("nmk,nmk->nm", weights, r.dense()[sources]) for name, r in actor.regions.items()}
-    return Grid(points, piece, sources, weights, colors, region_weights)
+    return Grid(points, piece, sources, weights, colors, region_weights, [p.closed for p in cuts])
 
 
 def grid_error(actor, grid, samples: int = 3, region=None) -> dict:

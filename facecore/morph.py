@@ -146,18 +146,32 @@ class Morph:
         levels_a, levels_b = band_levels(actor_a), band_levels(actor_b)
         borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
         counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
-        grids = []
-        for actor, levels in ((actor_a, levels_a), (actor_b, levels_b)):
-            cut, rows = band_planes(actor, levels, counts)  # the same rows per band on both faces
-            use = region if isinstance(region, str) and region in actor.regions else None
-            lo, hi = actor.bounds()
-            start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
-            grids.append(generate_grid(actor, cut, m, start, spacing=spacing, region=use))
-        self.band_of_row = rows
-        self.grid_a, self.grid_b = grids
         ka, kb = key_levels(actor_a), key_levels(actor_b)
         self.scale = (ka["nasion"] - ka["menton"]) / (kb["nasion"] - kb["menton"])
         self.tip_a, self.tip_b = _nose_tip(actor_a), _nose_tip(actor_b)
+        regions = [_slicing_region(actor_a, region), _slicing_region(actor_b, region)]
+        faces = (actor_a, actor_b)
+        levels = (levels_a, levels_b)
+
+        def grid(k):
+            cut, rows = band_planes(faces[k], levels[k], counts)  # the same rows per band on both faces
+            lo, hi = faces[k].bounds()
+            start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
+            return generate_grid(faces[k], cut, m, start, spacing=spacing, region=regions[k]), rows
+
+        (grid_a, self.band_of_row), (grid_b, _) = grid(0), grid(1)
+        face_rows = (self.band_of_row >= 1) & (self.band_of_row <= 5)  # brows to chin
+        ring_a, ring_b = grid_a.closed[face_rows].mean() > 0.5, grid_b.closed[face_rows].mean() > 0.5
+        if ring_a != ring_b:
+            # a whole head against a mask: keep only the part of the head that the mask covers
+            k = 0 if ring_a else 1
+            regions[k] = regions[k] & self._front_sector(k, regions)
+            if k == 0:
+                grid_a, self.band_of_row = grid(0)
+            else:
+                grid_b, _ = grid(1)
+        self.grid_a, self.grid_b = grid_a, grid_b
+        self._slice_regions = regions
         self._v = self.grid_a.points
         self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
         self._delta = self._w - self._v
@@ -172,10 +186,28 @@ class Morph:
         from scipy.spatial import cKDTree
 
         tree = cKDTree(flat)
-        inside = actor_a.regions[region] if isinstance(region, str) and region in actor_a.regions else None
+        inside = self._slice_regions[0]
         self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
-                           if inside is None or i in inside}
+                           if i in inside}
         self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
+
+    def _front_sector(self, ring: int, regions: list) -> "Region":
+        """Vertices of the ring face (0 = A, 1 = B) within the angular sector about its vertical
+        axis that the other face (a mask, brought into the same frame) covers."""
+        from .regions import Region
+
+        faces, tips = (self.actor_a, self.actor_b), (self.tip_a, self.tip_b)
+        other = 1 - ring
+        pts = faces[other].points[regions[other].indices]
+        scale = self.scale if other == 1 else 1.0 / self.scale
+        pts = (pts - tips[other]) * scale + tips[ring]
+        head = faces[ring].points
+        centre_z = float(head[regions[ring].indices, 2].mean())
+        axis_x = float(tips[ring][0])
+        angle = np.arctan2(pts[:, 0] - axis_x, pts[:, 2] - centre_z)
+        half = float(np.percentile(np.abs(angle), 98))
+        inside = np.abs(np.arctan2(head[:, 0] - axis_x, head[:, 2] - centre_z)) <= half
+        return Region.from_mask(inside, {"method": "sector"})
 
     def _grid_regions(self) -> dict:
         from .regions import Region
@@ -239,6 +271,18 @@ class Morph:
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
         return Actor(points, self._faces, colors, landmarks=self._landmarks, regions=self._regions, name=label,
                      _trusted=True)
+
+
+def _slicing_region(actor, region):
+    """What to slice: the named region if the actor has it (the built-ins' "skin"), else the
+    actor's largest connected part (a scan's face without its eyeballs, teeth or inner parts)."""
+    from .selection import select_connected
+
+    if isinstance(region, str) and region in actor.regions:
+        return actor.regions[region]
+    if region is not None and not isinstance(region, str):
+        return region
+    return select_connected(actor)
 
 
 def _nose_tip(actor) -> np.ndarray:

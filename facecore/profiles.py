@@ -5,7 +5,9 @@ crossing point is I = v1 + t (v2 - v1) with t = d1 / (d1 - d2) (the design's pri
 wrong; this is the correct one). A vertex exactly on the plane counts as being on its positive
 side, so it yields exactly one point, never two or none. The crossing points are chained
 through the mesh's triangles (each crossed triangle links its two crossed edges), not sorted
-by angle, so concave profiles come out right.
+by angle, so concave profiles come out right. When a cut has a closed loop beside other
+pieces, only the longest loop is kept: the others are inner parts (eye sockets, nostrils, a
+mouth cavity) of a scanned head.
 """
 from __future__ import annotations
 
@@ -268,6 +270,12 @@ def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]
         if nearest > extent:
             raise FaceError(f"start point {a.tolist()} is far from profile {k}: {nearest:.3g} away, "
                             f"more than the face's size {extent:.3g}")
+        cycles = [q for q in pieces if q[3]]
+        if cycles and len(pieces) > 1:
+            # a closed loop beside others: the others are inner parts (eye sockets, nostrils,
+            # a mouth cavity) seen through holes; the face's own cut is the longest loop
+            longest = max(cycles, key=lambda q: float(np.linalg.norm(np.diff(q[0], axis=0), axis=1).sum()))
+            pieces = [q for q in pieces if not q[3] or q is longest]
         ordered, ring = _arrange(pieces, np.asarray(plane.normal), a)
         if threshold is None:
             closed = ring

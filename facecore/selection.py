@@ -371,6 +371,22 @@ def shrink_region(actor, region, steps: int = 1) -> Region:
     return Region.from_weights(dense, source)
 
 
+def select_connected(actor, vertex=None) -> Region:
+    """The connected part of the mesh that ``vertex`` (index or landmark) belongs to; without a
+    vertex, the largest part (the face itself, without separate eyeballs, teeth or hair cards)."""
+    actor = _actor(actor)
+    labels = derived(actor, "components", lambda: csgraph.connected_components(
+        adjacency(actor.faces, actor.n_vertices), directed=False)[1])
+    if vertex is None:
+        label = int(np.argmax(np.bincount(labels)))
+        source = {"method": "connected"}
+    else:
+        vertex = v.vertex_index(resolve_anchor(actor, vertex, "vertex"), actor.n_vertices, "vertex")
+        label = int(labels[vertex])
+        source = {"method": "connected", "vertex": vertex}
+    return Region.from_mask(labels == label, source)
+
+
 def symmetry_map(actor) -> np.ndarray:
     """(V,) the mirror partner of each vertex across the sagittal plane x = 0 (-1 if none)."""
     actor = _actor(actor)
@@ -417,6 +433,8 @@ def evaluate_selection(actor, source: dict) -> Region:
             return select_landmarks(actor, s["names"], s["radius"])
         if method == "region":
             return _region(actor, s["name"])
+        if method == "connected":
+            return select_connected(actor, s.get("vertex"))
         if method == "band":
             from .morph import face_bands
 

@@ -223,3 +223,24 @@ def test_batched_parallel_planes_match_one_plane_at_a_time(bruno):
         one = plane_pieces(bruno, plane, skin)
         key = lambda pieces: sorted((len(p[0]), round(float(p[0].sum()), 9)) for p in pieces)
         assert key(many) == key(one)
+
+
+def test_morph_between_real_faces_of_different_topology():
+    head = fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"))
+    mask = fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"))
+    morph = Morph(head, mask, planes=40, m=60)
+    assert morph.grid_a.closed.any() and not morph.grid_b.closed.any()   # a head against a mask
+    for t in (0.25, 0.5, 0.75):
+        actor = morph.at(t)
+        assert np.isfinite(actor.points).all() and len(actor.faces) > 1000
+        e = np.sort(np.concatenate([actor.faces[:, [0, 1]], actor.faces[:, [1, 2]], actor.faces[:, [2, 0]]]), axis=1)
+        assert np.unique(e, axis=0, return_counts=True)[1].max() <= 2  # a valid manifold surface
+        lo, hi = actor.bounds()
+        size_a, size_b = np.ptp(morph.at(0).points[:, 1]), np.ptp(morph.at(1).points[:, 1])
+        assert min(size_a, size_b) * 0.8 <= hi[1] - lo[1] <= max(size_a, size_b) * 1.2
+
+
+def test_select_connected_drops_separate_parts(ada):
+    skin = fc.select_connected(ada)
+    assert skin == ada.regions["skin"].with_source(None) or len(skin) == len(ada.regions["skin"])
+    assert len(fc.select_connected(ada, "left_pupil")) == len(ada.regions["left_eyeball"])
