@@ -55,7 +55,8 @@ class Profile:
 
 
 def _topology(actor: Actor, region: Region | None):
-    """Edges (E, 2) and each usable triangle's three edge ids (F', 3), cached per actor."""
+    """Edges (E, 2), each usable triangle's three edge ids (F', 3) and the triangles (F', 3),
+    cached per actor."""
     key = ("profile_topology", None if region is None else region.indices.tobytes())
 
     def compute():
@@ -66,8 +67,8 @@ def _topology(actor: Actor, region: Region | None):
         corners = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
         corners = np.sort(corners, axis=1)
         edges, inverse = np.unique(corners, axis=0, return_inverse=True)
-        face_edges = inverse.reshape(3, -1).T
-        return edges, face_edges
+        face_edges = inverse.reshape(3, -1).T  # columns: edges v0v1, v1v2, v2v0 (winding order)
+        return edges, face_edges, faces
 
     return derived(actor, key, compute)
 
@@ -111,7 +112,7 @@ def _pieces_from(points, edge_pairs, t, links, n_nodes):
 
 def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> list[tuple]:
     """The unordered pieces where one plane cuts the mesh: [(points, edges, t, is_cycle)]."""
-    edges, face_edges = _topology(actor, region)
+    edges, face_edges, _ = _topology(actor, region)
     p = actor.points
     d = plane.distances(p)
     positive = d >= 0
@@ -132,10 +133,62 @@ def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> li
     return _pieces_from(points, e, t, links, len(crossed_ids))
 
 
+def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
+    """Order every plane's crossing nodes at once, without a graph search.
+
+    Each crossed triangle enters the positive side through one crossed edge and leaves it
+    through the other, in its winding order; on a consistently wound mesh that makes every node
+    the successor of at most one node, so the cuts are linked lists (or cycles, broken at their
+    smallest node). Pointer jumping ranks them in log2(N) vectorised steps.
+    Returns (head (N,), position (N,), cycle (N,) bool), or None if the winding is inconsistent.
+    """
+    rows = np.arange(len(cols))[:, None]
+    first_vertex = tri_faces[rows, cols]            # the edge's first vertex in winding order
+    leaves = s[first_vertex] >= offsets[:, None]    # positive -> negative: leaving the positive side
+    if np.any(leaves[:, 0] == leaves[:, 1]):
+        return None
+    exit_col = np.where(leaves[:, 0], 0, 1)
+    entry = node_ids[rows[:, 0], 1 - exit_col]
+    leave = node_ids[rows[:, 0], exit_col]
+    succ = np.full(n_nodes, -1)
+    pred = np.full(n_nodes, -1)
+    if len(entry) and (np.bincount(entry, minlength=n_nodes).max() > 1
+                       or np.bincount(leave, minlength=n_nodes).max() > 1):
+        return None
+    succ[entry] = leave
+    pred[leave] = entry
+    rounds = int(np.ceil(np.log2(max(n_nodes, 2)))) + 1
+    ids = np.arange(n_nodes)
+    # cycles never reach an end: find them, and each one's smallest node, by pointer jumping
+    jump, low = succ.copy(), ids.copy()
+    for _ in range(rounds):
+        ok = jump >= 0
+        low[ok] = np.minimum(low[ok], low[jump[ok]])
+        jump[ok] = jump[jump[ok]]
+    breakers = ids[(jump >= 0) & (low == ids)]
+    cycle_start = np.zeros(n_nodes, dtype=bool)
+    cycle_start[breakers] = True
+    pred = pred.copy()
+    pred[breakers] = -1
+    # list ranking: every node's chain head and its distance from it
+    head = np.where(pred >= 0, pred, ids)
+    position = (pred >= 0).astype(np.int64)
+    back = pred.copy()
+    for _ in range(rounds):
+        ok = np.flatnonzero(back >= 0)
+        if not len(ok):
+            break
+        target = back[ok]
+        position[ok] += position[target]
+        head[ok] = head[target]
+        back[ok] = back[target]
+    return head, position, cycle_start[head]
+
+
 def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = None) -> list[list[tuple]]:
     """``plane_pieces`` for many parallel planes at once: one projection of the vertices, and
     each edge and triangle visits only the planes between its lowest and highest vertex."""
-    edges, face_edges = _topology(actor, region)
+    edges, face_edges, faces = _topology(actor, region)
     p = actor.points
     normal = np.asarray(planes[0].normal)
     offsets = np.array([np.asarray(pl.origin) @ normal for pl in planes])
@@ -169,16 +222,35 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     o = sorted_offsets[trank][:, None]
     crosses = (lo[fe] < o) & (o <= hi[fe])
     two = crosses.sum(axis=1) == 2
-    fe, trank, crosses = fe[two], trank[two], crosses[two]
+    fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
     pick = np.argsort(~crosses, axis=1, kind="stable")[:, :2]
     pair_edges = np.take_along_axis(fe, pick, axis=1)
     node_ids = np.searchsorted(key, trank[:, None] * len(edges) + pair_edges)
-    # split per plane
     node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
+    chained = _ranked_chains(faces[tri_of], pick, s, sorted_offsets[trank], node_ids, len(key))
+    result = [None] * len(planes)
+    if chained is not None:
+        head, position, cycle = chained
+        for k in range(len(planes)):
+            a, b = node_bounds[k], node_bounds[k + 1]
+            if b == a:
+                result[order[k]] = []
+                continue
+            local = np.lexsort((position[a:b], head[a:b])) + a
+            starts = np.flatnonzero(np.r_[True, head[local][1:] != head[local][:-1]])
+            pieces = []
+            for chain in np.split(local, starts[1:]):
+                pts, es, ts = _dedupe(points[chain], e[chain], t[chain])
+                is_cycle = bool(cycle[chain[0]]) and len(chain) > 2
+                if is_cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+                    pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+                pieces.append((pts, es, ts, is_cycle))
+            result[order[k]] = pieces
+        return result
+    # the mesh's winding is not consistent: chain each plane as an undirected graph
     link_order = np.argsort(trank, kind="stable")
     trank, node_ids = trank[link_order], node_ids[link_order]
     link_bounds = np.searchsorted(trank, np.arange(len(planes) + 1))
-    result = [None] * len(planes)
     for k in range(len(planes)):
         a, b = node_bounds[k], node_bounds[k + 1]
         links = node_ids[link_bounds[k]:link_bounds[k + 1]] - a
