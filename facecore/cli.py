@@ -227,7 +227,8 @@ def cmd_morph(args) -> int:
 
     _, a = open_source(args.a)
     _, b = open_source(args.b)
-    morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing)
+    logging.getLogger(__name__).info("preparing the morph of %s and %s", a.name, b.name)
+    morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing, method=args.method)
     if args.strip:
         folder = Path(args.output)
         folder.mkdir(parents=True, exist_ok=True)
@@ -328,6 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
     morph.add_argument("--planes", type=int, default=80)
     morph.add_argument("--points", type=int, default=120)
     morph.add_argument("--spacing", choices=["paper", "normalized"], default="normalized")
+    morph.add_argument("--method", choices=["grids", "nricp"], default="grids",
+                       help="grids: the design's correspondence; nricp: fit A's grid onto B (slower)")
     morph.add_argument("-o", "--output", required=True, help="a mesh file, or a folder with --strip")
     morph.set_defaults(run=cmd_morph)
 

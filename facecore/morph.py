@@ -130,8 +130,10 @@ class Morph:
     grid and at(1) is B's grid in B's own frame.
     """
 
+    METHODS = ("grids", "nricp")
+
     def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
-                 region="skin"):
+                 region="skin", method: str = "grids"):
         from .actor import Actor
         from .grid import generate_grid
         from .landmarks import key_levels
@@ -141,8 +143,11 @@ class Morph:
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
         if isinstance(planes, bool) or not isinstance(planes, (int, np.integer)) or planes < 14:
             raise FaceError(f"planes must be a whole number >= 14 (two per band), got {planes!r}")
+        if method not in self.METHODS:
+            raise FaceError(f"method must be one of {', '.join(self.METHODS)}, got {method!r}")
         self.actor_a, self.actor_b = actor_a, actor_b
-        self.params = {"planes": int(planes), "m": int(m), "spacing": spacing, "region": region}
+        self.params = {"planes": int(planes), "m": int(m), "spacing": spacing,
+                       "region": region if isinstance(region, str) or region is None else None, "method": method}
         levels_a, levels_b = band_levels(actor_a), band_levels(actor_b)
         borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
         counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
@@ -174,9 +179,11 @@ class Morph:
         self._slice_regions = regions
         self._v = self.grid_a.points
         self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
-        self._delta = self._w - self._v
         both = Grid(self._v, self.grid_a.piece * 100_000 + self.grid_b.piece)
-        faces = both.triangles("quad")
+        faces = both.triangles("quad") if method == "grids" else self.grid_a.triangles("quad")
+        if method == "nricp":
+            self._w = self._register(faces)
+        self._delta = self._w - self._v
         faces.setflags(write=False)
         self._faces = faces
         self._colors_a = np.clip(self.grid_a.colors.reshape(-1, 3), 0, 1)
@@ -190,6 +197,66 @@ class Morph:
         self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
                            if i in inside}
         self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
+
+    def _register(self, faces: np.ndarray) -> np.ndarray:
+        """(n, m, 3) A's grid surface fitted onto B (in A's frame) by non-rigid ICP (Amberg),
+        with the landmarks both faces have pinned to each other."""
+        import trimesh
+
+        source = trimesh.Trimesh(self._v.reshape(-1, 3), faces, process=False)
+        b = self.actor_b
+        target_points = (np.asarray(b.points) - self.tip_b) * self.scale + self.tip_a
+        target = trimesh.Trimesh(target_points, np.asarray(b.faces)[self._slice_regions[1].mask()[b.faces].all(axis=1)],
+                                 process=False)
+        flat = self._v.reshape(-1, 3)
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(flat)
+        shared = [k for k in self.actor_a.landmarks if k in b.landmarks and self.actor_a.landmarks[k] in
+                  self._slice_regions[0] and b.landmarks[k] in self._slice_regions[1]]
+        size = float(np.ptp(flat, axis=0).max())
+        kwargs = {}
+        if shared:
+            kwargs = {"source_landmarks": np.array([int(tree.query(self.actor_a.points[self.actor_a.landmarks[k]])[1])
+                                                    for k in shared]),
+                      "target_positions": target_points[[b.landmarks[k] for k in shared]]}
+        fitted = trimesh.registration.nricp_amberg(
+            source, target, steps=[[0.02, 3, 0.5, 10], [0.007, 3, 0.5, 10], [0.002, 3, 0.5, 10]],
+            eps=1e-4 * size, distance_threshold=0.1 * size, **kwargs)
+        return np.asarray(fitted).reshape(self._v.shape)
+
+    def correspondence_error(self) -> np.ndarray:
+        """(n*m,) how much the correspondence stretches the surface at each grid point: the
+        mean |log(length in B / length in A)| of the grid edges around it (0 = no distortion),
+        for the app to colour."""
+        v, w = self._v, self._w
+        err = np.zeros(v.shape[:2])
+        count = np.zeros(v.shape[:2])
+        for axis in (0, 1):
+            dv = np.linalg.norm(np.diff(v, axis=axis), axis=2)
+            dw = np.linalg.norm(np.diff(w, axis=axis), axis=2)
+            ok = (dv > 0) & (dw > 0)
+            e = np.where(ok, np.abs(np.log(np.where(ok, dw, 1.0) / np.where(ok, dv, 1.0))), 0.0)
+            for side in (0, 1):
+                sl = [slice(None), slice(None)]
+                sl[axis] = slice(side, side + e.shape[axis])
+                err[tuple(sl)] += e
+                count[tuple(sl)] += ok
+        return (err / np.maximum(count, 1)).reshape(-1)
+
+    def record(self) -> dict:
+        """A JSON-able description for project files (the grids are recomputed on load)."""
+        return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params}
+
+    @classmethod
+    def from_record(cls, project, record: dict) -> "Morph":
+        """The Morph a project's record describes (see ``record``)."""
+        try:
+            a, b = project.actors[record["a"]], project.actors[record["b"]]
+            params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method") if k in record}
+        except (KeyError, TypeError) as exc:
+            raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
+        return cls(a, b, **params)
 
     def _front_sector(self, ring: int, regions: list) -> "Region":
         """Vertices of the ring face (0 = A, 1 = B) within the angular sector about its vertical

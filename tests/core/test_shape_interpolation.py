@@ -244,3 +244,27 @@ def test_select_connected_drops_separate_parts(ada):
     skin = fc.select_connected(ada)
     assert skin == ada.regions["skin"].with_source(None) or len(skin) == len(ada.regions["skin"])
     assert len(fc.select_connected(ada, "left_pupil")) == len(ada.regions["left_eyeball"])
+
+
+def test_nricp_morph_fits_a_onto_b(ada, bruno):
+    morph = Morph(ada, bruno, planes=24, m=40, method="nricp")
+    at_one = morph.at(1.0).points
+    # every fitted point lies close to B's surface
+    from scipy.spatial import cKDTree
+
+    gap = cKDTree(np.asarray(bruno.points)).query(at_one)[0]
+    assert np.median(gap) < 3.0
+    assert morph.at(0.0).n_vertices == at_one.shape[0]
+
+
+def test_correspondence_error_map_and_project_record(ada, bruno, tmp_path):
+    morph = Morph(ada, bruno, planes=24, m=40)
+    error = morph.correspondence_error()
+    assert error.shape == (morph.shape[0] * morph.shape[1],) and np.all(error >= 0)
+    assert np.allclose(Morph(ada, ada, planes=24, m=40).correspondence_error(), 0.0, atol=1e-6)
+    project = fc.Project([ada, bruno], extras={"morphs": [morph.record()]})
+    back = fc.load_project(fc.save_project(project, tmp_path / "m.hfp"))
+    again = Morph.from_record(back, back.extras["morphs"][0])
+    np.testing.assert_allclose(again.at(0.4).points, morph.at(0.4).points)
+    with pytest.raises(fc.FaceError, match="names no actor"):
+        Morph.from_record(back, {"a": "carol", "b": "bruno"})
