@@ -2,8 +2,9 @@
 
 The face must look towards +Z with +Y up. Along the midline (vertices near the nose tip's x)
 the front-most surface z(y) is read bin by bin: the nose tip is its maximum, the nasion the
-deepest point above it, the chin the most prominent point well below it, the mouth the deepest
-point between nose and chin; the eye level lies just below the nasion.
+deepest point between it and the brow, the mouth the deepest point between the two lips (the
+most prominent bumps below the nose), the chin the lowest bump; the eye level lies just below
+the nasion. A first heuristic: check the result (``key_levels``) on unusual scans.
 """
 from __future__ import annotations
 
@@ -45,6 +46,7 @@ def estimate_landmarks(actor: Actor) -> dict[str, int]:
     y_c, front = _front_profile(p, p[tip, 0], width)
     valid = np.isfinite(front)
     front = np.interp(y_c, y_c[valid], front[valid])
+    raw = front.copy()  # the lips are only a few bins tall: find them unsmoothed
     kernel = np.ones(5) / 5
     front = np.convolve(np.pad(front, 2, mode="edge"), kernel, mode="valid")
     yt, zt = p[tip, 1], front[np.argmin(np.abs(y_c - p[tip, 1]))]
@@ -62,10 +64,22 @@ def estimate_landmarks(actor: Actor) -> dict[str, int]:
             return 0.5 * (lo + hi)
         return float(y_c[np.flatnonzero(window)[best(front[window])]])
 
-    y_chin = extreme(y_end, y_end + 0.4 * span, np.argmax)
-    y_mouth = extreme(y_chin + 0.15 * (yt - y_chin), yt - 0.3 * (yt - y_chin), np.argmin)
-    y_brow = extreme(yt + 0.3 * span, yt + 1.1 * span, np.argmax)
-    y_nasion = extreme(yt + 0.1 * span, y_brow, np.argmin)
+    # local maxima of the profile below the nose: the two lips, and lowest the chin
+    bumps = np.flatnonzero((raw[1:-1] >= raw[:-2]) & (raw[1:-1] > raw[2:])) + 1
+    bumps = bumps[(y_c[bumps] < yt - 0.12 * span) & (y_c[bumps] > y_end)]
+    lips = bumps[y_c[bumps] > yt - 0.6 * span]
+    if len(lips) >= 2:  # the mouth is the deepest point between the two most prominent lips
+        upper, lower = sorted(lips[np.argsort(raw[lips])[-2:]], key=lambda k: -y_c[k])
+        between = np.arange(lower, upper + 1)
+        y_mouth = float(y_c[between[np.argmin(raw[between])]])
+    else:
+        y_mouth = extreme(yt - 0.6 * span, yt - 0.2 * span, np.argmin)
+    lower_bumps = bumps[y_c[bumps] < y_mouth - 0.1 * span]
+    y_chin = float(y_c[lower_bumps].min()) if len(lower_bumps) else 0.5 * (y_mouth + y_end)
+    # the nasion: going up from the tip, where the (smoothed) profile stops receding
+    above = np.flatnonzero(y_c > yt)
+    rising = np.flatnonzero(np.diff(front[above]) > 0)
+    y_nasion = float(y_c[above[rising[0]]]) if len(rising) else yt + 0.4 * span
     face_height = span
 
     def midline_vertex(y):
