@@ -103,13 +103,18 @@ def face_bands(actor, levels=None) -> dict:
     return {name: Region.from_mask(band == k, {"method": "band", "band": name}) for k, name in enumerate(BANDS)}
 
 
-def band_planes(actor, levels: np.ndarray, counts: np.ndarray):
+def band_planes(actor, levels: np.ndarray, counts: np.ndarray, region=None):
     """Horizontal planes, ``counts[k]`` in band k; each band's lower border is a plane shared
-    with the next band (so the bands stitch without cracks); the two extremes are excluded."""
+    with the next band (so the bands stitch without cracks); the two extremes (of ``region``,
+    when given) are excluded."""
     from .planes import Plane
 
-    top, bottom = float(actor.points[:, 1].max()), float(actor.points[:, 1].min())
-    borders = np.r_[top, levels, bottom]
+    y = actor.points[:, 1] if region is None else actor.points[region.indices, 1]
+    top, bottom = float(y.max()), float(y.min())
+    # landmark heights outside what is sliced (a cropped scan) move just inside it
+    margin = 0.01 * (top - bottom)
+    inner = np.clip(levels, bottom + margin * np.arange(6, 0, -1), top - margin * np.arange(1, 7))
+    borders = np.r_[top, inner, bottom]
     heights, rows = [], []
     for k in range(7):
         hi, lo, n = borders[k], borders[k + 1], int(counts[k])
@@ -158,23 +163,26 @@ class Morph:
         faces = (actor_a, actor_b)
         levels = (levels_a, levels_b)
 
-        def grid(k):
-            cut, rows = band_planes(faces[k], levels[k], counts)  # the same rows per band on both faces
+        def cuts():
+            """Both faces' planes, keeping the rows whose plane cuts both sliced surfaces."""
+            planes, rows, keep = [], None, None
+            for k in (0, 1):
+                cut, rows = band_planes(faces[k], levels[k], counts, regions[k])
+                f = np.asarray(faces[k].faces)
+                f_y = faces[k].points[f[regions[k].mask()[f].all(axis=1)], 1]
+                lo_y, hi_y = f_y.min(axis=1), f_y.max(axis=1)
+                hits = np.array([np.any((lo_y < pl.origin[1]) & (hi_y >= pl.origin[1])) for pl in cut])
+                keep = hits if keep is None else keep & hits
+                planes.append(cut)
+            return [[pl for pl, ok in zip(cut, keep) if ok] for cut in planes], rows[keep]
+
+        def grid(k, planes):
             lo, hi = faces[k].bounds()
             start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
-            return generate_grid(faces[k], cut, m, start, spacing=spacing, region=regions[k]), rows
+            return generate_grid(faces[k], planes[k], m, start, spacing=spacing, region=regions[k])
 
-        (grid_a, self.band_of_row), (grid_b, _) = grid(0), grid(1)
-        face_rows = (self.band_of_row >= 1) & (self.band_of_row <= 5)  # brows to chin
-        ring_a, ring_b = grid_a.closed[face_rows].mean() > 0.5, grid_b.closed[face_rows].mean() > 0.5
-        if ring_a != ring_b:
-            # a whole head against a mask: keep only the part of the head that the mask covers
-            k = 0 if ring_a else 1
-            regions[k] = regions[k] & self._front_sector(k, regions)
-            if k == 0:
-                grid_a, self.band_of_row = grid(0)
-            else:
-                grid_b, _ = grid(1)
+        planes_ab, self.band_of_row = cuts()
+        grid_a, grid_b = grid(0, planes_ab), grid(1, planes_ab)
         self.grid_a, self.grid_b = grid_a, grid_b
         self._slice_regions = regions
         self._v = self.grid_a.points
@@ -257,24 +265,6 @@ class Morph:
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
         return cls(a, b, **params)
-
-    def _front_sector(self, ring: int, regions: list) -> "Region":
-        """Vertices of the ring face (0 = A, 1 = B) within the angular sector about its vertical
-        axis that the other face (a mask, brought into the same frame) covers."""
-        from .regions import Region
-
-        faces, tips = (self.actor_a, self.actor_b), (self.tip_a, self.tip_b)
-        other = 1 - ring
-        pts = faces[other].points[regions[other].indices]
-        scale = self.scale if other == 1 else 1.0 / self.scale
-        pts = (pts - tips[other]) * scale + tips[ring]
-        head = faces[ring].points
-        centre_z = float(head[regions[ring].indices, 2].mean())
-        axis_x = float(tips[ring][0])
-        angle = np.arctan2(pts[:, 0] - axis_x, pts[:, 2] - centre_z)
-        half = float(np.percentile(np.abs(angle), 98))
-        inside = np.abs(np.arctan2(head[:, 0] - axis_x, head[:, 2] - centre_z)) <= half
-        return Region.from_mask(inside, {"method": "sector"})
 
     def _grid_regions(self) -> dict:
         from .regions import Region
