@@ -205,6 +205,33 @@ class Morph:
         self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
                            if i in inside}
         self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
+        self._parts = self._separate_parts(len(flat))
+
+    PARTS = ("right_eyeball", "left_eyeball")
+
+    def _separate_parts(self, offset: int) -> dict:
+        """Eyeballs both faces have with the same mesh (the built-ins do) ride along: their
+        points blend vertex by vertex and are appended after the grid's points."""
+        a, b = self.actor_a, self.actor_b
+        parts = {}
+        for name in self.PARTS:
+            ra, rb = a.regions.get(name), b.regions.get(name)
+            if ra is None or rb is None or len(ra) != len(rb):
+                continue
+            fa, fb = np.asarray(a.faces), np.asarray(b.faces)
+            local_a, local_b = np.full(a.n_vertices, -1), np.full(b.n_vertices, -1)
+            local_a[ra.indices] = np.arange(len(ra))
+            local_b[rb.indices] = np.arange(len(rb))
+            tri_a = local_a[fa[ra.mask()[fa].all(axis=1)]]
+            tri_b = local_b[fb[rb.mask()[fb].all(axis=1)]]
+            if tri_a.shape != tri_b.shape or not np.array_equal(tri_a, tri_b):
+                continue
+            w = (np.asarray(b.points)[rb.indices] - self.tip_b) * self.scale + self.tip_a
+            parts[name] = {"v": np.asarray(a.points)[ra.indices], "w": w, "faces": tri_a + offset,
+                           "colors_a": np.asarray(a.colors)[ra.indices], "colors_b": np.asarray(b.colors)[rb.indices],
+                           "landmarks": {k: int(local_a[i]) + offset for k, i in a.landmarks.items() if i in ra}}
+            offset += len(ra)
+        return parts
 
     def _register(self, faces: np.ndarray) -> np.ndarray:
         """(n, m, 3) A's grid surface fitted onto B (in A's frame) by non-rigid ICP (Amberg),
@@ -322,12 +349,41 @@ class Morph:
         ``weights`` gives named bands or regions their own t (composition by parts)."""
         from .actor import Actor, _frozen
 
-        points = _frozen(self.points_at(t, weights, feather))
+        points = self.points_at(t, weights, feather)
         tc = float(np.clip(t, 0.0, 1.0))
-        colors = _frozen(self._colors_a + tc * (self._colors_b - self._colors_a))
+        colors = self._colors_a + tc * (self._colors_b - self._colors_a)
+        faces, landmarks, regions = self._faces, self._landmarks, self._regions
+        if self._parts:
+            te = float((weights or {}).get("eyes", t))
+            scale = 1.0 + te * (1.0 / self.scale - 1.0)
+            tip = self.tip_a + te * (self.tip_b - self.tip_a)
+            extra = [((p["v"] + te * (p["w"] - p["v"])) - self.tip_a) * scale + tip for p in self._parts.values()]
+            points = np.vstack([points] + extra)
+            colors = np.vstack([colors] + [p["colors_a"] + tc * (p["colors_b"] - p["colors_a"])
+                                           for p in self._parts.values()])
+            faces, landmarks, regions = self._with_parts(len(points))
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
-        return Actor(points, self._faces, colors, landmarks=self._landmarks, regions=self._regions, name=label,
+        return Actor(_frozen(points), faces, _frozen(colors), landmarks=landmarks, regions=regions, name=label,
                      _trusted=True)
+
+    def _with_parts(self, n_points: int):
+        """Faces, landmarks and regions of the grid plus the separate parts (cached)."""
+        if getattr(self, "_parts_cache", None) is None or self._parts_cache[0] != n_points:
+            from .actor import _frozen
+            from .regions import Region
+
+            faces = _frozen(np.vstack([self._faces] + [p["faces"] for p in self._parts.values()]))
+            landmarks = dict(self._landmarks)
+            regions = {k: Region(r.indices, n_points, None if r.is_hard else r.weights, r.source)
+                       for k, r in self._regions.items()}
+            start = self._v.shape[0] * self._v.shape[1]
+            for name, p in self._parts.items():
+                landmarks.update(p["landmarks"])
+                regions[name] = Region(np.arange(start, start + len(p["v"])), n_points,
+                                       source={"method": "region", "name": name})
+                start += len(p["v"])
+            self._parts_cache = (n_points, faces, landmarks, regions)
+        return self._parts_cache[1:]
 
 
 def _slicing_region(actor, region):
@@ -379,5 +435,11 @@ def compose(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 
         result += weight * morph._delta
     first = next(iter(morphs.values()))
     name = f"{base.name} + " + ", ".join(f"{p} of {s.name}" for p, s in parts.items())
-    return Actor(_frozen(result.reshape(-1, 3)), first._faces, _frozen(np.clip(colours.reshape(-1, 3), 0, 1)),
-                 landmarks=first._landmarks, regions=first._regions, name=name, _trusted=True)
+    points, colours = result.reshape(-1, 3), np.clip(colours.reshape(-1, 3), 0, 1)
+    faces, landmarks, regions = first._faces, first._landmarks, first._regions
+    if first._parts:  # the base's own eyeballs
+        points = np.vstack([points] + [p["v"] for p in first._parts.values()])
+        colours = np.vstack([colours] + [p["colors_a"] for p in first._parts.values()])
+        faces, landmarks, regions = first._with_parts(len(points))
+    return Actor(_frozen(points), faces, _frozen(colours), landmarks=landmarks, regions=regions, name=name,
+                 _trusted=True)

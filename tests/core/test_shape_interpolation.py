@@ -131,18 +131,27 @@ def test_inbetween_ends_and_sizes():
         inbetween(a, b, 2.0)
 
 
+def on_grid(morph, actor):
+    """The inbetween's grid points (the eyeballs, when both faces have them, come after)."""
+    return actor.points[: morph.shape[0] * morph.shape[1]]
+
+
 def test_morph_of_a_face_with_itself_is_its_grid(ada):
     morph = Morph(ada, ada, planes=30, m=40)
     for t in (0.0, 0.3, 1.0):
-        np.testing.assert_allclose(morph.at(t).points, morph.grid_a.points.reshape(-1, 3), atol=1e-9)
+        np.testing.assert_allclose(on_grid(morph, morph.at(t)), morph.grid_a.points.reshape(-1, 3), atol=1e-9)
 
 
 def test_morph_between_the_builtins(ada, bruno):
     morph = Morph(ada, bruno, planes=40, m=60)
-    np.testing.assert_allclose(morph.at(0).points, morph.grid_a.points.reshape(-1, 3), atol=1e-9)
-    np.testing.assert_allclose(morph.at(1).points, morph.grid_b.points.reshape(-1, 3), atol=1e-9)
+    np.testing.assert_allclose(on_grid(morph, morph.at(0)), morph.grid_a.points.reshape(-1, 3), atol=1e-9)
+    np.testing.assert_allclose(on_grid(morph, morph.at(1)), morph.grid_b.points.reshape(-1, 3), atol=1e-9)
     half = morph.at(0.5)
-    assert half.n_vertices == 40 * 0 + morph.shape[0] * 60
+    eyes = len(ada.regions["left_eyeball"]) + len(ada.regions["right_eyeball"])
+    assert half.n_vertices == morph.shape[0] * 60 + eyes                     # the eyeballs ride along
+    np.testing.assert_allclose(morph.at(1).points[half.regions["left_eyeball"].indices],
+                               bruno.points[bruno.regions["left_eyeball"].indices], atol=1e-9)
+    assert half.landmarks["left_pupil"] in half.regions["left_eyeball"]
     mid_height = np.ptp(half.points[:, 1])
     assert min(np.ptp(morph.at(0).points[:, 1]), np.ptp(morph.at(1).points[:, 1])) <= mid_height
     assert "nose_tip" in half.landmarks and "lips" in half.regions and "nose" in half.regions
@@ -170,7 +179,7 @@ def test_composition_by_parts(ada, bruno):
     morph = Morph(ada, bruno, planes=40, m=60)
     nose = morph._regions["nose"].indices
     forehead = morph._regions["forehead"].indices
-    base = morph.at(0).points
+    base = on_grid(morph, morph.at(0))
     target_in_a = morph._w.reshape(-1, 3)
     assert np.abs(composed.points[nose] - base[nose]).max() > 1.0
     np.testing.assert_allclose(composed.points[forehead], base[forehead], atol=0.05)  # only the feather tail
