@@ -317,3 +317,19 @@ def test_view_options(window):
     assert window.compare_view is not None and window.compare_view.actor.name == "bruno"
     window.compare_action.setChecked(False)
     assert window.compare_view is None
+
+
+def test_scaling_plane_widget_and_fields_stay_in_sync(window):
+    ada = window.document.actor
+    window.document.set_selection(fc.select_region(ada, "chin"))
+    panel = window.transform_panel
+    panel.kind.setCurrentIndex(2)  # scale according to a plane
+    assert window.viewport.plane_widget is not None
+    window.viewport.plane_changed.emit(np.array([0.0, -90.0, 60.0]), np.array([0.0, 0.0, 2.0]))
+    assert [s.value() for s in panel.normal] == [0.0, 0.0, 1.0]
+    assert panel.anchors["origin"].text() == "0.000,-90.000,60.000"
+    panel.set_dial("factor", 1.5)
+    expected = fc.scale_to_plane(ada.points, fc.select_region(ada, "chin"), [0, -90, 60], [0, 0, 1], 1.5)
+    np.testing.assert_array_equal(window.document.actor.points, expected)
+    panel.kind.setCurrentIndex(0)
+    assert window.viewport.plane_widget is None
