@@ -133,6 +133,12 @@ def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> li
     return _pieces_from(points, e, t, links, len(crossed_ids))
 
 
+def _two_true_columns(crosses: np.ndarray) -> np.ndarray:
+    """(K, 2) the two True columns, in order, of each row of a (K, 3) mask with two Trues."""
+    missing = np.where(~crosses[:, 0], 0, np.where(~crosses[:, 1], 1, 2))
+    return np.array([[1, 2], [0, 2], [0, 1]])[missing]
+
+
 def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
     """Order every plane's crossing nodes at once, without a graph search.
 
@@ -196,8 +202,8 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     sorted_offsets = offsets[order]
     s = p @ normal
     # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi
-    se = s[edges]
-    lo, hi = se.min(axis=1), se.max(axis=1)
+    s0, s1 = s[edges[:, 0]], s[edges[:, 1]]
+    lo, hi = np.minimum(s0, s1), np.maximum(s0, s1)  # column-wise: a reduce over an axis of 2 is slow
     first = np.searchsorted(sorted_offsets, lo, side="right")
     last = np.searchsorted(sorted_offsets, hi, side="right")
     count = last - first
@@ -213,7 +219,9 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     t = d0 / (d0 - d1)
     points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
     # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
-    ftri_lo, ftri_hi = lo[face_edges].min(axis=1), hi[face_edges].max(axis=1)
+    f0, f1, f2 = face_edges[:, 0], face_edges[:, 1], face_edges[:, 2]
+    ftri_lo = np.minimum(np.minimum(lo[f0], lo[f1]), lo[f2])
+    ftri_hi = np.maximum(np.maximum(hi[f0], hi[f1]), hi[f2])
     tf, tl = np.searchsorted(sorted_offsets, ftri_lo, side="right"), np.searchsorted(sorted_offsets, ftri_hi, side="right")
     tcount = tl - tf
     tri_of = np.repeat(np.arange(len(face_edges)), tcount)
@@ -221,9 +229,9 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     fe = face_edges[tri_of]
     o = sorted_offsets[trank][:, None]
     crosses = (lo[fe] < o) & (o <= hi[fe])
-    two = crosses.sum(axis=1) == 2
+    two = (crosses[:, 0].astype(np.int8) + crosses[:, 1] + crosses[:, 2]) == 2
     fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
-    pick = np.argsort(~crosses, axis=1, kind="stable")[:, :2]
+    pick = _two_true_columns(crosses)
     pair_edges = np.take_along_axis(fe, pick, axis=1)
     node_ids = np.searchsorted(key, trank[:, None] * len(edges) + pair_edges)
     node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
