@@ -239,21 +239,25 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     result = [None] * len(planes)
     if chained is not None:
         head, position, cycle = chained
+        # one sort for every plane: heads are node ids, so a plane's chains stay together
+        ordered = np.lexsort((position, head))
+        pts_all, e_all, t_all, h_all = points[ordered], e[ordered], t[ordered], head[ordered]
+        new_chain = np.r_[True, h_all[1:] != h_all[:-1]]
+        keep = new_chain | np.r_[True, np.any(pts_all[1:] != pts_all[:-1], axis=1)]  # drop repeats
+        pts_all, e_all, t_all, h_all, new_chain = (pts_all[keep], e_all[keep], t_all[keep], h_all[keep],
+                                                   new_chain[keep])
+        starts = np.flatnonzero(new_chain)
+        ends = np.r_[starts[1:], len(h_all)]
+        plane_of_chain = np.searchsorted(node_bounds, h_all[starts], side="right") - 1
+        pieces_by_plane = [[] for _ in planes]
+        for c0, c1, k in zip(starts.tolist(), ends.tolist(), plane_of_chain.tolist()):
+            pts, es, ts = pts_all[c0:c1], e_all[c0:c1], t_all[c0:c1]
+            is_cycle = bool(cycle[h_all[c0]]) and c1 - c0 > 2
+            if is_cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+                pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+            pieces_by_plane[k].append((pts, es, ts, is_cycle))
         for k in range(len(planes)):
-            a, b = node_bounds[k], node_bounds[k + 1]
-            if b == a:
-                result[order[k]] = []
-                continue
-            local = np.lexsort((position[a:b], head[a:b])) + a
-            starts = np.flatnonzero(np.r_[True, head[local][1:] != head[local][:-1]])
-            pieces = []
-            for chain in np.split(local, starts[1:]):
-                pts, es, ts = _dedupe(points[chain], e[chain], t[chain])
-                is_cycle = bool(cycle[chain[0]]) and len(chain) > 2
-                if is_cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
-                    pts, es, ts = pts[:-1], es[:-1], ts[:-1]
-                pieces.append((pts, es, ts, is_cycle))
-            result[order[k]] = pieces
+            result[order[k]] = pieces_by_plane[k]
         return result
     # the mesh's winding is not consistent: chain each plane as an undirected graph
     link_order = np.argsort(trank, kind="stable")
