@@ -90,35 +90,54 @@ class Grid:
         return Actor(flat, self.triangles(kind), colors, regions=regions, name=name)
 
 
-def _resample(profile: Profile, targets: np.ndarray):
-    """Points at arc lengths ``targets`` along a profile, with their sources.
+def _resample_all(cuts: list[Profile], targets: np.ndarray):
+    """Points at arc lengths ``targets`` (n, m) along each of the n profiles, with sources.
 
-    Returns points (m, 3), piece (m,), sources (m, 4), weights (m, 4).
+    All profiles are laid end to end so one cumulative sum and one search serve them all.
+    Returns points (n, m, 3), piece (n, m), sources (n, m, 4), weights (n, m, 4).
     """
-    pts = profile.points
-    edges = np.vstack(profile.edges)
-    t = np.concatenate(profile.t)
-    piece = np.repeat(np.arange(len(profile.pieces)), [len(p) for p in profile.pieces])
-    if profile.closed:
-        pts, edges, t, piece = (np.vstack([pts, pts[:1]]), np.vstack([edges, edges[:1]]), np.r_[t, t[:1]],
-                                np.r_[piece, piece[:1] if len(profile.pieces) == 1 else piece[-1:]])
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    seg[piece[1:] != piece[:-1]] = 0.0  # a hole adds no arc length
-    cum = np.r_[0.0, np.cumsum(seg)]
-    if len(pts) == 1:
-        k = np.zeros(len(targets), dtype=np.int64)
-        u = np.zeros(len(targets))
-    else:
-        s = np.clip(targets, 0.0, cum[-1])
-        k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(pts) - 2)
-        length = seg[k]
-        u = np.where(length > 0, (s - cum[k]) / np.where(length > 0, length, 1.0), 0.0)
-        u = np.clip(u, 0.0, 1.0)
-    k1 = np.minimum(k + 1, len(pts) - 1)
+    parts_p, parts_e, parts_t, parts_piece = [], [], [], []
+    for profile in cuts:
+        pts, edges, t = profile.points, np.vstack(profile.edges), np.concatenate(profile.t)
+        piece = np.repeat(np.arange(len(profile.pieces)), [len(p) for p in profile.pieces])
+        if profile.closed:  # the closing segment back to the start
+            pts, edges, t = np.vstack([pts, pts[:1]]), np.vstack([edges, edges[:1]]), np.r_[t, t[:1]]
+            piece = np.r_[piece, piece[:1] if len(profile.pieces) == 1 else piece[-1:]]
+        parts_p.append(pts)
+        parts_e.append(edges)
+        parts_t.append(t)
+        parts_piece.append(piece)
+    sizes = np.array([len(p) for p in parts_p])
+    first = np.cumsum(sizes) - sizes
+    pts, edges, t, piece = (np.vstack(parts_p), np.vstack(parts_e), np.concatenate(parts_t),
+                            np.concatenate(parts_piece))
+    owner = np.repeat(np.arange(len(cuts)), sizes)
+    seg = np.r_[np.linalg.norm(np.diff(pts, axis=0), axis=1), 0.0]   # seg[k]: from point k to k + 1
+    seg[np.r_[owner[1:] != owner[:-1], True]] = 0.0                  # no segment between profiles
+    seg[np.r_[piece[1:] != piece[:-1], False]] = 0.0                 # a hole adds no arc length
+    cum = np.cumsum(np.r_[0.0, seg[:-1]])
+    cum -= np.repeat(cum[first], sizes)                              # arc length within each profile
+    total = np.repeat(np.add.reduceat(seg, first) if len(seg) else seg, 1)
+    n, m = targets.shape
+    s_target = np.clip(targets, 0.0, total[:, None])
+    # one search: profile i's lengths are shifted by i * (longest + 1) so the keys keep increasing
+    shift = float(total.max()) + 1.0
+    keys = cum + owner * shift
+    k = np.searchsorted(keys, (s_target + np.arange(n)[:, None] * shift).ravel(), side="right") - 1
+    lo_k = np.repeat(first, m)
+    hi_k = np.repeat(first + np.maximum(sizes - 2, 0), m)
+    k = np.clip(k, lo_k, hi_k)
+    single = np.repeat(sizes == 1, m)
+    k1 = np.where(single, k, k + 1)
+    length = seg[k]
+    s_flat = s_target.ravel()
+    u = np.where(length > 0, (s_flat - cum[k]) / np.where(length > 0, length, 1.0), 0.0)
+    u = np.where(single, 0.0, np.clip(u, 0.0, 1.0))
     points = pts[k] + u[:, None] * (pts[k1] - pts[k])
     sources = np.c_[edges[k], edges[k1]]
     weights = np.c_[(1 - u) * (1 - t[k]), (1 - u) * t[k], u * (1 - t[k1]), u * t[k1]]
-    return points, np.where(u < 1.0, piece[k], piece[k1]), sources, weights
+    piece_at = np.where(u < 1.0, piece[k], piece[k1])
+    return points.reshape(n, m, 3), piece_at.reshape(n, m), sources.reshape(n, m, 4), weights.reshape(n, m, 4)
 
 
 def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None) -> Grid:
@@ -134,11 +153,8 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     cuts = profiles(actor, planes, start, threshold, region)
     lengths = np.array([p.length for p in cuts])
     l_max = float(lengths.max())
-    rows = []
-    for profile, length in zip(cuts, lengths):
-        total = l_max if spacing == "paper" else length
-        rows.append(_resample(profile, np.arange(m) * total / (m - 1)))
-    points, piece, sources, weights = (np.stack(parts) for parts in zip(*rows))
+    totals = np.full(len(cuts), l_max) if spacing == "paper" else lengths
+    points, piece, sources, weights = _resample_all(cuts, totals[:, None] * np.arange(m)[None, :] / (m - 1))
     colors = np.einsum("nmk,nmkc->nmc", weights, actor.colors[sources])
     region_weights = {name: np.einsum("nmk,nmk->nm", weights, r.dense()[sources]) for name, r in actor.regions.items()}
     return Grid(points, piece, sources, weights, colors, region_weights, [p.closed for p in cuts])
