@@ -14,7 +14,7 @@ from facecore.grid import generate_grid
 from facecore.morph import Morph
 from facecore.planes import parallel_planes
 
-from ._timing import against_baseline, best_time, table
+from ._timing import against_baseline, table
 
 
 def run() -> str:

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import weakref
 from types import MappingProxyType
-from typing import Mapping
 
 import numpy as np
 

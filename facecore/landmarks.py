@@ -13,7 +13,6 @@ import numpy as np
 from .actor import Actor
 from .errors import FaceError
 
-LEVELS = ("eye_level", "mouth_level")
 
 
 def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120):

@@ -484,7 +484,6 @@ def generate_face(**conformation) -> Actor:
     faces = np.vstack(parts_faces)
     points = _exactly_symmetric(np.vstack(parts_points), faces)
     colors = np.vstack(parts_colours)
-    n = len(points)
     landmarks = _landmarks(shape, points, len(skin), eyeballs, lip_pairs)
     regions = _regions(shape, points, len(skin), masks, eyeballs, landmarks)
     return Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
