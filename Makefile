@@ -22,6 +22,7 @@ run: system-packages venv
 		xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m app; fi
 
 test: system-packages venv
+	$(VENV)/bin/ruff check --select F,E9 facecore app benchmarks tests
 	xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m pytest
 
 benchmark: system-packages venv
