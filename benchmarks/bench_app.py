@@ -24,7 +24,13 @@ def _median_ms(function, repeat: int) -> float:
 
 
 def run() -> str:
+    import os
+    import tempfile
+
     from PySide6 import QtWidgets
+
+    # the benchmark's window must not overwrite the designer's saved layout
+    os.environ.setdefault("HUMANFACTORY_SETTINGS", os.path.join(tempfile.mkdtemp(), "settings.ini"))
 
     from app.mainwindow import QtMainWindow
 
