@@ -164,6 +164,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
                      checkable=True, checked=True)
         self.compare_action = self._action(view, "&Compare side by side", self.set_compare, checkable=True,
                                            name="actionCompare")
+        self.compare_menu = view.addMenu("Compare &with")
+        self.compare_group = QtGui.QActionGroup(self)
+        self.compare_target: str | None = None
         view.addSeparator()
         for dock in self.docks.values():
             view.addAction(dock.toggleViewAction())
@@ -175,6 +178,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def _connect(self) -> None:
         d, v = self.document, self.viewport
         d.current_changed.connect(self._on_current_changed)
+        d.actors_changed.connect(self._refresh_compare_menu)
         d.actor_changed.connect(self._on_actor_changed)
         d.selection_changed.connect(self._on_selection_changed)
         d.preview_changed.connect(self._on_preview)
@@ -442,8 +446,29 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.compare_view = None
 
     def _refresh_compare(self) -> None:
-        others = [a for n, a in self.document.project.actors.items() if n != self.document.current]
-        self.compare_view.show_actor(others[0] if others else self.document.actor, reset_camera=False)
+        actors = self.document.project.actors
+        target = actors.get(self.compare_target) if self.compare_target != self.document.current else None
+        if target is None:
+            others = [a for n, a in actors.items() if n != self.document.current]
+            target = others[0] if others else self.document.actor
+        self.compare_view.show_actor(target, reset_camera=False)
+
+    def compare_with(self, name: str) -> None:
+        """Show actor ``name`` in the comparison view (turning it on)."""
+        self.compare_target = name
+        if not self.compare_action.isChecked():
+            self.compare_action.setChecked(True)
+        elif self.compare_view is not None:
+            self._refresh_compare()
+
+    def _refresh_compare_menu(self) -> None:
+        self.compare_menu.clear()
+        for name in self.document.project.actors:
+            action = self.compare_menu.addAction(name)
+            action.setCheckable(True)
+            action.setChecked(name == self.compare_target)
+            self.compare_group.addAction(action)
+            action.triggered.connect(lambda checked=False, n=name: self.compare_with(n))
 
     # settings ------------------------------------------------------------------------------------
     def _restore_settings(self) -> None:

@@ -317,6 +317,11 @@ def test_view_options(window):
     assert window.compare_view is not None and window.compare_view.actor.name == "bruno"
     window.compare_action.setChecked(False)
     assert window.compare_view is None
+    names = [a.text() for a in window.compare_menu.actions()]
+    assert names == ["ada", "bruno"]
+    window.compare_menu.actions()[1].trigger()
+    assert window.compare_action.isChecked() and window.compare_view.actor.name == "bruno"
+    window.compare_action.setChecked(False)
 
 
 def test_scaling_plane_widget_and_fields_stay_in_sync(window):
