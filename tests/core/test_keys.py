@@ -51,3 +51,49 @@ def test_linear_stays_between_neighbouring_keys(values, s):
 def test_bad_keys(kwargs, message):
     with pytest.raises(fc.FaceError, match=message):
         Key(**kwargs)
+
+
+from facecore.animation import Script  # noqa: E402
+
+
+def demo_script():
+    return Script({
+        "speech": [Key(0, {"VERTICAL_JAW": 0.5, "CLOSE_UPPER_LIP": 0.2}, label="K"),
+                   Key(0.4, {"VERTICAL_JAW": 0.0}, "kb", tension=0.2, bias=-0.1)],
+        "emotion": [Key(0, {"VERTICAL_JAW": 0.25}), Key(1.0, {"LEFT_ZYGOMATIC": 0.75}, "ease", label="smile")],
+    }, modes={"emotion": "add"})
+
+
+def test_tracks_add_and_override_with_clamping():
+    script = demo_script()
+    at0 = script.evaluate(0.0)
+    assert at0["VERTICAL_JAW"] == pytest.approx(0.75)          # speech 0.5 + emotion 0.25
+    assert script.evaluate(0.0, ranges={"VERTICAL_JAW": (0, 0.6)})["VERTICAL_JAW"] == 0.6
+    over = Script({"a": [Key(0, {"x": 1.0})], "b": [Key(0, {"x": 0.25})]}, modes={"b": "override"})
+    assert over.evaluate(0)["x"] == 0.25
+    assert script.duration == 1.0
+
+
+def test_text_round_trip_is_identical():
+    script = demo_script()
+    text = script.to_text()
+    back = Script.from_text(text)
+    assert back == script
+    assert back.to_text() == text
+    assert "| K" in text and "kb t=0.2 c=0 b=-0.1" in text
+
+
+@pytest.mark.parametrize("text, message", [
+    ("", "script is empty"),
+    ("hello\n", "line 1: the first line must be 'script 1'"),
+    ("script 9\n", "newer Human Factory"),
+    ("script 1\n0 linear a=1\n", "line 2: a key must come after a 'track' line"),
+    ("script 1\ntrack s\n0 cubic a=1\n", "line 3: a key line is"),
+    ("script 1\ntrack s\nsoon linear a=1\n", "line 3: 'soon' is not a time"),
+    ("script 1\ntrack s\n0 linear a=x\n", "line 3: 'x' is not a number"),
+    ("script 1\ntrack s\ntrack s\n", "line 3: track 's' appears twice"),
+    ("script 1\ntrack s mix\n", "line 2: a track line is"),
+])
+def test_bad_scripts_name_the_line(text, message):
+    with pytest.raises(fc.FaceError, match=message):
+        Script.from_text(text)
