@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .actor import Actor
+from .actor import Actor, derived
 from .errors import FaceError
 
 
@@ -31,9 +31,14 @@ def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120)
 
 def estimate_landmarks(actor: Actor) -> dict[str, int]:
     """Vertex indices of nose_tip, nasion, mouth (on the midline at the mouth), chin and
-    menton (the lowest front point), found from the geometry of a face looking towards +Z."""
+    menton (the lowest front point), found from the geometry of a face looking towards +Z.
+    Cached per actor (actors are immutable): a Morph asks for them several times."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    return dict(derived(actor, "estimated_landmarks", lambda: _estimate(actor)))
+
+
+def _estimate(actor: Actor) -> dict[str, int]:
     p = actor.points
     width = float(np.ptp(p[:, 0]))
     height = float(np.ptp(p[:, 1]))
