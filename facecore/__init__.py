@@ -1,10 +1,16 @@
 """facecore: the headless model of Human Factory.
 
 Actors (face meshes), region selection, local transformations, edit history and project
-files, the parametric head generator and the built-in actors. No Qt, no VTK: scriptable
+files, the parametric head generator and the built-in actors; shape interpolation (grids,
+morphs, composition); facial animation (AMA parameters, expressions, scripts, speech,
+inbetween actors, export). Rendering (``fc.render``) loads VTK only when called. No Qt, no VTK: scriptable
 and testable anywhere. ``import facecore as fc``.
 """
 from .actor import Actor
+from .animation import (AMA_PROCEDURES, BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, ActorBlend, Expression, Key,
+                        Player, Script, apply_parameters, auto_rig, basic_parameters, expression_library,
+                        inbetween_actor, inbetween_script, render_frame, speech_track, validate_rig)
+from .animation.export import export_gltf, export_point_cache
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
 from .generator import Conformation, generate_face
@@ -26,7 +32,20 @@ from .transforms import (TRANSFORMS, ease, guided_translation, percentage_to_ver
 
 __version__ = "0.1.0"
 
+
+def render(subject, script, path, **options):
+    """Render a script into a video, GIF or PNG sequence offscreen (see
+    ``facecore.rendering.render``; VTK is loaded on the first call, never on import)."""
+    from .rendering import render as _render
+
+    return _render(subject, script, path, **options)
+
+
 __all__ = [
+    "AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "Expression", "Key", "Player", "RIG_LANDMARKS", "RIG_REGIONS",
+    "Script", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
+    "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_track",
+    "validate_rig",
     "Actor", "Conformation", "FaceError", "Grid", "Morph", "Operation", "Plane", "Profile", "Project", "Region",
     "TRANSFORMS", "compose", "correspondence", "estimate_landmarks", "face_bands", "generate_grid", "grid_error",
     "inbetween", "parallel_planes", "profiles", "radial_planes",

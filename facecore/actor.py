@@ -43,13 +43,22 @@ class Actor:
     name : str
     history : tuple of Operation records applied since ``base_points``
     base_points : (V, 3) float64, the points the history starts from
+    basic_parameters : mapping name -> float, the actor's own animation maxima in physical
+        units (``V_MAX`` degrees, ``LIP_MAX`` mm, ...; see ``facecore.animation.BASIC_PARAMETERS``)
+    targets : mapping name -> (V, 3) float64 read-only displacement of a shape target
+        (a blendshape: target points minus ``points``), for target-defined parameters
+    expressions : mapping name -> {parameter: value}, the actor's own expressions (they
+        extend or replace the default library's)
     """
 
-    __slots__ = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base", "__weakref__")
-    _FIELDS = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "base_points")
+    __slots__ = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base",
+                 "basic_parameters", "targets", "expressions", "__weakref__")
+    _FIELDS = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "base_points",
+               "basic_parameters", "targets", "expressions")
 
     def __init__(self, points, faces, colors=None, landmarks=None, regions=None, name: str = "",
-                 history=(), base_points=None, *, _trusted: bool = False):
+                 history=(), base_points=None, basic_parameters=None, targets=None, expressions=None, *,
+                 _trusted: bool = False):
         if _trusted:  # internal fast path: arrays already validated and frozen
             pts, fcs, cols = points, faces, colors
         else:
@@ -82,6 +91,31 @@ class Actor:
             regs[key] = region
         if not isinstance(name, str):
             raise FaceError(f"name must be a string, got {name!r}")
+        basics = {}
+        for key, value in dict(basic_parameters or {}).items():
+            if not isinstance(key, str) or not key:
+                raise FaceError(f"basic parameter names must be non-empty strings, got {key!r}")
+            basics[key] = v.number(value, f"basic parameter {key!r}")
+        shapes = {}
+        for key, delta in dict(targets or {}).items():
+            if not isinstance(key, str) or not key:
+                raise FaceError(f"target names must be non-empty strings, got {key!r}")
+            if not (_trusted and isinstance(delta, np.ndarray) and not delta.flags.writeable):
+                delta = _frozen(v.finite_points(delta, f"target {key!r}"))
+            if delta.shape != pts.shape:
+                raise FaceError(f"target {key!r} must have one displacement per vertex {pts.shape}, got {delta.shape}")
+            shapes[key] = delta
+        own = {}
+        for key, values in dict(expressions or {}).items():
+            if not isinstance(key, str) or not key:
+                raise FaceError(f"expression names must be non-empty strings, got {key!r}")
+            values = getattr(values, "parameters", values)  # an Expression or a plain mapping
+            try:
+                own[key] = MappingProxyType({str(p): v.number(x, f"expression {key!r}: {p}") for p, x in dict(values).items()})
+            except (TypeError, ValueError) as exc:
+                if isinstance(exc, FaceError):
+                    raise
+                raise FaceError(f"expression {key!r} must map parameter names to numbers") from None
         history = tuple(history)
         base = None
         if history and base_points is not None and base_points is not pts:
@@ -97,6 +131,9 @@ class Actor:
         setter(self, "name", name)
         setter(self, "history", history)
         setter(self, "_base", base)
+        setter(self, "basic_parameters", MappingProxyType(basics))
+        setter(self, "targets", MappingProxyType(shapes))
+        setter(self, "expressions", MappingProxyType(own))
 
     def __setattr__(self, name, value):
         raise AttributeError("Actor is immutable: use with_points() or replace()")
@@ -122,6 +159,10 @@ class Actor:
         if not np.isfinite(pts).all():
             raise FaceError("points has non-finite coordinates")
         return self._copy(points=_frozen(pts))
+
+    def with_basic_parameters(self, **values) -> "Actor":
+        """A new actor whose basic parameters are these (merged over the current ones)."""
+        return self.replace(basic_parameters={**self.basic_parameters, **values})
 
     def replace(self, **changes) -> "Actor":
         """A new actor with some fields changed (validated like the constructor)."""

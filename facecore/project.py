@@ -3,8 +3,11 @@
 A project file is a zip archive:
 
 - ``project.json``: human-readable metadata (format name, schema version, actors, their
-  landmarks, region selections and edit history);
-- ``arrays/<key>.npy``: every array (points, faces, colours, region indices and weights).
+  landmarks, region selections, edit history, basic parameters and own expressions);
+- ``arrays/<key>.npy``: every array (points, faces, colours, region indices and weights,
+  shape targets).
+
+Schema 2 added basic parameters, shape targets and expressions; schema 1 files still load.
 
 The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
 (truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
@@ -26,7 +29,7 @@ from .operations import Operation
 from .regions import Region
 
 FORMAT = "human-factory-project"
-VERSION = 1
+VERSION = 2
 SUFFIX = ".hfp"
 _DIGEST_TAG = b"HF-SHA256:"
 _DIGEST_LENGTH = len(_DIGEST_TAG) + 64
@@ -77,6 +80,10 @@ def actors_equal(a: Actor, b: Actor) -> bool:
         and list(a.regions) == list(b.regions)
         and all(a.regions[k] == b.regions[k] and a.regions[k].source == b.regions[k].source for k in a.regions)
         and np.array_equal(a.base_points, b.base_points)
+        and dict(a.basic_parameters) == dict(b.basic_parameters)
+        and {k: dict(x) for k, x in a.expressions.items()} == {k: dict(x) for k, x in b.expressions.items()}
+        and list(a.targets) == list(b.targets)
+        and all(np.array_equal(a.targets[k], b.targets[k]) for k in a.targets)
         and len(a.history) == len(b.history)
         and all(_op_json(x, {}, "") == _op_json(y, {}, "") and x.region == y.region
                 for x, y in zip(a.history, b.history))
@@ -112,6 +119,12 @@ def _actor_json(actor: Actor, arrays: dict, key: str) -> dict:
     if actor.history:
         arrays[key + ".base_points"] = actor.base_points
         entry["base_points"] = key + ".base_points"
+    entry["basic_parameters"] = dict(actor.basic_parameters)
+    entry["expressions"] = {name: dict(values) for name, values in actor.expressions.items()}
+    entry["targets"] = {}
+    for i, (name, delta) in enumerate(actor.targets.items()):
+        arrays[f"{key}.target{i}"] = delta
+        entry["targets"][name] = f"{key}.target{i}"
     return entry
 
 
@@ -207,4 +220,7 @@ def _actor_from(entry: dict, array) -> Actor:
         regions={name: _region_from(r, array) for name, r in entry["regions"].items()},
         name=entry["name"], history=history,
         base_points=array(entry["base_points"]) if "base_points" in entry else None,
+        basic_parameters=entry.get("basic_parameters"),
+        targets={name: array(key) for name, key in entry.get("targets", {}).items()},
+        expressions=entry.get("expressions"),
     )

@@ -2,14 +2,21 @@
 plain-text form (diff-able, human-editable, like the design's scripts).
 
 Tracks combine in order: an "add" track adds its values to what the tracks before it gave, an
-"override" track replaces them; with ``ranges`` the sums are clamped to each parameter's range.
+"override" track replaces them; with ``ranges`` the sums are clamped to each parameter's range
+(playing a script always clamps: ``fc.render_frame``). A track named "actor" is special: its
+parameter ``l`` keys the percentage between two actors (``fc.ActorBlend``) and is not a facial
+parameter.
 
 Text form, one key a line (``#`` starts a comment)::
 
     script 1
     track speech add
-    0.00 linear VERTICAL_JAW=0.5 CLOSE_UPPER_LIP=0.2 | K
+    0.00 linear @etc | K
+    0.08 linear @E *0.8 | IH
     0.40 kb t=0.2 c=0 b=-0.1 VERTICAL_JAW=0
+
+``@NAME`` names a library expression, ``*X`` is the key's intensity, ``NAME=VALUE`` are
+parameter values, ``| LABEL`` ends the line with the key's label.
 """
 from __future__ import annotations
 
@@ -45,11 +52,12 @@ class Script:
         times = [k.time for keys in self.tracks.values() for k in keys]
         return max(times) if times else 0.0
 
-    def evaluate(self, time: float, ranges: Mapping | None = None) -> dict:
-        """{parameter: value} at ``time``; clamped to ``ranges`` {name: (lo, hi)} when given."""
+    def evaluate(self, time: float, ranges: Mapping | None = None, library: Mapping | None = None) -> dict:
+        """{parameter: value} at ``time``; clamped to ``ranges`` {name: (lo, hi)} when given;
+        named expressions come from ``library`` (default: the default library)."""
         result: dict[str, float] = {}
         for name, keys in self.tracks.items():
-            values = evaluate_track(keys, time)
+            values = evaluate_track(keys, time, library)
             for parameter, value in values.items():
                 if self.modes[name] == "override" or parameter not in result:
                     result[parameter] = value
@@ -63,16 +71,31 @@ class Script:
     def __eq__(self, other):
         return isinstance(other, Script) and self.tracks == other.tracks and self.modes == other.modes
 
+    def expressions_used(self) -> set:
+        return {k.value for keys in self.tracks.values() for k in keys if isinstance(k.value, str)}
+
+    def with_track(self, name: str, keys, mode: str = "add") -> "Script":
+        """A new script with track ``name`` set to ``keys`` (added last, or replaced in place)."""
+        tracks, modes = dict(self.tracks), dict(self.modes)
+        tracks[name], modes[name] = list(keys), mode
+        return Script(tracks, modes)
+
     # text form ------------------------------------------------------------------------------
     def to_text(self) -> str:
         lines = [f"script {TEXT_VERSION}"]
         for name, keys in self.tracks.items():
             lines.append(f"track {name} {self.modes[name]}")
             for k in keys:
-                parts = [f"{k.time:g}", k.interpolation]
+                time = f"{k.time:g}"
+                parts = [time if float(time) == k.time else repr(k.time), k.interpolation]
                 if k.interpolation == "kb":
                     parts += [f"t={k.tension:g}", f"c={k.continuity:g}", f"b={k.bias:g}"]
-                parts += [f"{p}={x!r}" for p, x in k.values.items()]
+                if isinstance(k.value, str):
+                    parts.append(f"@{k.value}")
+                if k.intensity != 1.0:
+                    parts.append(f"*{k.intensity!r}")
+                if not isinstance(k.value, str):
+                    parts += [f"{p}={x!r}" for p, x in k.values.items()]
                 if k.label:
                     parts.append(f"| {k.label}")
                 lines.append(" ".join(parts))
@@ -121,7 +144,21 @@ class Script:
                 fail(f"{words[0]!r} is not a time")
             shape = {"t": 0.0, "c": 0.0, "b": 0.0}
             values = {}
+            expression, intensity = None, 1.0
             for word in words[2:]:
+                if word.startswith("@"):
+                    if expression is not None or values:
+                        fail("a key has either one @EXPRESSION or NAME=VALUE pairs")
+                    expression = word[1:]
+                    continue
+                if word.startswith("*"):
+                    try:
+                        intensity = float(word[1:])
+                    except ValueError:
+                        fail(f"{word!r} is not an intensity (*NUMBER)")
+                    continue
+                if expression is not None:
+                    fail("a key has either one @EXPRESSION or NAME=VALUE pairs")
                 name, eq, value = word.partition("=")
                 if not eq:
                     fail(f"{word!r} is not NAME=VALUE")
@@ -134,10 +171,48 @@ class Script:
                 else:
                     values[name] = number_value
             try:
-                tracks[current].append(Key(time, values, words[1], shape["t"], shape["c"], shape["b"],
-                                           label.strip() or None))
+                tracks[current].append(Key(time, values if expression is None else expression, words[1], shape["t"],
+                                           shape["c"], shape["b"], label.strip() or None, intensity))
             except FaceError as exc:
                 fail(str(exc))
         if not seen_header:
             raise FaceError("script is empty: the first line must be 'script 1'")
         return cls(tracks, modes)
+
+
+def script_to_json(script: Script) -> dict:
+    """The JSON form kept in project files (``Project.extras["scripts"]``)."""
+    def key_json(k: Key) -> dict:
+        entry = {"time": k.time, "interpolation": k.interpolation}
+        if isinstance(k.value, str):
+            entry["expression"] = k.value
+        else:
+            entry["values"] = dict(k.values)
+        for name, default in (("tension", 0.0), ("continuity", 0.0), ("bias", 0.0), ("intensity", 1.0)):
+            if getattr(k, name) != default:
+                entry[name] = getattr(k, name)
+        if k.label:
+            entry["label"] = k.label
+        return entry
+
+    return {"version": TEXT_VERSION, "tracks": [{"name": name, "mode": script.modes[name],
+                                                 "keys": [key_json(k) for k in keys]}
+                                                for name, keys in script.tracks.items()]}
+
+
+def script_from_json(data) -> Script:
+    """Inverse of ``script_to_json``; a malformed entry raises FaceError naming the track."""
+    if not isinstance(data, dict) or not isinstance(data.get("tracks"), list):
+        raise FaceError("a script in JSON is {'version': 1, 'tracks': [...]}")
+    tracks, modes = {}, {}
+    for entry in data["tracks"]:
+        try:
+            name = entry["name"]
+            tracks[name] = [Key(k["time"], k["expression"] if "expression" in k else k.get("values", {}),
+                                k.get("interpolation", "linear"), k.get("tension", 0.0), k.get("continuity", 0.0),
+                                k.get("bias", 0.0), k.get("label"), k.get("intensity", 1.0)) for k in entry["keys"]]
+            modes[name] = entry.get("mode", "add")
+        except (KeyError, TypeError) as exc:
+            raise FaceError(f"script track {entry.get('name', '?') if isinstance(entry, dict) else entry!r} "
+                            f"is malformed ({exc})") from None
+    return Script(tracks, modes)

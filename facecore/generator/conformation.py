@@ -39,6 +39,9 @@ class Conformation:
     iris: tuple = (0.25, 0.45, 0.65)
     hair_color: tuple = (0.25, 0.16, 0.10)
     brow_color: tuple = (0.22, 0.14, 0.09)
+    jaw_max: float = 22.0           # animation maxima (basic parameters), degrees
+    eye_vertical_max: float = 30.0
+    eye_horizontal_max: float = 38.0
     vertices: int = 8000            # approximate vertex count of the skin
     name: str = "face"
 
@@ -65,6 +68,10 @@ class Conformation:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    def animation_maxima(self) -> dict:
+        """The basic parameters this conformation sets (the rest default to the face's size)."""
+        return {"JAW_MAX": self.jaw_max, "V_MAX": self.eye_vertical_max, "H_MAX": self.eye_horizontal_max}
+
 
 LIMITS = {
     "head_width": (110.0, 200.0), "head_height": (170.0, 290.0), "head_depth": (150.0, 240.0),
@@ -72,5 +79,6 @@ LIMITS = {
     "eye_spacing": (52.0, 76.0), "eye_tilt": (-4.0, 6.0), "mouth_width": (36.0, 64.0),
     "hair": (0.0, 1.0), "nose_bridge": (0.2, 2.0), "brow_ridge": (0.0, 2.5), "chin_prominence": (0.0, 2.5),
     "cheekbones": (0.0, 2.5), "cheek_fullness": (0.0, 2.5), "ear_size": (0.0, 1.6), "upper_lip": (0.3, 2.0),
-    "lower_lip": (0.3, 2.0),
+    "lower_lip": (0.3, 2.0), "jaw_max": (5.0, 40.0), "eye_vertical_max": (10.0, 50.0),
+    "eye_horizontal_max": (10.0, 60.0),
 }

@@ -28,6 +28,7 @@ import triangle
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from ..actor import Actor
+from ..animation.rig import auto_rig
 from ..errors import FaceError
 from ..regions import Region
 from ..topology import mirror_map
@@ -486,7 +487,14 @@ def generate_face(**conformation) -> Actor:
     colors = np.vstack(parts_colours)
     landmarks = _landmarks(shape, points, len(skin), eyeballs, lip_pairs)
     regions = _regions(shape, points, len(skin), masks, eyeballs, landmarks)
-    return Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
+    actor = Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
+    # fully rigged for animation: the rig's soft regions replace the hard colour regions of the
+    # same names (jaw, lips, brows, cheeks); the eyeballs are exact already
+    rigged = auto_rig(actor.replace(regions={k: r for k, r in regions.items() if k not in _RIG_REPLACES}))
+    return rigged.replace(basic_parameters={**rigged.basic_parameters, **c.animation_maxima()})
+
+
+_RIG_REPLACES = ("jaw", "upper_lip", "lower_lip", "right_brow", "left_brow", "right_cheek", "left_cheek")
 
 
 def _exactly_symmetric(points: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -12,7 +12,16 @@ def test_facecore_imports_no_gui_or_vtk():
     assert result.stdout.strip() == "", f"facecore imported {result.stdout.strip()}"
 
 
+def _imports(path):
+    for line in path.read_text().splitlines():
+        stripped = line.strip()
+        if stripped.startswith(("import ", "from ")):
+            yield stripped, stripped.split()[1]
+
+
 def test_facecore_sources_do_not_name_gui_modules():
+    """The model names neither Qt nor VTK; rendering.py, the one module that renders, may name
+    pyvista but never Qt, and only the command line imports rendering.py (fc.render loads it lazily)."""
     from pathlib import Path
 
     import facecore
@@ -20,10 +29,18 @@ def test_facecore_sources_do_not_name_gui_modules():
     root = Path(facecore.__file__).parent
     offenders = []
     for path in root.rglob("*.py"):
-        for line in path.read_text().splitlines():
-            stripped = line.strip()
-            if stripped.startswith(("import ", "from ")):
-                module = stripped.split()[1].split(".")[0]
-                if module in FORBIDDEN:
-                    offenders.append(f"{path.name}: {stripped}")
+        allowed = {"pyvista", "vtk", "vtkmodules"} if path.name == "rendering.py" else set()
+        for stripped, module in _imports(path):
+            top = module.split(".")[0]
+            if top in FORBIDDEN and top not in allowed:
+                offenders.append(f"{path.name}: {stripped}")
+            if "rendering" in module.split(".") and path.name not in ("__init__.py", "cli.py"):
+                offenders.append(f"{path.name}: {stripped}")
     assert not offenders
+
+
+def test_render_loads_vtk_only_when_called():
+    code = ("import sys, facecore as fc; assert callable(fc.render); "
+            "print('vtkmodules' in sys.modules or 'pyvista' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "False"

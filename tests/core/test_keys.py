@@ -43,10 +43,12 @@ def test_linear_stays_between_neighbouring_keys(values, s):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"time": "soon", "values": {}}, "time must be a number"),
-    ({"time": 0, "values": {"a": "x"}}, "value of 'a'"),
-    ({"time": 0, "values": {}, "interpolation": "cubic"}, "interpolation must be one of"),
-    ({"time": 0, "values": {}, "tension": 2}, r"tension must lie in \[-1.0, 1.0\]"),
+    ({"time": "soon", "value": {}}, "time must be a number"),
+    ({"time": 0, "value": {"a": "x"}}, "value of 'a'"),
+    ({"time": 0, "value": {}, "interpolation": "cubic"}, "interpolation must be one of"),
+    ({"time": 0, "value": {}, "tension": 2}, r"tension must lie in \[-1.0, 1.0\]"),
+    ({"time": 0, "value": 3}, "a key's value must be"),
+    ({"time": 0, "value": "big smile"}, "an expression name must be a word"),
 ])
 def test_bad_keys(kwargs, message):
     with pytest.raises(fc.FaceError, match=message):

@@ -23,10 +23,10 @@ def test_symmetric_edit_moves_both_halves_as_mirror_images(ada):
     cheek = fc.select_region(ada, "right_cheek")
     edited = fc.apply_transform(ada, "guided_translation", cheek, symmetric=True, a=[0, 0, 0], b=[-5, 2, 1],
                                 percent=1.0)
-    left = ada.regions["left_cheek"].indices
-    right = cheek.indices
-    np.testing.assert_allclose(edited.points[right] - ada.points[right], np.tile([-5, 2, 1], (len(right), 1)))
-    np.testing.assert_allclose(edited.points[left] - ada.points[left], np.tile([5, 2, 1], (len(left), 1)))
+    left_region = ada.regions["left_cheek"]   # the rig's soft cheeks: each vertex moves by its weight
+    left, right = left_region.indices, cheek.indices
+    np.testing.assert_allclose(edited.points[right] - ada.points[right], cheek.weights[:, None] * [-5, 2, 1])
+    np.testing.assert_allclose(edited.points[left] - ada.points[left], left_region.weights[:, None] * [5, 2, 1])
     mirror = fc.symmetry_map(edited)
     np.testing.assert_allclose(edited.points[mirror] * [-1, 1, 1], edited.points, atol=1e-9)
 

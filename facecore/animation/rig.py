@@ -1,0 +1,352 @@
+"""The rig: what the AMA procedures need of an actor, in one place.
+
+A rig is nothing but named landmarks, named soft regions and basic parameters on the actor
+itself, so the designer refines it with the ordinary selection tools. ``auto_rig`` makes a
+first rig from the face's geometry (the built-in actors come with theirs); ``validate_rig``
+says in words what is missing.
+
+Rig landmarks (vertex numbers)
+    jaw_right, jaw_left            the jaw hinges: the jaw turns about the line through them
+    right_eye_inner/_outer, left_eye_inner/_outer      eye corners
+    right_upper_eyelid, right_lower_eyelid, left_...    mid points of the lid margins
+    mouth_right, mouth_left        mouth corners
+    upper_lip, lower_lip           mid points of the lip margins (on the midline)
+    nose_tip, chin                 (from ``estimate_landmarks`` when absent)
+
+Rig regions (soft: weight 1 moves fully, less moves less)
+    jaw                            turns with VERTICAL_JAW
+    upper_lip, lower_lip           the lips and the skin they pull (CLOSE_*_LIP, COMPRESSED_LIP,
+                                   *_LIP_RAISER); lips pull nothing across the mouth
+    mouth                          the lips and around them (MOUTH_BEAK)
+    right_mouth_corner, left_...   the corner and the skin it drags (ZYGOMATIC, RISORIUS, DEPRESSOR)
+    right_cheek, left_cheek        the cheek a smile raises
+    right_upper_eyelid, right_lower_eyelid, left_...   the lids (EYELID)
+    right_eyeball, left_eyeball    turned rigidly about their centre (MOVE_*_EYE_*)
+    right_brow, left_brow          the brows and the forehead skin above (MOVE_*_EYEBROW)
+    head                           what the head rotations turn (1 on the head, fading down
+                                   the neck)
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csgraph
+
+from ..actor import Actor, derived
+from ..errors import FaceError
+from ..landmarks import estimate_landmarks
+from ..regions import Region
+from ..selection import falloff_weights
+from ..topology import adjacency, edge_graph
+
+SIDES = (("right", -1.0), ("left", 1.0))
+
+RIG_LANDMARKS = ("jaw_right", "jaw_left", "right_eye_inner", "right_eye_outer", "left_eye_inner",
+                 "left_eye_outer", "right_upper_eyelid", "right_lower_eyelid", "left_upper_eyelid",
+                 "left_lower_eyelid", "mouth_right", "mouth_left", "upper_lip", "lower_lip", "nose_tip", "chin")
+
+RIG_REGIONS = ("jaw", "upper_lip", "lower_lip", "mouth", "right_mouth_corner", "left_mouth_corner",
+               "right_cheek", "left_cheek", "right_upper_eyelid", "right_lower_eyelid", "left_upper_eyelid",
+               "left_lower_eyelid", "right_eyeball", "left_eyeball", "right_brow", "left_brow", "head")
+
+# name -> (unit, what it is); defaults come from the face's own size (``default_basic_parameters``)
+BASIC_PARAMETERS = {
+    "JAW_MAX": ("degrees", "jaw opening at VERTICAL_JAW = 1"),
+    "V_MAX": ("degrees", "vertical eye rotation at MOVE_*_EYE_VERTICAL = ±1"),
+    "H_MAX": ("degrees", "horizontal eye rotation at MOVE_*_EYE_HORIZONTAL = ±1"),
+    "EYELID_OPEN_MAX": ("degrees", "extra opening of the upper lid at *_EYELID = -1"),
+    "LIP_MAX": ("mm", "lip raise / press displacement at 1"),
+    "BEAK_MAX": ("mm", "forward push of the lips at MOUTH_BEAK = 1"),
+    "PUCKER": ("fraction", "how much MOUTH_BEAK = 1 narrows the mouth"),
+    "SMILE_MAX": ("mm", "mouth-corner pull at *_ZYGOMATIC = 1"),
+    "RISORIUS_MAX": ("mm", "mouth-corner stretch at *_RISORIUS = 1"),
+    "DEPRESSOR_MAX": ("mm", "mouth-corner drop at *_DEPRESSOR = 1 (beyond the AMA model: sad mouths)"),
+    "BROW_MAX": ("mm", "brow raise at MOVE_*_EYEBROW = ±1"),
+    "NOD_MAX": ("degrees", "head nod at HEAD_NOD = ±1"),
+    "TURN_MAX": ("degrees", "head turn at HEAD_TURN = ±1"),
+    "ROLL_MAX": ("degrees", "head roll at HEAD_ROLL = ±1"),
+}
+
+
+def face_scale(actor: Actor) -> float:
+    """A face's size: nose tip to chin, times 2.2 (about nasion to menton; 120 mm on an adult)."""
+    marks = _midline(actor)
+    p = actor.points
+    return 2.2 * float(np.linalg.norm(p[marks["nose_tip"]] - p[marks["chin"]]))
+
+
+def default_basic_parameters(actor: Actor) -> dict:
+    """Basic parameters of an average adult, lengths scaled to this face's size."""
+    mm = face_scale(actor) / 120.0
+    return {"JAW_MAX": 22.0, "V_MAX": 30.0, "H_MAX": 38.0, "EYELID_OPEN_MAX": 9.0,
+            "LIP_MAX": 4.0 * mm, "BEAK_MAX": 7.0 * mm, "PUCKER": 0.3, "SMILE_MAX": 13.0 * mm,
+            "RISORIUS_MAX": 7.0 * mm, "DEPRESSOR_MAX": 6.0 * mm, "BROW_MAX": 8.0 * mm, "NOD_MAX": 25.0, "TURN_MAX": 50.0, "ROLL_MAX": 20.0}
+
+
+def _midline(actor: Actor) -> dict:
+    marks = dict(actor.landmarks)
+    if "nose_tip" not in marks or "chin" not in marks:
+        estimated = estimate_landmarks(actor)
+        marks.setdefault("nose_tip", estimated["nose_tip"])
+        marks.setdefault("chin", estimated["chin"])
+        marks.setdefault("mouth", estimated["mouth"])
+        marks.setdefault("nasion", estimated["nasion"])
+    return marks
+
+
+def validate_rig(actor: Actor) -> list[str]:
+    """What the AMA procedures miss on this actor, one sentence each ([] = fully rigged)."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    from .procedures import PROCEDURE_NEEDS
+
+    problems = []
+    for name in RIG_LANDMARKS:
+        if name not in actor.landmarks:
+            users = sorted(p for p, (marks, _) in PROCEDURE_NEEDS.items() if name in marks)
+            problems.append(f"landmark {name!r} is missing" + (f" ({', '.join(users)} need it)" if users else ""))
+    for name in RIG_REGIONS:
+        region = actor.regions.get(name)
+        users = sorted(p for p, (_, regions) in PROCEDURE_NEEDS.items() if name in regions)
+        if region is None:
+            problems.append(f"region {name!r} is missing" + (f": {', '.join(users)} will do nothing" if users else ""))
+        elif len(region) == 0:
+            problems.append(f"region {name!r} is empty: {', '.join(users) or 'nothing'} will do nothing")
+    for name, (unit, what) in BASIC_PARAMETERS.items():
+        if name not in actor.basic_parameters:
+            problems.append(f"basic parameter {name} ({unit}, {what}) is not set: the default is used")
+    return problems
+
+
+# the automatic first rig -------------------------------------------------------------------
+def auto_rig(actor: Actor, keep: bool = True) -> Actor:
+    """The actor with a first rig made from its geometry: landmarks estimated where absent,
+    rig regions built from the landmarks, default basic parameters. With ``keep`` (the
+    default) what the actor already has is kept; ``keep=False`` rebuilds every rig region."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    marks = {**estimate_rig_landmarks(actor), **dict(actor.landmarks)}
+    landmarked = actor.replace(landmarks=marks)
+    built = rig_regions(landmarked)
+    regions = dict(actor.regions)
+    for name, region in built.items():
+        if not keep or name not in regions:
+            regions[name] = region
+    basics = {**default_basic_parameters(landmarked), **dict(actor.basic_parameters)}
+    return landmarked.replace(regions=regions, basic_parameters=basics)
+
+
+def _components(actor: Actor) -> np.ndarray:
+    return derived(actor, "components", lambda: csgraph.connected_components(
+        adjacency(actor.faces, actor.n_vertices), directed=False)[1])
+
+
+def _eyeball_parts(actor: Actor, centre_guess: np.ndarray, scale: float) -> np.ndarray:
+    """Indices of the separate mesh parts that look like this eye's eyeball (round, about
+    24 mm across, near the guessed centre), or an empty array."""
+    labels = _components(actor)
+    p = actor.points
+    order = np.argsort(labels, kind="stable")
+    bounds = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0, True])
+    best = np.zeros(0, dtype=np.int64)
+    best_d = np.inf
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        idx = order[a:b]
+        if len(idx) < 20 or len(idx) > 0.2 * len(p):
+            continue
+        span = np.ptp(p[idx], axis=0)
+        if not (0.12 * scale < span.max() < 0.3 * scale and span.min() > 0.5 * span.max()):
+            continue
+        d = float(np.linalg.norm(p[idx].mean(axis=0) - centre_guess))
+        if d < 0.15 * scale and d < best_d:
+            best, best_d = idx, d
+    return best
+
+
+def sphere_centre(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares sphere through (K, 3) points -> (centre (3,), radius)."""
+    a = np.c_[2 * points, np.ones(len(points))]
+    b = (points ** 2).sum(axis=1)
+    sol = np.linalg.lstsq(a, b, rcond=None)[0]
+    centre = sol[:3]
+    return centre, float(np.sqrt(max(sol[3] + centre @ centre, 0.0)))
+
+
+def _front_vertex(p: np.ndarray, allowed: np.ndarray, x: float, y: float, reach: float) -> int:
+    """The most forward allowed vertex near the vertical line (x, y)."""
+    d2 = (p[allowed, 0] - x) ** 2 + (p[allowed, 1] - y) ** 2
+    near = d2 < reach ** 2
+    if not near.any():
+        return int(allowed[np.argmin(d2)])
+    cand = allowed[near]
+    return int(cand[np.argmax(p[cand, 2])])
+
+
+def estimate_rig_landmarks(actor: Actor) -> dict:
+    """Rig landmarks from face proportions around the midline landmarks (nose tip, mouth, chin),
+    and from the eyeballs when the mesh has them as separate parts. A first guess for the
+    designer to refine."""
+    p = actor.points
+    marks = _midline(actor)
+    s = face_scale(actor)
+    tip, chin = p[marks["nose_tip"]], p[marks["chin"]]
+    mid_x = float(tip[0])
+    mouth = p[marks["mouth"]] if "mouth" in marks else p[marks.get("upper_lip", marks["chin"])]
+    labels = _components(actor)
+    face = np.flatnonzero(labels == labels[marks["nose_tip"]])
+    front = face[p[face, 2] > tip[2] - 0.45 * s]
+    out = dict(marks)
+    y_eye = float(tip[1] + 0.3 * s)
+    for tag, side in SIDES:
+        guess = np.array([mid_x + side * 0.26 * s, y_eye, tip[2] - 0.3 * s])
+        ball = _eyeball_parts(actor, guess, s)
+        if len(ball):
+            centre, radius = sphere_centre(p[ball])
+            out.setdefault(f"{tag}_pupil", int(ball[np.argmax(p[ball, 2])]))
+        else:
+            centre, radius = guess, 0.1 * s
+        half = 0.125 * s
+        for name, dx, dy in (("eye_inner", -side * half, 0.0), ("eye_outer", side * half, 0.02 * s),
+                             ("upper_eyelid", 0.0, 0.045 * s), ("lower_eyelid", 0.0, -0.045 * s)):
+            out.setdefault(f"{tag}_{name}", _front_vertex(p, front, centre[0] + dx, centre[1] + dy, 0.03 * s))
+        for name, u in (("inner", -0.8), ("middle", 0.0), ("outer", 0.8)):
+            out.setdefault(f"{tag}_brow_{name}", _front_vertex(p, front, centre[0] + side * u * 0.15 * s,
+                                                               centre[1] + 0.14 * s, 0.03 * s))
+        out.setdefault(f"mouth_{tag}", _front_vertex(p, front, mid_x + side * 0.2 * s, mouth[1] + 0.01 * s, 0.03 * s))
+        # the hinge: in front of the ear, a little below the eyes, at the side of the head
+        level = face[np.abs(p[face, 1] - (y_eye - 0.3 * s)) < 0.06 * s]
+        level = level[side * (p[level, 0] - mid_x) > 0]
+        if len(level):
+            z_h = max(float(centre[2] - 0.55 * s), float(p[level, 2].min()))
+            target = np.array([mid_x + side * np.abs(p[level, 0] - mid_x).max(), y_eye - 0.3 * s, z_h])
+            out.setdefault(f"jaw_{tag}", int(level[np.argmin(((p[level] - target) ** 2).sum(axis=1))]))
+    near_mouth = front[np.abs(p[front, 0] - mid_x) < 0.03 * s]
+    if len(near_mouth):
+        # the lip margins: the midline vertices closest to the mouth line from above and below
+        dy = p[near_mouth, 1] - mouth[1]
+        above, below = near_mouth[dy >= 0], near_mouth[dy < 0]
+        if len(above):
+            out.setdefault("upper_lip", int(above[np.argmin(p[above, 1])]))
+        if len(below):
+            out.setdefault("lower_lip", int(below[np.argmax(p[below, 1])]))
+    out.pop("mouth", None)
+    return out
+
+
+def _smooth_step(edge0, edge1, x):
+    t = np.clip((x - edge0) / (edge1 - edge0), 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def _nearer(actor: Actor, a: int, b: int, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """(V,) geodesic distances from vertex a and from vertex b (inf beyond ``limit``): along the
+    surface, a lip is far from the other lip (the mouth is a cut) and a lid from the other lid."""
+    graph = derived(actor, "edge_graph", lambda: edge_graph(actor.points, actor.faces))
+    d = csgraph.dijkstra(graph, indices=[a, b], limit=limit)
+    return d[0], d[1]
+
+
+def rig_regions(actor: Actor) -> dict:
+    """The rig regions built from the actor's rig landmarks (see the module docstring)."""
+    p = actor.points
+    marks = actor.landmarks
+    missing = [m for m in RIG_LANDMARKS if m not in marks]
+    if missing:
+        raise FaceError(f"actor {actor.name!r} lacks the rig landmarks {', '.join(missing)}: run auto_rig first")
+    s = face_scale(actor)
+    x, y, z = p.T
+    labels = _components(actor)
+    skin = labels == labels[marks["nose_tip"]]
+    P = {k: p[i] for k, i in marks.items()}
+    regions: dict[str, Region] = {}
+
+    def soft(name, weights):
+        regions[name] = Region.from_weights(np.where(weights > 1e-3, weights, 0.0),
+                                            {"method": "rig", "name": name})
+
+    # mouth geometry: the line through the corners and the lip midpoints
+    cr, cl = P["mouth_right"], P["mouth_left"]
+    mid_x = 0.5 * (cr[0] + cl[0])
+    half_w = max(0.5 * abs(cl[0] - cr[0]), 1e-6)
+    u = (x - mid_x) / half_w
+    y_mid = 0.5 * (P["upper_lip"][1] + P["lower_lip"][1])
+    y_corner = np.interp(x, [cr[0], cl[0]], [cr[1], cl[1]])
+    across = np.sqrt(np.clip(1 - u * u, 0, 1))
+    y_line = y_corner + (y_mid - 0.5 * (cr[1] + cl[1])) * across
+    front = skin & (z > P["nose_tip"][2] - 0.45 * s)
+    d_up, d_low = _nearer(actor, marks["upper_lip"], marks["lower_lip"], 0.6 * s)
+    upper_side = (d_up < d_low) | (np.isinf(d_low) & (y >= y_line))
+    lower_side = (d_low < d_up) | (np.isinf(d_up) & (y < y_line))
+    lateral = 1 - _smooth_step(1.0, 1.6, np.abs(u))
+    h_up = 0.7 * max(P["nose_tip"][1] - y_mid, 1e-6)
+    h_low = 0.6 * max(y_mid - P["chin"][1], 1e-6)
+    upper = front & upper_side & (np.abs(u) < 1.6)
+    lower = front & lower_side & (np.abs(u) < 1.6)
+    soft("upper_lip", upper * lateral * (1 - _smooth_step(0.15 * h_up, h_up, y - y_line)))
+    soft("lower_lip", lower * lateral * (1 - _smooth_step(0.15 * h_low, h_low, y_line - y)))
+    r_mouth = np.hypot(u / 1.7, (y - y_mid) / (0.9 * half_w))
+    soft("mouth", front * (1 - _smooth_step(0.5, 1.0, r_mouth)))
+    for tag, side in SIDES:
+        corner = P[f"mouth_{tag}"]
+        d = np.linalg.norm(p - corner, axis=1)
+        soft(f"{tag}_mouth_corner", front * (d < 1.3 * half_w) * falloff_weights(d, 1.3 * half_w, "smooth"))
+        cheek = corner + np.array([side * 0.45 * half_w, 0.16 * s, 0.0])
+        d = np.hypot(x - cheek[0], y - cheek[1])
+        soft(f"{tag}_cheek", front * (d < 0.22 * s) * falloff_weights(d, 0.22 * s, "smooth"))
+    # the jaw: below the mouth line, in front of the hinges, fading down the neck
+    hinge = 0.5 * (P["jaw_right"] + P["jaw_left"])
+    below = np.where(np.abs(u) < 1.3, lower_side | (y < y_line - 0.02 * s), y < y_line - 0.02 * s)
+    below = below & (y < y_line + 0.05 * s)
+    down = np.clip((y_line - y) / (0.08 * s), 0.0, 1.0)
+    w_jaw = np.where(lower_side & (np.abs(u) < 1.3), 1.0, _smooth_step(0.0, 1.0, down))
+    # the corners stay shut as the jaw opens: near the mouth line the weight follows the lens
+    # of an opening mouth, further down the chin turns fully
+    lens = across + (1 - across) * _smooth_step(0.0, 0.22 * s, y_line - y)
+    w_jaw = w_jaw * lens
+    w_jaw = w_jaw * _smooth_step(hinge[2] - 0.05 * s, hinge[2] + 0.25 * s, z)
+    w_jaw = w_jaw * _smooth_step(P["chin"][1] - 0.55 * s, P["chin"][1] - 0.2 * s, y)
+    not_eyes = np.ones(len(p), dtype=bool)
+    for tag, _ in SIDES:
+        if f"{tag}_eyeball" in actor.regions:
+            not_eyes[actor.regions[f"{tag}_eyeball"].indices] = False
+    soft("jaw", w_jaw * below * not_eyes)
+    # eyes, lids and brows
+    for tag, side in SIDES:
+        ball = actor.regions.get(f"{tag}_eyeball")
+        if ball is None:
+            guess = 0.5 * (P[f"{tag}_eye_inner"] + P[f"{tag}_eye_outer"])
+            ball_idx = _eyeball_parts(actor, guess - np.array([0, 0, 0.1 * s]), s)
+            if len(ball_idx):
+                regions[f"{tag}_eyeball"] = Region(ball_idx, len(p), source={"method": "rig", "name": f"{tag}_eyeball"})
+        inner, outer = P[f"{tag}_eye_inner"], P[f"{tag}_eye_outer"]
+        e_mid = 0.5 * (inner[0] + outer[0])
+        e_half = max(0.5 * abs(outer[0] - inner[0]), 1e-6)
+        ue = (x - e_mid) / e_half
+        e_line = np.interp(x, sorted([inner[0], outer[0]]),
+                           [inner[1], outer[1]] if inner[0] < outer[0] else [outer[1], inner[1]])
+        d_u, d_l = _nearer(actor, marks[f"{tag}_upper_eyelid"], marks[f"{tag}_lower_eyelid"], 0.4 * s)
+        near_eye = skin & not_eyes & (np.abs(ue) < 1.5) & (z > min(inner[2], outer[2]) - 0.12 * s)
+        lid_across = 1 - _smooth_step(1.0, 1.5, np.abs(ue))
+        up_margin = e_line + (P[f"{tag}_upper_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
+        lo_margin = e_line + (P[f"{tag}_lower_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
+        h = 0.09 * s
+        upper_lid = near_eye & (d_u < d_l) & (y > e_line - 0.03 * s)
+        lower_lid = near_eye & (d_l < d_u) & (y < e_line + 0.03 * s)
+        soft(f"{tag}_upper_eyelid", upper_lid * lid_across * (1 - _smooth_step(0.0, h, y - up_margin)))
+        soft(f"{tag}_lower_eyelid", lower_lid * lid_across * (1 - _smooth_step(0.0, 0.6 * h, lo_margin - y)))
+        e_y = 0.5 * (inner[1] + outer[1])
+        brow = np.array([P[f"{tag}_brow_{k}"] for k in ("inner", "middle", "outer")]) if f"{tag}_brow_middle" in P \
+            else np.array([[e_mid - side * e_half, e_y + 0.14 * s, 0], [e_mid, e_y + 0.15 * s, 0],
+                           [e_mid + side * e_half, e_y + 0.13 * s, 0]])
+        bx = np.clip(x, brow[:, 0].min(), brow[:, 0].max())
+        order = np.argsort(brow[:, 0])
+        by = np.interp(bx, brow[order, 0], brow[order, 1])
+        dist_x = np.abs(x - bx)
+        vert = y - by
+        w = (1 - _smooth_step(0.0, 0.8 * e_half, dist_x)) * np.where(
+            vert >= 0, 1 - _smooth_step(0.03 * s, 0.3 * s, vert), 1 - _smooth_step(0.02 * s, 0.09 * s, -vert))
+        w = w * _smooth_step(0.01 * s, 0.12 * s, side * (x - mid_x))   # the two brows part softly
+        soft(f"{tag}_brow", w * skin * (z > hinge[2]))
+    # the head: everything above the jaw hinges' level less a bit, fading down the neck
+    neck_top = P["chin"][1] - 0.15 * s
+    soft("head", _smooth_step(neck_top - 0.45 * s, neck_top, y))
+    return regions

@@ -1,0 +1,264 @@
+"""Offscreen rendering of actors and scripts into images and videos (pyvista, imageio-ffmpeg).
+
+The only facecore module that touches VTK: the model never imports it (``fc.render`` loads it
+on first call), so headless use of the model stays free of VTK.
+
+Camera presets: "front", "three-quarter", "profile" (the actor's right side), "left".
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .actor import Actor
+from .errors import FaceError
+from .topology import face_incidence, vertex_normals
+
+CAMERAS = {"front": (0.0, 0.0), "three-quarter": (-35.0, 8.0), "profile": (-90.0, 0.0), "left": (90.0, 0.0)}
+FORMATS = (".mp4", ".gif", ".png")
+
+
+def _pyvista():
+    import pyvista as pv
+
+    pv.OFF_SCREEN = True
+    return pv
+
+
+class FrameRenderer:
+    """One offscreen window showing an actor in one or more views side by side; ``frame`` gives
+    the (H, W, 3) uint8 image for new points of the same mesh."""
+
+    def __init__(self, actor: Actor, size=(640, 480), views: Sequence[str] = ("front",), background="#2b2d31"):
+        pv = _pyvista()
+        views = list(views) or ["front"]
+        bad = [vw for vw in views if vw not in CAMERAS]
+        if bad:
+            raise FaceError(f"unknown view {bad[0]!r}; the views are {', '.join(CAMERAS)}")
+        w, h = _size(size)
+        self.views = views
+        self.plotter = pv.Plotter(off_screen=True, window_size=(w * len(views), h), shape=(1, len(views)),
+                                  border=False, lighting="three lights")
+        self.plotter.set_background(background)
+        self.meshes = []
+        self._faces = np.asarray(actor.faces)
+        self._incidence = face_incidence(self._faces, actor.n_vertices)
+        rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
+        self._actors = []
+        for k, view in enumerate(views):
+            self.plotter.subplot(0, k)
+            mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
+            mesh.point_data["Normals"] = vertex_normals(np.asarray(actor.points), self._faces, self._incidence)
+            mesh.point_data.active_normals_name = "Normals"
+            mesh.point_data["rgb"] = rgb
+            vtk_actor = self.plotter.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.15, specular_power=12,
+                                              culling="back")
+            # the same surface seen from inside (the mouth cavity when the jaw opens) is dark
+            self.plotter.add_mesh(mesh, color=(0.16, 0.05, 0.05), culling="front", ambient=0.2, diffuse=0.5,
+                                  specular=0.0)
+            vtk_actor.prop.interpolation = "gouraud"
+            self._actors.append(vtk_actor)
+            self.meshes.append(mesh)
+            self._place_camera(view)
+        self.n_vertices = actor.n_vertices
+
+    def _place_camera(self, view: str, zoom: float = 1.3) -> None:
+        azimuth, elevation = CAMERAS[view]
+        self.plotter.view_xy()
+        self.plotter.camera.azimuth = azimuth
+        self.plotter.camera.elevation = elevation
+        self.plotter.reset_camera()
+        self.plotter.camera.zoom(zoom)
+
+    def focus(self, point, zoom: float) -> None:
+        """Aim every view at ``point`` (3,) and zoom in (close-ups of the mouth or eyes)."""
+        for k, view in enumerate(self.views):
+            self.plotter.subplot(0, k)
+            self._place_camera(view, zoom)
+            camera = self.plotter.camera
+            shift = np.asarray(point, dtype=float) - np.asarray(camera.focal_point)
+            camera.focal_point = tuple(np.asarray(camera.focal_point) + shift)
+            camera.position = tuple(np.asarray(camera.position) + shift)
+
+    def set_colors(self, colors: np.ndarray) -> None:
+        for mesh in self.meshes:
+            mesh.point_data["rgb"][:] = (np.asarray(colors) * 255).astype(np.uint8)
+            mesh.GetPointData().GetArray("rgb").Modified()
+
+    def frame(self, points=None) -> np.ndarray:
+        """(H, W, 3) uint8: the views rendered with ``points`` (V, 3) (None: as they are)."""
+        if points is not None:
+            points = np.asarray(points, dtype=float)
+            if points.shape != (self.n_vertices, 3):
+                raise FaceError(f"points must have shape {(self.n_vertices, 3)}, got {points.shape}")
+            normals = vertex_normals(points, self._faces, self._incidence)
+            for mesh in self.meshes:
+                mesh.points[:] = points
+                mesh.point_data["Normals"][:] = normals
+                mesh.GetPoints().Modified()
+                mesh.GetPointData().GetNormals().Modified()
+        self.plotter.render()
+        return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
+
+    def close(self) -> None:
+        self.plotter.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _size(size) -> tuple[int, int]:
+    try:
+        w, h = (int(s) for s in size)
+    except (TypeError, ValueError):
+        raise FaceError(f"size must be (width, height), got {size!r}") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise FaceError(f"size must be between 16 and 8192 pixels a side, got {w} x {h}")
+    return w + w % 2, h + h % 2   # video encoders want even sizes
+
+
+def render_image(actor: Actor, path, size=(640, 480), views: Sequence[str] = ("front",), points=None) -> Path:
+    """Write one PNG of the actor (its points, or ``points``) in the given views."""
+    from PIL import Image
+
+    with FrameRenderer(actor, size, views) as renderer:
+        image = renderer.frame(points)
+    path = Path(path)
+    Image.fromarray(image).save(path)
+    return path
+
+
+def render_strip(actors: Sequence[Actor], path, size=(320, 400), views: Sequence[str] = ("front",)) -> Path:
+    """A PNG of several actors side by side (e.g. inbetweens at 0, 33, 66, 100 %), one row per view."""
+    from PIL import Image
+
+    rows = []
+    for view in views:
+        tiles = []
+        for actor in actors:
+            with FrameRenderer(actor, size, [view]) as renderer:
+                tiles.append(renderer.frame())
+        rows.append(np.concatenate(tiles, axis=1))
+    path = Path(path)
+    Image.fromarray(np.concatenate(rows, axis=0)).save(path)
+    return path
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.enabled = total, enabled
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.enabled:
+            filled = int(30 * done / max(self.total, 1))
+            sys.stderr.write(f"\rrendering [{'#' * filled}{'.' * (30 - filled)}] {done}/{self.total} frames")
+            if done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Sequence[str] = ("front",),
+           start: float = 0.0, end: float | None = None, progress: bool | Callable = True, partner=None,
+           cancel: Callable[[], bool] | None = None) -> Path:
+    """Render ``script`` played by ``subject`` (an Actor, or a Project: its first actor) into
+    ``path``: .mp4 (H.264 through imageio-ffmpeg), .gif, or a PNG sequence (a path ending in
+    .png gets frame numbers: face.png -> face_0000.png, ...). With ``partner`` (an
+    ``fc.ActorBlend`` or a second actor) the script's "actor" track keys the percentage l
+    between the two actors. ``progress``: True draws a bar on stderr, a callable gets
+    (done, total). ``cancel()`` returning True stops early (what is written so far stays).
+    Returns the path written (the first frame's for a PNG sequence)."""
+    from .animation.playback import Player
+    from .project import Project
+
+    if isinstance(subject, Project):
+        if not subject.actors:
+            raise FaceError("the project has no actor to render")
+        subject = next(iter(subject.actors.values()))
+    if not isinstance(subject, Actor):
+        raise FaceError(f"render needs an Actor or a Project, got {type(subject).__name__}")
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise FaceError(f"cannot render to {path.name}: the formats are {', '.join(FORMATS)}")
+    if not path.parent.exists():
+        raise FaceError(f"folder {path.parent} does not exist")
+    fps = float(fps)
+    if not 1 <= fps <= 240:
+        raise FaceError(f"fps must lie in [1, 240], got {fps}")
+    player = Player(subject, script, partner=partner)
+    end = player.duration if end is None else float(end)
+    if end < start:
+        raise FaceError(f"end ({end}) is before start ({start})")
+    times = start + np.arange(int(np.floor((end - start) * fps + 1e-9)) + 1) / fps
+    report = progress if callable(progress) else _Progress(len(times), bool(progress))
+    first = player.actor_at(times[0])
+    renderer = FrameRenderer(first, size, views)
+    written = path
+    try:
+        frames = _frames(player, renderer, times, report, cancel)
+        if suffix == ".mp4":
+            _write_mp4(path, frames, renderer, fps)
+        elif suffix == ".gif":
+            _write_gif(path, list(frames), fps)
+        else:
+            written = _write_pngs(path, frames)
+    finally:
+        renderer.close()
+    return written
+
+
+def _frames(player, renderer: FrameRenderer, times, report, cancel):
+    for k, t in enumerate(times):
+        if cancel is not None and cancel():
+            return
+        points, colors = player.points_and_colors(t)
+        if colors is not None:
+            renderer.set_colors(colors)
+        yield renderer.frame(points)
+        report(k + 1, len(times))
+
+
+def _write_mp4(path: Path, frames, renderer: FrameRenderer, fps: float) -> None:
+    import imageio_ffmpeg
+
+    w, h = renderer.plotter.window_size
+    tmp = path.with_name(f".{path.name}.part.mp4")
+    writer = imageio_ffmpeg.write_frames(str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+                                         macro_block_size=2, quality=7, ffmpeg_log_level="error")
+    writer.send(None)
+    try:
+        for image in frames:
+            writer.send(np.ascontiguousarray(image))
+    finally:
+        writer.close()
+    tmp.replace(path)   # atomic: a half-written video never takes the file's name
+
+
+def _write_gif(path: Path, frames: list, fps: float) -> None:
+    from PIL import Image
+
+    if not frames:
+        raise FaceError("no frame was rendered")
+    images = [Image.fromarray(f) for f in frames]
+    tmp = path.with_name(f".{path.name}.part.gif")
+    images[0].save(tmp, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+    tmp.replace(path)
+
+
+def _write_pngs(path: Path, frames) -> Path:
+    from PIL import Image
+
+    first = None
+    for k, image in enumerate(frames):
+        target = path.with_name(f"{path.stem}_{k:04d}.png")
+        Image.fromarray(image).save(target)
+        first = first or target
+    if first is None:
+        raise FaceError("no frame was rendered")
+    return first
