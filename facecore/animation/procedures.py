@@ -264,16 +264,14 @@ class CompiledRig:
         if not target("VERTICAL_JAW", jaw) and jaw and self.hinge is not None and "jaw" in self.regions:
             r = self.regions["jaw"]
             _rotate_rows(out, r.indices, self.hinge, self.hinge_axis, r.weights * (jaw * np.radians(basics["JAW_MAX"])))
-        for name, region in (("CLOSE_UPPER_LIP", "upper_lip"), ("CLOSE_LOWER_LIP", "lower_lip")):
+        if self.closing:   # the gap the jaw left, measured before either lip moves
+            opened = out[self.marks["lower_lip"]] - out[self.marks["upper_lip"]]
+        for name, region, sign in (("CLOSE_UPPER_LIP", "upper_lip", 1.0), ("CLOSE_LOWER_LIP", "lower_lip", -1.0)):
             amount = value(name, 0.0)
-            if target(name, amount) or not amount or region not in self.regions:
+            if target(name, amount) or not amount or region not in self.closing:
                 continue
-            if region in self.closing:
-                gap = out[self.marks["lower_lip"]] - out[self.marks["upper_lip"]]
-                if region == "lower_lip":
-                    gap = -gap
-                idx, weights = self.closing[region]
-                out[idx] += (0.5 * amount * weights)[:, None] * gap
+            idx, weights = self.closing[region]
+            out[idx] += (0.5 * sign * amount * weights)[:, None] * opened
         amount = value("COMPRESSED_LIP", 0.0)
         if not target("COMPRESSED_LIP", amount):
             field("COMPRESSED_LIP.upper_lip", amount)

@@ -219,7 +219,10 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
             z_h = max(float(centre[2] - 0.55 * s), float(p[level, 2].min()))
             target = np.array([mid_x + side * np.abs(p[level, 0] - mid_x).max(), y_eye - 0.3 * s, z_h])
             out.setdefault(f"jaw_{tag}", int(level[np.argmin(((p[level] - target) ** 2).sum(axis=1))]))
-    near_mouth = front[np.abs(p[front, 0] - mid_x) < 0.03 * s]
+    near_mouth = front[(np.abs(p[front, 0] - mid_x) < 0.03 * s) & (np.abs(p[front, 1] - mouth[1]) < 0.08 * s)]
+    on_midline = near_mouth[np.abs(p[near_mouth, 0] - mid_x) < 0.004 * s]
+    if len(on_midline) >= 2:   # the lip landmarks on the midline keep the rig symmetric
+        near_mouth = on_midline
     if len(near_mouth):
         # the lip margins: the midline vertices closest to the mouth line from above and below
         dy = p[near_mouth, 1] - mouth[1]

@@ -1,0 +1,110 @@
+"""Rendering (offscreen pyvista) and export (glTF morph targets, point caches)."""
+import struct
+
+import numpy as np
+import pytest
+
+import facecore as fc
+from facecore.animation.export import morph_targets
+
+
+def short_script():
+    return fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(0.4, "smile"), fc.Key(0.8, "surprise")],
+                      "speech": fc.speech_track("hi", start=0.1)})
+
+
+def test_glb_has_named_targets_and_the_script_animation(ada, tmp_path):
+    import pygltflib
+
+    script = short_script()
+    path = fc.export_gltf(ada, tmp_path / "ada.glb", script, fps=10)
+    gltf = pygltflib.GLTF2().load(str(path))
+    mesh = gltf.meshes[0]
+    names = mesh.extras["targetNames"]
+    library = fc.expression_library(ada)
+    signed = sum(lo < 0 for lo, _ in fc.AMA_PROCEDURES.values())
+    assert len(names) == len(mesh.primitives[0].targets) == len(library) + len(fc.AMA_PROCEDURES) + signed
+    assert "expr:smile" in names and "ama:VERTICAL_JAW" in names and "ama:LEFT_EYELID-" in names
+    sampler = gltf.animations[0].samplers[0]
+    times = gltf.accessors[sampler.input]
+    frames = int(np.floor(script.duration * 10 + 1e-9)) + 1
+    assert times.count == frames and times.max[0] == pytest.approx((frames - 1) / 10)
+    assert gltf.accessors[sampler.output].count == frames * len(names)
+    # the positions and one target read back exactly (float32)
+    blob = gltf.binary_blob()
+    view = gltf.bufferViews[gltf.accessors[mesh.primitives[0].attributes.POSITION].bufferView]
+    positions = np.frombuffer(blob[view.byteOffset:view.byteOffset + view.byteLength], dtype=np.float32)
+    np.testing.assert_array_equal(positions.reshape(-1, 3), ada.points.astype(np.float32))
+    k = names.index("expr:smile")
+    view = gltf.bufferViews[gltf.accessors[mesh.primitives[0].targets[k]["POSITION"]].bufferView]
+    smile = np.frombuffer(blob[view.byteOffset:view.byteOffset + view.byteLength], dtype=np.float32).reshape(-1, 3)
+    np.testing.assert_allclose(smile, morph_targets(ada)["expr:smile"], atol=1e-4)
+    import trimesh
+
+    scene = trimesh.load(path, process=False)
+    assert len(next(iter(scene.geometry.values())).vertices) == ada.n_vertices
+    with pytest.raises(fc.FaceError, match="writes .glb files"):
+        fc.export_gltf(ada, tmp_path / "ada.gltf")
+
+
+def test_point_cache_is_exact(ada, tmp_path):
+    script = short_script()
+    path = fc.export_point_cache(ada, script, tmp_path / "ada.pc2", fps=10)
+    data = path.read_bytes()
+    magic, version, count, start, rate, samples = struct.unpack("<12siiffi", data[:32])
+    assert magic == b"POINTCACHE2\0" and version == 1 and count == ada.n_vertices
+    frames = np.frombuffer(data[32:], dtype="<f4").reshape(samples, count, 3)
+    assert samples == int(np.floor(script.duration * 10 + 1e-9)) + 1
+    np.testing.assert_array_equal(frames[4], fc.render_frame(ada, script, 0.4).astype(np.float32))
+    folder = fc.export_point_cache(ada, script, tmp_path / "frames", fps=5)
+    objs = sorted(folder.glob("frame_*.obj"))
+    assert len(objs) == int(np.floor(script.duration * 5 + 1e-9)) + 1
+    back = fc.load_actor(objs[2])
+    np.testing.assert_allclose(back.points, fc.render_frame(ada, script, 0.4), atol=1e-12)
+
+
+def test_render_video_gif_and_png_sequence(ada, tmp_path):
+    import imageio_ffmpeg
+
+    script = short_script()
+    calls = []
+    video = fc.render(ada, script, tmp_path / "ada.mp4", fps=10, size=(96, 80), views=["front", "profile"],
+                      progress=lambda done, total: calls.append((done, total)))
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = next(reader)
+    count = sum(1 for _ in reader)
+    frames = int(np.floor(script.duration * 10 + 1e-9)) + 1
+    assert count == frames and meta["size"] == (192, 80)
+    assert calls[-1] == (frames, frames)
+    gif = fc.render(fc.Project([ada]), script, tmp_path / "ada.gif", fps=10, size=(64, 64), end=0.3, progress=False)
+    from PIL import Image
+
+    with Image.open(gif) as image:
+        assert image.n_frames == 4
+    first = fc.render(ada, script, tmp_path / "seq.png", fps=5, size=(64, 64), progress=False)
+    pngs = sorted(tmp_path.glob("seq_*.png"))
+    assert first == pngs[0] and len(pngs) == int(np.floor(script.duration * 5 + 1e-9)) + 1
+    # the smile shows: the frame at the smile key differs from the rest frame around the mouth
+    a, b = (np.asarray(Image.open(p)) for p in (pngs[0], pngs[2]))
+    assert np.abs(a.astype(int) - b.astype(int)).sum() > 0
+    with pytest.raises(fc.FaceError, match="the formats are"):
+        fc.render(ada, script, tmp_path / "ada.avi")
+    with pytest.raises(fc.FaceError, match="unknown view 'top'"):
+        fc.render(ada, script, tmp_path / "ada.mp4", views=["top"], progress=False)
+
+
+def test_render_inbetween_strip(ada, bruno, tmp_path):
+    from PIL import Image
+
+    from facecore.rendering import render_strip
+
+    blend = fc.ActorBlend(ada, bruno)
+    path = render_strip([blend.at(l) for l in (0, 1 / 3, 2 / 3, 1)], tmp_path / "strip.png", size=(80, 100),
+                        views=["front", "three-quarter"])
+    with Image.open(path) as image:
+        assert image.size == (320, 200)
+        pixels = np.asarray(image)[..., :3].astype(int)
+    # four faces, lit, not four blank tiles
+    for k in range(4):
+        tile = pixels[:100, 80 * k:80 * (k + 1)]
+        assert np.abs(tile - tile[0, 0]).sum(axis=2).max() > 100
