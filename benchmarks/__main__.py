@@ -4,9 +4,10 @@ import sys
 
 import numpy as np
 
-from . import bench_app, bench_foundation, bench_morph
+from . import bench_animation, bench_app, bench_foundation, bench_morph
 
-SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "app": bench_app.run}
+SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "animation": bench_animation.run,
+          "app": bench_app.run}
 
 
 def main(argv=None) -> int:

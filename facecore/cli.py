@@ -1,4 +1,5 @@
-"""The ``facecore`` command line: info, select, transform, generate.
+"""The ``facecore`` command line: info, select, transform, generate, grid, morph, compose, rig,
+animate, say, export-gltf.
 
 A FILE is a mesh (OBJ, PLY, STL, OFF, GLB, GLTF), a project (.hfp) or ``builtin:NAME``.
 Bad input prints one line ``facecore: error: ...`` and exits with status 2.
@@ -256,6 +257,99 @@ def cmd_compose(args) -> int:
     return 0
 
 
+def cmd_rig(args) -> int:
+    from .animation import auto_rig, validate_rig
+
+    project, actor = open_source(args.file, args.actor)
+    problems = validate_rig(actor)
+    for line in problems:
+        print(f"{actor.name}: {line}")
+    if not problems:
+        print(f"{actor.name}: fully rigged")
+    if args.output:
+        rigged = auto_rig(actor)
+        _write(_replace_actor(project, actor, rigged), rigged, args.output)
+        print(f"wrote {args.output} with an automatic rig ({len(validate_rig(rigged))} notes left)")
+    return 0
+
+
+def _size_arg(text: str) -> tuple[int, int]:
+    w, x, h = text.lower().partition("x")
+    if not x or not w.isdigit() or not h.isdigit():
+        raise FaceError(f"--size must be WIDTHxHEIGHT (e.g. 640x480), got {text!r}")
+    return int(w), int(h)
+
+
+def _script_arg(project: Project, spec: str | None):
+    """--script FILE (plain text), or the project's script of that name, or its only one."""
+    from .animation import Script, script_from_json
+
+    stored = project.extras.get("scripts", {}) if isinstance(project.extras, dict) else {}
+    if spec and Path(spec).exists():
+        try:
+            return Script.from_text(Path(spec).read_text())
+        except OSError as exc:
+            raise FaceError(f"cannot read script {spec}: {exc.strerror or exc}") from None
+    if spec:
+        if spec not in stored:
+            raise FaceError(f"no script file or project script {spec!r} (the project has: "
+                            f"{', '.join(stored) or 'none'})")
+        return script_from_json(stored[spec])
+    if len(stored) == 1:
+        return script_from_json(next(iter(stored.values())))
+    raise FaceError("give --script FILE (or the name of one of the project's scripts)")
+
+
+def _render_args(parser) -> None:
+    parser.add_argument("-o", "--output", required=True, help="out.mp4, out.gif or frames.png (a PNG sequence)")
+    parser.add_argument("--fps", type=float, default=25.0)
+    parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT of each view")
+    parser.add_argument("--views", default="front", help="comma-separated: front, three-quarter, profile, left")
+    parser.add_argument("--partner", help="a second actor: the script's 'actor' track keys l between the two")
+
+
+def _render(args, actor: Actor, script) -> None:
+    from .rendering import render
+
+    partner = open_source(args.partner)[1] if args.partner else None
+    path = render(actor, script, args.output, fps=args.fps, size=_size_arg(args.size),
+                  views=[v.strip() for v in args.views.split(",") if v.strip()], partner=partner,
+                  progress=not args.quiet)
+    print(path)
+
+
+def cmd_animate(args) -> int:
+    project, actor = open_source(args.project, args.actor)
+    _render(args, actor, _script_arg(project, args.script))
+    return 0
+
+
+def cmd_say(args) -> int:
+    from .animation import Key, Script, speech_track
+
+    _, actor = open_source(args.actor)
+    tracks = {"speech": speech_track(args.text, start=0.2, rate=args.rate)}
+    if args.emotion:
+        end = tracks["speech"][-1].time
+        tracks["emotion"] = [Key(0.0, args.emotion, "ease", intensity=0.6), Key(end + 0.4, args.emotion, intensity=0.6)]
+    tracks["eyes"] = [Key(t, name, "ease") for t, name in ((0.0, "rest"), (0.9, "rest"), (1.0, "blink"), (1.1, "rest"))]
+    _render(args, actor, Script(tracks))
+    return 0
+
+
+def cmd_export_gltf(args) -> int:
+    from .animation.export import export_gltf, export_point_cache
+
+    project, actor = open_source(args.file, args.actor)
+    script = _script_arg(project, args.script) if (args.script or args.point_cache) else None
+    if script is None and isinstance(project.extras, dict) and len(project.extras.get("scripts", {})) == 1:
+        script = _script_arg(project, None)
+    print(export_gltf(actor, args.output, script, fps=args.fps))
+    if args.point_cache:
+        print(export_point_cache(actor, script, args.point_cache, fps=args.fps))
+    return 0
+
+
 def cmd_build_builtins(args) -> int:
     for path in build_builtins(args.folder):
         print(path)
@@ -343,6 +437,38 @@ def build_parser() -> argparse.ArgumentParser:
     compose.add_argument("--points", type=int, default=120)
     compose.add_argument("-o", "--output", required=True)
     compose.set_defaults(run=cmd_compose)
+
+    rig = sub.add_parser("rig", help="check FILE's animation rig; with -o, write it with an automatic rig")
+    rig.add_argument("file")
+    rig.add_argument("--actor", help="which actor of a project")
+    rig.add_argument("-o", "--output", help="write the rigged actor (a .hfp keeps the rig)")
+    rig.set_defaults(run=cmd_rig)
+
+    animate = sub.add_parser("animate", help="render a script played by an actor into a video")
+    animate.add_argument("project", help="a project, mesh or builtin:NAME")
+    animate.add_argument("--actor", help="which actor of a project")
+    animate.add_argument("--script", help="a plain-text script file, or the name of a project script")
+    _render_args(animate)
+    animate.add_argument("--quiet", action="store_true", help="no progress bar")
+    animate.set_defaults(run=cmd_animate)
+
+    say = sub.add_parser("say", help="render an actor saying TEXT")
+    say.add_argument("actor", help="a project, mesh or builtin:NAME")
+    say.add_argument("text")
+    say.add_argument("--rate", type=float, default=12.0, help="phonemes a second")
+    say.add_argument("--emotion", help="an expression held while speaking (e.g. smile)")
+    _render_args(say)
+    say.add_argument("--quiet", action="store_true", help="no progress bar")
+    say.set_defaults(run=cmd_say)
+
+    gltf = sub.add_parser("export-gltf", help="write FILE as a GLB with its expressions as morph targets")
+    gltf.add_argument("file")
+    gltf.add_argument("--actor", help="which actor of a project")
+    gltf.add_argument("--script", help="a script (file or project script) to export as a weights animation")
+    gltf.add_argument("--fps", type=float, default=25.0)
+    gltf.add_argument("--point-cache", help="also write the script's exact frames: out.pc2 or a folder for OBJs")
+    gltf.add_argument("-o", "--output", required=True, help="out.glb")
+    gltf.set_defaults(run=cmd_export_gltf)
 
     builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp")
     builtins.add_argument("--folder", help="where to write (default: resources/actors)")

@@ -189,6 +189,7 @@ class Morph:
         self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
         both = Grid(self._v, self.grid_a.piece * 100_000 + self.grid_b.piece)
         faces = both.triangles("quad") if method == "grids" else self.grid_a.triangles("quad")
+        faces = self._cut_between_lips(faces)
         if method == "nricp":
             self._w = self._register(faces)
         self._delta = self._w - self._v
@@ -208,6 +209,20 @@ class Morph:
         self._parts = self._separate_parts(len(flat))
 
     PARTS = ("right_eyeball", "left_eyeball")
+
+    def _cut_between_lips(self, faces: np.ndarray) -> np.ndarray:
+        """(F', 3) the grid's triangles without those that join the upper lip to the lower: the
+        faces' mouths are cuts, so the inbetween's mouth can open too (either face's rig says
+        which lip a grid point comes from)."""
+        keep = np.ones(len(faces), dtype=bool)
+        for grid in (self.grid_a, self.grid_b):
+            up, low = grid.region_weights.get("upper_lip"), grid.region_weights.get("lower_lip")
+            if up is None or low is None:
+                continue
+            up, low = np.asarray(up).reshape(-1), np.asarray(low).reshape(-1)
+            side = np.where(np.maximum(up, low) > 0.2, np.sign(up - low), 0.0)[faces]
+            keep &= ~((side > 0).any(axis=1) & (side < 0).any(axis=1))
+        return faces[keep] if not keep.all() else faces
 
     def _separate_parts(self, offset: int) -> dict:
         """Eyeballs both faces have with the same mesh (the built-ins do) ride along: their

@@ -89,12 +89,26 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
     return c * np.eye(3) + s * cross + (1 - c) * np.outer(k, k)
 
 
+def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """(K, 3) rows turned by ``matrix`` about ``centre``. Column by column: numpy's (K, 3) @ (3, 3)
+    runs an inner loop of 3 and is several times slower."""
+    r0, r1, r2 = (rows[:, i] - centre[i] for i in range(3))
+    out = np.empty_like(rows)
+    for i in range(3):
+        out[:, i] = matrix[i, 0] * r0 + matrix[i, 1] * r1 + matrix[i, 2] * r2 + centre[i]
+    return out
+
+
 def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray):
     """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues)."""
-    r = points[idx] - centre
-    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    along = (r @ axis)[:, None] * axis
-    points[idx] = centre + r * c + np.cross(axis, r) * s + along * (1 - c)
+    rows = points[idx]
+    r = [rows[:, i] - centre[i] for i in range(3)]
+    c, s = np.cos(angles), np.sin(angles)
+    along = (r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2]) * (1 - c)
+    cross = (axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2], axis[0] * r[1] - axis[1] * r[0])
+    for i in range(3):
+        rows[:, i] = centre[i] + r[i] * c + cross[i] * s + along * axis[i]
+    points[idx] = rows
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
@@ -114,6 +128,13 @@ class _Weighted:
         self.part = region.indices[~full]
         self.part_w = region.weights[~full]
         self.indices, self.weights = region.indices, region.weights
+        # the rows not at weight 1, for regions that are most of the mesh (the head): turning
+        # everything and putting these back is cheaper than gathering the full rows
+        self.mostly = len(self.full) > 0.6 * region.n_vertices
+        if self.mostly:
+            inside = np.zeros(region.n_vertices, dtype=bool)
+            inside[self.full] = True
+            self.rest_rows = np.flatnonzero(~inside)
 
 
 # the compiled rig ---------------------------------------------------------------------------
@@ -307,8 +328,7 @@ class CompiledRig:
             if (h or vv) and ball is not None and tag in self.eye_centre:
                 turn = (rotation_matrix([0, 1, 0], np.radians(h * basics["H_MAX"]))
                         @ rotation_matrix([1, 0, 0], -np.radians(vv * basics["V_MAX"])))
-                c = self.eye_centre[tag]
-                out[ball.indices] = (out[ball.indices] - c) @ turn.T + c
+                out[ball.indices] = _turned(out[ball.indices], turn, self.eye_centre[tag])
         for tag, _ in SIDES:
             name = f"MOVE_{tag.upper()}_EYEBROW"
             amount = value(name, 0.0)
@@ -328,7 +348,12 @@ class CompiledRig:
                     @ rotation_matrix([0, 1, 0], np.radians(turn_ * basics["TURN_MAX"]))
                     @ rotation_matrix([1, 0, 0], np.radians(nod * basics["NOD_MAX"])))
             c = self.pivot
-            out[head.full] = (out[head.full] - c) @ turn.T + c
+            if head.mostly:
+                before = out[head.rest_rows]
+                out = _turned(out, turn, c)
+                out[head.rest_rows] = before
+            else:
+                out[head.full] = _turned(out[head.full], turn, c)
             if len(head.part):
                 axis, angle = _axis_angle(turn)
                 _rotate_rows(out, head.part, c, axis, head.part_w * angle)

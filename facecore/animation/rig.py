@@ -188,7 +188,7 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
     p = actor.points
     marks = _midline(actor)
     s = face_scale(actor)
-    tip, chin = p[marks["nose_tip"]], p[marks["chin"]]
+    tip = p[marks["nose_tip"]]
     mid_x = float(tip[0])
     mouth = p[marks["mouth"]] if "mouth" in marks else p[marks.get("upper_lip", marks["chin"])]
     labels = _components(actor)
@@ -200,10 +200,10 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
         guess = np.array([mid_x + side * 0.26 * s, y_eye, tip[2] - 0.3 * s])
         ball = _eyeball_parts(actor, guess, s)
         if len(ball):
-            centre, radius = sphere_centre(p[ball])
+            centre = sphere_centre(p[ball])[0]
             out.setdefault(f"{tag}_pupil", int(ball[np.argmax(p[ball, 2])]))
         else:
-            centre, radius = guess, 0.1 * s
+            centre = guess
         half = 0.125 * s
         for name, dx, dy in (("eye_inner", -side * half, 0.0), ("eye_outer", side * half, 0.02 * s),
                              ("upper_eyelid", 0.0, 0.045 * s), ("lower_eyelid", 0.0, -0.045 * s)):
