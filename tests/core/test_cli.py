@@ -94,3 +94,27 @@ def test_argparse_errors_are_one_line():
     result = subprocess.run([sys.executable, "-m", "facecore", "transform", "x.obj", "twist"],
                             capture_output=True, text=True)
     assert result.returncode == 2 and result.stderr.startswith("facecore: error:")
+
+
+def test_rig_animate_say_and_export(capsys, tmp_path):
+    code, out, _ = run(capsys, "rig", "builtin:ada")
+    assert code == 0 and out.strip() == "ada: fully rigged"
+    fc.save_actor(fc.builtin_actor("bruno"), tmp_path / "b.obj")
+    code, out, _ = run(capsys, "rig", str(tmp_path / "b.obj"), "-o", str(tmp_path / "b.hfp"))
+    assert code == 0 and "landmark 'jaw_right' is missing" in out and "wrote" in out
+    assert "jaw" in fc.load_project(tmp_path / "b.hfp").actors["b"].regions
+    script = tmp_path / "s.txt"
+    script.write_text("script 1\ntrack emotion\n0 ease @rest\n0.3 ease @smile\n")
+    code, out, err = run(capsys, "animate", "builtin:ada", "--script", str(script), "-o", str(tmp_path / "a.gif"),
+                         "--fps", "10", "--size", "48x48")
+    assert code == 0 and (tmp_path / "a.gif").exists() and "4/4 frames" in err
+    code, out, _ = run(capsys, "say", "builtin:bruno", "kid", "-o", str(tmp_path / "k.png"), "--fps", "10",
+                       "--size", "48x48", "--quiet")
+    assert code == 0 and len(list(tmp_path.glob("k_*.png"))) >= 4
+    code, out, _ = run(capsys, "export-gltf", "builtin:ada", "--script", str(script), "-o", str(tmp_path / "a.glb"),
+                       "--point-cache", str(tmp_path / "a.pc2"))
+    assert code == 0 and (tmp_path / "a.glb").exists() and (tmp_path / "a.pc2").exists()
+    code, _, err = run(capsys, "say", "builtin:ada", "blorptang", "-o", str(tmp_path / "x.mp4"))
+    assert code == 2 and "cannot pronounce 'blorptang'" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run(capsys, "animate", "builtin:ada", "-o", str(tmp_path / "x.mp4"))
+    assert code == 2 and "give --script FILE" in err
