@@ -1,4 +1,5 @@
-"""``humanfactory [FILE] [--screenshot OUT.png]`` or ``python -m app``."""
+"""``humanfactory [FILE] [--screenshot OUT.png [--workspace sculpt|morph|animate]]`` or
+``python -m app``."""
 from __future__ import annotations
 
 import argparse
@@ -13,6 +14,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("file", nargs="?", help="a project (.hfp) or a mesh to open (default: the built-in actors)")
     parser.add_argument("--screenshot", metavar="OUT.png",
                         help="open the window, wait until the face is rendered, save a screenshot and exit")
+    parser.add_argument("--workspace", choices=("sculpt", "morph", "animate"), default="sculpt",
+                        help="the workspace to open: morph prepares the built-ins at 50%% with the strip view, "
+                             "animate plays a demo script")
     parser.add_argument("--verbose", action="store_true")
     return parser
 
@@ -33,6 +37,8 @@ def main(argv=None) -> int:
     window.show()
     if args.file:
         window.open_file(args.file, wait=bool(args.screenshot))
+    if args.workspace != "sculpt":
+        window.show_demo(args.workspace)
     logging.getLogger(__name__).info("interactive after %.2f s", time.perf_counter() - started)
     if args.screenshot:
         status = {"code": 1}

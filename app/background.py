@@ -54,8 +54,13 @@ class _Receiver(QtCore.QObject):
         self.on_error(message)
 
 
+_RUNNING: set = set()   # a running QThread must outlive every Python reference to it
+
+
 def run_in_background(work, on_done, on_error) -> Job:
     job = Job(work)
+    _RUNNING.add(job)
+    job.finished.connect(lambda: _RUNNING.discard(job))
     job.receiver = _Receiver(on_done, on_error)
     job.succeeded.connect(job.receiver.done, QtCore.Qt.QueuedConnection)
     job.failed.connect(job.receiver.error, QtCore.Qt.QueuedConnection)

@@ -60,3 +60,18 @@ class AddActorCommand(QUndoCommand):
         self.document._remove_actor(self.actor.name)
         if self.previous in self.document.project.actors:
             self.document.set_current(self.previous)
+
+
+class SetScriptCommand(QUndoCommand):
+    """Replace one of the project's scripts (kept as JSON in ``project.extras["scripts"]``)."""
+
+    def __init__(self, document, name: str, before, after, text: str):
+        super().__init__(text)
+        self.document, self.name = document, name
+        self.before, self.after = before, after
+
+    def redo(self):
+        self.document._put_script(self.name, self.after)
+
+    def undo(self):
+        self.document._put_script(self.name, self.before)

@@ -28,16 +28,21 @@ class FaceDocument(QtCore.QObject):
     preview_changed = QtCore.Signal(object)     # (V, 3) points to show, or None for the actor's own
     path_changed = QtCore.Signal(object)        # Path or None
     dirty_changed = QtCore.Signal(bool)
+    script_changed = QtCore.Signal(str)         # a script of the project changed (its name)
 
     def __init__(self, parent=None):
         super().__init__(parent)
         self.undo_stack = QUndoStack(self)
-        self.undo_stack.cleanChanged.connect(lambda clean: self.dirty_changed.emit(not clean))
+        self.undo_stack.cleanChanged.connect(self._on_clean_changed)   # a method: disconnected when deleted
         self.project = fc.Project()
         self.current: str | None = None
         self.selection: fc.Region | None = None
         self.path: Path | None = None
         self._session = 0  # transform session: consecutive dial releases merge into one step
+
+    @QtCore.Slot(bool)
+    def _on_clean_changed(self, clean: bool) -> None:
+        self.dirty_changed.emit(not clean)
 
     # project-level -------------------------------------------------------------------------
     def new_project(self, actors=()) -> None:
@@ -166,6 +171,69 @@ class FaceDocument(QtCore.QObject):
         regions = {k: r for k, r in actor.regions.items() if k != name}
         self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(regions=regions),
                                                           f"Delete region {name!r}"))
+
+    # animation: scripts, expressions, basic parameters ----------------------------------------
+    def script(self, name: str = "main") -> fc.Script:
+        """The project's script ``name`` (an empty one when there is none yet)."""
+        stored = self.project.extras.get("scripts", {}).get(name)
+        return fc.animation.script_from_json(stored) if stored else fc.Script()
+
+    def set_script(self, script: fc.Script, text: str = "Edit script", name: str = "main") -> None:
+        before = self.project.extras.get("scripts", {}).get(name)
+        after = fc.animation.script_to_json(script)
+        if before != after:
+            self.undo_stack.push(commands.SetScriptCommand(self, name, before, after, text))
+
+    def _put_script(self, name: str, data) -> None:   # undo commands only
+        scripts = dict(self.project.extras.get("scripts", {}))
+        if data is None:
+            scripts.pop(name, None)
+        else:
+            scripts[name] = data
+        self.project.extras["scripts"] = scripts
+        self.script_changed.emit(name)
+
+    def save_expression(self, name: str, values: dict) -> None:
+        """Add or replace one of the actor's own expressions (undoable)."""
+        actor = self._require_actor()
+        expression = fc.Expression(name.strip(), values)   # validates the name and the values
+        own = {**{k: dict(x) for k, x in actor.expressions.items()}, expression.name: dict(expression.parameters)}
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(expressions=own),
+                                                          f"Save expression {expression.name!r}"))
+
+    def rename_expression(self, old: str, new: str) -> None:
+        actor = self._require_actor()
+        library = fc.expression_library(actor)
+        new = new.strip()
+        if not new or new == old or old not in library:
+            return
+        if new in library:
+            raise fc.FaceError(f"there is already an expression named {new!r}")
+        fc.Expression(new, {})  # validates the name
+        own = {k: dict(x) for k, x in actor.expressions.items() if k != old}
+        own[new] = dict(library[old].parameters)
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(expressions=own),
+                                                          f"Rename expression {old!r} to {new!r}"))
+
+    def delete_expression(self, name: str) -> None:
+        actor = self._require_actor()
+        if name not in actor.expressions:
+            raise fc.FaceError(f"{name!r} belongs to the default library: only the actor's own expressions "
+                               "can be deleted")
+        own = {k: dict(x) for k, x in actor.expressions.items() if k != name}
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.replace(expressions=own),
+                                                          f"Delete expression {name!r}"))
+
+    def set_basic_parameter(self, name: str, value: float) -> None:
+        actor = self._require_actor()
+        if actor.basic_parameters.get(name) == value:
+            return
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.with_basic_parameters(**{name: value}),
+                                                          f"Set {name} to {value:g}"))
+
+    def auto_rig(self) -> None:
+        actor = self._require_actor()
+        self.undo_stack.push(commands.ReplaceActorCommand(self, actor, fc.auto_rig(actor), "Automatic rig"))
 
     # transforms -------------------------------------------------------------------------------
     def preview(self, transform: str, symmetric: bool, params: dict) -> None:

@@ -12,10 +12,13 @@ import facecore as fc
 from .background import run_in_background
 from .document import FaceDocument
 from .panels.actors import QtActorList
+from .panels.animation import QtExpressionsPanel, QtParametersPanel, QtScriptPanel
+from .panels.morph import QtMorphPanel
 from .panels.regions import QtRegionsPanel
 from .panels.selection import QtSelectionPanel
 from .panels.transform import QtTransformPanel
 from .viewport import QtViewport
+from .widgets import QtImageView
 
 log = logging.getLogger(__name__)
 
@@ -33,7 +36,20 @@ KEYS = """<table>
 <tr><td><b>Home</b></td><td>reset the camera</td></tr>
 <tr><td><b>W</b></td><td>wireframe</td></tr>
 <tr><td><b>Esc</b></td><td>clear the selection</td></tr>
+<tr><td><b>F1</b>, <b>F2</b>, <b>F3</b></td><td>sculpt, morph, animate workspace</td></tr>
+<tr><td colspan=2><i>Timeline (click it first)</i></td></tr>
+<tr><td><b>Space</b></td><td>play / pause</td></tr>
+<tr><td><b>Left</b> / <b>Right</b></td><td>one frame back / on</td></tr>
+<tr><td><b>Double-click</b> a track</td><td>add a key there</td></tr>
+<tr><td><b>Delete</b>, <b>Ctrl+C</b>, <b>Ctrl+V</b></td><td>delete, copy, paste keys (at the playhead)</td></tr>
+<tr><td><b>Ctrl+wheel</b>, <b>+</b> / <b>-</b></td><td>zoom the time axis</td></tr>
 </table>"""
+
+WORKSPACES = {
+    "sculpt": ("Actors", "Regions", "Select", "Transform", "History"),
+    "morph": ("Actors", "Morph", "History"),
+    "animate": ("Actors", "Parameters", "Expressions", "Timeline", "History"),
+}
 
 
 def settings() -> QtCore.QSettings:
@@ -55,7 +71,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.compare_view: QtViewport | None = None
         self.splitter = QtWidgets.QSplitter()
         self.splitter.addWidget(self.viewport)
-        self.setCentralWidget(self.splitter)
+        self.central = QtWidgets.QSplitter(QtCore.Qt.Vertical)   # the views above, the morph strip below
+        self.central.addWidget(self.splitter)
+        self.setCentralWidget(self.central)
         self.last_error: str | None = None
         self._jobs = []
         self._fps = 0.0
@@ -78,12 +96,32 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.resizeDocks([self.docks["Actors"], self.docks["Select"]], [230, 400], QtCore.Qt.Horizontal)
         self.docks["Select"].setMinimumWidth(390)
         self.docks["Transform"].setMinimumWidth(390)
+        self.morph_panel = QtMorphPanel(self.document)
+        self.parameters_panel = QtParametersPanel(self.document)
+        self.expressions_panel = QtExpressionsPanel(self.document, self.parameters_panel)
+        self.script_panel = QtScriptPanel(self.document, self.expressions_panel, self.parameters_panel)
+        self._dock("Morph", self.morph_panel, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Parameters", self.parameters_panel, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Expressions", self.expressions_panel, QtCore.Qt.LeftDockWidgetArea)
+        self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
+        self.docks["Morph"].setMinimumWidth(390)
+        self.docks["Parameters"].setMinimumWidth(390)
+        self.strip_view = QtImageView()
+        self.strip_view.setObjectName("stripView")
+        self.strip_view.setMinimumHeight(160)
+        self.strip_view.setStyleSheet("background: #2b2d31; color: #c0c0c0")
+        self.strip_view.hide()
+        self.central.addWidget(self.strip_view)
+        self.strip_image = None
+        self.workspace = "sculpt"
 
         self._build_status_bar()
         self._build_menus()
+        self._build_workspace_bar()
         self._connect()
         self.selection_panel.activate()
         self._restore_settings()
+        self.set_workspace("sculpt")
         self._update_title()
 
     # layout ----------------------------------------------------------------------------------
@@ -105,6 +143,48 @@ class QtMainWindow(QtWidgets.QMainWindow):
         for label in (self.vertex_label, self.selected_label, self.fps_label):
             label.setContentsMargins(8, 0, 8, 0)
             bar.addPermanentWidget(label)
+
+    def _build_workspace_bar(self) -> None:
+        bar = self.addToolBar("Workspaces")
+        bar.setObjectName("workspaceBar")
+        bar.setMovable(False)
+        group = QtGui.QActionGroup(self)
+        self.workspace_actions = {}
+        for key, (name, label) in enumerate((("sculpt", "Sculpt"), ("morph", "Morph"), ("animate", "Animate"))):
+            action = QtGui.QAction(label, self)
+            action.setCheckable(True)
+            action.setObjectName(f"workspace_{name}")
+            action.setShortcut(QtGui.QKeySequence(f"F{key + 1}"))
+            action.setToolTip(f"{label} workspace (F{key + 1})")
+            action.triggered.connect(lambda checked=False, n=name: self.set_workspace(n))
+            group.addAction(action)
+            bar.addAction(action)
+            self.workspace_actions[name] = action
+
+    def set_workspace(self, name: str) -> None:
+        """Show the docks of one workspace: sculpt (selection and transforms), morph (inbetweens
+        and composition), animate (parameters, expressions, timeline)."""
+        if name not in WORKSPACES:
+            raise fc.FaceError(f"no workspace {name!r}; the workspaces are {', '.join(WORKSPACES)}")
+        previous, self.workspace = self.workspace, name
+        self.workspace_actions[name].setChecked(True)
+        shown = WORKSPACES[name]
+        for title, dock in self.docks.items():
+            dock.setVisible(title in shown)
+        if name == "animate":
+            self.resizeDocks([self.docks["Timeline"]], [340], QtCore.Qt.Vertical)
+            self.script_panel.show_frame()
+        else:
+            self.script_panel.pause()
+        if name != "morph":
+            self.strip_view.hide()
+        elif self.strip_image is not None:
+            self.strip_view.show()
+        if previous != name and name != "animate" and not (name == "morph" and self.morph_panel.morph):
+            self.viewport.show_actor(self.document.actor, reset_camera=False)
+            self.viewport.set_highlight(self.document.selection)
+        if name == "morph" and self.morph_panel.morph is not None:
+            self.morph_panel._update_view()
 
     def _action(self, menu, text, slot=None, shortcut=None, checkable=False, checked=False, name=None):
         action = QtGui.QAction(text, self)
@@ -200,6 +280,18 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.transform_panel.markers_changed.connect(self._on_markers)
         v.plane_changed.connect(self.transform_panel.on_plane_changed)
         self.actor_list.import_button.clicked.connect(self.import_dialog)
+        m = self.morph_panel
+        m.show_actor.connect(self._show_other_actor)
+        m.show_error_map.connect(v.set_highlight)
+        m.show_strip.connect(self.show_strip)
+        m.error.connect(self.show_status_error)
+        for panel in (self.parameters_panel, self.expressions_panel, self.script_panel):
+            panel.error.connect(self.show_status_error)
+        self.parameters_panel.values_changed.connect(self._on_parameter_values)
+        self.parameters_panel.define_requested.connect(self._define_rig_part)
+        self.expressions_panel.apply_requested.connect(self.parameters_panel.set_values)
+        self.script_panel.frame_ready.connect(self._on_animation_frame)
+        self.script_panel.status.connect(lambda text: self.statusBar().showMessage(text, 3000))
         self.docks["Select"].visibilityChanged.connect(lambda on: on and self.selection_panel.activate())
         self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel._update_plane_widget())
 
@@ -230,6 +322,81 @@ class QtMainWindow(QtWidgets.QMainWindow):
         if seconds > 0:
             self._fps = 0.8 * self._fps + 0.2 * (1.0 / seconds) if self._fps else 1.0 / seconds
             self.fps_label.setText(f"{self._fps:.0f} fps")
+
+    def _show_other_actor(self, actor) -> None:
+        """An actor that is not the document's (an inbetween, a comparison) in the viewport."""
+        if self.workspace == "morph":
+            self.viewport.update_actor(actor)
+
+    def _on_parameter_values(self, values: dict) -> None:
+        actor = self.document.actor
+        if actor is None or self.workspace != "animate":
+            return
+        try:
+            self.viewport.update_actor(actor)
+            self.viewport.set_points(fc.apply_parameters(actor, values, clamp=True))
+        except fc.FaceError as exc:
+            self.show_status_error(str(exc))
+
+    def _on_animation_frame(self, actor, points) -> None:
+        if self.workspace != "animate":
+            return
+        if self.viewport.actor is not actor:
+            self.viewport.update_actor(actor)
+        self.viewport.set_points(points)
+
+    def show_demo(self, workspace: str) -> None:
+        """Open a workspace as its screenshot shows it: the morph of the first two actors at 50 %
+        with the strip, or a demo script of several tracks at mid-script."""
+        self.set_workspace(workspace)
+        actors = list(self.document.project.actors)
+        if workspace == "morph" and len(actors) >= 2:
+            self.morph_panel.a_combo.setCurrentText(actors[0])
+            self.morph_panel.b_combo.setCurrentText(actors[1])
+            self.morph_panel.prepare(wait=True)
+            self.morph_panel.slider.setValue(50)
+            self.morph_panel.strip_check.setChecked(True)
+        elif workspace == "animate" and actors:
+            script = fc.Script({
+                "speech": fc.speech_track("Design, transformation and animation of human faces.", start=0.3),
+                "emotion": [fc.Key(0.0, "rest", "ease"), fc.Key(1.0, "smile", "kb"), fc.Key(2.4, "surprise", "kb"),
+                            fc.Key(3.6, "laugh")],
+                "eyes": [fc.Key(1.5, "rest", "step"), fc.Key(1.6, "blink"), fc.Key(1.75, "rest")],
+                "head": [fc.Key(0.0, {"HEAD_TURN": -0.2}, "ease"), fc.Key(3.6, {"HEAD_TURN": 0.25, "HEAD_NOD": 0.1})]})
+            self.document.set_script(script, "Demo script")
+            self.document.undo_stack.setClean()
+            self.script_panel.timeline.set_time(1.8)
+            self.expressions_panel.list.setCurrentRow(10)
+
+    def _define_rig_part(self, name: str) -> None:
+        self.set_workspace("sculpt")
+        self.docks["Select"].raise_()
+        self.statusBar().showMessage(f"select {name or 'the missing part'} with the selection tools, then save it "
+                                     f"in Regions as {name!r}" if name else
+                                     "select the missing part, then save it in Regions under its rig name", 10000)
+
+    def show_strip(self, actors) -> None:
+        """The morph's strip of inbetweens, rendered offscreen into the strip view."""
+        if not actors:
+            self.strip_image = None
+            self.strip_view.set_image(None)
+            self.strip_view.hide()
+            return
+        import numpy as np
+
+        from facecore.rendering import FrameRenderer
+
+        with FrameRenderer(actors[0], (200, 240)) as renderer:
+            tiles = []
+            for actor in actors:
+                renderer.set_colors(actor.colors)
+                tiles.append(renderer.frame(actor.points))
+        image = np.ascontiguousarray(np.concatenate(tiles, axis=1))   # one row, left to right
+        h, w, _ = image.shape
+        self.strip_image = QtGui.QImage(image.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+        self.strip_view.set_image(self.strip_image)
+        self.strip_view.show()
+        self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
 
     def _on_anchor_picked(self, vertex: int, point) -> None:
         if self.transform_panel.pending_anchor is not None:

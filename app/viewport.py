@@ -84,7 +84,11 @@ class QtViewport(QtWidgets.QWidget):
         self._base_rgb = np.asarray(actor.colors) * 255.0
         self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
         self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
-                                                 specular=0.15, specular_power=12, reset_camera=False)
+                                                 specular=0.15, specular_power=12, reset_camera=False,
+                                                 culling="back")
+        # the surface seen from inside (an opened mouth, an eye socket) is a dark cavity
+        self.plotter.add_mesh(self.mesh, color=(0.16, 0.05, 0.05), name="face-inside", culling="front",
+                              ambient=0.2, diffuse=0.5, specular=0.0, reset_camera=False, pickable=False)
         self._mesh_actor.prop.interpolation = "gouraud"  # smooth, with our own normals (no mesh copy)
         self._highlight = None
         if reset_camera:

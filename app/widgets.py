@@ -134,3 +134,33 @@ class QtAnchorField(QtWidgets.QWidget):
         from facecore.selection import parse_anchor
 
         return parse_anchor(self.text(), actor)
+
+
+class QtImageView(QtWidgets.QLabel):
+    """A picture that keeps its aspect ratio and fills the label as the label is resized."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.image = None
+        self.setAlignment(QtCore.Qt.AlignCenter)
+        self.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Ignored)
+
+    def set_image(self, image) -> None:
+        """``image``: a QImage, or None to clear."""
+        self.image = image
+        self._fit()
+
+    def _fit(self) -> None:
+        from PySide6 import QtGui
+
+        if self.image is None:
+            self.clear()
+            return
+        pixmap = QtGui.QPixmap.fromImage(self.image)
+        if self.width() > 10 and self.height() > 10:
+            pixmap = pixmap.scaled(self.size(), QtCore.Qt.KeepAspectRatio, QtCore.Qt.SmoothTransformation)
+        self.setPixmap(pixmap)
+
+    def resizeEvent(self, event) -> None:
+        super().resizeEvent(event)
+        self._fit()

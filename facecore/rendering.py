@@ -22,10 +22,8 @@ FORMATS = (".mp4", ".gif", ".png")
 
 
 def _pyvista():
-    import pyvista as pv
-
-    pv.OFF_SCREEN = True
-    return pv
+    import pyvista as pv   # each Plotter is made off_screen: never pyvista's global switch, which
+    return pv              # would also turn the app's interactive viewports off
 
 
 class FrameRenderer:

@@ -83,20 +83,24 @@ def speech_track(text: str, start: float = 0.0, rate: float = 12.0, timings: Seq
         if any(b <= a for a, b in zip(times, times[1:])):
             raise FaceError("timings must increase")
     mapping = arpabet_map()
+
+    def at(t):   # times to the tenth of a millisecond keep the text form readable
+        return round(t, 4)
+
     keys = [Key(start if timings is None else min(start, times[0] - step), "rest", interpolation)]
     t = start
     k = 0
     for ph in said:
         if ph is None:   # a pause: the mouth rests for two phoneme lengths (timed speech has its own)
             if timings is None:
-                keys.append(Key(t + step, "rest", interpolation))
+                keys.append(Key(at(t + step), "rest", interpolation))
                 t += 2 * step
             continue
         t += step
         base = ph.rstrip("012")
         stress = ph[len(base):]
-        keys.append(Key(t if timings is None else times[k], mapping[base], interpolation, label=base,
+        keys.append(Key(at(t) if timings is None else times[k], mapping[base], interpolation, label=base,
                         intensity=_STRESS_INTENSITY.get(stress, 1.0)))
         k += 1
-    keys.append(Key(keys[-1].time + step, "rest", interpolation))
+    keys.append(Key(at(keys[-1].time + step), "rest", interpolation))
     return keys

@@ -1,0 +1,296 @@
+"""The morph workspace: two actors, a prepared ``fc.Morph``, the morph slider, the strip of
+inbetweens, composition by parts, the grid comparison and the correspondence-error map."""
+from __future__ import annotations
+
+import numpy as np
+from PySide6 import QtCore, QtWidgets
+
+import facecore as fc
+
+from ..background import run_in_background
+from ..widgets import signals_blocked
+
+STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
+
+
+def half_and_half(actor: fc.Actor, grid_actor: fc.Actor) -> fc.Actor:
+    """The design's comparison: the original's left half of the picture (its x < 0 side) beside
+    the grid's other half, as one actor."""
+    keep_a = (actor.points[actor.faces, 0] <= 0).all(axis=1)
+    keep_g = (grid_actor.points[grid_actor.faces, 0] >= 0).all(axis=1)
+    points = np.vstack([actor.points, grid_actor.points])
+    faces = np.vstack([actor.faces[keep_a], grid_actor.faces[keep_g] + actor.n_vertices])
+    colors = np.vstack([actor.colors, grid_actor.colors])
+    return fc.Actor(points, faces, np.clip(colors, 0, 1), name=f"{actor.name}: original | grid")
+
+
+class QtMorphPanel(QtWidgets.QWidget):
+    """Choose A and B, prepare the morph off the GUI thread, slide between them."""
+
+    show_actor = QtCore.Signal(object)          # an fc.Actor for the viewport (None: the document's)
+    show_error_map = QtCore.Signal(object)      # a Region of error weights, or None
+    show_strip = QtCore.Signal(object)          # a list of actors, or None
+    error = QtCore.Signal(str)
+    prepared = QtCore.Signal()
+
+    def __init__(self, document, parent=None):
+        super().__init__(parent)
+        self.setObjectName("morphPanel")
+        self.document = document
+        self.morph: fc.Morph | None = None
+        self.job = None
+        self.progress: QtWidgets.QProgressDialog | None = None
+        self._cancelled = False
+        self.a_combo, self.b_combo = QtWidgets.QComboBox(), QtWidgets.QComboBox()
+        self.a_combo.setObjectName("morphA")
+        self.b_combo.setObjectName("morphB")
+        self.planes = QtWidgets.QSpinBox()
+        self.planes.setRange(14, 600)
+        self.planes.setValue(64)
+        self.points = QtWidgets.QSpinBox()
+        self.points.setRange(8, 600)
+        self.points.setValue(96)
+        self.spacing = QtWidgets.QComboBox()
+        self.spacing.addItems(["normalized", "paper"])
+        self.method = QtWidgets.QComboBox()
+        self.method.addItems(["grids", "nricp"])
+        self.method.setToolTip("grids: the design's profiles and correspondence; nricp: fit A's grid onto B")
+        self.prepare_button = QtWidgets.QPushButton("Prepare morph")
+        self.prepare_button.setObjectName("prepareMorph")
+        self.status = QtWidgets.QLabel("not prepared")
+        self.status.setWordWrap(True)
+
+        self.slider = QtWidgets.QSlider(QtCore.Qt.Horizontal)
+        self.slider.setObjectName("morphSlider")
+        self.slider.setRange(-50, 150)
+        self.slider.setValue(50)
+        self.slider.setTickInterval(10)
+        self.slider.setTickPosition(QtWidgets.QSlider.TicksBelow)
+        self.percent = QtWidgets.QSpinBox()
+        self.percent.setRange(-50, 150)
+        self.percent.setSuffix(" %")
+        self.percent.setValue(50)
+        self.warning = QtWidgets.QLabel("")
+        self.warning.setStyleSheet("color: #e69138")
+        self.strip_check = QtWidgets.QCheckBox("Strip view (0 … 100 %)")
+        self.strip_check.setObjectName("stripView")
+        self.grid_check = QtWidgets.QCheckBox("Compare A with its grid (left original, right grid)")
+        self.error_check = QtWidgets.QCheckBox("Correspondence-error colours")
+        self.add_button = QtWidgets.QPushButton("Add inbetween as actor")
+        self.add_button.setObjectName("addInbetween")
+
+        self.parts = QtWidgets.QTableWidget(0, 2)
+        self.parts.setObjectName("morphParts")
+        self.parts.setHorizontalHeaderLabels(["part", "own %"])
+        self.parts.horizontalHeader().setStretchLastSection(True)
+        self.parts.verticalHeader().setVisible(False)
+        self.parts.setMinimumHeight(150)
+        self.feather = QtWidgets.QDoubleSpinBox()
+        self.feather.setRange(0.0, 20.0)
+        self.feather.setValue(2.0)
+        self.feather.setSuffix(" cells")
+        self.compose_button = QtWidgets.QPushButton("Compose as new actor")
+        self.compose_button.setObjectName("composeActor")
+
+        form = QtWidgets.QFormLayout()
+        form.addRow("Actor A:", self.a_combo)
+        form.addRow("Actor B:", self.b_combo)
+        form.addRow("Planes:", self.planes)
+        form.addRow("Points per profile:", self.points)
+        form.addRow("Spacing:", self.spacing)
+        form.addRow("Method:", self.method)
+        setup = QtWidgets.QGroupBox("Grids")
+        setup_layout = QtWidgets.QVBoxLayout(setup)
+        setup_layout.addLayout(form)
+        setup_layout.addWidget(self.prepare_button)
+        setup_layout.addWidget(self.status)
+        slide = QtWidgets.QGroupBox("Morph")
+        slide_layout = QtWidgets.QVBoxLayout(slide)
+        row = QtWidgets.QHBoxLayout()
+        row.addWidget(QtWidgets.QLabel("A"))
+        row.addWidget(self.slider, 1)
+        row.addWidget(QtWidgets.QLabel("B"))
+        row.addWidget(self.percent)
+        slide_layout.addLayout(row)
+        slide_layout.addWidget(self.warning)
+        for widget in (self.strip_check, self.grid_check, self.error_check, self.add_button):
+            slide_layout.addWidget(widget)
+        compose = QtWidgets.QGroupBox("Composition by parts")
+        compose_layout = QtWidgets.QVBoxLayout(compose)
+        compose_layout.addWidget(QtWidgets.QLabel("A part's own percentage overrides the slider there:"))
+        compose_layout.addWidget(self.parts)
+        feather_row = QtWidgets.QFormLayout()
+        feather_row.addRow("Feather:", self.feather)
+        compose_layout.addLayout(feather_row)
+        compose_layout.addWidget(self.compose_button)
+        layout = QtWidgets.QVBoxLayout(self)
+        for box in (setup, slide, compose):
+            layout.addWidget(box)
+        layout.addStretch(1)
+        self._set_ready(False)
+
+        self.prepare_button.clicked.connect(self.prepare)
+        self.slider.valueChanged.connect(self._on_slider)
+        self.percent.valueChanged.connect(self.slider.setValue)
+        self.strip_check.toggled.connect(self._update_strip)
+        self.grid_check.toggled.connect(self._update_view)
+        self.error_check.toggled.connect(self._update_view)
+        self.add_button.clicked.connect(self.add_inbetween)
+        self.compose_button.clicked.connect(self.compose)
+        document.actors_changed.connect(self.refresh)
+        self.refresh()
+
+    # actors --------------------------------------------------------------------------------
+    def refresh(self) -> None:
+        names = list(self.document.project.actors)
+        for combo, default in ((self.a_combo, 0), (self.b_combo, 1)):
+            current = combo.currentText()
+            with signals_blocked(combo):
+                combo.clear()
+                combo.addItems(names)
+                if current in names:
+                    combo.setCurrentText(current)
+                elif len(names) > default:
+                    combo.setCurrentIndex(default)
+
+    def _set_ready(self, ready: bool) -> None:
+        for widget in (self.slider, self.percent, self.strip_check, self.grid_check, self.error_check,
+                       self.add_button, self.parts, self.feather, self.compose_button):
+            widget.setEnabled(ready)
+
+    @property
+    def t(self) -> float:
+        return self.slider.value() / 100.0
+
+    # preparing (off the GUI thread) ---------------------------------------------------------
+    def prepare(self, wait: bool = False) -> None:
+        actors = self.document.project.actors
+        a, b = actors.get(self.a_combo.currentText()), actors.get(self.b_combo.currentText())
+        if a is None or b is None:
+            self.error.emit("choose two actors of the project")
+            return
+        options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
+                       method=self.method.currentText())
+        self._cancelled = False
+        self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
+                                                  0, 0, self)
+        self.progress.setWindowModality(QtCore.Qt.WindowModal)
+        self.progress.setMinimumDuration(300)
+        self.progress.canceled.connect(self._cancel)
+        self.status.setText("preparing…")
+        self.prepare_button.setEnabled(False)
+        self.job = run_in_background(lambda: fc.Morph(a, b, **options), self._prepared, self._failed)
+        if wait:
+            self.job.wait()
+
+    def _cancel(self) -> None:
+        # the grids cannot stop halfway: the result is dropped when it arrives
+        self._cancelled = True
+        self.status.setText("cancelled")
+        self.prepare_button.setEnabled(True)
+
+    def _close_progress(self) -> None:
+        if self.progress is not None:
+            self.progress.canceled.disconnect(self._cancel)
+            self.progress.close()
+            self.progress = None
+
+    def _prepared(self, morph: fc.Morph) -> None:
+        self._close_progress()
+        self.prepare_button.setEnabled(True)
+        if self._cancelled:
+            return
+        self.morph = morph
+        n, m = morph.shape
+        self.grid_error = fc.grid_error(morph.actor_a, morph.grid_a, region=morph._slice_regions[0])
+        self.status.setText(f"{n} × {m} grid; grid error of A: mean {self.grid_error['face_to_grid_mean']:.2f}, "
+                            f"Hausdorff {self.grid_error['hausdorff']:.2f} (mesh units)")
+        self.parts.setRowCount(0)
+        for name in morph._regions:
+            row = self.parts.rowCount()
+            self.parts.insertRow(row)
+            item = QtWidgets.QTableWidgetItem(name)
+            item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
+            self.parts.setItem(row, 0, item)
+            self.parts.setItem(row, 1, QtWidgets.QTableWidgetItem(""))
+        self._set_ready(True)
+        self.prepared.emit()
+        self._update_view()
+        self._update_strip()
+
+    def _failed(self, message: str) -> None:
+        self._close_progress()
+        self.prepare_button.setEnabled(True)
+        self.status.setText("failed")
+        self.error.emit(message)
+
+    # sliding -------------------------------------------------------------------------------
+    def _on_slider(self, value: int) -> None:
+        with signals_blocked(self.percent):
+            self.percent.setValue(value)
+        self.warning.setText("caricature: beyond the two actors" if not 0 <= value <= 100 else "")
+        self._update_view()
+
+    def inbetween(self) -> fc.Actor:
+        return self.morph.at(self.t)
+
+    def part_weights(self) -> dict:
+        """{part: t} of the parts given their own percentage."""
+        weights = {}
+        for row in range(self.parts.rowCount()):
+            text = self.parts.item(row, 1).text().strip().rstrip("%").strip()
+            if text:
+                try:
+                    weights[self.parts.item(row, 0).text()] = float(text) / 100.0
+                except ValueError:
+                    raise fc.FaceError(f"part {self.parts.item(row, 0).text()!r}: {text!r} is not a percentage") from None
+        return weights
+
+    def _update_view(self) -> None:
+        if self.morph is None:
+            return
+        try:
+            if self.grid_check.isChecked():
+                grid = self.morph.grid_a.to_actor(name="grid")
+                self.show_actor.emit(half_and_half(self.morph.actor_a, grid))
+                self.show_error_map.emit(None)
+                return
+            actor = self.inbetween()
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+            return
+        self.show_actor.emit(actor)
+        if self.error_check.isChecked():
+            err = np.zeros(actor.n_vertices)
+            values = self.morph.correspondence_error()
+            err[: len(values)] = values / max(values.max(), 1e-12)
+            self.show_error_map.emit(fc.Region.from_weights(err))
+        else:
+            self.show_error_map.emit(None)
+
+    def _update_strip(self) -> None:
+        if self.morph is None or not self.strip_check.isChecked():
+            self.show_strip.emit(None)
+            return
+        self.show_strip.emit([self.morph.at(t) for t in STRIP])
+
+    # results -------------------------------------------------------------------------------
+    def add_inbetween(self) -> str | None:
+        if self.morph is None:
+            return None
+        a, b = self.morph.actor_a.name, self.morph.actor_b.name
+        return self.document.add_actor(self.morph.at(self.t, name=f"{a}-{b} {round(100 * self.t)}%"))
+
+    def compose(self) -> str | None:
+        if self.morph is None:
+            return None
+        try:
+            weights = self.part_weights()
+            if not weights:
+                raise fc.FaceError("give at least one part its own percentage")
+            actor = self.morph.at(self.t, weights=weights, feather=self.feather.value(),
+                                  name=f"{self.morph.actor_a.name} composed")
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+            return None
+        return self.document.add_actor(actor)

@@ -1,0 +1,244 @@
+"""The morph and animation workspaces, driven through the real window (pytest-qt)."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PySide6 import QtCore
+
+import facecore as fc
+from test_screenshots import assert_not_blank, image_array
+
+
+@pytest.fixture
+def morphing(window):
+    window.set_workspace("morph")
+    panel = window.morph_panel
+    panel.a_combo.setCurrentText("ada")
+    panel.b_combo.setCurrentText("bruno")
+    panel.prepare(wait=True)
+    assert panel.morph is not None
+    return window
+
+
+def test_morph_slider_shows_morph_at_t(morphing):
+    panel, viewport = morphing.morph_panel, morphing.viewport
+    assert not morphing.docks["Select"].isVisible() and morphing.docks["Morph"].isVisible()
+    for percent in (0, 30, 100):
+        panel.slider.setValue(percent)
+        expected = panel.morph.at(percent / 100)
+        np.testing.assert_allclose(np.asarray(viewport.mesh.points), expected.points, atol=1e-5)
+    panel.slider.setValue(130)
+    assert "caricature" in panel.warning.text()
+    panel.slider.setValue(40)
+    assert panel.warning.text() == ""
+
+
+def test_add_inbetween_compose_and_undo(morphing):
+    panel, document = morphing.morph_panel, morphing.document
+    panel.slider.setValue(25)
+    name = panel.add_inbetween()
+    assert name == "ada-bruno 25%" and name in document.project.actors
+    np.testing.assert_allclose(document.project.actors[name].points, panel.morph.at(0.25).points)
+    nose_row = [panel.parts.item(r, 0).text() for r in range(panel.parts.rowCount())].index("nose")
+    panel.parts.item(nose_row, 1).setText("100")
+    composed = panel.compose()
+    expected = panel.morph.at(0.25, weights={"nose": 1.0}, feather=panel.feather.value())
+    np.testing.assert_allclose(document.project.actors[composed].points, expected.points)
+    document.undo_stack.undo()
+    document.undo_stack.undo()
+    assert name not in document.project.actors and composed not in document.project.actors
+    document.undo_stack.redo()
+    assert name in document.project.actors
+
+
+def test_strip_grid_comparison_and_error_map(morphing, tmp_path):
+    panel = morphing.morph_panel
+    panel.strip_check.setChecked(True)
+    assert morphing.strip_view.isVisible() and morphing.strip_image is not None
+    assert morphing.strip_image.width() == 8 * morphing.strip_image.height() * 200 // 240
+    panel.error_check.setChecked(True)
+    highlight = morphing.viewport._highlight
+    assert highlight is not None and highlight.weights.max() == pytest.approx(1.0)
+    panel.grid_check.setChecked(True)
+    assert morphing.viewport.actor.name.endswith("original | grid")
+    assert "grid error of A" in panel.status.text()
+    path = tmp_path / "morph.png"
+    assert morphing.save_window_screenshot(path)
+    assert_not_blank(path)
+    strip = tmp_path / "strip.png"
+    morphing.strip_image.save(str(strip))
+    pixels = image_array(strip)
+    w = pixels.shape[1] // 8
+    first, last = pixels[:, :w].astype(int), pixels[:, -w:].astype(int)
+    assert np.abs(first - last).mean() > 3, "the strip's ends should show different faces"
+
+
+@pytest.fixture
+def animating(window):
+    window.set_workspace("animate")
+    return window
+
+
+def test_parameter_sliders_deform_like_apply_parameters(animating):
+    panel = animating.parameters_panel
+    ada = animating.document.actor
+    panel.sliders["VERTICAL_JAW"].setValue(100)          # 0.5
+    panel.spins["LEFT_ZYGOMATIC"].setValue(0.8)
+    expected = fc.apply_parameters(ada, {"VERTICAL_JAW": 0.5, "LEFT_ZYGOMATIC": 0.8})
+    np.testing.assert_allclose(np.asarray(animating.viewport.mesh.points), expected, atol=1e-5)
+    panel.basic["JAW_MAX"].setValue(30.0)
+    assert animating.document.actor.basic_parameters["JAW_MAX"] == 30.0
+    animating.document.undo_stack.undo()
+    assert animating.document.actor.basic_parameters["JAW_MAX"] == ada.basic_parameters["JAW_MAX"]
+    assert [panel.rig_list.item(i).text() for i in range(panel.rig_list.count())] == ["fully rigged"]
+
+
+def test_create_rename_delete_an_expression(animating, qtbot):
+    parameters, expressions = animating.parameters_panel, animating.expressions_panel
+    parameters.set_values({"MOUTH_BEAK": 0.7, "LEFT_EYELID": 0.4})
+    expressions.create("kiss")
+    actor = animating.document.actor
+    assert dict(actor.expressions["kiss"]) == pytest.approx({"MOUTH_BEAK": 0.7, "LEFT_EYELID": 0.4})
+    assert expressions.list.findItems("kiss", QtCore.Qt.MatchExactly)
+    animating.document.rename_expression("kiss", "peck")
+    assert "peck" in animating.document.actor.expressions and "kiss" not in animating.document.actor.expressions
+    animating.document.delete_expression("peck")
+    assert not animating.document.actor.expressions
+    for _ in range(3):
+        animating.document.undo_stack.undo()
+    assert not animating.document.actor.expressions
+    with pytest.raises(fc.FaceError, match="default library"):
+        animating.document.delete_expression("smile")
+    # thumbnails are rendered a few at a time, off the critical path
+    qtbot.waitUntil(lambda: not expressions.list.findItems("smile", QtCore.Qt.MatchExactly)[0].icon().isNull(),
+                    timeout=20000)
+
+
+def test_timeline_keys_add_move_delete_and_undo(animating):
+    script_panel, document = animating.script_panel, animating.document
+    timeline = script_panel.timeline
+    expressions = animating.expressions_panel
+    expressions.list.setCurrentItem(expressions.list.findItems("smile", QtCore.Qt.MatchExactly)[0])
+    timeline.set_time(0.4)
+    script_panel.add_key_at("emotion", timeline.time)
+    timeline.set_time(1.2)
+    expressions.list.setCurrentItem(expressions.list.findItems("surprise", QtCore.Qt.MatchExactly)[0])
+    script_panel.add_key_at("emotion", timeline.time)
+    script = document.script()
+    assert [(k.time, k.value) for k in script.tracks["emotion"]] == [(0.4, "smile"), (1.2, "surprise")]
+    # drag the first key 0.2 s later with the mouse
+    y = 22 + 26 // 2
+    x0 = timeline.x_of(0.4)
+    from PySide6.QtTest import QTest
+
+    QTest.mousePress(timeline, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, QtCore.QPoint(int(x0), y))
+    QTest.mouseMove(timeline, QtCore.QPoint(int(x0 + 0.2 * timeline.pixels_per_second), y))
+    QTest.mouseRelease(timeline, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier,
+                       QtCore.QPoint(int(x0 + 0.2 * timeline.pixels_per_second), y))
+    assert [k.time for k in document.script().tracks["emotion"]] == [pytest.approx(0.6), 1.2]
+    # interpolation of the selected key
+    script_panel.interp.setCurrentText("kb")
+    script_panel.tension.setValue(0.5)
+    script_panel.apply_key_properties()
+    first = document.script().tracks["emotion"][0]
+    assert first.interpolation == "kb" and first.tension == 0.5
+    # copy / paste at the playhead, delete
+    timeline.set_time(2.0)
+    timeline.copy_selected()
+    timeline.paste(timeline.time)
+    assert [k.time for k in document.script().tracks["emotion"]] == [pytest.approx(0.6), 1.2, 2.0]
+    timeline.select([("emotion", 2)])
+    QTest.keyClick(timeline, QtCore.Qt.Key_Delete)
+    assert len(document.script().tracks["emotion"]) == 2
+    # undo walks every edit back (delete, paste, properties, move); the text view follows
+    for _ in range(4):
+        document.undo_stack.undo()
+    assert [k.time for k in document.script().tracks["emotion"]] == [0.4, 1.2]
+    assert document.script().tracks["emotion"][0].interpolation == "linear"
+    assert script_panel.text.toPlainText() == document.script().to_text()
+
+
+def test_scrub_matches_render_frame_and_text_edit(animating):
+    script_panel, document = animating.script_panel, animating.document
+    text = "script 1\ntrack emotion add\n0 ease @rest\n1 ease @laugh\ntrack eyes\n0.5 linear LEFT_EYELID=1\n"
+    script_panel.text.setPlainText(text)
+    script_panel.apply_text()
+    assert document.script() == fc.Script.from_text(text)
+    for t in (0.25, 0.75):
+        script_panel.timeline.set_time(t)
+        expected = fc.render_frame(document.actor, document.script(), t)
+        np.testing.assert_allclose(np.asarray(animating.viewport.mesh.points), expected, atol=1e-5)
+    script_panel.text.setPlainText("script 1\ntrack emotion\n0 bogus\n")
+    script_panel.apply_text()
+    assert "line 3" in animating.last_error
+    assert document.script() == fc.Script.from_text(text)      # a bad text changes nothing
+
+
+def test_say_makes_speech_keys(animating):
+    panel = animating.script_panel
+    panel.timeline.set_time(0.5)
+    panel.say_edit.setText("kid")
+    panel.say()
+    keys = animating.document.script().tracks["speech"]
+    assert [k.label for k in keys if k.label] == ["K", "IH", "D"] and keys[0].time == 0.5
+    panel.say_edit.setText("blorptang")
+    panel.say()
+    assert "cannot pronounce" in animating.last_error
+
+
+def test_playback_drops_frames_and_reports_its_rate(animating, qtbot):
+    panel = animating.script_panel
+    animating.document.set_script(fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(0.8, "smile")]}))
+    panel.fps_spin.setValue(50)
+    panel.play()
+    qtbot.waitUntil(lambda: not panel._playing, timeout=10000)
+    assert panel.timeline.time == pytest.approx(0.8)
+    assert "fps" in animating.statusBar().currentMessage() or panel._frames
+
+
+def test_inbetween_actor_plays_with_keyed_l(animating):
+    panel, document = animating.script_panel, animating.document
+    document.set_script(fc.Script({"emotion": [fc.Key(0, "smile"), fc.Key(2, "surprise")],
+                                   "actor": [fc.Key(0, {"l": 0.0}), fc.Key(2, {"l": 1.0})]},
+                                  modes={"actor": "override"}))
+    panel.partner_combo.setCurrentText("bruno")
+    panel._on_partner("bruno", wait=True)
+    assert panel.blend is not None
+    panel.timeline.set_time(1.0)
+    expected = fc.render_frame(document.actor, document.script(), 1.0, partner=panel.blend)
+    np.testing.assert_allclose(np.asarray(animating.viewport.mesh.points), expected, atol=1e-5)
+    assert animating.viewport.actor.n_vertices == panel.blend.at(0.5).n_vertices
+
+
+def test_export_a_short_video(animating, tmp_path):
+    import imageio_ffmpeg
+
+    animating.document.set_script(fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(0.4, "smile")]}))
+    animating.script_panel.fps_spin.setValue(10)
+    path = animating.script_panel.export_video(tmp_path / "clip.mp4", size=(64, 64))
+    reader = imageio_ffmpeg.read_frames(str(path))
+    next(reader)
+    assert sum(1 for _ in reader) == 5
+
+
+def test_animate_screenshot_shows_keys_and_curves(window, tmp_path):
+    window.show_demo("animate")
+    path = tmp_path / "animate.png"
+    assert window.save_window_screenshot(path)
+    assert_not_blank(path)
+    timeline = window.script_panel.timeline
+    assert {"speech", "emotion", "eyes", "head"} <= set(timeline.script.tracks)
+    times, values = window.script_panel.curves.sample()
+    assert len(values) >= 5
+
+
+@pytest.mark.parametrize("workspace", ["morph", "animate"])
+def test_workspace_screenshot_command_line(tmp_path, workspace):
+    out = tmp_path / f"{workspace}.png"
+    env = dict(os.environ, HUMANFACTORY_SETTINGS=str(tmp_path / "settings.ini"))
+    result = subprocess.run([sys.executable, "-m", "app", "--screenshot", str(out), "--workspace", workspace],
+                            env=env, capture_output=True, text=True, timeout=180)
+    assert result.returncode == 0, result.stderr
+    assert_not_blank(out)
