@@ -386,7 +386,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
         from facecore.rendering import FrameRenderer
 
-        with FrameRenderer(actors[0], (200, 240)) as renderer:
+        first = actors[0]
+        with FrameRenderer(first, (200, 240)) as renderer:
+            if "nose_tip" in first.landmarks:   # the faces, not the necks
+                renderer.focus(first.points[first.landmarks["nose_tip"]] - [0, 15, 0], 1.45)
             tiles = []
             for actor in actors:
                 renderer.set_colors(actor.colors)

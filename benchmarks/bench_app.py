@@ -1,7 +1,9 @@
 """Dial step in the editor: a new dial value -> transform + upload + rendered frame, next to a
 bare ``plotter.render()`` of the same static mesh in the same run (needs a display: Xvfb).
 
-Goal (editor issue): a dial step at most 2x a bare render + 5 ms at 100k vertices.
+Goal (editor issue): a dial step at most 2x a bare render + 5 ms at 100k vertices. The same
+goal for a morph-slider step (new t -> inbetween -> rendered frame) and an animation playback
+frame (evaluate the script + deform + render), each against a bare render of the mesh shown.
 """
 from __future__ import annotations
 
@@ -58,11 +60,55 @@ def run() -> str:
         goal = 2 * bare + 5
         rows.append([label, actor.n_vertices, len(region), bare, step, transform, goal,
                      "yes" if step <= goal else "NO"])
-    window.document.undo_stack.setClean()
-    window.close()
-    return table("Dial step (preview: transform + upload + render) vs bare render, median ms",
+    text = table("Dial step (preview: transform + upload + render) vs bare render, median ms",
                  ["face", "vertices", "selected", "bare render", "dial step", "of which transform",
                   "2x bare + 5", "within"], rows)
+    text += "\n" + _morph_and_playback(app, window, faces[:2])
+    window.document.undo_stack.setClean()
+    window.close()
+    return text
+
+
+def _morph_and_playback(app, window, faces) -> str:
+    """Morph slider steps (ada -> each face) and playback frames (each face plays a script)."""
+    rows = []
+    bruno = fc.builtin_actor("bruno")
+    faces = [faces[0], ("bruno (built-in)", bruno), faces[1]]
+    ada = faces[0][1]
+    script = fc.Script({"speech": fc.speech_track("Design, transformation and animation of human faces."),
+                        "emotion": [fc.Key(0, "smile", "ease"), fc.Key(2, "surprise", "kb"), fc.Key(4, "laugh")],
+                        "head": [fc.Key(0, {"HEAD_TURN": -0.3}), fc.Key(4, {"HEAD_TURN": 0.3})]})
+    for label, actor in faces:
+        window.document.new_project([ada, actor] if actor is not ada else [ada, bruno])
+        for _ in range(3):
+            app.processEvents()
+        plotter = window.viewport.plotter
+        # morph slider
+        window.set_workspace("morph")
+        panel = window.morph_panel
+        panel.a_combo.setCurrentIndex(0)
+        panel.b_combo.setCurrentIndex(1)
+        panel.prepare(wait=True)
+        steps = iter(list(range(0, 101)) * 20)
+        morph_step = _median_ms(lambda: panel.slider.setValue(next(steps)), 15)
+        morph_bare = _median_ms(plotter.render, 15)
+        shown = window.viewport.actor.n_vertices
+        # playback
+        window.set_workspace("animate")
+        window.document.set_current(actor.name)
+        window.document.set_script(script, "benchmark script")
+        times = iter(np.linspace(0, script.duration, 4000))
+        play = window.script_panel
+        play.show_frame(0.0)
+        frame = _median_ms(lambda: play.show_frame(float(next(times))), 15)
+        play_bare = _median_ms(plotter.render, 15)
+        pair = f"ada -> {actor.name}" if actor is not ada else "ada -> bruno"
+        rows.append([pair, shown, morph_bare, morph_step, "yes" if morph_step <= 2 * morph_bare + 5 else "NO",
+                     label, actor.n_vertices, play_bare, frame, "yes" if frame <= 2 * play_bare + 5 else "NO"])
+        window.set_workspace("sculpt")
+    return table("Morph slider step and playback frame vs bare render of the mesh shown, median ms",
+                 ["morph", "points", "bare", "slider step", "<= 2x+5", "playing", "vertices", "bare", "frame",
+                  "<= 2x+5"], rows)
 
 
 if __name__ == "__main__":
