@@ -118,8 +118,8 @@ class QtViewport(QtWidgets.QWidget):
 
     def set_highlight(self, region: fc.Region | None) -> None:
         """Blend the selection's weights into the colours (orange = fully selected)."""
-        if self.mesh is None:
-            return
+        if self.mesh is None or (region is None and self._highlight is None):
+            return   # nothing to change: no render (the morph slider calls this every step)
         rgb = self._base_rgb.copy()
         if region is not None and len(region):
             w = region.weights[:, None] * 0.75
