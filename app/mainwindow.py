@@ -178,6 +178,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.script_panel.pause()
         if name != "morph":
             self.strip_view.hide()
+            self.viewport.hide_band_widgets()
+            self.viewport.show_wire_overlay(None)
         elif self.strip_image is not None:
             self.strip_view.show()
         if previous != name and name != "animate" and not (name == "morph" and self.morph_panel.morph):
@@ -284,6 +286,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         m.show_actor.connect(self._show_other_actor)
         m.show_error_map.connect(v.set_highlight)
         m.show_strip.connect(self.show_strip)
+        m.show_bands.connect(self._show_bands)
+        m.show_overlay.connect(v.show_wire_overlay)
+        v.band_moved.connect(m.on_band_moved)
         m.error.connect(self.show_status_error)
         for panel in (self.parameters_panel, self.expressions_panel, self.script_panel):
             panel.error.connect(self.show_status_error)
@@ -327,6 +332,14 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """An actor that is not the document's (an inbetween, a comparison) in the viewport."""
         if self.workspace == "morph":
             self.viewport.update_actor(actor)
+
+    def _show_bands(self, levels) -> None:
+        if levels is None or self.workspace != "morph":
+            self.viewport.hide_band_widgets()
+        elif len(self.viewport.band_widgets) == len(levels):
+            self.viewport.place_band_widgets(levels)
+        else:
+            self.viewport.show_band_widgets(levels)
 
     def _on_parameter_values(self, values: dict) -> None:
         actor = self.document.actor
@@ -389,7 +402,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         first = actors[0]
         with FrameRenderer(first, (200, 240)) as renderer:
             if "nose_tip" in first.landmarks:   # the faces, not the necks
-                renderer.focus(first.points[first.landmarks["nose_tip"]] - [0, 15, 0], 1.45)
+                renderer.focus(first.points[first.landmarks["nose_tip"]] - [0, 15, 0], 2.2)
             tiles = []
             for actor in actors:
                 renderer.set_colors(actor.colors)

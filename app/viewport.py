@@ -34,6 +34,7 @@ class QtViewport(QtWidgets.QWidget):
     frame_rendered = QtCore.Signal(float)            # seconds the last render took
     box_changed = QtCore.Signal(object)              # (6,) bounds of the box widget
     plane_changed = QtCore.Signal(object, object)    # origin (3,), normal (3,)
+    band_moved = QtCore.Signal(int, float)           # band border k dragged to height y
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -56,6 +57,8 @@ class QtViewport(QtWidgets.QWidget):
         self._last_render = 0.0
         self.box_widget = None
         self.plane_widget = None
+        self.band_widgets = []
+        self._wire_overlay = False
         self._picker = vtkCellPicker()
         self._picker.SetTolerance(0.0005)
         self._default_style = None
@@ -71,6 +74,7 @@ class QtViewport(QtWidgets.QWidget):
         """Build the mesh for a new actor (topology changed), or clear the view."""
         self.plotter.clear_actors()
         self._overlay_names = []
+        self._wire_overlay = False
         self.actor = actor
         self.mesh = None
         if actor is None:
@@ -307,8 +311,50 @@ class QtViewport(QtWidgets.QWidget):
 
     def hide_plane_widget(self) -> None:
         if self.plane_widget is not None:
-            self.plotter.clear_plane_widgets()
+            self.plane_widget.Off()
+            self.plotter.widgets.plane_widgets.remove(self.plane_widget)
             self.plane_widget = None
+
+    def show_band_widgets(self, levels) -> None:
+        """One horizontal plane per band border, each draggable up and down only."""
+        self.hide_band_widgets()
+        if self.mesh is None:
+            return
+        bounds = self.mesh.bounds
+        centre = [0.5 * (bounds[0] + bounds[1]), 0.0, 0.5 * (bounds[4] + bounds[5])]
+        for k, level in enumerate(levels):
+            widget = self.plotter.add_plane_widget(
+                lambda n, o, k=k: self.band_moved.emit(k, float(o[1])), normal="y",
+                origin=(centre[0], float(level), centre[2]), bounds=bounds, color="#f6b26b",
+                normal_rotation=False, outline_translation=False, interaction_event="end", tubing=False)
+            self.band_widgets.append(widget)
+        self.plotter.render()
+
+    def place_band_widgets(self, levels) -> None:
+        for widget, level in zip(self.band_widgets, levels):
+            origin = list(widget.GetOrigin())
+            origin[1] = float(level)
+            widget.SetOrigin(*origin)
+        self.plotter.render()
+
+    def hide_band_widgets(self) -> None:
+        for widget in self.band_widgets:
+            widget.Off()
+            if widget in self.plotter.widgets.plane_widgets:
+                self.plotter.widgets.plane_widgets.remove(widget)
+        self.band_widgets = []
+
+    def show_wire_overlay(self, actor: fc.Actor | None) -> None:
+        """Another surface drawn as lines over the face (a grid over its source), or None."""
+        if actor is None and not self._wire_overlay:
+            return   # nothing to take away: no render
+        self.plotter.remove_actor("wire-overlay")
+        self._wire_overlay = actor is not None
+        if actor is not None:
+            mesh = pv.PolyData.from_regular_faces(np.asarray(actor.points), np.asarray(actor.faces))
+            self.plotter.add_mesh(mesh, style="wireframe", color="#ffd966", line_width=1, name="wire-overlay",
+                                  reset_camera=False, pickable=False)
+        self.plotter.render()
 
     def show_marker(self, name: str, point, color: str = "#4fc3f7") -> None:
         """A small sphere at a picked anchor (A, B, reference, centre)."""

@@ -90,14 +90,19 @@ def band_levels(actor) -> np.ndarray:
     return levels
 
 
+def _checked_levels(levels, name: str) -> np.ndarray:
+    levels = np.asarray(levels, dtype=float)
+    if levels.shape != (6,) or not np.all(np.isfinite(levels)) or not np.all(np.diff(levels) < 0):
+        raise FaceError(f"{name} must be 6 band borders from top to bottom, got {levels.tolist()}")
+    return levels
+
+
 def face_bands(actor, levels=None) -> dict:
     """The 7 bands of a face (forehead ... neck) as Regions cut by horizontal planes at
     ``levels`` ((6,) heights, top to bottom; default ``band_levels``)."""
     from .regions import Region
 
-    levels = band_levels(actor) if levels is None else np.asarray(levels, dtype=float)
-    if levels.shape != (6,) or not np.all(np.diff(levels) < 0):
-        raise FaceError(f"levels must be 6 heights from top to bottom, got {np.asarray(levels).tolist()}")
+    levels = band_levels(actor) if levels is None else _checked_levels(levels, "levels")
     y = actor.points[:, 1]
     band = np.searchsorted(-levels, -y, side="left")  # 0 above the first level ... 6 below the last
     return {name: Region.from_mask(band == k, {"method": "band", "band": name}) for k, name in enumerate(BANDS)}
@@ -138,7 +143,7 @@ class Morph:
     METHODS = ("grids", "nricp")
 
     def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
-                 region="skin", method: str = "grids"):
+                 region="skin", method: str = "grids", levels_a=None, levels_b=None):
         from .actor import Actor
         from .grid import generate_grid
         from .landmarks import key_levels
@@ -153,7 +158,9 @@ class Morph:
         self.actor_a, self.actor_b = actor_a, actor_b
         self.params = {"planes": int(planes), "m": int(m), "spacing": spacing,
                        "region": region if isinstance(region, str) or region is None else None, "method": method}
-        levels_a, levels_b = band_levels(actor_a), band_levels(actor_b)
+        levels_a = band_levels(actor_a) if levels_a is None else _checked_levels(levels_a, "levels_a")
+        levels_b = band_levels(actor_b) if levels_b is None else _checked_levels(levels_b, "levels_b")
+        self.levels = (levels_a, levels_b)
         borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
         counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
         ka, kb = key_levels(actor_a), key_levels(actor_b)
@@ -296,14 +303,16 @@ class Morph:
 
     def record(self) -> dict:
         """A JSON-able description for project files (the grids are recomputed on load)."""
-        return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params}
+        return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params,
+                "levels_a": self.levels[0].tolist(), "levels_b": self.levels[1].tolist()}
 
     @classmethod
     def from_record(cls, project, record: dict) -> "Morph":
         """The Morph a project's record describes (see ``record``)."""
         try:
             a, b = project.actors[record["a"]], project.actors[record["b"]]
-            params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method") if k in record}
+            params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method", "levels_a", "levels_b")
+                      if k in record}
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
         return cls(a, b, **params)

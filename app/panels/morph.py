@@ -11,6 +11,7 @@ from ..background import run_in_background
 from ..widgets import signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
+BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
 
 
 def half_and_half(actor: fc.Actor, grid_actor: fc.Actor) -> fc.Actor:
@@ -30,6 +31,8 @@ class QtMorphPanel(QtWidgets.QWidget):
     show_actor = QtCore.Signal(object)          # an fc.Actor for the viewport (None: the document's)
     show_error_map = QtCore.Signal(object)      # a Region of error weights, or None
     show_strip = QtCore.Signal(object)          # a list of actors, or None
+    show_bands = QtCore.Signal(object)          # (6,) border heights to draw as draggable planes, or None
+    show_overlay = QtCore.Signal(object)        # an actor drawn as lines over the face, or None
     error = QtCore.Signal(str)
     prepared = QtCore.Signal()
 
@@ -55,6 +58,20 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.method = QtWidgets.QComboBox()
         self.method.addItems(["grids", "nricp"])
         self.method.setToolTip("grids: the design's profiles and correspondence; nricp: fit A's grid onto B")
+        self.band_actor = QtWidgets.QComboBox()
+        self.band_actor.addItems(["A", "B"])
+        self.band_check = QtWidgets.QCheckBox("Show the band borders (drag them on the face)")
+        self.band_check.setObjectName("bandCheck")
+        self.band_spins = []
+        for name in BORDERS:
+            spin = QtWidgets.QDoubleSpinBox()
+            spin.setRange(-10000.0, 10000.0)
+            spin.setDecimals(2)
+            spin.setKeyboardTracking(False)
+            spin.setToolTip(f"height of the {name} border")
+            self.band_spins.append(spin)
+        self.band_reset = QtWidgets.QPushButton("From landmarks")
+        self.levels: dict[str, np.ndarray] = {}    # actor name -> (6,) borders the designer set
         self.prepare_button = QtWidgets.QPushButton("Prepare morph")
         self.prepare_button.setObjectName("prepareMorph")
         self.status = QtWidgets.QLabel("not prepared")
@@ -75,6 +92,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.strip_check = QtWidgets.QCheckBox("Strip view (0 … 100 %)")
         self.strip_check.setObjectName("stripView")
         self.grid_check = QtWidgets.QCheckBox("Compare A with its grid (left original, right grid)")
+        self.lines_check = QtWidgets.QCheckBox("Grid lines over A")
         self.error_check = QtWidgets.QCheckBox("Correspondence-error colours")
         self.add_button = QtWidgets.QPushButton("Add inbetween as actor")
         self.add_button.setObjectName("addInbetween")
@@ -102,6 +120,15 @@ class QtMorphPanel(QtWidgets.QWidget):
         setup = QtWidgets.QGroupBox("Grids")
         setup_layout = QtWidgets.QVBoxLayout(setup)
         setup_layout.addLayout(form)
+        bands = QtWidgets.QGridLayout()
+        bands.addWidget(QtWidgets.QLabel("Bands of:"), 0, 0)
+        bands.addWidget(self.band_actor, 0, 1)
+        bands.addWidget(self.band_reset, 0, 2)
+        for k, (name, spin) in enumerate(zip(BORDERS, self.band_spins)):
+            bands.addWidget(QtWidgets.QLabel(f"{name}:"), 1 + k // 2, 2 * (k % 2))   # two borders a row
+            bands.addWidget(spin, 1 + k // 2, 2 * (k % 2) + 1)
+        setup_layout.addWidget(self.band_check)
+        setup_layout.addLayout(bands)
         setup_layout.addWidget(self.prepare_button)
         setup_layout.addWidget(self.status)
         slide = QtWidgets.QGroupBox("Morph")
@@ -113,7 +140,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         row.addWidget(self.percent)
         slide_layout.addLayout(row)
         slide_layout.addWidget(self.warning)
-        for widget in (self.strip_check, self.grid_check, self.error_check, self.add_button):
+        for widget in (self.strip_check, self.grid_check, self.lines_check, self.error_check, self.add_button):
             slide_layout.addWidget(widget)
         compose = QtWidgets.QGroupBox("Composition by parts")
         compose_layout = QtWidgets.QVBoxLayout(compose)
@@ -134,6 +161,14 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.percent.valueChanged.connect(self.slider.setValue)
         self.strip_check.toggled.connect(self._update_strip)
         self.grid_check.toggled.connect(self._update_view)
+        self.lines_check.toggled.connect(self._update_view)
+        self.band_check.toggled.connect(self._update_view)
+        self.band_actor.currentIndexChanged.connect(lambda i: self._load_band_spins())
+        self.a_combo.currentTextChanged.connect(lambda name: self._load_band_spins())
+        self.b_combo.currentTextChanged.connect(lambda name: self._load_band_spins())
+        self.band_reset.clicked.connect(self._reset_bands)
+        for k, spin in enumerate(self.band_spins):
+            spin.valueChanged.connect(lambda value, k=k: self._on_band_spin(k, value))
         self.error_check.toggled.connect(self._update_view)
         self.add_button.clicked.connect(self.add_inbetween)
         self.compose_button.clicked.connect(self.compose)
@@ -152,9 +187,10 @@ class QtMorphPanel(QtWidgets.QWidget):
                     combo.setCurrentText(current)
                 elif len(names) > default:
                     combo.setCurrentIndex(default)
+        self._load_band_spins()
 
     def _set_ready(self, ready: bool) -> None:
-        for widget in (self.slider, self.percent, self.strip_check, self.grid_check, self.error_check,
+        for widget in (self.slider, self.percent, self.strip_check, self.grid_check, self.lines_check, self.error_check,
                        self.add_button, self.parts, self.feather, self.compose_button):
             widget.setEnabled(ready)
 
@@ -170,7 +206,8 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.error.emit("choose two actors of the project")
             return
         options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
-                       method=self.method.currentText())
+                       method=self.method.currentText(), levels_a=self.levels.get(a.name),
+                       levels_b=self.levels.get(b.name))
         self._cancelled = False
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)
@@ -246,10 +283,85 @@ class QtMorphPanel(QtWidgets.QWidget):
                     raise fc.FaceError(f"part {self.parts.item(row, 0).text()!r}: {text!r} is not a percentage") from None
         return weights
 
+    # band borders ----------------------------------------------------------------------------
+    def band_target(self) -> fc.Actor | None:
+        combo = self.a_combo if self.band_actor.currentIndex() == 0 else self.b_combo
+        return self.document.project.actors.get(combo.currentText())
+
+    def band_levels(self) -> np.ndarray | None:
+        actor = self.band_target()
+        if actor is None:
+            return None
+        if actor.name not in self.levels:
+            try:
+                return fc.morph.band_levels(actor)
+            except fc.FaceError:
+                return None
+        return self.levels[actor.name]
+
+    def _load_band_spins(self) -> None:
+        levels = self.band_levels()
+        for k, spin in enumerate(self.band_spins):
+            with signals_blocked(spin):
+                spin.setValue(float(levels[k]) if levels is not None else 0.0)
+        if self.band_check.isChecked():
+            self._update_view()
+
+    def _reset_bands(self) -> None:
+        actor = self.band_target()
+        if actor is not None:
+            self.levels.pop(actor.name, None)
+            self._load_band_spins()
+            self.show_bands.emit(self.band_levels() if self.band_check.isChecked() else None)
+
+    def set_band(self, k: int, height: float) -> None:
+        """Move border k of the edited actor's bands (a drag on the face or the spin box); the
+        borders keep their order. The next Prepare uses them."""
+        actor, levels = self.band_target(), self.band_levels()
+        if actor is None or levels is None:
+            return
+        if abs(height - levels[k]) < 1e-9:
+            return   # the widget reports where it already is
+        levels = levels.copy()
+        lo = levels[k + 1] if k + 1 < 6 else -np.inf
+        hi = levels[k - 1] if k > 0 else np.inf
+        if not lo < height < hi:
+            self.error.emit(f"the {BORDERS[k]} border must stay between its neighbours")
+            self._load_band_spins()
+            return
+        levels[k] = height
+        self.levels[actor.name] = levels
+        with signals_blocked(self.band_spins[k]):
+            self.band_spins[k].setValue(height)
+        self.status.setText("band borders changed: prepare the morph again")
+
+    def _on_band_spin(self, k: int, value: float) -> None:
+        self.set_band(k, value)
+        if self.band_check.isChecked():
+            self.show_bands.emit(self.band_levels())
+
+    def on_band_moved(self, k: int, height: float) -> None:
+        self.set_band(k, height)
+
     def _update_view(self) -> None:
+        if self.band_check.isChecked():
+            actor = self.band_target()
+            if actor is not None:
+                self.show_overlay.emit(None)
+                self.show_actor.emit(actor)
+                self.show_error_map.emit(None)
+                self.show_bands.emit(self.band_levels())
+                return
+        self.show_bands.emit(None)
         if self.morph is None:
             return
         try:
+            if self.lines_check.isChecked():   # the face first: a new mesh clears the overlays
+                self.show_actor.emit(self.morph.actor_a)
+                self.show_overlay.emit(self.morph.grid_a.to_actor(name="grid"))
+                self.show_error_map.emit(None)
+                return
+            self.show_overlay.emit(None)
             if self.grid_check.isChecked():
                 grid = self.morph.grid_a.to_actor(name="grid")
                 self.show_actor.emit(half_and_half(self.morph.actor_a, grid))

@@ -242,3 +242,24 @@ def test_workspace_screenshot_command_line(tmp_path, workspace):
                             env=env, capture_output=True, text=True, timeout=180)
     assert result.returncode == 0, result.stderr
     assert_not_blank(out)
+
+
+def test_band_borders_drag_and_grid_lines(morphing):
+    panel, viewport = morphing.morph_panel, morphing.viewport
+    panel.band_check.setChecked(True)
+    assert len(viewport.band_widgets) == 6
+    levels = panel.band_levels().copy()
+    # a drag of the mouth border on the face arrives as band_moved
+    viewport.band_moved.emit(4, float(levels[4] + 3.0))
+    assert panel.band_levels()[4] == pytest.approx(levels[4] + 3.0)
+    assert panel.band_spins[4].value() == pytest.approx(levels[4] + 3.0, abs=0.01)
+    viewport.band_moved.emit(4, float(levels[2] + 50))            # past its neighbour: refused
+    assert "must stay between" in morphing.last_error
+    panel.band_check.setChecked(False)
+    assert viewport.band_widgets == []
+    panel.prepare(wait=True)
+    np.testing.assert_allclose(panel.morph.levels[0][4], levels[4] + 3.0)
+    panel.lines_check.setChecked(True)
+    assert viewport._wire_overlay and viewport.actor is panel.morph.actor_a
+    panel.lines_check.setChecked(False)
+    assert not viewport._wire_overlay
