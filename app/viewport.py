@@ -309,10 +309,15 @@ class QtViewport(QtWidgets.QWidget):
             self.plane_widget.SetNormal(*normal)
             self.plotter.render()
 
+    def _drop_widget(self, widget) -> None:
+        widgets = self.plotter.widgets.plane_widgets
+        if widget in widgets:   # a closed plotter has let go of its widgets already
+            widget.Off()
+            widgets.remove(widget)
+
     def hide_plane_widget(self) -> None:
         if self.plane_widget is not None:
-            self.plane_widget.Off()
-            self.plotter.widgets.plane_widgets.remove(self.plane_widget)
+            self._drop_widget(self.plane_widget)
             self.plane_widget = None
 
     def show_band_widgets(self, levels) -> None:
@@ -339,9 +344,7 @@ class QtViewport(QtWidgets.QWidget):
 
     def hide_band_widgets(self) -> None:
         for widget in self.band_widgets:
-            widget.Off()
-            if widget in self.plotter.widgets.plane_widgets:
-                self.plotter.widgets.plane_widgets.remove(widget)
+            self._drop_widget(widget)
         self.band_widgets = []
 
     def show_wire_overlay(self, actor: fc.Actor | None) -> None:

@@ -164,3 +164,16 @@ class QtImageView(QtWidgets.QLabel):
     def resizeEvent(self, event) -> None:
         super().resizeEvent(event)
         self._fit()
+
+
+def refill_combo(combo: QtWidgets.QComboBox, names, default: int | None = None) -> None:
+    """Replace a combo box's items, keeping its choice when it is still there (else item
+    ``default``), without emitting its signals."""
+    current = combo.currentText()
+    with signals_blocked(combo):
+        combo.clear()
+        combo.addItems(list(names))
+        if current in names:
+            combo.setCurrentText(current)
+        elif default is not None and combo.count() > default:
+            combo.setCurrentIndex(default)

@@ -13,7 +13,7 @@ import facecore as fc
 
 from ..background import run_in_background
 from ..timeline import QtCurveView, QtTimeline
-from ..widgets import signals_blocked
+from ..widgets import refill_combo, signals_blocked
 
 SLIDER_STEPS = 200
 
@@ -497,13 +497,8 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.curves.update()
 
     def _refresh_partners(self) -> None:
-        current = self.partner_combo.currentText()
-        with signals_blocked(self.partner_combo):
-            self.partner_combo.clear()
-            self.partner_combo.addItem("(nobody)")
-            self.partner_combo.addItems([n for n in self.document.project.actors if n != self.document.current])
-            index = self.partner_combo.findText(current)
-            self.partner_combo.setCurrentIndex(max(index, 0))
+        refill_combo(self.partner_combo, ["(nobody)"] + [n for n in self.document.project.actors
+                                                          if n != self.document.current], 0)
 
     def _on_partner(self, name: str, wait: bool = False) -> None:
         self.blend = None

@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtWidgets
 import facecore as fc
 
 from ..background import run_in_background
-from ..widgets import signals_blocked
+from ..widgets import refill_combo, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
@@ -178,15 +178,8 @@ class QtMorphPanel(QtWidgets.QWidget):
     # actors --------------------------------------------------------------------------------
     def refresh(self) -> None:
         names = list(self.document.project.actors)
-        for combo, default in ((self.a_combo, 0), (self.b_combo, 1)):
-            current = combo.currentText()
-            with signals_blocked(combo):
-                combo.clear()
-                combo.addItems(names)
-                if current in names:
-                    combo.setCurrentText(current)
-                elif len(names) > default:
-                    combo.setCurrentIndex(default)
+        refill_combo(self.a_combo, names, 0)
+        refill_combo(self.b_combo, names, 1)
         self._load_band_spins()
 
     def _set_ready(self, ready: bool) -> None:

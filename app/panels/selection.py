@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 
-from ..widgets import QtAnchorField, signals_blocked
+from ..widgets import refill_combo, QtAnchorField, signals_blocked
 
 MODES = ("replace", "add", "remove")
 
@@ -223,12 +223,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         actor = self.document.actor
         names = ["Selection"] + (list(actor.regions) if actor is not None else [])
         for combo in (self.set_a, self.set_b):
-            current = combo.currentText()
-            with signals_blocked(combo):
-                combo.clear()
-                combo.addItems(names)
-                if current in names:
-                    combo.setCurrentText(current)
+            refill_combo(combo, names)
 
     def _on_selection_changed(self) -> None:
         selection, actor = self.document.selection, self.document.actor
