@@ -366,6 +366,8 @@ class QtCurveView(QtWidgets.QWidget):
             painter.end()
             return
         xs = np.array([self.timeline.x_of(t) for t in times])
+        labelled: list[QtCore.QRectF] = []
+        metrics = painter.fontMetrics()
         for k, (name, ys) in enumerate(sorted(values.items())):
             colour = QtGui.QColor.fromHsv((k * 47) % 360, 170, 230)
             painter.setPen(QtGui.QPen(colour, 1.6))
@@ -375,7 +377,12 @@ class QtCurveView(QtWidgets.QWidget):
                 path.lineTo(xi, yi)
             painter.drawPath(path)
             peak = int(np.argmax(np.abs(ys)))
-            painter.drawText(QtCore.QPointF(xs[peak] + 3, y[peak] - 3), name.lower())
+            label = name.lower()
+            box = QtCore.QRectF(xs[peak] + 3, y[peak] - 3 - metrics.ascent(), metrics.horizontalAdvance(label),
+                                metrics.height())
+            if not any(box.intersects(other) for other in labelled):   # names never overlap
+                painter.drawText(QtCore.QPointF(box.left(), y[peak] - 3), label)
+                labelled.append(box)
         x = self.timeline.x_of(self.timeline.time)
         painter.setPen(QtGui.QPen(QtGui.QColor("#e06666"), 2))
         painter.drawLine(QtCore.QPointF(x, 0), QtCore.QPointF(x, h))
