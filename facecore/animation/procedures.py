@@ -337,11 +337,9 @@ class CompiledRig:
         for name in targets:
             if name not in AMA_PROCEDURES:
                 target(name, value(name, 0.0))
-        nod, turn_, roll = (value(k, 0.0) for k in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"))
-        for name, amount in (("HEAD_NOD", nod), ("HEAD_TURN", turn_), ("HEAD_ROLL", roll)):
-            if target(name, amount):
-                nod, turn_, roll = (0.0 if n == name else a for n, a in
-                                    (("HEAD_NOD", nod), ("HEAD_TURN", turn_), ("HEAD_ROLL", roll)))
+        # the head turns last; a head parameter given as a target is that target instead
+        nod, turn_, roll = (0.0 if target(name, value(name, 0.0)) else value(name, 0.0)
+                            for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"))
         head = self.regions.get("head")
         if (nod or turn_ or roll) and head is not None:
             turn = (rotation_matrix([0, 0, 1], -np.radians(roll * basics["ROLL_MAX"]))

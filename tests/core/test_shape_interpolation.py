@@ -277,3 +277,22 @@ def test_correspondence_error_map_and_project_record(ada, bruno, tmp_path):
     np.testing.assert_allclose(again.at(0.4).points, morph.at(0.4).points)
     with pytest.raises(fc.FaceError, match="names no actor"):
         Morph.from_record(back, {"a": "carol", "b": "bruno"})
+
+
+def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
+    from facecore.morph import band_levels
+
+    levels = band_levels(ada)
+    moved = levels.copy()
+    moved[4] += 4.0                                   # the mouth border 4 mm higher on A
+    morph = Morph(ada, bruno, planes=24, m=40, levels_a=moved)
+    np.testing.assert_array_equal(morph.levels[0], moved)
+    np.testing.assert_array_equal(morph.levels[1], band_levels(bruno))
+    # the mouth row of A's grid sits at the border the designer chose
+    rows = morph.grid_a.points[:, :, 1].mean(axis=1)
+    assert np.min(np.abs(rows - moved[4])) < 1e-6
+    project = fc.Project([ada, bruno], extras={"morphs": [morph.record()]})
+    back = fc.load_project(fc.save_project(project, tmp_path / "m.hfp"))
+    np.testing.assert_allclose(Morph.from_record(back, back.extras["morphs"][0]).levels[0], moved)
+    with pytest.raises(fc.FaceError, match="levels_b must be 6 band borders from top to bottom"):
+        Morph(ada, bruno, levels_b=levels[::-1])
