@@ -143,7 +143,7 @@ class Morph:
     METHODS = ("grids", "nricp")
 
     def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
-                 region="skin", method: str = "grids", levels_a=None, levels_b=None):
+                 region="skin", method: str = "grids", levels_a=None, levels_b=None, start_a=None, start_b=None):
         from .actor import Actor
         from .grid import generate_grid
         from .landmarks import key_levels
@@ -183,10 +183,19 @@ class Morph:
                 planes.append(cut)
             return [[pl for pl, ok in zip(cut, keep) if ok] for cut in planes], rows[keep]
 
+        def default_start(actor):
+            lo, hi = actor.bounds()
+            return np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
+
+        from .selection import resolve_anchor
+
+        starts = [v.vertex_or_point(resolve_anchor(face, given, name), face.points, name) if given is not None
+                  else default_start(face) for face, given, name in ((actor_a, start_a, "start_a"),
+                                                                      (actor_b, start_b, "start_b"))]
+        self.starts = tuple(np.asarray(st, dtype=float) for st in starts)
+
         def grid(k, planes):
-            lo, hi = faces[k].bounds()
-            start = np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
-            return generate_grid(faces[k], planes[k], m, start, spacing=spacing, region=regions[k])
+            return generate_grid(faces[k], planes[k], m, self.starts[k], spacing=spacing, region=regions[k])
 
         planes_ab, self.band_of_row = cuts()
         grid_a, grid_b = grid(0, planes_ab), grid(1, planes_ab)
@@ -304,15 +313,16 @@ class Morph:
     def record(self) -> dict:
         """A JSON-able description for project files (the grids are recomputed on load)."""
         return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params,
-                "levels_a": self.levels[0].tolist(), "levels_b": self.levels[1].tolist()}
+                "levels_a": self.levels[0].tolist(), "levels_b": self.levels[1].tolist(),
+                "start_a": self.starts[0].tolist(), "start_b": self.starts[1].tolist()}
 
     @classmethod
     def from_record(cls, project, record: dict) -> "Morph":
         """The Morph a project's record describes (see ``record``)."""
         try:
             a, b = project.actors[record["a"]], project.actors[record["b"]]
-            params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method", "levels_a", "levels_b")
-                      if k in record}
+            params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method", "levels_a", "levels_b",
+                                             "start_a", "start_b") if k in record}
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
         return cls(a, b, **params)

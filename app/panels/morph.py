@@ -8,7 +8,7 @@ from PySide6 import QtCore, QtWidgets
 import facecore as fc
 
 from ..background import run_in_background
-from ..widgets import refill_combo, signals_blocked
+from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
@@ -71,6 +71,10 @@ class QtMorphPanel(QtWidgets.QWidget):
             spin.setToolTip(f"height of the {name} border")
             self.band_spins.append(spin)
         self.band_reset = QtWidgets.QPushButton("From landmarks")
+        self.start_a, self.start_b = QtAnchorField("Start on A:"), QtAnchorField("Start on B:")
+        for field in (self.start_a, self.start_b):
+            field.button.hide()   # typed: the viewport shows the inbetween here, not A or B
+            field.edit.setPlaceholderText("vertex, landmark or x,y,z (default: behind the actor's right)")
         self.levels: dict[str, np.ndarray] = {}    # actor name -> (6,) borders the designer set
         self.prepare_button = QtWidgets.QPushButton("Prepare morph")
         self.prepare_button.setObjectName("prepareMorph")
@@ -127,6 +131,8 @@ class QtMorphPanel(QtWidgets.QWidget):
         for k, (name, spin) in enumerate(zip(BORDERS, self.band_spins)):
             bands.addWidget(QtWidgets.QLabel(f"{name}:"), 1 + k // 2, 2 * (k % 2))   # two borders a row
             bands.addWidget(spin, 1 + k // 2, 2 * (k % 2) + 1)
+        setup_layout.addWidget(self.start_a)
+        setup_layout.addWidget(self.start_b)
         setup_layout.addWidget(self.band_check)
         setup_layout.addLayout(bands)
         setup_layout.addWidget(self.prepare_button)
@@ -198,9 +204,15 @@ class QtMorphPanel(QtWidgets.QWidget):
         if a is None or b is None:
             self.error.emit("choose two actors of the project")
             return
+        try:
+            starts = [field.value(actor) if field.text() else None
+                      for field, actor in ((self.start_a, a), (self.start_b, b))]
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+            return
         options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                        method=self.method.currentText(), levels_a=self.levels.get(a.name),
-                       levels_b=self.levels.get(b.name))
+                       levels_b=self.levels.get(b.name), start_a=starts[0], start_b=starts[1])
         self._cancelled = False
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)

@@ -263,3 +263,16 @@ def test_band_borders_drag_and_grid_lines(morphing):
     assert viewport._wire_overlay and viewport.actor is panel.morph.actor_a
     panel.lines_check.setChecked(False)
     assert not viewport._wire_overlay
+
+
+def test_start_points_reach_the_morph(morphing):
+    panel = morphing.morph_panel
+    panel.start_a.setText("nose_tip")
+    panel.start_b.setText("0,0,-200")
+    panel.prepare(wait=True)
+    ada = morphing.document.project.actors["ada"]
+    np.testing.assert_array_equal(panel.morph.starts[0], ada.points[ada.landmarks["nose_tip"]])
+    np.testing.assert_array_equal(panel.morph.starts[1], [0, 0, -200])
+    panel.start_a.setText("no_such_mark")
+    panel.prepare()
+    assert "cannot read anchor 'no_such_mark'" in morphing.last_error
