@@ -165,13 +165,15 @@ def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
     pred[leave] = entry
     rounds = int(np.ceil(np.log2(max(n_nodes, 2)))) + 1
     ids = np.arange(n_nodes)
-    # cycles never reach an end: find them, and each one's smallest node, by pointer jumping
-    jump, low = succ.copy(), ids.copy()
-    for _ in range(rounds):
-        ok = jump >= 0
-        low[ok] = np.minimum(low[ok], low[jump[ok]])
-        jump[ok] = jump[jump[ok]]
-    breakers = ids[(jump >= 0) & (low == ids)]
+    # each chain or cycle is one weakly connected piece of the successor graph; a cycle is a
+    # piece without an end, broken at its smallest node
+    has = np.flatnonzero(succ >= 0)
+    graph = sparse.csr_matrix((np.ones(len(has), dtype=np.int8), (has, succ[has])), shape=(n_nodes, n_nodes))
+    _, label = csgraph.connected_components(graph, directed=True, connection="weak")
+    open_piece = np.zeros(label.max() + 1 if n_nodes else 0, dtype=bool)
+    open_piece[label[succ < 0]] = True
+    pieces, smallest = np.unique(label, return_index=True)   # node ids ascend: the first is the smallest
+    breakers = smallest[~open_piece[pieces]]
     cycle_start = np.zeros(n_nodes, dtype=bool)
     cycle_start[breakers] = True
     pred = pred.copy()
@@ -191,6 +193,23 @@ def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
     return head, position, cycle_start[head]
 
 
+def _planes_at_or_below(offsets: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``np.searchsorted(offsets, x, side="right")`` for sorted ``offsets``: how many planes lie
+    at or below each value. Evenly spaced planes (``parallel_planes``) are counted by arithmetic
+    and one exact correction, several times faster than a binary search over large arrays."""
+    n = len(offsets)
+    if n < 3:
+        return np.searchsorted(offsets, x, side="right")
+    step = (offsets[-1] - offsets[0]) / (n - 1)
+    if step <= 0 or not np.allclose(np.diff(offsets), step, rtol=1e-9, atol=0.0):
+        return np.searchsorted(offsets, x, side="right")
+    k = np.clip(np.floor((x - offsets[0]) / step).astype(np.int64) + 1, 0, n)
+    # rounding can be one off exactly at a plane: compare with the offsets themselves
+    k -= (k > 0) & (offsets[np.maximum(k - 1, 0)] > x)
+    k += (k < n) & (offsets[np.minimum(k, n - 1)] <= x)
+    return k
+
+
 def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = None) -> list[list[tuple]]:
     """``plane_pieces`` for many parallel planes at once: one projection of the vertices, and
     each edge and triangle visits only the planes between its lowest and highest vertex."""
@@ -204,8 +223,8 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi
     s0, s1 = s[edges[:, 0]], s[edges[:, 1]]
     lo, hi = np.minimum(s0, s1), np.maximum(s0, s1)  # column-wise: a reduce over an axis of 2 is slow
-    first = np.searchsorted(sorted_offsets, lo, side="right")
-    last = np.searchsorted(sorted_offsets, hi, side="right")
+    first = _planes_at_or_below(sorted_offsets, lo)
+    last = _planes_at_or_below(sorted_offsets, hi)
     count = last - first
     edge_of = np.repeat(np.arange(len(edges)), count)
     rank = np.arange(len(edge_of)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(first, count)
@@ -222,7 +241,7 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     f0, f1, f2 = face_edges[:, 0], face_edges[:, 1], face_edges[:, 2]
     ftri_lo = np.minimum(np.minimum(lo[f0], lo[f1]), lo[f2])
     ftri_hi = np.maximum(np.maximum(hi[f0], hi[f1]), hi[f2])
-    tf, tl = np.searchsorted(sorted_offsets, ftri_lo, side="right"), np.searchsorted(sorted_offsets, ftri_hi, side="right")
+    tf, tl = _planes_at_or_below(sorted_offsets, ftri_lo), _planes_at_or_below(sorted_offsets, ftri_hi)
     tcount = tl - tf
     tri_of = np.repeat(np.arange(len(face_edges)), tcount)
     trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
@@ -279,37 +298,47 @@ def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tupl
     its point nearest the start, so that neighbouring profiles run the same way. An arc (an
     open face mask) runs from its end nearest the start.
     """
-    allpts = np.vstack([p[0] for p in pieces])
+    # one pass over every point of the cut: angles about the normal, distances to the start
+    sizes = [len(p[0]) for p in pieces]
+    allpts = np.concatenate([p[0] for p in pieces])
     centre = allpts.mean(axis=0)
     u = (start - centre) - ((start - centre) @ normal) * normal
-    if np.linalg.norm(u) < 1e-12:
+    if np.sqrt(u @ u) < 1e-12:
         u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
-    u /= np.linalg.norm(u)
-    w = np.cross(normal, u)
+    u = u / np.sqrt(u @ u)
+    w = np.array([normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
+                  normal[0] * u[1] - normal[1] * u[0]])   # normal x u (np.cross costs more for one pair)
+    rel = allpts - centre
+    raw = np.arctan2(rel @ w, rel @ u)
+    far = allpts - start
+    distance = np.einsum("ij,ij->i", far, far)
+    bounds = np.cumsum([0] + sizes)
     oriented, turn = [], 0.0
-    for pts, es, ts, cycle in pieces:
-        angle = np.unwrap(np.arctan2((pts - centre) @ w, (pts - centre) @ u))
+    for (pts, es, ts, cycle), a, b in zip(pieces, bounds[:-1], bounds[1:]):
+        step = np.diff(raw[a:b])
+        angle = raw[a] + np.concatenate([[0.0], np.cumsum((step + np.pi) % (2 * np.pi) - np.pi)])  # unwrapped
+        d = distance[a:b]
         if len(pts) > 1 and angle[-1] < angle[0]:
-            pts, es, ts, angle = pts[::-1], es[::-1], ts[::-1], angle[::-1]
+            pts, es, ts, angle, d = pts[::-1], es[::-1], ts[::-1], angle[::-1], d[::-1]
         turn += (angle[-1] - angle[0]) if len(pts) > 1 else 0.0
-        oriented.append((pts, es, ts, cycle, angle[0] % (2 * np.pi)))
+        oriented.append((pts, es, ts, cycle, angle[0] % (2 * np.pi), d))
     ring = any(p[3] for p in oriented) or turn > 0.85 * 2 * np.pi
     oriented.sort(key=lambda p: p[4])
     ordered = [p[:4] for p in oriented]
     if ring:
         # start at the point nearest the start point, splitting its piece there
-        k = int(np.argmin([np.linalg.norm(p[0] - start, axis=1).min() for p in ordered]))
+        k = int(np.argmin([p[5].min() for p in oriented]))
         pts, es, ts, cycle = ordered[k]
-        q = int(np.argmin(np.linalg.norm(pts - start, axis=1)))
+        q = int(np.argmin(oriented[k][5]))
         if cycle:
-            ordered[k] = (np.roll(pts, -q, axis=0), np.roll(es, -q, axis=0), np.roll(ts, -q), cycle)
+            turn_to = np.concatenate((np.arange(q, len(pts)), np.arange(q)))
+            ordered[k] = (pts[turn_to], es[turn_to], ts[turn_to], cycle)
             ordered = ordered[k:] + ordered[:k]
         else:
             head, tail = (pts[q:], es[q:], ts[q:], False), (pts[:q], es[:q], ts[:q], False)
             ordered = [head] + ordered[k + 1:] + ordered[:k] + ([tail] if q > 0 else [])
     else:
-        first, last = ordered[0][0][0], ordered[-1][0][-1]
-        if np.linalg.norm(last - start) < np.linalg.norm(first - start):
+        if oriented[-1][5][-1] < oriented[0][5][0]:   # the last end is nearer the start
             ordered = [(p[::-1], e[::-1], t[::-1], c) for p, e, t, c in ordered[::-1]]
     return ordered, ring
 

@@ -296,3 +296,14 @@ def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
     np.testing.assert_allclose(Morph.from_record(back, back.extras["morphs"][0]).levels[0], moved)
     with pytest.raises(fc.FaceError, match="levels_b must be 6 band borders from top to bottom"):
         Morph(ada, bruno, levels_b=levels[::-1])
+
+
+@given(st.integers(3, 300), st.floats(-100, 100), st.floats(0.01, 10), st.lists(st.floats(-3000, 3000), max_size=60))
+def test_counting_planes_by_arithmetic_matches_a_binary_search(n, first, step, values):
+    from facecore.profiles import _planes_at_or_below
+
+    offsets = first + step * np.arange(n)
+    x = np.array(values + list(offsets) + list(np.nextafter(offsets, -np.inf)) + list(np.nextafter(offsets, np.inf)))
+    np.testing.assert_array_equal(_planes_at_or_below(offsets, x), np.searchsorted(offsets, x, side="right"))
+    uneven = np.sort(np.r_[offsets, offsets[0] + 0.5 * step])
+    np.testing.assert_array_equal(_planes_at_or_below(uneven, x), np.searchsorted(uneven, x, side="right"))
