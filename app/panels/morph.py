@@ -101,9 +101,11 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.add_button = QtWidgets.QPushButton("Add inbetween as actor")
         self.add_button.setObjectName("addInbetween")
 
-        self.parts = QtWidgets.QTableWidget(0, 2)
+        self.parts = QtWidgets.QTableWidget(0, 3)
         self.parts.setObjectName("morphParts")
-        self.parts.setHorizontalHeaderLabels(["part", "own %"])
+        self.parts.setHorizontalHeaderLabels(["part", "own %", "or from"])
+        self.parts.setToolTip("Give a part its own percentage between A and B, or take it whole from any actor "
+                              "of the project (nose from B, mouth from C); sources take precedence")
         self.parts.horizontalHeader().setStretchLastSection(True)
         self.parts.verticalHeader().setVisible(False)
         self.parts.setMinimumHeight(150)
@@ -255,6 +257,9 @@ class QtMorphPanel(QtWidgets.QWidget):
             item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
             self.parts.setItem(row, 0, item)
             self.parts.setItem(row, 1, QtWidgets.QTableWidgetItem(""))
+            source = QtWidgets.QComboBox()
+            source.addItems(["—"] + [n for n in self.document.project.actors if n != morph.actor_a.name])
+            self.parts.setCellWidget(row, 2, source)
         self._set_ready(True)
         self.prepared.emit()
         self._update_view()
@@ -398,15 +403,40 @@ class QtMorphPanel(QtWidgets.QWidget):
         a, b = self.morph.actor_a.name, self.morph.actor_b.name
         return self.document.add_actor(self.morph.at(self.t, name=f"{a}-{b} {round(100 * self.t)}%"))
 
-    def compose(self) -> str | None:
+    def part_sources(self) -> dict:
+        """{part: source actor} of the parts taken whole from another actor."""
+        actors = self.document.project.actors
+        sources = {}
+        for row in range(self.parts.rowCount()):
+            combo = self.parts.cellWidget(row, 2)
+            if combo is not None and combo.currentText() in actors:
+                sources[self.parts.item(row, 0).text()] = actors[combo.currentText()]
+        return sources
+
+    def compose(self, wait: bool = False) -> str | None:
+        """A new actor: parts taken from other actors (``fc.compose`` onto A, off the GUI
+        thread), or else parts at their own percentage of this morph."""
         if self.morph is None:
             return None
+        base, name = self.morph.actor_a, f"{self.morph.actor_a.name} composed"
         try:
+            sources = self.part_sources()
+            if sources:
+                feather, planes, m = self.feather.value(), self.planes.value(), self.points.value()
+                result = {}
+
+                def done(actor):
+                    result["name"] = self.document.add_actor(actor.replace(name=name))
+
+                job = run_in_background(lambda: fc.compose(base, sources, feather=feather, planes=planes, m=m),
+                                        done, self.error.emit)
+                if wait:
+                    job.wait()
+                return result.get("name")
             weights = self.part_weights()
             if not weights:
-                raise fc.FaceError("give at least one part its own percentage")
-            actor = self.morph.at(self.t, weights=weights, feather=self.feather.value(),
-                                  name=f"{self.morph.actor_a.name} composed")
+                raise fc.FaceError("give at least one part its own percentage or a source actor")
+            actor = self.morph.at(self.t, weights=weights, feather=self.feather.value(), name=name)
         except fc.FaceError as exc:
             self.error.emit(str(exc))
             return None

@@ -276,3 +276,15 @@ def test_start_points_reach_the_morph(morphing):
     panel.start_a.setText("no_such_mark")
     panel.prepare()
     assert "cannot read anchor 'no_such_mark'" in morphing.last_error
+
+
+def test_compose_parts_taken_from_other_actors(morphing):
+    panel, document = morphing.morph_panel, morphing.document
+    rows = [panel.parts.item(r, 0).text() for r in range(panel.parts.rowCount())]
+    panel.parts.cellWidget(rows.index("nose"), 2).setCurrentText("bruno")
+    name = panel.compose(wait=True)
+    assert name == "ada composed"
+    ada, bruno = document.project.actors["ada"], document.project.actors["bruno"]
+    expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value(), planes=panel.planes.value(),
+                          m=panel.points.value())
+    np.testing.assert_allclose(document.project.actors[name].points, expected.points)
