@@ -20,6 +20,7 @@ from .actor import Actor
 from .builtin import build_builtins, builtin_actor, builtin_actors
 from .errors import FaceError
 from .generator import Conformation, generate_face
+from .grid import SPACINGS
 from .meshio import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
 from .operations import PARAMETERS, apply_transform
 from .project import SUFFIX, Project, load_project, save_project
@@ -411,7 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
     grid.add_argument("--planes", type=int, default=60, help="number of parallel planes (default 60)")
     grid.add_argument("--points", type=int, default=120, help="points per profile (default 120)")
     grid.add_argument("--direction", default="0,1,0", help="the planes' normal x,y,z (default 0,1,0)")
-    grid.add_argument("--spacing", choices=["paper", "normalized"], default="normalized")
+    grid.add_argument("--spacing", choices=list(SPACINGS), default="normalized")
     grid.add_argument("-o", "--output", required=True, help="the grid surface (OBJ, PLY or GLB)")
     grid.set_defaults(run=cmd_grid)
 
@@ -422,7 +423,7 @@ def build_parser() -> argparse.ArgumentParser:
     morph.add_argument("--strip", help="several t, e.g. 0,0.2,0.4,0.5: one file each into the -o folder")
     morph.add_argument("--planes", type=int, default=80)
     morph.add_argument("--points", type=int, default=120)
-    morph.add_argument("--spacing", choices=["paper", "normalized"], default="normalized")
+    morph.add_argument("--spacing", choices=list(SPACINGS), default="normalized")
     morph.add_argument("--method", choices=["grids", "nricp"], default="grids",
                        help="grids: the design's correspondence; nricp: fit A's grid onto B (slower)")
     morph.add_argument("-o", "--output", required=True, help="a mesh file, or a folder with --strip")

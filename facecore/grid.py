@@ -16,7 +16,7 @@ from .errors import FaceError
 from .profiles import Profile, profiles
 from .regions import Region
 
-SPACINGS = ("paper", "normalized")
+SPACINGS = ("paper", "normalized", "spanning")
 
 
 class Grid:
@@ -66,6 +66,7 @@ class Grid:
         i, j = i.ravel(), j.ravel()
         a, b, c, d = i * m + j, (i + 1) * m + j, (i + 1) * m + j + 1, i * m + j + 1
         same_piece = (self.piece[i, j] == self.piece[i, j + 1]) & (self.piece[i + 1, j] == self.piece[i + 1, j + 1])
+        same_piece &= (self.piece[i, j] >= 0) & (self.piece[i + 1, j] >= 0)   # -1: a point inside a hole
         flat = self.points.reshape(-1, 3)
         if kind == "tri":
             shorter = np.linalg.norm(flat[a] - flat[c], axis=1) <= np.linalg.norm(flat[b] - flat[d], axis=1)
@@ -90,10 +91,12 @@ class Grid:
         return Actor(flat, self.triangles(kind), colors, regions=regions, name=name)
 
 
-def _resample_all(cuts: list[Profile], targets: np.ndarray):
+def _resample_all(cuts: list[Profile], targets: np.ndarray, span_holes: bool = False):
     """Points at arc lengths ``targets`` (n, m) along each of the n profiles, with sources.
 
     All profiles are laid end to end so one cumulative sum and one search serve them all.
+    With ``span_holes`` the straight way across a hole counts as length too, and points that
+    fall in it get piece -1 (no surface there).
     Returns points (n, m, 3), piece (n, m), sources (n, m, 4), weights (n, m, 4).
     """
     parts_p, parts_e, parts_t, parts_piece = [], [], [], []
@@ -114,7 +117,9 @@ def _resample_all(cuts: list[Profile], targets: np.ndarray):
     owner = np.repeat(np.arange(len(cuts)), sizes)
     seg = np.r_[np.linalg.norm(np.diff(pts, axis=0), axis=1), 0.0]   # seg[k]: from point k to k + 1
     seg[np.r_[owner[1:] != owner[:-1], True]] = 0.0                  # no segment between profiles
-    seg[np.r_[piece[1:] != piece[:-1], False]] = 0.0                 # a hole adds no arc length
+    across = np.r_[piece[1:] != piece[:-1], False]                  # segments across a hole
+    if not span_holes:
+        seg[across] = 0.0                                            # a hole adds no arc length
     cum = np.cumsum(np.r_[0.0, seg[:-1]])
     cum -= np.repeat(cum[first], sizes)                              # arc length within each profile
     total = np.repeat(np.add.reduceat(seg, first) if len(seg) else seg, 1)
@@ -137,11 +142,19 @@ def _resample_all(cuts: list[Profile], targets: np.ndarray):
     sources = np.c_[edges[k], edges[k1]]
     weights = np.c_[(1 - u) * (1 - t[k]), (1 - u) * t[k], u * (1 - t[k1]), u * t[k1]]
     piece_at = np.where(u < 1.0, piece[k], piece[k1])
+    if span_holes:   # strictly inside a hole's crossing: no surface
+        piece_at = np.where(across[k] & (u > 0.0) & (u < 1.0), -1, piece_at)
     return points.reshape(n, m, 3), piece_at.reshape(n, m), sources.reshape(n, m, 4), weights.reshape(n, m, 4)
 
 
 def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None) -> Grid:
     """Slice ``actor`` by ``planes`` and resample every profile into ``m`` points.
+
+    spacing : "paper" (the design: m - 1 equal steps of the longest profile, holes not
+        counted, short profiles repeat their last point), "normalized" (each profile's own
+        length in m - 1 equal steps, holes not counted), or "spanning" (like normalized, but the
+        straight way across a hole counts, so columns stay straight past the eyes; the points
+        that fall in a hole get piece -1 and no triangle).
 
     Returns a Grid of shape (len(planes), m); colours and named regions of the actor are
     carried over barycentrically. See ``profiles`` for start, threshold and region.
@@ -153,8 +166,11 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     cuts = profiles(actor, planes, start, threshold, region)
     lengths = np.array([p.length for p in cuts])
     l_max = float(lengths.max())
+    if spacing == "spanning":   # each profile's own length, holes included
+        lengths = np.array([p.length + p.gap_length for p in cuts])
     totals = np.full(len(cuts), l_max) if spacing == "paper" else lengths
-    points, piece, sources, weights = _resample_all(cuts, totals[:, None] * np.arange(m)[None, :] / (m - 1))
+    points, piece, sources, weights = _resample_all(cuts, totals[:, None] * np.arange(m)[None, :] / (m - 1),
+                                                    span_holes=spacing == "spanning")
     colors = np.einsum("nmk,nmkc->nmc", weights, actor.colors[sources])
     region_weights = {name: np.einsum("nmk,nmk->nm", weights, r.dense()[sources]) for name, r in actor.regions.items()}
     return Grid(points, piece, sources, weights, colors, region_weights, [p.closed for p in cuts])

@@ -46,6 +46,11 @@ class Profile:
         return np.vstack(self.pieces) if self.pieces else np.zeros((0, 3))
 
     @property
+    def gap_length(self) -> float:
+        """The straight lengths across the holes between consecutive pieces."""
+        return sum(float(np.linalg.norm(b[0] - a[-1])) for a, b in zip(self.pieces, self.pieces[1:]))
+
+    @property
     def length(self) -> float:
         """Arc length, without the gaps between pieces (holes), with the closing segment."""
         total = sum(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) for p in self.pieces)

@@ -54,7 +54,9 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.points.setRange(8, 600)
         self.points.setValue(96)
         self.spacing = QtWidgets.QComboBox()
-        self.spacing.addItems(["normalized", "paper"])
+        self.spacing.addItems(["normalized", "paper", "spanning"])
+        self.spacing.setToolTip("normalized: each profile in equal steps of its own length; paper: the design's "
+                                "steps of the longest profile; spanning: holes counted, columns straight past the eyes")
         self.method = QtWidgets.QComboBox()
         self.method.addItems(["grids", "nricp"])
         self.method.setToolTip("grids: the design's profiles and correspondence; nricp: fit A's grid onto B")

@@ -307,3 +307,27 @@ def test_counting_planes_by_arithmetic_matches_a_binary_search(n, first, step, v
     np.testing.assert_array_equal(_planes_at_or_below(offsets, x), np.searchsorted(offsets, x, side="right"))
     uneven = np.sort(np.r_[offsets, offsets[0] + 0.5 * step])
     np.testing.assert_array_equal(_planes_at_or_below(uneven, x), np.searchsorted(uneven, x, side="right"))
+
+
+def test_spanning_spacing_keeps_columns_straight_across_a_hole():
+    # a hole off the pole: the plane z = 9 cuts through it
+    dome = hemisphere(hole=((4.0, 0.0), 1.2))
+    plane = Plane((0, 0, 9.0), (0, 0, 1))
+    cut = profiles(dome, [plane], [-20, 0, 9.0], threshold=0.0)[0]
+    assert len(cut.pieces) == 2 and cut.gap_length > 1.0
+    grid = generate_grid(dome, [plane], 41, [-20, 0, 9.0], threshold=0.0, spacing="spanning")
+    points, piece = grid.points[0], grid.piece[0]
+    inside = piece == -1
+    assert inside.any() and not inside.all()
+    # evenly spaced along the profile with the hole's chord counted
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    total = cut.length + cut.gap_length
+    assert steps.sum() <= total + 1e-9 and steps.max() <= total / 40 + 1e-9
+    # the points in the hole lie on its chord, and no triangle touches them
+    a, b = cut.pieces[0][-1], cut.pieces[1][0]
+    chord = (points[inside] - a) @ (b - a) / ((b - a) @ (b - a))
+    np.testing.assert_allclose(a + chord[:, None] * (b - a), points[inside], atol=1e-9)
+    two_rows = generate_grid(dome, [plane, Plane((0, 0, 9.1), (0, 0, 1))], 41, [-20, 0, 9.0], threshold=0.0,
+                             spacing="spanning")
+    holes = np.flatnonzero(two_rows.piece.reshape(-1) == -1)
+    assert len(holes) and not np.isin(two_rows.triangles(), holes).any()
