@@ -155,6 +155,9 @@ class Morph:
             raise FaceError(f"planes must be a whole number >= 14 (two per band), got {planes!r}")
         if method not in self.METHODS:
             raise FaceError(f"method must be one of {', '.join(self.METHODS)}, got {method!r}")
+        if method == "nricp" and spacing == "spanning":
+            raise FaceError("method 'nricp' fits a surface and needs every grid point on it: use spacing "
+                            "'normalized' or 'paper' (spanning puts points across the holes)")
         self.actor_a, self.actor_b = actor_a, actor_b
         self.params = {"planes": int(planes), "m": int(m), "spacing": spacing,
                        "region": region if isinstance(region, str) or region is None else None, "method": method}
@@ -203,7 +206,8 @@ class Morph:
         self._slice_regions = regions
         self._v = self.grid_a.points
         self._w = (self.grid_b.points - self.tip_b) * self.scale + self.tip_a   # B in A's frame
-        both = Grid(self._v, self.grid_a.piece * 100_000 + self.grid_b.piece)
+        pa, pb = self.grid_a.piece, self.grid_b.piece
+        both = Grid(self._v, np.where((pa < 0) | (pb < 0), -1, pa * 100_000 + pb))   # -1: inside a hole of either
         faces = both.triangles("quad") if method == "grids" else self.grid_a.triangles("quad")
         faces = self._cut_between_lips(faces)
         if method == "nricp":

@@ -331,3 +331,16 @@ def test_spanning_spacing_keeps_columns_straight_across_a_hole():
                              spacing="spanning")
     holes = np.flatnonzero(two_rows.piece.reshape(-1) == -1)
     assert len(holes) and not np.isin(two_rows.triangles(), holes).any()
+
+
+def test_spanning_morph_leaves_the_holes_of_either_face_open(ada, bruno):
+    morph = Morph(ada, bruno, spacing="spanning")
+    in_a = morph.grid_a.piece.reshape(-1) == -1
+    in_b = morph.grid_b.piece.reshape(-1) == -1
+    assert in_a.any() and in_b.any()
+    half = morph.at(0.5)
+    grid_faces = half.faces[np.all(half.faces < in_a.size, axis=1)]
+    assert not np.isin(grid_faces, np.flatnonzero(in_a | in_b)).any()
+    assert np.isfinite(half.points).all()
+    with pytest.raises(fc.FaceError, match="method 'nricp' fits a surface"):
+        Morph(ada, bruno, spacing="spanning", method="nricp")
