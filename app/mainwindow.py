@@ -171,6 +171,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         shown = WORKSPACES[name]
         for title, dock in self.docks.items():
             dock.setVisible(title in shown)
+        if name == "sculpt":
+            self.docks["Regions"].raise_()   # in front of the History tab it shares
         if name == "animate":
             self.resizeDocks([self.docks["Timeline"]], [340], QtCore.Qt.Vertical)
             self.script_panel.show_frame()
