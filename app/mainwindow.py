@@ -700,6 +700,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             event.ignore()
             return
         self._save_settings()
+        self.script_panel.pause()
+        self.expressions_panel.shutdown()
         for job in list(self._jobs):
             job.wait()
         if self.compare_view is not None:

@@ -272,6 +272,13 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         if found:
             found[0].setIcon(icon)
 
+    def shutdown(self) -> None:
+        """Stop rendering thumbnails and let go of the offscreen window (the main window closes)."""
+        self._timer.stop()
+        if getattr(self, "_renderer", None) is not None:
+            self._renderer.close()
+            self._renderer = self._renderer_actor = None
+
     def selected_name(self) -> str | None:
         item = self.list.currentItem()
         return item.text() if item else None
