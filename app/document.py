@@ -100,6 +100,8 @@ class FaceDocument(QtCore.QObject):
         self.actors_changed.emit()
         self.path_changed.emit(path)
         self.set_current(next(iter(project.actors), None))
+        for name in ("main", *project.extras.get("scripts", {})):
+            self.script_changed.emit(name)   # the timeline shows the new project's script
 
     # the edited actor ------------------------------------------------------------------------
     @property

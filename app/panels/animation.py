@@ -347,6 +347,7 @@ class QtScriptPanel(QtWidgets.QWidget):
         self._playing = False
         self._play_start = (0.0, 0.0)          # (wall clock, script time)
         self._frames = []
+        self._script: fc.Script | None = None
         self.timeline = QtTimeline()
         self.curves = QtCurveView(self.timeline)
         self.timer = QtCore.QTimer(self)
@@ -481,9 +482,13 @@ class QtScriptPanel(QtWidgets.QWidget):
 
     # model ----------------------------------------------------------------------------------
     def script(self) -> fc.Script:
-        return self.document.script()
+        """The document's script, parsed once per change (playback asks every frame)."""
+        if self._script is None:
+            self._script = self.document.script()
+        return self._script
 
     def reload(self) -> None:
+        self._script = None
         script = self.script()
         self.timeline.set_script(script)
         text = script.to_text()

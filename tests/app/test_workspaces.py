@@ -288,3 +288,17 @@ def test_compose_parts_taken_from_other_actors(morphing):
     expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value(), planes=panel.planes.value(),
                           m=panel.points.value())
     np.testing.assert_allclose(document.project.actors[name].points, expected.points)
+
+
+def test_a_saved_script_comes_back_with_its_project(animating, tmp_path):
+    document = animating.document
+    script = fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(1, "smile", intensity=0.5)]})
+    document.set_script(script, "a script to keep")
+    path = tmp_path / "scripted.hfp"
+    assert animating.save_to(path)
+    document.new_project([fc.builtin_actor("ada")])
+    assert animating.script_panel.timeline.script == fc.Script()
+    animating.open_file(path, wait=True)
+    assert document.script() == script
+    assert animating.script_panel.timeline.script == script
+    assert animating.script_panel.text.toPlainText() == script.to_text()
