@@ -148,17 +148,13 @@ def render_strip(actors: Sequence[Actor], path, size=(320, 400), views: Sequence
     return path
 
 
-class _Progress:
-    def __init__(self, total: int, enabled: bool):
-        self.total, self.enabled = total, enabled
-
-    def __call__(self, done: int, total: int) -> None:
-        if self.enabled:
-            filled = int(30 * done / max(self.total, 1))
-            sys.stderr.write(f"\rrendering [{'#' * filled}{'.' * (30 - filled)}] {done}/{self.total} frames")
-            if done == self.total:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
+def _progress_bar(done: int, total: int) -> None:
+    """A progress bar on stderr."""
+    filled = int(30 * done / max(total, 1))
+    sys.stderr.write(f"\rrendering [{'#' * filled}{'.' * (30 - filled)}] {done}/{total} frames")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
 
 
 def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Sequence[str] = ("front",),
@@ -194,7 +190,7 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     if end < start:
         raise FaceError(f"end ({end}) is before start ({start})")
     times = start + np.arange(int(np.floor((end - start) * fps + 1e-9)) + 1) / fps
-    report = progress if callable(progress) else _Progress(len(times), bool(progress))
+    report = progress if callable(progress) else (_progress_bar if progress else (lambda done, total: None))
     first = player.actor_at(times[0])
     renderer = FrameRenderer(first, size, views)
     written = path
