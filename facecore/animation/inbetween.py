@@ -76,12 +76,13 @@ class ActorBlend:
         b1, b2 = self.basics
         basics = interpolate_values(b1, b2, l)
         lib1, lib2 = self.libraries
+        default = expression_library()
         own = {}
         for name in dict.fromkeys([*lib1, *lib2]):
             p1 = dict(lib1[name].parameters) if name in lib1 else dict(lib2[name].parameters)
             p2 = dict(lib2[name].parameters) if name in lib2 else p1
             mixed = interpolate_values(p1, p2, l)
-            if mixed != p1 or name not in expression_library():
+            if name not in default or mixed != dict(default[name].parameters):   # only what differs
                 own[name] = mixed
         actor = shape.replace(regions=regions, basic_parameters=basics, expressions=own)
         return auto_rig(actor)
