@@ -337,10 +337,20 @@ class QtCurveView(QtWidgets.QWidget):
         self._cache = None
 
     def sample(self, samples: int = 240):
-        """(times (S,), {parameter: values (S,)}) over the visible time range."""
+        """(times (S,), {parameter: values (S,)}) over the visible time range. Cached until the
+        script, the visible range or the library changes: during playback only the playhead
+        moves, and sampling costs some 25 ms a repaint."""
         tl = self.timeline
         t0, t1 = tl.time_of(HEADER), tl.time_of(max(self.width(), HEADER + 10))
-        times = np.linspace(t0, t1, samples)
+        key = (t0, t1, samples)
+        if self._cache is not None and self._cache[0] is tl.script and self._cache[1] is self.library \
+                and self._cache[2] == key:
+            return self._cache[3]
+        result = self._evaluate(tl, np.linspace(t0, t1, samples), samples)
+        self._cache = (tl.script, self.library, key, result)
+        return result
+
+    def _evaluate(self, tl, times, samples: int):
         values: dict[str, list] = {}
         for k, t in enumerate(times):
             for name, x in tl.script.evaluate(float(t), self.ranges, self.library).items():

@@ -198,6 +198,7 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         layout.addLayout(buttons)
         layout.addLayout(blend)
         self._thumbs: dict[tuple, QtGui.QIcon] = {}
+        self._renderer = self._renderer_actor = None   # one offscreen window for the thumbnails
         self._pending: list[str] = []
         self._timer = QtCore.QTimer(self)
         self._timer.setInterval(0)
@@ -256,8 +257,8 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         if name not in library:
             return
         expression = library[name]
-        if getattr(self, "_renderer_actor", None) is not actor:
-            if getattr(self, "_renderer", None) is not None:
+        if self._renderer_actor is not actor:
+            if self._renderer is not None:
                 self._renderer.close()
             self._renderer = FrameRenderer(actor, (112, 112))
             self._renderer.focus(actor.points[actor.landmarks["nose_tip"]] if "nose_tip" in actor.landmarks
@@ -275,7 +276,7 @@ class QtExpressionsPanel(QtWidgets.QWidget):
     def shutdown(self) -> None:
         """Stop rendering thumbnails and let go of the offscreen window (the main window closes)."""
         self._timer.stop()
-        if getattr(self, "_renderer", None) is not None:
+        if self._renderer is not None:
             self._renderer.close()
             self._renderer = self._renderer_actor = None
 

@@ -41,6 +41,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.setObjectName("morphPanel")
         self.document = document
         self.morph: fc.Morph | None = None
+        self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
         self._cancelled = False
@@ -225,7 +226,11 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.progress.canceled.connect(self._cancel)
         self.status.setText("preparing…")
         self.prepare_button.setEnabled(False)
-        self.job = run_in_background(lambda: fc.Morph(a, b, **options), self._prepared, self._failed)
+        def work():   # the grid error too: it costs most of a second at 100k vertices
+            morph = fc.Morph(a, b, **options)
+            return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph._slice_regions[0])
+
+        self.job = run_in_background(work, self._prepared, self._failed)
         if wait:
             self.job.wait()
 
@@ -241,14 +246,15 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.progress.close()
             self.progress = None
 
-    def _prepared(self, morph: fc.Morph) -> None:
+    def _prepared(self, result) -> None:
+        morph, grid_error = result
         self._close_progress()
         self.prepare_button.setEnabled(True)
         if self._cancelled:
             return
         self.morph = morph
         n, m = morph.shape
-        self.grid_error = fc.grid_error(morph.actor_a, morph.grid_a, region=morph._slice_regions[0])
+        self.grid_error = grid_error
         self.status.setText(f"{n} × {m} grid; grid error of A: mean {self.grid_error['face_to_grid_mean']:.2f}, "
                             f"Hausdorff {self.grid_error['hausdorff']:.2f} (mesh units)")
         self.parts.setRowCount(0)
@@ -355,6 +361,15 @@ class QtMorphPanel(QtWidgets.QWidget):
     def on_band_moved(self, k: int, height: float) -> None:
         self.set_band(k, height)
 
+    def _grid_views(self) -> tuple[fc.Actor, fc.Actor]:
+        """A's grid as a surface and the half original / half grid comparison, made once per
+        morph (they do not change with the slider)."""
+        if self._grid_views_of is not self.morph:
+            grid = self.morph.grid_a.to_actor(name="grid")
+            self._grid_views_cache = (grid, half_and_half(self.morph.actor_a, grid))
+            self._grid_views_of = self.morph
+        return self._grid_views_cache
+
     def _update_view(self) -> None:
         if self.band_check.isChecked():
             actor = self.band_target()
@@ -370,13 +385,12 @@ class QtMorphPanel(QtWidgets.QWidget):
         try:
             if self.lines_check.isChecked():   # the face first: a new mesh clears the overlays
                 self.show_actor.emit(self.morph.actor_a)
-                self.show_overlay.emit(self.morph.grid_a.to_actor(name="grid"))
+                self.show_overlay.emit(self._grid_views()[0])
                 self.show_error_map.emit(None)
                 return
             self.show_overlay.emit(None)
             if self.grid_check.isChecked():
-                grid = self.morph.grid_a.to_actor(name="grid")
-                self.show_actor.emit(half_and_half(self.morph.actor_a, grid))
+                self.show_actor.emit(self._grid_views()[1])
                 self.show_error_map.emit(None)
                 return
             actor = self.inbetween()
