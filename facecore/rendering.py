@@ -167,7 +167,7 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     between the two actors. ``progress``: True draws a bar on stderr, a callable gets
     (done, total). ``cancel()`` returning True stops early (what is written so far stays).
     Returns the path written (the first frame's for a PNG sequence)."""
-    from .animation.playback import Player
+    from .animation.playback import Player, frame_times
     from .project import Project
 
     if isinstance(subject, Project):
@@ -183,13 +183,8 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     if not path.parent.exists():
         raise FaceError(f"folder {path.parent} does not exist")
     fps = float(fps)
-    if not 1 <= fps <= 240:
-        raise FaceError(f"fps must lie in [1, 240], got {fps}")
     player = Player(subject, script, partner=partner)
-    end = player.duration if end is None else float(end)
-    if end < start:
-        raise FaceError(f"end ({end}) is before start ({start})")
-    times = start + np.arange(int(np.floor((end - start) * fps + 1e-9)) + 1) / fps
+    times = frame_times(float(start), player.duration if end is None else float(end), fps)
     report = progress if callable(progress) else (_progress_bar if progress else (lambda done, total: None))
     first = player.actor_at(times[0])
     renderer = FrameRenderer(first, size, views)

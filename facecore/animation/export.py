@@ -21,7 +21,7 @@ from ..actor import Actor
 from ..errors import FaceError
 from ..topology import vertex_normals
 from .expression import expression_library
-from .playback import Player
+from .playback import Player, frame_times
 from .procedures import AMA_PROCEDURES, apply_parameters, parameter_ranges
 
 
@@ -36,12 +36,6 @@ def morph_targets(actor: Actor) -> dict:
         if lo < 0:
             targets[f"ama:{name}-"] = apply_parameters(actor, {name: lo}, clamp=True) - rest
     return targets
-
-
-def _frame_times(duration: float, fps: float) -> np.ndarray:
-    if not 1 <= fps <= 240:
-        raise FaceError(f"fps must lie in [1, 240], got {fps}")
-    return np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
 
 
 def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
@@ -89,7 +83,7 @@ def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
     animations = []
     if script is not None:
         player = Player(actor, script)
-        times = _frame_times(player.duration, float(fps))
+        times = frame_times(0.0, player.duration, fps)
         weights = np.zeros((len(times), len(names)), dtype=np.float32)
         column = {n: i for i, n in enumerate(names)}
         for f, t in enumerate(times):
@@ -120,7 +114,7 @@ def export_point_cache(actor: Actor, script, path, fps: float = 25.0, partner=No
     from .._meshfiles import write_obj
 
     player = Player(actor, script, partner)
-    times = _frame_times(player.duration, float(fps))
+    times = frame_times(0.0, player.duration, fps)
     path = Path(path)
     if path.suffix.lower() == ".pc2":
         frames = [player.points_at(float(t)).astype("<f4") for t in times]

@@ -74,6 +74,16 @@ class Player:
         return points, colors
 
 
+def frame_times(start: float, end: float, fps: float) -> np.ndarray:
+    """(N,) the times of the frames from ``start`` to ``end`` (both included when on a frame)."""
+    fps = float(fps)
+    if not 1 <= fps <= 240:
+        raise FaceError(f"fps must lie in [1, 240], got {fps}")
+    if end < start:
+        raise FaceError(f"end ({end}) is before start ({start})")
+    return start + np.arange(int(np.floor((end - start) * fps + 1e-9)) + 1) / fps
+
+
 def render_frame(actor: Actor, script, time: float, partner=None) -> np.ndarray:
     """(V, 3) the actor's points at ``time`` of the script (values clamped to their ranges)."""
     return Player(actor, script, partner).points_at(time)
