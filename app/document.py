@@ -51,7 +51,7 @@ class FaceDocument(QtCore.QObject):
     def open(self, path) -> None:
         """Open a project or a mesh file; raises FaceError (the open project stays as it was)."""
         path = Path(path)
-        if path.suffix.lower() == fc.project.SUFFIX:
+        if path.suffix.lower() == fc.PROJECT_SUFFIX:
             project = fc.load_project(path)
             self._replace_project(project, path)
         else:
@@ -63,8 +63,8 @@ class FaceDocument(QtCore.QObject):
         target = Path(path) if path is not None else self.path
         if target is None:
             raise fc.FaceError("the project has no file yet: use Save As")
-        if target.suffix.lower() != fc.project.SUFFIX:
-            target = target.with_suffix(fc.project.SUFFIX)
+        if target.suffix.lower() != fc.PROJECT_SUFFIX:
+            target = target.with_suffix(fc.PROJECT_SUFFIX)
         fc.save_project(self.project, target)
         self.path = target
         self.undo_stack.setClean()

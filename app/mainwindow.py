@@ -471,7 +471,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         path = Path(path)
 
         def load():
-            if path.suffix.lower() == fc.project.SUFFIX:
+            if path.suffix.lower() == fc.PROJECT_SUFFIX:
                 return fc.load_project(path), path
             return fc.Project([fc.load_actor(path)]), None
 

@@ -10,10 +10,10 @@ import time
 
 import numpy as np
 import pyvista as pv
+from PySide6 import QtCore, QtWidgets
 from pyvistaqt import QtInteractor
 from vtkmodules.vtkInteractionStyle import vtkInteractorStyleRubberBand2D
 from vtkmodules.vtkRenderingCore import vtkCellPicker, vtkSelectVisiblePoints
-from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
 from facecore.topology import face_incidence, vertex_normals

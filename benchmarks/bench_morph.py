@@ -10,9 +10,9 @@ import numpy as np
 import trimesh
 
 import facecore as fc
-from facecore.grid import generate_grid
-from facecore.morph import Morph
-from facecore.planes import parallel_planes
+from facecore.interpolation.grid import generate_grid
+from facecore.interpolation.morph import Morph
+from facecore.interpolation.planes import parallel_planes
 
 from ._timing import against_baseline, table
 

@@ -7,28 +7,72 @@ inbetween actors, export). Rendering (``fc.render``) loads VTK only when called.
 and testable anywhere. ``import facecore as fc``.
 """
 from .actor import Actor
-from .animation import (AMA_PROCEDURES, BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, ActorBlend, Expression, Key,
-                        Player, Script, apply_parameters, auto_rig, basic_parameters, expression_library,
-                        inbetween_actor, inbetween_script, render_frame, speech_track, validate_rig)
+from .animation import (
+    AMA_PROCEDURES,
+    BASIC_PARAMETERS,
+    RIG_LANDMARKS,
+    RIG_REGIONS,
+    ActorBlend,
+    Expression,
+    Key,
+    Player,
+    Script,
+    apply_parameters,
+    auto_rig,
+    basic_parameters,
+    expression_library,
+    inbetween_actor,
+    inbetween_script,
+    render_frame,
+    speech_track,
+    validate_rig,
+)
 from .animation.export import export_gltf, export_point_cache
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
+from .files.meshes import load_actor, save_actor
+from .files.project import SUFFIX as PROJECT_SUFFIX
+from .files.project import Project, load_project, save_project
 from .generator import Conformation, generate_face
-from .grid import Grid, generate_grid, grid_error
+from .interpolation.bands import BANDS, band_levels, face_bands
+from .interpolation.grid import Grid, generate_grid, grid_error
+from .interpolation.morph import Morph, compose, correspondence, inbetween
+from .interpolation.planes import Plane, parallel_planes, radial_planes
+from .interpolation.profiles import Profile, profiles
 from .landmarks import estimate_landmarks
-from .meshio import load_actor, save_actor
-from .morph import Morph, compose, correspondence, face_bands, inbetween
-from .operations import (Operation, adapt_operation, apply_operation, apply_recipe, apply_transform, record,
-                         replay)
-from .planes import Plane, parallel_planes, radial_planes
-from .profiles import Profile, profiles
-from .project import Project, load_project, save_project
+from .operations import (
+    Operation,
+    adapt_operation,
+    apply_operation,
+    apply_recipe,
+    apply_transform,
+    record,
+    replay,
+)
 from .regions import Region
-from .selection import (evaluate_selection, grow_region, mirror_region, select_box, select_circle, select_hue,
-                        select_connected, select_landmarks, select_region, select_sphere, select_vertices, shrink_region,
-                        symmetry_map)
-from .transforms import (TRANSFORMS, ease, guided_translation, percentage_to_vertex, scale_to_plane,
-                         variable_translation)
+from .selection import (
+    evaluate_selection,
+    grow_region,
+    mirror_region,
+    select_box,
+    select_circle,
+    select_connected,
+    select_hue,
+    select_landmarks,
+    select_region,
+    select_sphere,
+    select_vertices,
+    shrink_region,
+    symmetry_map,
+)
+from .transforms import (
+    TRANSFORMS,
+    ease,
+    guided_translation,
+    percentage_to_vertex,
+    scale_to_plane,
+    variable_translation,
+)
 
 __version__ = "0.1.0"
 
@@ -46,6 +90,7 @@ __all__ = [
     "Script", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_track",
     "validate_rig",
+    "BANDS", "PROJECT_SUFFIX", "band_levels",
     "Actor", "Conformation", "FaceError", "Grid", "Morph", "Operation", "Plane", "Profile", "Project", "Region",
     "TRANSFORMS", "compose", "correspondence", "estimate_landmarks", "face_bands", "generate_grid", "grid_error",
     "inbetween", "parallel_planes", "profiles", "radial_planes",

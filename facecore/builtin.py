@@ -1,11 +1,13 @@
 """The built-in actors: faces made by the project's own generator, stored in resources/."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from .actor import Actor
 from .errors import FaceError
+from .files.project import Project, load_project, save_project
+from .generator import generate_face
+from .resources import resources_folder
 
 # conformation of each built-in actor; resources/actors/<name>.hfp is generate_face(**these)
 PRESETS: dict[str, dict] = {
@@ -30,12 +32,6 @@ PRESETS: dict[str, dict] = {
 }
 
 
-def resources_folder() -> Path:
-    """The resources/ folder beside the package (or $HUMANFACTORY_RESOURCES)."""
-    override = os.environ.get("HUMANFACTORY_RESOURCES")
-    return Path(override) if override else Path(__file__).resolve().parent.parent / "resources"
-
-
 def builtin_actors() -> list[str]:
     """Names of the built-in actors."""
     return list(PRESETS)
@@ -43,8 +39,6 @@ def builtin_actors() -> list[str]:
 
 def builtin_actor(name: str) -> Actor:
     """A built-in actor, read from resources/actors/<name>.hfp."""
-    from .project import load_project
-
     if name not in PRESETS:
         raise FaceError(f"no built-in actor {name!r}; the built-in actors are {', '.join(PRESETS)}")
     path = resources_folder() / "actors" / f"{name}.hfp"
@@ -55,9 +49,6 @@ def builtin_actor(name: str) -> Actor:
 
 def build_builtins(folder: Path | None = None) -> list[Path]:
     """Generate every built-in actor into resources/actors/ (what ships in the repository)."""
-    from .generator import generate_face
-    from .project import Project, save_project
-
     folder = Path(folder) if folder else resources_folder() / "actors"
     folder.mkdir(parents=True, exist_ok=True)
     return [save_project(Project([generate_face(**preset)]), folder / f"{name}.hfp")

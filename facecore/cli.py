@@ -15,16 +15,27 @@ from pathlib import Path
 import numpy as np
 
 from . import selection as sel
-from .selection import parse_anchor
 from .actor import Actor
+from .animation import (
+    Key,
+    Script,
+    auto_rig,
+    script_from_json,
+    speech_track,
+    validate_rig,
+)
+from .animation.export import export_gltf, export_point_cache
 from .builtin import build_builtins, builtin_actor, builtin_actors
 from .errors import FaceError
+from .files.meshes import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
+from .files.project import SUFFIX, Project, load_project, save_project
 from .generator import Conformation, generate_face
-from .grid import SPACINGS
-from .meshio import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
+from .interpolation.grid import SPACINGS, generate_grid, grid_error
+from .interpolation.morph import Morph, compose
+from .interpolation.planes import parallel_planes
 from .operations import PARAMETERS, apply_transform
-from .project import SUFFIX, Project, load_project, save_project
-from .regions import Region
+from .regions import SET_OPERATIONS, Region
+from .selection import parse_anchor
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,7 +93,7 @@ def add_selection_flags(parser: argparse.ArgumentParser) -> None:
                        help="vertices within RADIUS of CENTER (vertex, landmark or x,y,z)")
     group.add_argument("--region", action="append", metavar="NAME", help="a named region of the actor")
     group.add_argument("--combine", default="union",
-                       choices=["union", "intersection", "difference", "symmetric_difference"],
+                       choices=list(SET_OPERATIONS),
                        help="how several selections combine (default union)")
     group.add_argument("--complement", action="store_true", help="take the complement of the result")
 
@@ -108,11 +119,9 @@ def region_from_flags(args, actor: Actor) -> Region:
         regions.append(sel.select_region(actor, name))
     if not regions:
         raise FaceError("no region given: use --vertices, --box, --circle, --hue, --sphere or --region")
-    operator = {"union": Region.__or__, "intersection": Region.__and__, "difference": Region.__sub__,
-                "symmetric_difference": Region.__xor__}[args.combine]
     result = regions[0]
     for other in regions[1:]:
-        result = operator(result, other)
+        result = result.combine(other, args.combine)
     return ~result if args.complement else result
 
 
@@ -198,9 +207,6 @@ def cmd_generate(args) -> int:
 
 
 def cmd_grid(args) -> int:
-    from .grid import generate_grid, grid_error
-    from .planes import parallel_planes
-
     _, actor = open_source(args.file, args.actor)
     region = "skin" if "skin" in actor.regions else None
     lo, hi = actor.bounds()
@@ -225,8 +231,6 @@ def _strip(text: str) -> list[float]:
 
 
 def cmd_morph(args) -> int:
-    from .morph import Morph
-
     _, a = open_source(args.a)
     _, b = open_source(args.b)
     logging.getLogger(__name__).info("preparing the morph of %s and %s", a.name, b.name)
@@ -243,8 +247,6 @@ def cmd_morph(args) -> int:
 
 
 def cmd_compose(args) -> int:
-    from .morph import compose
-
     _, base = open_source(args.base)
     parts = {}
     for spec in args.part:
@@ -259,8 +261,6 @@ def cmd_compose(args) -> int:
 
 
 def cmd_rig(args) -> int:
-    from .animation import auto_rig, validate_rig
-
     project, actor = open_source(args.file, args.actor)
     problems = validate_rig(actor)
     for line in problems:
@@ -283,8 +283,6 @@ def _size_arg(text: str) -> tuple[int, int]:
 
 def _script_arg(project: Project, spec: str | None):
     """--script FILE (plain text), or the project's script of that name, or its only one."""
-    from .animation import Script, script_from_json
-
     stored = project.extras.get("scripts", {}) if isinstance(project.extras, dict) else {}
     if spec and Path(spec).exists():
         try:
@@ -310,7 +308,7 @@ def _render_args(parser) -> None:
 
 
 def _render(args, actor: Actor, script) -> None:
-    from .rendering import render
+    from .rendering import render  # loads VTK: only the commands that render pay for it
 
     partner = open_source(args.partner)[1] if args.partner else None
     path = render(actor, script, args.output, fps=args.fps, size=_size_arg(args.size),
@@ -326,8 +324,6 @@ def cmd_animate(args) -> int:
 
 
 def cmd_say(args) -> int:
-    from .animation import Key, Script, speech_track
-
     _, actor = open_source(args.actor)
     tracks = {"speech": speech_track(args.text, start=0.2, rate=args.rate)}
     if args.emotion:
@@ -339,8 +335,6 @@ def cmd_say(args) -> int:
 
 
 def cmd_export_gltf(args) -> int:
-    from .animation.export import export_gltf, export_point_cache
-
     project, actor = open_source(args.file, args.actor)
     script = _script_arg(project, args.script) if (args.script or args.point_cache) else None
     if script is None and isinstance(project.extras, dict) and len(project.extras.get("scripts", {})) == 1:

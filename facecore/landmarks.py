@@ -14,7 +14,6 @@ from .actor import Actor, derived
 from .errors import FaceError
 
 
-
 def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120):
     """(bins,) y centres and the largest z of the midline vertices in each y bin (NaN if empty)."""
     mid = np.abs(points[:, 0] - x0) < 0.04 * width

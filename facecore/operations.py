@@ -20,7 +20,7 @@ from . import _validate as v
 from .actor import Actor, _frozen, derived
 from .errors import FaceError
 from .regions import Region
-from .selection import evaluate_selection, resolve_anchor, symmetry_map
+from .selection import evaluate_selection, resolve_anchor, select_region, symmetry_map
 from .transforms import TRANSFORMS
 
 # what each parameter is: "anchor" (vertex index or point), "vector" (direction), "scalar"
@@ -165,8 +165,6 @@ def apply_operation(actor: Actor, op: Operation) -> Actor:
 def apply_transform(actor: Actor, transform: str, region, symmetric: bool = False, **params) -> Actor:
     """Record and apply one local transformation: the one-call way to edit an actor."""
     if isinstance(region, str):
-        from .selection import select_region
-
         region = select_region(actor, region)
     return apply_operation(actor, record(actor, transform, region, symmetric, **params))
 

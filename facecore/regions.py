@@ -23,6 +23,15 @@ import numpy as np
 
 from .errors import FaceError
 
+# The fuzzy-set rules over weights in [0, 1] (the table in the module docstring); the operators,
+# selection records, the CLI and the editor all go through it.
+SET_OPERATIONS = {
+    "union": np.maximum,
+    "intersection": np.minimum,
+    "difference": lambda a, b: np.minimum(a, 1.0 - b),
+    "symmetric_difference": lambda a, b: np.maximum(np.minimum(a, 1.0 - b), np.minimum(b, 1.0 - a)),
+}
+
 
 class Region:
     """An immutable weighted vertex set over a mesh of ``n_vertices`` vertices.
@@ -135,27 +144,28 @@ class Region:
             )
         return self.dense(), other.dense()
 
-    def _combine(self, other, method: str, rule) -> "Region":
+    def combine(self, other: "Region", method: str) -> "Region":
+        """This region combined with ``other`` by a set operation named in ``SET_OPERATIONS``
+        (union, intersection, difference, symmetric_difference); the result records both sources."""
+        if method not in SET_OPERATIONS:
+            raise FaceError(f"unknown set operation {method!r}; expected one of {', '.join(SET_OPERATIONS)}")
         a, b = self._pair(other)
         source = None
         if self.source is not None and other.source is not None:
             source = {"method": method, "operands": [self.source, other.source]}
-        return Region.from_weights(rule(a, b), source)
+        return Region.from_weights(SET_OPERATIONS[method](a, b), source)
 
     def __or__(self, other):
-        return self._combine(other, "union", np.maximum)
+        return self.combine(other, "union")
 
     def __and__(self, other):
-        return self._combine(other, "intersection", np.minimum)
+        return self.combine(other, "intersection")
 
     def __sub__(self, other):
-        return self._combine(other, "difference", lambda a, b: np.minimum(a, 1.0 - b))
+        return self.combine(other, "difference")
 
     def __xor__(self, other):
-        return self._combine(
-            other, "symmetric_difference",
-            lambda a, b: np.maximum(np.minimum(a, 1.0 - b), np.minimum(b, 1.0 - a)),
-        )
+        return self.combine(other, "symmetric_difference")
 
     def __invert__(self):
         source = None if self.source is None else {"method": "complement", "operands": [self.source]}

@@ -22,7 +22,7 @@ FORMATS = (".mp4", ".gif", ".png")
 
 
 def _pyvista():
-    import pyvista as pv   # each Plotter is made off_screen: never pyvista's global switch, which
+    import pyvista as pv  # each Plotter is made off_screen: never pyvista's global switch, which
     return pv              # would also turn the app's interactive viewports off
 
 
@@ -168,7 +168,7 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     (done, total). ``cancel()`` returning True stops early (what is written so far stays).
     Returns the path written (the first frame's for a PNG sequence)."""
     from .animation.playback import Player, frame_times
-    from .project import Project
+    from .files.project import Project
 
     if isinstance(subject, Project):
         if not subject.actors:

@@ -10,12 +10,14 @@ import re
 
 import numpy as np
 from scipy.sparse import csgraph
+from scipy.spatial import cKDTree
 
 from . import _rows as rows
 from . import _validate as v
 from .actor import Actor, derived
 from .errors import FaceError
-from .regions import Region
+from .interpolation.bands import face_bands
+from .regions import SET_OPERATIONS, Region
 from .topology import adjacency, edge_graph, mirror_map
 
 FALLOFFS = ("constant", "linear", "smooth", "sphere")
@@ -321,8 +323,6 @@ def select_landmarks(actor, names, radius: float = 0.0) -> Region:
     radius = v.number(radius, "radius", 0.0)
     idx = np.array([actor.landmarks[n] for n in names], dtype=np.int64)
     if radius > 0:
-        from scipy.spatial import cKDTree
-
         hits = cKDTree(actor.points).query_ball_point(actor.points[idx], radius)
         idx = np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in hits] + [idx]))
     return Region(idx, actor.n_vertices, source={"method": "landmarks", "names": names, "radius": radius})
@@ -417,43 +417,35 @@ def evaluate_selection(actor, source: dict) -> Region:
     method = s["method"]
     operands = [evaluate_selection(actor, o) for o in s.get("operands", [])]
     try:
-        if method == "all":
-            return Region.full(actor.n_vertices)
-        if method == "vertices":
-            return select_vertices(actor, s["spec"])
-        if method == "box":
-            return select_box(actor, *(s[k] for k in ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")))
-        if method == "circle":
-            return select_circle(actor, s["a"], s["b"], _tuple(s["percent"]), _tuple(s["angle"]), s["reference"])
-        if method == "hue":
-            return select_hue(actor, s["hue"], s["tolerance"], _tuple(s["saturation"]), _tuple(s["value"]))
-        if method == "sphere":
-            return select_sphere(actor, s["center"], s["radius"], s["geodesic"], s["falloff"])
-        if method == "landmarks":
-            return select_landmarks(actor, s["names"], s["radius"])
-        if method == "region":
-            return _region(actor, s["name"])
-        if method == "connected":
-            return select_connected(actor, s.get("vertex"))
-        if method == "band":
-            from .morph import face_bands
-
-            return face_bands(actor)[s["band"]]
-        if method == "grow":
-            return grow_region(actor, operands[0], s["steps"])
-        if method == "shrink":
-            return shrink_region(actor, operands[0], s["steps"])
-        if method == "mirror":
-            return mirror_region(actor, operands[0])
-        if method == "complement":
-            return ~operands[0]
-        binary = {"union": Region.__or__, "intersection": Region.__and__, "difference": Region.__sub__,
-                  "symmetric_difference": Region.__xor__}
-        if method in binary:
-            return binary[method](operands[0], operands[1])
-    except (KeyError, IndexError, TypeError) as exc:
+        return _SELECTION_METHODS[method](actor, s, operands)
+    except KeyError as exc:
+        if method not in _SELECTION_METHODS:
+            raise FaceError(f"unknown selection method {method!r}") from None
         raise FaceError(f"selection record {method!r} is incomplete: {exc}") from None
-    raise FaceError(f"unknown selection method {method!r}")
+    except (IndexError, TypeError) as exc:
+        raise FaceError(f"selection record {method!r} is incomplete: {exc}") from None
+
+
+# method -> how to repeat it: (actor, record, evaluated operands) -> Region
+_SELECTION_METHODS = {
+    "all": lambda actor, s, ops: Region.full(actor.n_vertices),
+    "vertices": lambda actor, s, ops: select_vertices(actor, s["spec"]),
+    "box": lambda actor, s, ops: select_box(actor, *(s[k] for k in ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax"))),
+    "circle": lambda actor, s, ops: select_circle(actor, s["a"], s["b"], _tuple(s["percent"]), _tuple(s["angle"]),
+                                                  s["reference"]),
+    "hue": lambda actor, s, ops: select_hue(actor, s["hue"], s["tolerance"], _tuple(s["saturation"]),
+                                            _tuple(s["value"])),
+    "sphere": lambda actor, s, ops: select_sphere(actor, s["center"], s["radius"], s["geodesic"], s["falloff"]),
+    "landmarks": lambda actor, s, ops: select_landmarks(actor, s["names"], s["radius"]),
+    "region": lambda actor, s, ops: _region(actor, s["name"]),
+    "connected": lambda actor, s, ops: select_connected(actor, s.get("vertex")),
+    "band": lambda actor, s, ops: face_bands(actor)[s["band"]],
+    "grow": lambda actor, s, ops: grow_region(actor, ops[0], s["steps"]),
+    "shrink": lambda actor, s, ops: shrink_region(actor, ops[0], s["steps"]),
+    "mirror": lambda actor, s, ops: mirror_region(actor, ops[0]),
+    "complement": lambda actor, s, ops: ~ops[0],
+    **{name: (lambda name: lambda actor, s, ops: ops[0].combine(ops[1], name))(name) for name in SET_OPERATIONS},
+}
 
 
 def select_region(actor, name: str) -> Region:

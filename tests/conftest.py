@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import pytest
+from facehelpers import grid_actor
 
 import facecore as fc
-from facehelpers import grid_actor
 
 
 @pytest.fixture

@@ -312,7 +312,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             return None
         if actor.name not in self.levels:
             try:
-                return fc.morph.band_levels(actor)
+                return fc.band_levels(actor)
             except fc.FaceError:
                 return None
         return self.levels[actor.name]

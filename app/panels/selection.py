@@ -10,7 +10,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 
-from ..widgets import refill_combo, QtAnchorField, signals_blocked
+from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 MODES = ("replace", "add", "remove")
 
@@ -347,7 +347,5 @@ class QtSelectionPanel(QtWidgets.QWidget):
             a = region(actor, selection, a_name)
             if op == "complement":
                 return ~a
-            operator = {"union": fc.Region.__or__, "intersection": fc.Region.__and__,
-                        "difference": fc.Region.__sub__, "symmetric_difference": fc.Region.__xor__}[op]
-            return operator(a, region(actor, selection, b_name))
+            return a.combine(region(actor, selection, b_name), op)
         self._apply(make)

@@ -5,7 +5,12 @@ from .expression import Expression, arpabet_map, blend, expression_library
 from .inbetween import ActorBlend, BlendedScript, inbetween_actor, inbetween_script
 from .keys import INTERPOLATIONS, Key, evaluate_track
 from .playback import Player, render_frame
-from .procedures import AMA_PROCEDURES, apply_parameters, basic_parameters, parameter_ranges
+from .procedures import (
+           AMA_PROCEDURES,
+           apply_parameters,
+           basic_parameters,
+           parameter_ranges,
+)
 from .rig import BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, auto_rig, validate_rig
 from .script import Script, script_from_json, script_to_json
 from .speech import phonemes, speech_track

@@ -15,10 +15,12 @@ import struct
 from pathlib import Path
 
 import numpy as np
+import pygltflib as g
 
-from .._atomic import atomic_write
 from ..actor import Actor
 from ..errors import FaceError
+from ..files.atomic import atomic_write
+from ..files.obj_ply import write_obj
 from ..topology import vertex_normals
 from .expression import expression_library
 from .playback import Player, frame_times
@@ -41,8 +43,6 @@ def morph_targets(actor: Actor) -> dict:
 def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
     """Write a GLB: the actor's mesh with vertex colours, its morph targets (names in
     ``mesh.extras.targetNames``) and, with ``script``, a weights animation (module docstring)."""
-    import pygltflib as g
-
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     path = Path(path)
@@ -111,8 +111,6 @@ def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
 def export_point_cache(actor: Actor, script, path, fps: float = 25.0, partner=None) -> Path:
     """Exact per-frame points of the script: ``.pc2`` (Blender/Maya point cache: one file), or a
     folder path ending in ``/`` or without suffix for one OBJ a frame (frame_0000.obj, ...)."""
-    from .._meshfiles import write_obj
-
     player = Player(actor, script, partner)
     times = frame_times(0.0, player.duration, fps)
     path = Path(path)

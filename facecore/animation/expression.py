@@ -14,6 +14,7 @@ from typing import Mapping
 
 from .. import _validate as v
 from ..errors import FaceError
+from ..resources import resources_folder
 from .procedures import AMA_PROCEDURES
 
 
@@ -92,8 +93,6 @@ def interpolate_values(a: Mapping, b: Mapping, l: float) -> dict:
 
 
 def _library_path():
-    from ..builtin import resources_folder
-
     return resources_folder() / "expressions.json"
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from .. import _validate as v
 from ..actor import Actor
 from ..errors import FaceError
+from ..interpolation.morph import Morph
 from ..regions import Region
 from .expression import expression_library, interpolate_values
 from .keys import Key, evaluate_track
@@ -39,8 +40,6 @@ class ActorBlend:
     ``at(l)`` gives the inbetween actor, fully rigged, cached per l."""
 
     def __init__(self, a1: Actor, a2: Actor, morph=None, **morph_options):
-        from ..morph import Morph
-
         for name, actor in (("a1", a1), ("a2", a2)):
             if not isinstance(actor, Actor):
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")

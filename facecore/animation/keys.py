@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..errors import FaceError
+from .expression import Expression, expression_library
 
 INTERPOLATIONS = ("linear", "ease", "step", "kb")
 
@@ -39,8 +40,6 @@ class Key:
     intensity: float = 1.0
 
     def __post_init__(self):
-        from .expression import Expression
-
         object.__setattr__(self, "time", v.number(self.time, "time"))
         value = self.value
         if isinstance(value, str):
@@ -74,8 +73,6 @@ class Key:
     @property
     def expression(self) -> str | None:
         """The expression's name when the key names one (by name or as an Expression)."""
-        from .expression import Expression
-
         if isinstance(self.value, str):
             return self.value
         return self.value.name if isinstance(self.value, Expression) else None
@@ -85,8 +82,6 @@ class Key:
         default library when None)."""
         if isinstance(self.value, str):
             if library is None:
-                from .expression import expression_library
-
                 library = expression_library()
             if self.value not in library:
                 raise FaceError(f"key at {self.time:g} s names expression {self.value!r}, which the library "

@@ -28,6 +28,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .. import _validate as v
 from ..actor import Actor, derived
 from ..errors import FaceError
 from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
@@ -44,28 +45,6 @@ AMA_PROCEDURES = MappingProxyType({
     "MOVE_RIGHT_EYEBROW": _SIGNED, "MOVE_LEFT_EYEBROW": _SIGNED,
     "HEAD_NOD": _SIGNED, "HEAD_TURN": _SIGNED, "HEAD_ROLL": _SIGNED,
 })
-
-# procedure -> (landmarks, regions) it needs; validate_rig words its report from this
-PROCEDURE_NEEDS = {
-    "VERTICAL_JAW": (("jaw_right", "jaw_left"), ("jaw",)),
-    "CLOSE_UPPER_LIP": (("upper_lip", "lower_lip"), ("upper_lip",)),
-    "CLOSE_LOWER_LIP": (("upper_lip", "lower_lip"), ("lower_lip",)),
-    "COMPRESSED_LIP": (("upper_lip", "lower_lip"), ("upper_lip", "lower_lip")),
-    "MOUTH_BEAK": (("mouth_right", "mouth_left"), ("mouth",)),
-    **{f"{S}_LIP_RAISER": (("mouth_right", "mouth_left"), ("upper_lip",)) for S in ("LEFT", "RIGHT")},
-    **{f"{S}_ZYGOMATIC": ((f"mouth_{s}",), (f"{s}_mouth_corner", f"{s}_cheek")) for S, s in
-       (("LEFT", "left"), ("RIGHT", "right"))},
-    **{f"{S}_{M}": ((f"mouth_{s}",), (f"{s}_mouth_corner",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))
-       for M in ("RISORIUS", "DEPRESSOR")},
-    **{f"{S}_EYELID": ((f"{s}_eye_inner", f"{s}_eye_outer", f"{s}_upper_eyelid", f"{s}_lower_eyelid"),
-                       (f"{s}_upper_eyelid", f"{s}_lower_eyelid", f"{s}_eyeball")) for S, s in
-       (("LEFT", "left"), ("RIGHT", "right"))},
-    **{f"MOVE_{S}_EYE_{d}": ((), (f"{s}_eyeball",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))
-       for d in ("HORIZONTAL", "VERTICAL")},
-    **{f"MOVE_{S}_EYEBROW": ((), (f"{s}_brow",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))},
-    **{name: (("jaw_right", "jaw_left", "chin"), ("head",)) for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")},
-}
-
 
 def basic_parameters(actor: Actor) -> dict:
     """The actor's basic parameters, with the defaults for its size where it sets none."""
@@ -371,8 +350,6 @@ def compiled_rig(actor: Actor) -> CompiledRig:
 def check_values(values: Mapping, ranges: Mapping, clamp: bool) -> dict:
     """Validated {parameter: float}; unknown names and (without ``clamp``) out-of-range values
     raise FaceError naming them."""
-    from .. import _validate as v
-
     if not isinstance(values, Mapping):
         raise FaceError(f"parameters must be a mapping of name -> value, got {type(values).__name__}")
     out = {}

@@ -67,6 +67,28 @@ BASIC_PARAMETERS = {
 }
 
 
+# procedure -> (landmarks, regions) it needs; validate_rig words its report from this
+PROCEDURE_NEEDS = {
+    "VERTICAL_JAW": (("jaw_right", "jaw_left"), ("jaw",)),
+    "CLOSE_UPPER_LIP": (("upper_lip", "lower_lip"), ("upper_lip",)),
+    "CLOSE_LOWER_LIP": (("upper_lip", "lower_lip"), ("lower_lip",)),
+    "COMPRESSED_LIP": (("upper_lip", "lower_lip"), ("upper_lip", "lower_lip")),
+    "MOUTH_BEAK": (("mouth_right", "mouth_left"), ("mouth",)),
+    **{f"{S}_LIP_RAISER": (("mouth_right", "mouth_left"), ("upper_lip",)) for S in ("LEFT", "RIGHT")},
+    **{f"{S}_ZYGOMATIC": ((f"mouth_{s}",), (f"{s}_mouth_corner", f"{s}_cheek")) for S, s in
+       (("LEFT", "left"), ("RIGHT", "right"))},
+    **{f"{S}_{M}": ((f"mouth_{s}",), (f"{s}_mouth_corner",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))
+       for M in ("RISORIUS", "DEPRESSOR")},
+    **{f"{S}_EYELID": ((f"{s}_eye_inner", f"{s}_eye_outer", f"{s}_upper_eyelid", f"{s}_lower_eyelid"),
+                       (f"{s}_upper_eyelid", f"{s}_lower_eyelid", f"{s}_eyeball")) for S, s in
+       (("LEFT", "left"), ("RIGHT", "right"))},
+    **{f"MOVE_{S}_EYE_{d}": ((), (f"{s}_eyeball",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))
+       for d in ("HORIZONTAL", "VERTICAL")},
+    **{f"MOVE_{S}_EYEBROW": ((), (f"{s}_brow",)) for S, s in (("LEFT", "left"), ("RIGHT", "right"))},
+    **{name: (("jaw_right", "jaw_left", "chin"), ("head",)) for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")},
+}
+
+
 def face_scale(actor: Actor) -> float:
     """A face's size: nose tip to chin, times 2.2 (about nasion to menton; 120 mm on an adult)."""
     marks = _midline(actor)
@@ -97,8 +119,6 @@ def validate_rig(actor: Actor) -> list[str]:
     """What the AMA procedures miss on this actor, one sentence each ([] = fully rigged)."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-    from .procedures import PROCEDURE_NEEDS
-
     problems = []
     for name in RIG_LANDMARKS:
         if name not in actor.landmarks:

@@ -6,9 +6,9 @@ import sys
 import numpy as np
 import pytest
 from PySide6 import QtCore
+from test_screenshots import assert_not_blank, image_array
 
 import facecore as fc
-from test_screenshots import assert_not_blank, image_array
 
 
 @pytest.fixture

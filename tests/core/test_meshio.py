@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
+from facehelpers import grid_actor, shared_face
 
 import facecore as fc
-from facehelpers import grid_actor, shared_face
 
 
 @pytest.mark.parametrize("relative, vertices", [

@@ -1,11 +1,11 @@
 """Parameter level: AMA procedures, basic parameters, the rig, shape targets."""
 import numpy as np
 import pytest
+from facehelpers import shared_face
 
 import facecore as fc
 from facecore.animation.procedures import compiled_rig
 from facecore.animation.rig import sphere_centre
-from facehelpers import shared_face
 
 
 def eye_turn_degrees(actor, points, side="right"):
@@ -187,7 +187,7 @@ def test_project_keeps_basic_parameters_targets_and_expressions(ada, tmp_path):
     assert back.basic_parameters["V_MAX"] == 31.0
     np.testing.assert_array_equal(back.targets["puff"], delta)
     assert dict(back.expressions["grin"]) == {"LEFT_ZYGOMATIC": 0.9}
-    assert fc.project.actors_equal(back, actor)
+    assert fc.files.project.actors_equal(back, actor)
 
 
 @pytest.mark.slow

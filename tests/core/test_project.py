@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import facecore as fc
-from facecore import project as proj
+from facecore.files import project as proj
 
 
 @pytest.fixture(scope="module")

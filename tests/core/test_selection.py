@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
+from facehelpers import grid_actor
 from hypothesis import given
 from hypothesis import strategies as st
 
 import facecore as fc
-from facehelpers import grid_actor
 
 
 def line_actor(points, colors=None):

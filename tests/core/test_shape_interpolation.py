@@ -1,14 +1,15 @@
 import numpy as np
 import pytest
+from facehelpers import shared_face
 from hypothesis import given
 from hypothesis import strategies as st
 
 import facecore as fc
-from facecore.grid import Grid, generate_grid, grid_error
-from facecore.morph import BANDS, Morph, compose, correspondence, face_bands, inbetween
-from facecore.planes import Plane, parallel_planes, radial_planes
-from facecore.profiles import profiles
-from facehelpers import shared_face
+from facecore.interpolation.grid import Grid, generate_grid, grid_error
+from facecore.interpolation.bands import BANDS, band_levels, face_bands
+from facecore.interpolation.morph import Morph, compose, correspondence, inbetween
+from facecore.interpolation.planes import Plane, parallel_planes, radial_planes
+from facecore.interpolation.profiles import profiles
 
 
 def hemisphere(rings=40, segments=80, radius=10.0, hole=None):
@@ -163,7 +164,7 @@ def test_bands_follow_the_landmarks_and_stitch(ada):
     bands = face_bands(ada)
     assert list(bands) == list(BANDS)
     assert sum(len(r) for r in bands.values()) == ada.n_vertices
-    levels = fc.morph.band_levels(ada)
+    levels = band_levels(ada)
     eye = ada.points[ada.landmarks["left_eye_outer"], 1]
     assert abs(levels[1] - np.mean(ada.points[[ada.landmarks[k] for k in ("right_eye_inner", "right_eye_outer",
                                                                       "left_eye_inner", "left_eye_outer")], 1])) < 1e-9
@@ -224,7 +225,7 @@ def test_band_selections_replay_on_another_face(ada, bruno):
 
 
 def test_batched_parallel_planes_match_one_plane_at_a_time(bruno):
-    from facecore.profiles import parallel_pieces, plane_pieces
+    from facecore.interpolation.profiles import parallel_pieces, plane_pieces
 
     planes = parallel_planes(bruno, (0, 1, 0), 25)
     skin = bruno.regions["skin"]
@@ -280,7 +281,6 @@ def test_correspondence_error_map_and_project_record(ada, bruno, tmp_path):
 
 
 def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
-    from facecore.morph import band_levels
 
     levels = band_levels(ada)
     moved = levels.copy()
@@ -300,7 +300,7 @@ def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
 
 @given(st.integers(3, 300), st.floats(-100, 100), st.floats(0.01, 10), st.lists(st.floats(-3000, 3000), max_size=60))
 def test_counting_planes_by_arithmetic_matches_a_binary_search(n, first, step, values):
-    from facecore.profiles import _planes_at_or_below
+    from facecore.interpolation.profiles import _planes_at_or_below
 
     offsets = first + step * np.arange(n)
     x = np.array(values + list(offsets) + list(np.nextafter(offsets, -np.inf)) + list(np.nextafter(offsets, np.inf)))

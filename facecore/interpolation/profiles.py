@@ -17,11 +17,11 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
 
-from . import _validate as v
-from .actor import Actor, derived
-from .errors import FaceError
+from .. import _validate as v
+from ..actor import Actor, derived
+from ..errors import FaceError
+from ..regions import Region
 from .planes import Plane
-from .regions import Region
 
 
 @dataclass(frozen=True)

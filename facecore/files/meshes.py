@@ -1,6 +1,6 @@
 """Reading and writing face meshes: OBJ (own reader), PLY, STL, OFF, GLB/GLTF (trimesh).
 
-Loading keeps the file's vertex numbering: OBJ through ``_meshfiles``, the others through
+Loading keeps the file's vertex numbering: OBJ through ``obj_ply``, the others through
 trimesh with ``process=False`` (no merging, no reordering). STL has no shared vertices,
 so its exactly coincident corners are merged into one vertex each.
 """
@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _meshfiles
-from ._atomic import atomic_write
-from .actor import Actor
-from .errors import FaceError
+from ..actor import Actor
+from ..errors import FaceError
+from . import obj_ply
+from .atomic import atomic_write
 
 log = logging.getLogger(__name__)
 
@@ -45,7 +45,7 @@ def load_actor(path, name: str | None = None) -> Actor:
         raise FaceError(f"cannot read {path}: {exc.strerror or exc}") from exc
     try:
         if suffix == ".obj":
-            points, colors, faces = _meshfiles.read_obj(data)
+            points, colors, faces = obj_ply.read_obj(data)
         else:
             points, colors, faces = _read_with_trimesh(data, suffix)
     except FaceError as exc:
@@ -99,9 +99,9 @@ def save_actor(actor: Actor, path) -> Path:
     path = Path(path)
     suffix = _suffix(path, WRITE_FORMATS, "write")
     if suffix == ".obj":
-        data = _meshfiles.write_obj(actor.points, actor.faces, actor.colors, actor.name)
+        data = obj_ply.write_obj(actor.points, actor.faces, actor.colors, actor.name)
     elif suffix == ".ply":
-        data = _meshfiles.write_ply(actor.points, actor.faces, actor.colors)
+        data = obj_ply.write_ply(actor.points, actor.faces, actor.colors)
     else:
         import trimesh
 

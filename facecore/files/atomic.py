@@ -5,7 +5,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from .errors import FaceError
+from ..errors import FaceError
 
 
 def atomic_write(path, data: bytes) -> Path:

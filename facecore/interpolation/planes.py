@@ -5,9 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validate as v
-from .actor import Actor
-from .errors import FaceError
+from .. import _validate as v
+from ..actor import Actor
+from ..errors import FaceError
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 
-from .errors import FaceError
+from ..errors import FaceError
 
 _VERTEX_LINES = re.compile(rb"^v[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
 _FACE_LINES = re.compile(rb"^f[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)

@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from . import _validate as v
-from .actor import Actor
-from .errors import FaceError
+from .. import _validate as v
+from ..actor import Actor
+from ..errors import FaceError
+from ..regions import Region
 from .profiles import Profile, profiles
-from .regions import Region
 
 SPACINGS = ("paper", "normalized", "spanning")
 

@@ -22,11 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ._atomic import atomic_write
-from .actor import Actor
-from .errors import FaceError
-from .operations import Operation
-from .regions import Region
+from ..actor import Actor
+from ..errors import FaceError
+from ..operations import Operation
+from ..regions import Region
+from .atomic import atomic_write
 
 FORMAT = "human-factory-project"
 VERSION = 2

@@ -6,10 +6,17 @@ sizes are put in correspondence row by row and column by column, then blended.
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import gaussian_filter
+from scipy.spatial import cKDTree
 
-from . import _validate as v
-from .errors import FaceError
-from .grid import Grid
+from .. import _validate as v
+from ..actor import Actor, _frozen
+from ..errors import FaceError
+from ..landmarks import estimate_landmarks, key_levels
+from ..regions import Region
+from ..selection import resolve_anchor, select_connected
+from .bands import BANDS, band_levels, band_planes, checked_levels
+from .grid import Grid, generate_grid
 
 CARICATURE_LIMIT = 0.5  # t may go this far beyond [0, 1] (exaggeration, "caricature")
 
@@ -71,65 +78,6 @@ def inbetween(grid_a: Grid, grid_b: Grid, t: float) -> Grid:
     return Grid(points, piece, colors=colors, region_weights=regions)
 
 
-# -- bands, morphs and composition ----------------------------------------------------------
-BANDS = ("forehead", "brows", "eyes", "nose", "upper_lip", "chin", "neck")
-
-
-def band_levels(actor) -> np.ndarray:
-    """(6,) the heights of the borders between the 7 bands, top to bottom: brows, the eyes
-    (eye corners lie on it), mid-nose, the nose tip, the mouth (its corners lie on it), the
-    chin's lowest point. From landmarks, or estimated for a face without them."""
-    from .landmarks import key_levels
-
-    k = key_levels(actor)
-    eye, nose = k["eye"], k["nose"]
-    levels = np.array([eye + 0.45 * (eye - nose), eye, 0.5 * (eye + nose), nose, k["mouth"], k["menton"]])
-    if not np.all(np.diff(levels) < 0):
-        raise FaceError(f"actor {actor.name!r}: its landmark heights are not in face order "
-                        f"(brows, eyes, nose, mouth, chin): {np.round(levels, 3).tolist()}")
-    return levels
-
-
-def _checked_levels(levels, name: str) -> np.ndarray:
-    levels = np.asarray(levels, dtype=float)
-    if levels.shape != (6,) or not np.all(np.isfinite(levels)) or not np.all(np.diff(levels) < 0):
-        raise FaceError(f"{name} must be 6 band borders from top to bottom, got {levels.tolist()}")
-    return levels
-
-
-def face_bands(actor, levels=None) -> dict:
-    """The 7 bands of a face (forehead ... neck) as Regions cut by horizontal planes at
-    ``levels`` ((6,) heights, top to bottom; default ``band_levels``)."""
-    from .regions import Region
-
-    levels = band_levels(actor) if levels is None else _checked_levels(levels, "levels")
-    y = actor.points[:, 1]
-    band = np.searchsorted(-levels, -y, side="left")  # 0 above the first level ... 6 below the last
-    return {name: Region.from_mask(band == k, {"method": "band", "band": name}) for k, name in enumerate(BANDS)}
-
-
-def band_planes(actor, levels: np.ndarray, counts: np.ndarray, region=None):
-    """Horizontal planes, ``counts[k]`` in band k; each band's lower border is a plane shared
-    with the next band (so the bands stitch without cracks); the two extremes (of ``region``,
-    when given) are excluded."""
-    from .planes import Plane
-
-    y = actor.points[:, 1] if region is None else actor.points[region.indices, 1]
-    top, bottom = float(y.max()), float(y.min())
-    # landmark heights outside what is sliced (a cropped scan) move just inside it
-    margin = 0.01 * (top - bottom)
-    inner = np.clip(levels, bottom + margin * np.arange(6, 0, -1), top - margin * np.arange(1, 7))
-    borders = np.r_[top, inner, bottom]
-    heights, rows = [], []
-    for k in range(7):
-        hi, lo, n = borders[k], borders[k + 1], int(counts[k])
-        steps = np.arange(1, n + 1) / (n + 1 if k == 6 else n)
-        heights.append(hi - (hi - lo) * steps)
-        rows.append(np.full(n, k))
-    y = np.concatenate(heights)
-    return [Plane((0.0, float(h), 0.0), (0.0, 1.0, 0.0)) for h in y], np.concatenate(rows)
-
-
 class Morph:
     """Everything needed to inbetween actor A and actor B, computed once.
 
@@ -144,10 +92,6 @@ class Morph:
 
     def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
                  region="skin", method: str = "grids", levels_a=None, levels_b=None, start_a=None, start_b=None):
-        from .actor import Actor
-        from .grid import generate_grid
-        from .landmarks import key_levels
-
         for name, actor in (("actor_a", actor_a), ("actor_b", actor_b)):
             if not isinstance(actor, Actor):
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
@@ -161,8 +105,8 @@ class Morph:
         self.actor_a, self.actor_b = actor_a, actor_b
         self.params = {"planes": int(planes), "m": int(m), "spacing": spacing,
                        "region": region if isinstance(region, str) or region is None else None, "method": method}
-        levels_a = band_levels(actor_a) if levels_a is None else _checked_levels(levels_a, "levels_a")
-        levels_b = band_levels(actor_b) if levels_b is None else _checked_levels(levels_b, "levels_b")
+        levels_a = band_levels(actor_a) if levels_a is None else checked_levels(levels_a, "levels_a")
+        levels_b = band_levels(actor_b) if levels_b is None else checked_levels(levels_b, "levels_b")
         self.levels = (levels_a, levels_b)
         borders = np.r_[actor_a.points[:, 1].max(), levels_a, actor_a.points[:, 1].min()]
         counts = np.maximum(2, np.round(planes * -np.diff(borders) / np.ptp(borders))).astype(int)
@@ -189,8 +133,6 @@ class Morph:
         def default_start(actor):
             lo, hi = actor.bounds()
             return np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
-
-        from .selection import resolve_anchor
 
         starts = [v.vertex_or_point(resolve_anchor(face, given, name), face.points, name) if given is not None
                   else default_start(face) for face, given, name in ((actor_a, start_a, "start_a"),
@@ -219,8 +161,6 @@ class Morph:
         self._colors_b = np.clip(self.grid_b.colors.reshape(-1, 3), 0, 1)
         self._regions = self._grid_regions()
         flat = self._v.reshape(-1, 3)
-        from scipy.spatial import cKDTree
-
         tree = cKDTree(flat)
         inside = self._slice_regions[0]
         self._landmarks = {name: int(tree.query(actor_a.points[i])[1]) for name, i in actor_a.landmarks.items()
@@ -271,7 +211,7 @@ class Morph:
     def _register(self, faces: np.ndarray) -> np.ndarray:
         """(n, m, 3) A's grid surface fitted onto B (in A's frame) by non-rigid ICP (Amberg),
         with the landmarks both faces have pinned to each other."""
-        import trimesh
+        import trimesh  # only the nricp method needs it (trimesh costs 0.3 s to import)
 
         source = trimesh.Trimesh(self._v.reshape(-1, 3), faces, process=False)
         b = self.actor_b
@@ -279,8 +219,6 @@ class Morph:
         target = trimesh.Trimesh(target_points, np.asarray(b.faces)[self._slice_regions[1].mask()[b.faces].all(axis=1)],
                                  process=False)
         flat = self._v.reshape(-1, 3)
-        from scipy.spatial import cKDTree
-
         tree = cKDTree(flat)
         shared = [k for k in self.actor_a.landmarks if k in b.landmarks and self.actor_a.landmarks[k] in
                   self._slice_regions[0] and b.landmarks[k] in self._slice_regions[1]]
@@ -332,8 +270,6 @@ class Morph:
         return cls(a, b, **params)
 
     def _grid_regions(self) -> dict:
-        from .regions import Region
-
         n, m = self.grid_a.shape
         out = {}
         for k, name in enumerate(BANDS):
@@ -353,8 +289,6 @@ class Morph:
     def t_field(self, t: float, weights: dict | None = None, feather: float = 2.0) -> np.ndarray:
         """(n, m) the t of every grid point: ``t``, with each named part's own t blended in
         over a Gaussian feather of ``feather`` grid cells (composition by parts)."""
-        from scipy.ndimage import gaussian_filter
-
         n, m = self.shape
         field = np.full((n, m), float(t))
         for name, part_t in (weights or {}).items():
@@ -385,8 +319,6 @@ class Morph:
     def at(self, t: float, weights: dict | None = None, feather: float = 2.0, name: str | None = None):
         """The inbetween Actor at t (0 = A, 1 = B) with colours, landmarks and regions;
         ``weights`` gives named bands or regions their own t (composition by parts)."""
-        from .actor import Actor, _frozen
-
         points = self.points_at(t, weights, feather)
         tc = float(np.clip(t, 0.0, 1.0))
         colors = self._colors_a + tc * (self._colors_b - self._colors_a)
@@ -407,9 +339,6 @@ class Morph:
     def _with_parts(self, n_points: int):
         """Faces, landmarks and regions of the grid plus the separate parts (cached)."""
         if getattr(self, "_parts_cache", None) is None or self._parts_cache[0] != n_points:
-            from .actor import _frozen
-            from .regions import Region
-
             faces = _frozen(np.vstack([self._faces] + [p["faces"] for p in self._parts.values()]))
             landmarks = dict(self._landmarks)
             regions = {k: Region(r.indices, n_points, None if r.is_hard else r.weights, r.source)
@@ -427,8 +356,6 @@ class Morph:
 def _slicing_region(actor, region):
     """What to slice: the named region if the actor has it (the built-ins' "skin"), else the
     actor's largest connected part (a scan's face without its eyeballs, teeth or inner parts)."""
-    from .selection import select_connected
-
     if isinstance(region, str) and region in actor.regions:
         return actor.regions[region]
     if region is not None and not isinstance(region, str):
@@ -438,8 +365,6 @@ def _slicing_region(actor, region):
 
 def _nose_tip(actor) -> np.ndarray:
     """(3,) the nose tip: the landmark, or found from the geometry."""
-    from .landmarks import estimate_landmarks
-
     index = actor.landmarks.get("nose_tip")
     if index is None:
         index = estimate_landmarks(actor)["nose_tip"]
@@ -454,8 +379,6 @@ def compose(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 
     ``feather`` grid cells so the seams are smooth. The skin colours stay the base's (a nose
     from B, not B's complexion).
     """
-    from .actor import Actor, _frozen
-
     if not parts:
         raise FaceError("parts is empty: give at least one {part name: source actor}")
     morphs = {}
