@@ -23,6 +23,7 @@ run: system-packages venv
 
 test: system-packages venv
 	$(VENV)/bin/ruff check --select F,E9 facecore app benchmarks tests
+	$(VENV)/bin/lint-imports
 	xvfb-run -a -s "-screen 0 1600x1000x24" $(PY) -m pytest
 
 benchmark: system-packages venv
