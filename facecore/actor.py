@@ -1,6 +1,7 @@
 """Actor: one face mesh with its colours, landmarks, named regions and edit history."""
 from __future__ import annotations
 
+import threading
 import weakref
 from types import MappingProxyType
 
@@ -14,17 +15,29 @@ DEFAULT_SKIN = (0.87, 0.72, 0.62)
 
 
 _DERIVED: "weakref.WeakKeyDictionary[Actor, dict]" = weakref.WeakKeyDictionary()
+_DERIVED_LOCK = threading.Lock()  # the app's worker threads share the cache with the GUI thread
 
 
 def derived(actor: "Actor", key, compute):
-    """Cache of data derived from an (immutable) actor, e.g. adjacency or its mirror map."""
-    store = _DERIVED.setdefault(actor, {})
-    if key not in store:
-        store[key] = compute()
-    return store[key]
+    """Cache of data derived from an (immutable) actor, e.g. its adjacency or mirror map.
+
+    Thread-safe. ``compute`` runs outside the lock (it may be long, or use the cache itself);
+    if two threads compute the same key at once, the first result stored wins, so every caller
+    sees one value. The typed accessors in ``facecore.topology`` own the keys shared by modules.
+    """
+    with _DERIVED_LOCK:
+        store = _DERIVED.get(actor)
+        if store is None:
+            store = _DERIVED[actor] = {}
+        if key in store:
+            return store[key]
+    value = compute()
+    with _DERIVED_LOCK:
+        return store.setdefault(key, value)
 
 
-def _frozen(array: np.ndarray) -> np.ndarray:
+def frozen(array) -> np.ndarray:
+    """A read-only copy of ``array`` (what an actor's arrays are: sharing them is safe)."""
     array = np.array(array, copy=True)
     array.setflags(write=False)
     return array
@@ -62,10 +75,10 @@ class Actor:
         if _trusted:  # internal fast path: arrays already validated and frozen
             pts, fcs, cols = points, faces, colors
         else:
-            pts = _frozen(v.finite_points(points))
+            pts = frozen(v.finite_points(points))
             if len(pts) == 0:
                 raise FaceError("points is empty: an actor needs at least one vertex")
-            fcs = _frozen(v.faces_array(faces, len(pts)))
+            fcs = frozen(v.faces_array(faces, len(pts)))
             if colors is None:
                 cols = np.empty((len(pts), 3))
                 cols[:] = DEFAULT_SKIN
@@ -75,7 +88,7 @@ class Actor:
                     raise FaceError(f"colors must have one row per vertex ({len(pts)}), got {len(cols)}")
                 if cols.size and (cols.min() < 0 or cols.max() > 1):
                     raise FaceError("colors must be RGB values in [0, 1]")
-            cols = _frozen(cols)
+            cols = frozen(cols)
         n = len(pts)
         marks = {}
         for key, index in dict(landmarks or {}).items():
@@ -101,7 +114,7 @@ class Actor:
             if not isinstance(key, str) or not key:
                 raise FaceError(f"target names must be non-empty strings, got {key!r}")
             if not (_trusted and isinstance(delta, np.ndarray) and not delta.flags.writeable):
-                delta = _frozen(v.finite_points(delta, f"target {key!r}"))
+                delta = frozen(v.finite_points(delta, f"target {key!r}"))
             if delta.shape != pts.shape:
                 raise FaceError(f"target {key!r} must have one displacement per vertex {pts.shape}, got {delta.shape}")
             shapes[key] = delta
@@ -119,7 +132,7 @@ class Actor:
         history = tuple(history)
         base = None
         if history and base_points is not None and base_points is not pts:
-            base = base_points if _trusted else _frozen(v.finite_points(base_points, "base_points"))
+            base = base_points if _trusted else frozen(v.finite_points(base_points, "base_points"))
             if base.shape != pts.shape:
                 raise FaceError(f"base_points must have shape {pts.shape}, got {base.shape}")
         setter = object.__setattr__
@@ -158,7 +171,7 @@ class Actor:
             raise FaceError(f"points must have shape {self.points.shape}, got {pts.shape}")
         if not np.isfinite(pts).all():
             raise FaceError("points has non-finite coordinates")
-        return self._copy(points=_frozen(pts))
+        return self.evolve(points=frozen(pts))
 
     def with_basic_parameters(self, **values) -> "Actor":
         """A new actor whose basic parameters are these (merged over the current ones)."""
@@ -173,10 +186,20 @@ class Actor:
         fields.update(changes)
         return Actor(**fields)
 
-    def _copy(self, **changes) -> "Actor":
+    def evolve(self, **changes) -> "Actor":
+        """A new actor with some fields changed, trusting the given arrays to be validated and
+        read-only already (``frozen``): the fast path for model functions whose results are known
+        good; it skips the O(V) checks that ``replace`` makes."""
         fields = {name: getattr(self, name) for name in self._FIELDS}
         fields.update(changes)
         return Actor(_trusted=True, **fields)
+
+    @classmethod
+    def from_frozen(cls, points: np.ndarray, faces: np.ndarray, colors: np.ndarray, **fields) -> "Actor":
+        """An actor from read-only arrays a model function has already validated: points (V, 3)
+        float64, faces (F, 3) int64, colors (V, 3) in [0, 1] (see ``frozen``); the other fields
+        are checked as usual."""
+        return cls(points, faces, colors, _trusted=True, **fields)
 
     def __repr__(self) -> str:
         return (f"Actor({self.name!r}, {self.n_vertices} vertices, {len(self.faces)} triangles, "

@@ -14,13 +14,13 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from . import _validate as v
-from .actor import Actor, _frozen, derived
+from .actor import Actor, frozen
 from .errors import FaceError
 from .regions import Region
 from .selection import evaluate_selection, resolve_anchor, select_region, symmetry_map
+from .topology import actor_kdtree
 from .transforms import TRANSFORMS
 
 # what each parameter is: "anchor" (vertex index or point), "vector" (direction), "scalar"
@@ -159,7 +159,7 @@ def apply_operation(actor: Actor, op: Operation) -> Actor:
     mirror = symmetry_map(actor) if op.symmetric else None
     points = transform_points(actor.points, op, mirror)
 
-    return actor._copy(points=_frozen(points), history=actor.history + (op,), base_points=actor.base_points)
+    return actor.evolve(points=frozen(points), history=actor.history + (op,), base_points=actor.base_points)
 
 
 def apply_transform(actor: Actor, transform: str, region, symmetric: bool = False, **params) -> Actor:
@@ -174,7 +174,7 @@ def replay(actor: Actor, count: int | None = None) -> Actor:
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     ops = actor.history if count is None else actor.history[: v.vertex_index(count, len(actor.history) + 1, "count")]
-    result = actor._copy(points=actor.base_points, history=(), base_points=None)
+    result = actor.evolve(points=actor.base_points, history=(), base_points=None)
     for op in ops:
         result = apply_operation(result, op)
     return result
@@ -193,7 +193,7 @@ def adapt_operation(op: Operation, actor: Actor, source_faces: np.ndarray | None
         raise FaceError(f"{op.label}: its region was made by hand and has no selection to evaluate "
                         f"on actor {actor.name!r} of another topology")
     region = evaluate_selection(actor, op.region.source)
-    tree = derived(actor, "kdtree", lambda: cKDTree(actor.points))
+    tree = actor_kdtree(actor)
     params = dict(op.params)
     for name, position in op.anchor_points.items():
         params[name] = int(tree.query(position)[1])

@@ -14,11 +14,17 @@ from scipy.spatial import cKDTree
 
 from . import _rows as rows
 from . import _validate as v
-from .actor import Actor, derived
+from .actor import Actor
+from .easing import smoothstep
 from .errors import FaceError
 from .interpolation.bands import face_bands
 from .regions import SET_OPERATIONS, Region
-from .topology import adjacency, edge_graph, mirror_map
+from .topology import (
+    actor_adjacency,
+    actor_components,
+    actor_edge_graph,
+    actor_mirror_map,
+)
 
 FALLOFFS = ("constant", "linear", "smooth", "sphere")
 
@@ -275,8 +281,7 @@ def falloff_weights(distance: np.ndarray, radius: float, falloff: str) -> np.nda
     elif falloff == "linear":
         w = 1.0 - r
     elif falloff == "smooth":
-        q = 1.0 - r
-        w = q * q * (3.0 - 2.0 * q)
+        w = smoothstep(1.0 - r)
     elif falloff == "sphere":
         w = np.sqrt(np.maximum(1.0 - r * r, 0.0))
     else:
@@ -301,7 +306,7 @@ def select_sphere(actor, center, radius, geodesic: bool = False, falloff: str = 
     if geodesic:
         start = int(center) if isinstance(center, (int, np.integer)) else int(
             np.argmin(rows.squared_norms(rows.add_vector(p, -c))))
-        graph = derived(actor, "edge_graph", lambda: edge_graph(p, actor.faces))
+        graph = actor_edge_graph(actor)
         distance = csgraph.dijkstra(graph, indices=start, limit=radius * (1 + 1e-12))
     else:
         distance = np.sqrt(rows.squared_norms(rows.add_vector(p, -c)))
@@ -348,7 +353,7 @@ def grow_region(actor, region, steps: int = 1) -> Region:
     """Add ``steps`` rings of edge neighbours; a new vertex takes its neighbours' largest weight."""
     actor, steps = _actor(actor), _steps(steps)
     region = _region(actor, region)
-    adj = derived(actor, "adjacency", lambda: adjacency(actor.faces, actor.n_vertices)).astype(np.float64)
+    adj = actor_adjacency(actor).astype(np.float64)
     dense = region.dense()
     for _ in range(steps):
         neighbour_max = adj.multiply(dense[None, :]).max(axis=1).toarray().ravel()
@@ -361,7 +366,7 @@ def shrink_region(actor, region, steps: int = 1) -> Region:
     """Remove ``steps`` rings: each step drops the vertices that have a neighbour outside."""
     actor, steps = _actor(actor), _steps(steps)
     region = _region(actor, region)
-    adj = derived(actor, "adjacency", lambda: adjacency(actor.faces, actor.n_vertices))
+    adj = actor_adjacency(actor)
     inside = region.mask()
     for _ in range(steps):
         outside_neighbours = adj @ (~inside).astype(np.int64)
@@ -375,8 +380,7 @@ def select_connected(actor, vertex=None) -> Region:
     """The connected part of the mesh that ``vertex`` (index or landmark) belongs to; without a
     vertex, the largest part (the face itself, without separate eyeballs, teeth or hair cards)."""
     actor = _actor(actor)
-    labels = derived(actor, "components", lambda: csgraph.connected_components(
-        adjacency(actor.faces, actor.n_vertices), directed=False)[1])
+    labels = actor_components(actor)
     if vertex is None:
         label = int(np.argmax(np.bincount(labels)))
         source = {"method": "connected"}
@@ -390,7 +394,7 @@ def select_connected(actor, vertex=None) -> Region:
 def symmetry_map(actor) -> np.ndarray:
     """(V,) the mirror partner of each vertex across the sagittal plane x = 0 (-1 if none)."""
     actor = _actor(actor)
-    return derived(actor, "mirror_map", lambda: mirror_map(actor.points, actor.faces))
+    return actor_mirror_map(actor)
 
 
 def mirror_region(actor, region) -> Region:

@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import sparse
+from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
+from .actor import Actor, derived
 from .errors import FaceError
 
 
@@ -104,3 +106,30 @@ def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_
     normal /= np.where(length > 0, length, 1.0)[:, None]
     normal[length == 0] = (0.0, 0.0, 1.0)
     return normal
+
+
+# -- per-actor caches: these accessors own the keys, so no two modules spell one differently --
+def actor_adjacency(actor: Actor) -> sparse.csr_matrix:
+    """(V, V) boolean vertex adjacency of the actor's mesh (cached per actor)."""
+    return derived(actor, "adjacency", lambda: adjacency(actor.faces, actor.n_vertices))
+
+
+def actor_edge_graph(actor: Actor) -> sparse.csr_matrix:
+    """(V, V) edge lengths of the actor's mesh in its unit, for geodesic distances (cached)."""
+    return derived(actor, "edge_graph", lambda: edge_graph(actor.points, actor.faces))
+
+
+def actor_components(actor: Actor) -> np.ndarray:
+    """(V,) int the connected part of the mesh each vertex belongs to (cached)."""
+    return derived(actor, "components", lambda: csgraph.connected_components(
+        actor_adjacency(actor), directed=False)[1])
+
+
+def actor_mirror_map(actor: Actor) -> np.ndarray:
+    """(V,) the mirror partner of each vertex across x = 0, -1 if none (cached; see ``mirror_map``)."""
+    return derived(actor, "mirror_map", lambda: mirror_map(actor.points, actor.faces))
+
+
+def actor_kdtree(actor: Actor) -> cKDTree:
+    """A k-d tree of the actor's points, for nearest-vertex queries (cached)."""
+    return derived(actor, "kdtree", lambda: cKDTree(actor.points))

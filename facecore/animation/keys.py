@@ -18,6 +18,7 @@ from typing import Mapping
 import numpy as np
 
 from .. import _validate as v
+from ..easing import smoothstep
 from ..errors import FaceError
 from .expression import Expression, expression_library
 
@@ -146,7 +147,7 @@ def evaluate_track(keys, time: float, library: Mapping | None = None) -> dict:
         elif k0.interpolation == "linear":
             result[name] = p0 + s * (p1 - p0)
         elif k0.interpolation == "ease":
-            result[name] = p0 + (s * s * (3 - 2 * s)) * (p1 - p0)
+            result[name] = p0 + smoothstep(s) * (p1 - p0)
         else:  # Kochanek-Bartels: cubic Hermite with the KB tangents
             prev = keys[i - 1] if i > 0 else None
             nxt = keys[i + 2] if i + 2 < len(keys) else None

@@ -31,12 +31,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse import csgraph
 
-from ..actor import Actor, derived
+from ..actor import Actor
+from ..easing import smooth_between
 from ..errors import FaceError
 from ..landmarks import estimate_landmarks
 from ..regions import Region
 from ..selection import falloff_weights
-from ..topology import adjacency, edge_graph
+from ..topology import actor_components, actor_edge_graph
 
 SIDES = (("right", -1.0), ("left", 1.0))
 
@@ -155,15 +156,10 @@ def auto_rig(actor: Actor, keep: bool = True) -> Actor:
     return landmarked.replace(regions=regions, basic_parameters=basics)
 
 
-def _components(actor: Actor) -> np.ndarray:
-    return derived(actor, "components", lambda: csgraph.connected_components(
-        adjacency(actor.faces, actor.n_vertices), directed=False)[1])
-
-
 def _eyeball_parts(actor: Actor, centre_guess: np.ndarray, scale: float) -> np.ndarray:
     """Indices of the separate mesh parts that look like this eye's eyeball (round, about
     24 mm across, near the guessed centre), or an empty array."""
-    labels = _components(actor)
+    labels = actor_components(actor)
     p = actor.points
     order = np.argsort(labels, kind="stable")
     bounds = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0, True])
@@ -211,7 +207,7 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
     tip = p[marks["nose_tip"]]
     mid_x = float(tip[0])
     mouth = p[marks["mouth"]] if "mouth" in marks else p[marks.get("upper_lip", marks["chin"])]
-    labels = _components(actor)
+    labels = actor_components(actor)
     face = np.flatnonzero(labels == labels[marks["nose_tip"]])
     front = face[p[face, 2] > tip[2] - 0.45 * s]
     out = dict(marks)
@@ -255,15 +251,10 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
     return out
 
 
-def _smooth_step(edge0, edge1, x):
-    t = np.clip((x - edge0) / (edge1 - edge0), 0.0, 1.0)
-    return t * t * (3 - 2 * t)
-
-
 def _nearer(actor: Actor, a: int, b: int, limit: float) -> tuple[np.ndarray, np.ndarray]:
     """(V,) geodesic distances from vertex a and from vertex b (inf beyond ``limit``): along the
     surface, a lip is far from the other lip (the mouth is a cut) and a lid from the other lid."""
-    graph = derived(actor, "edge_graph", lambda: edge_graph(actor.points, actor.faces))
+    graph = actor_edge_graph(actor)
     d = csgraph.dijkstra(graph, indices=[a, b], limit=limit)
     return d[0], d[1]
 
@@ -277,7 +268,7 @@ def rig_regions(actor: Actor) -> dict:
         raise FaceError(f"actor {actor.name!r} lacks the rig landmarks {', '.join(missing)}: run auto_rig first")
     s = face_scale(actor)
     x, y, z = p.T
-    labels = _components(actor)
+    labels = actor_components(actor)
     skin = labels == labels[marks["nose_tip"]]
     P = {k: p[i] for k, i in marks.items()}
     regions: dict[str, Region] = {}
@@ -299,15 +290,15 @@ def rig_regions(actor: Actor) -> dict:
     d_up, d_low = _nearer(actor, marks["upper_lip"], marks["lower_lip"], 0.6 * s)
     upper_side = (d_up < d_low) | (np.isinf(d_low) & (y >= y_line))
     lower_side = (d_low < d_up) | (np.isinf(d_up) & (y < y_line))
-    lateral = 1 - _smooth_step(1.0, 1.6, np.abs(u))
+    lateral = 1 - smooth_between(1.0, 1.6, np.abs(u))
     h_up = 0.7 * max(P["nose_tip"][1] - y_mid, 1e-6)
     h_low = 0.6 * max(y_mid - P["chin"][1], 1e-6)
     upper = front & upper_side & (np.abs(u) < 1.6)
     lower = front & lower_side & (np.abs(u) < 1.6)
-    soft("upper_lip", upper * lateral * (1 - _smooth_step(0.15 * h_up, h_up, y - y_line)))
-    soft("lower_lip", lower * lateral * (1 - _smooth_step(0.15 * h_low, h_low, y_line - y)))
+    soft("upper_lip", upper * lateral * (1 - smooth_between(0.15 * h_up, h_up, y - y_line)))
+    soft("lower_lip", lower * lateral * (1 - smooth_between(0.15 * h_low, h_low, y_line - y)))
     r_mouth = np.hypot(u / 1.7, (y - y_mid) / (0.9 * half_w))
-    soft("mouth", front * (1 - _smooth_step(0.5, 1.0, r_mouth)))
+    soft("mouth", front * (1 - smooth_between(0.5, 1.0, r_mouth)))
     for tag, side in SIDES:
         corner = P[f"mouth_{tag}"]
         d = np.linalg.norm(p - corner, axis=1)
@@ -320,13 +311,13 @@ def rig_regions(actor: Actor) -> dict:
     below = np.where(np.abs(u) < 1.3, lower_side | (y < y_line - 0.02 * s), y < y_line - 0.02 * s)
     below = below & (y < y_line + 0.05 * s)
     down = np.clip((y_line - y) / (0.08 * s), 0.0, 1.0)
-    w_jaw = np.where(lower_side & (np.abs(u) < 1.3), 1.0, _smooth_step(0.0, 1.0, down))
+    w_jaw = np.where(lower_side & (np.abs(u) < 1.3), 1.0, smooth_between(0.0, 1.0, down))
     # the corners stay shut as the jaw opens: near the mouth line the weight follows the lens
     # of an opening mouth, further down the chin turns fully
-    lens = across + (1 - across) * _smooth_step(0.0, 0.22 * s, y_line - y)
+    lens = across + (1 - across) * smooth_between(0.0, 0.22 * s, y_line - y)
     w_jaw = w_jaw * lens
-    w_jaw = w_jaw * _smooth_step(hinge[2] - 0.05 * s, hinge[2] + 0.25 * s, z)
-    w_jaw = w_jaw * _smooth_step(P["chin"][1] - 0.55 * s, P["chin"][1] - 0.2 * s, y)
+    w_jaw = w_jaw * smooth_between(hinge[2] - 0.05 * s, hinge[2] + 0.25 * s, z)
+    w_jaw = w_jaw * smooth_between(P["chin"][1] - 0.55 * s, P["chin"][1] - 0.2 * s, y)
     not_eyes = np.ones(len(p), dtype=bool)
     for tag, _ in SIDES:
         if f"{tag}_eyeball" in actor.regions:
@@ -348,14 +339,14 @@ def rig_regions(actor: Actor) -> dict:
                            [inner[1], outer[1]] if inner[0] < outer[0] else [outer[1], inner[1]])
         d_u, d_l = _nearer(actor, marks[f"{tag}_upper_eyelid"], marks[f"{tag}_lower_eyelid"], 0.4 * s)
         near_eye = skin & not_eyes & (np.abs(ue) < 1.5) & (z > min(inner[2], outer[2]) - 0.12 * s)
-        lid_across = 1 - _smooth_step(1.0, 1.5, np.abs(ue))
+        lid_across = 1 - smooth_between(1.0, 1.5, np.abs(ue))
         up_margin = e_line + (P[f"{tag}_upper_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
         lo_margin = e_line + (P[f"{tag}_lower_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
         h = 0.09 * s
         upper_lid = near_eye & (d_u < d_l) & (y > e_line - 0.03 * s)
         lower_lid = near_eye & (d_l < d_u) & (y < e_line + 0.03 * s)
-        soft(f"{tag}_upper_eyelid", upper_lid * lid_across * (1 - _smooth_step(0.0, h, y - up_margin)))
-        soft(f"{tag}_lower_eyelid", lower_lid * lid_across * (1 - _smooth_step(0.0, 0.6 * h, lo_margin - y)))
+        soft(f"{tag}_upper_eyelid", upper_lid * lid_across * (1 - smooth_between(0.0, h, y - up_margin)))
+        soft(f"{tag}_lower_eyelid", lower_lid * lid_across * (1 - smooth_between(0.0, 0.6 * h, lo_margin - y)))
         e_y = 0.5 * (inner[1] + outer[1])
         brow = np.array([P[f"{tag}_brow_{k}"] for k in ("inner", "middle", "outer")]) if f"{tag}_brow_middle" in P \
             else np.array([[e_mid - side * e_half, e_y + 0.14 * s, 0], [e_mid, e_y + 0.15 * s, 0],
@@ -365,11 +356,11 @@ def rig_regions(actor: Actor) -> dict:
         by = np.interp(bx, brow[order, 0], brow[order, 1])
         dist_x = np.abs(x - bx)
         vert = y - by
-        w = (1 - _smooth_step(0.0, 0.8 * e_half, dist_x)) * np.where(
-            vert >= 0, 1 - _smooth_step(0.03 * s, 0.3 * s, vert), 1 - _smooth_step(0.02 * s, 0.09 * s, -vert))
-        w = w * _smooth_step(0.01 * s, 0.12 * s, side * (x - mid_x))   # the two brows part softly
+        w = (1 - smooth_between(0.0, 0.8 * e_half, dist_x)) * np.where(
+            vert >= 0, 1 - smooth_between(0.03 * s, 0.3 * s, vert), 1 - smooth_between(0.02 * s, 0.09 * s, -vert))
+        w = w * smooth_between(0.01 * s, 0.12 * s, side * (x - mid_x))   # the two brows part softly
         soft(f"{tag}_brow", w * skin * (z > hinge[2]))
     # the head: everything above the jaw hinges' level less a bit, fading down the neck
     neck_top = P["chin"][1] - 0.15 * s
-    soft("head", _smooth_step(neck_top - 0.45 * s, neck_top, y))
+    soft("head", smooth_between(neck_top - 0.45 * s, neck_top, y))
     return regions

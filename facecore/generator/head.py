@@ -29,6 +29,7 @@ from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from ..actor import Actor
 from ..animation.rig import auto_rig
+from ..easing import smooth_between, smoothstep
 from ..errors import FaceError
 from ..regions import Region
 from ..topology import mirror_map
@@ -222,7 +223,7 @@ class HeadShape:
             u = (x - mid[0]) / (half_w + 8.0)
             w = (y - mid[1]) / (half_h + 7.0)
             g = np.clip(1.0 - np.sqrt(u * u + w * w), 0.0, 1.0)
-            g = g * g * (3.0 - 2.0 * g) * frontal
+            g = smoothstep(g) * frontal
             lid_r = self.eye_radius + 1.0
             d2 = (x - center[0]) ** 2 + (y - center[1]) ** 2
             z_eye = center[2] + np.sqrt(np.maximum(lid_r ** 2 - d2, 0.0))
@@ -241,7 +242,7 @@ class HeadShape:
         x, y = p[:, 0], p[:, 1]
         c = np.cos(theta)
         frontal = np.clip((c - 0.25) / 0.55, 0.0, 1.0)
-        frontal = frontal * frontal * (3.0 - 2.0 * frontal)
+        frontal = smoothstep(frontal)
         p[:, 2] += frontal * self.features(x, y)
         # ears: flaps standing out of the sides, a little behind the middle
         side = np.clip(np.abs(np.sin(theta)), 0.0, 1.0) ** 6
@@ -400,11 +401,6 @@ def _outward(points: np.ndarray, faces: np.ndarray, inside: np.ndarray) -> np.nd
 
 
 # -- colours, landmarks, regions ---------------------------------------------------------------
-def _smooth(edge0, edge1, x):
-    t = np.clip((x - edge0) / (edge1 - edge0), 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
-
-
 def _skin_colours(shape: HeadShape, p: np.ndarray, alpha: np.ndarray, theta: np.ndarray):
     """(N, 3) colours of the skin and the masks used for regions."""
     c = shape.c
@@ -423,7 +419,7 @@ def _skin_colours(shape: HeadShape, p: np.ndarray, alpha: np.ndarray, theta: np.
     lips = upper_lip | lower_lip
     # colour fades over ~1 mm at the lips' outline (no jagged vertex-colour edge)
     inside = np.where(y >= ym, ym + up - y, y - (ym - low))
-    lip_tint = _smooth(-0.8, 0.8, inside) * (front > 0.6) * _smooth(0.0, 0.08, taper)
+    lip_tint = smooth_between(-0.8, 0.8, inside) * (front > 0.6) * smooth_between(0.0, 0.08, taper)
     rgb = rgb * (1 - lip_tint[:, None]) + lip_tint[:, None] * np.asarray(c.lips)
     # blush on the cheeks
     for sx in (-1, 1):
@@ -437,12 +433,12 @@ def _skin_colours(shape: HeadShape, p: np.ndarray, alpha: np.ndarray, theta: np.
         thick = 3.2 * (1.0 - 0.35 * np.clip(u, 0, 1))
         mask = (np.abs(u) <= 1.0) & (np.abs(y - arc) <= thick) & (front > 0.3)
         brows[name] = mask
-        tint = _smooth(-0.6, 0.6, thick - np.abs(y - arc)) * _smooth(1.0, 0.8, np.abs(u)) * (front > 0.3)
+        tint = smooth_between(-0.6, 0.6, thick - np.abs(y - arc)) * smooth_between(1.0, 0.8, np.abs(u)) * (front > 0.3)
         rgb = rgb * (1 - 0.9 * tint[:, None]) + 0.9 * tint[:, None] * np.asarray(c.brow_color)
     # hair: above a hairline that is high at the front and low at the back
     hairline = np.radians(58.0 + 33.5 * (1 - front))
     hair_mask = (alpha < hairline) & (c.hair > 0)
-    fade = _smooth(0.0, np.radians(4.0), hairline - alpha) * c.hair
+    fade = smooth_between(0.0, np.radians(4.0), hairline - alpha) * c.hair
     rgb = rgb * (1 - fade[:, None]) + fade[:, None] * np.asarray(c.hair_color)
     return np.clip(rgb, 0, 1), {"lips": lips, "upper_lip": upper_lip, "lower_lip": lower_lip,
                                 "hair": hair_mask & (fade > 0.5), **brows}
@@ -582,8 +578,8 @@ def _regions(shape: HeadShape, points, n_skin, masks, eyeballs, landmarks) -> di
     line = shape.mouth_line(200)
     y_line = np.interp(x, line[:, 0], line[:, 1])
     hinge = points[landmarks["jaw_left"], 1]
-    weight = _smooth(y_line + 2.0, y_line - 8.0, y) * (skin & (z > -0.05 * c.head_depth) & (y > shape.y_chin - 30))
-    weight *= 1.0 - _smooth(0.42 * c.head_width, 0.52 * c.head_width, np.abs(x)) * _smooth(y_line, hinge, y)
+    weight = smooth_between(y_line + 2.0, y_line - 8.0, y) * (skin & (z > -0.05 * c.head_depth) & (y > shape.y_chin - 30))
+    weight *= 1.0 - smooth_between(0.42 * c.head_width, 0.52 * c.head_width, np.abs(x)) * smooth_between(y_line, hinge, y)
     regions["jaw"] = Region.from_weights(weight)
     for side, tag in ((-1.0, "right"), (1.0, "left")):
         cheek = front & (side * x > 22) & (side * x < 62) & (y < -8) & (y > shape.y_mouth - 5)

@@ -10,7 +10,7 @@ from scipy.ndimage import gaussian_filter
 from scipy.spatial import cKDTree
 
 from .. import _validate as v
-from ..actor import Actor, _frozen
+from ..actor import Actor, frozen
 from ..errors import FaceError
 from ..landmarks import estimate_landmarks, key_levels
 from ..regions import Region
@@ -333,13 +333,13 @@ class Morph:
                                            for p in self._parts.values()])
             faces, landmarks, regions = self._with_parts(len(points))
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
-        return Actor(_frozen(points), faces, _frozen(colors), landmarks=landmarks, regions=regions, name=label,
-                     _trusted=True)
+        return Actor.from_frozen(frozen(points), faces, frozen(colors), landmarks=landmarks, regions=regions,
+                                 name=label)
 
     def _with_parts(self, n_points: int):
         """Faces, landmarks and regions of the grid plus the separate parts (cached)."""
         if getattr(self, "_parts_cache", None) is None or self._parts_cache[0] != n_points:
-            faces = _frozen(np.vstack([self._faces] + [p["faces"] for p in self._parts.values()]))
+            faces = frozen(np.vstack([self._faces] + [p["faces"] for p in self._parts.values()]))
             landmarks = dict(self._landmarks)
             regions = {k: Region(r.indices, n_points, None if r.is_hard else r.weights, r.source)
                        for k, r in self._regions.items()}
@@ -402,5 +402,4 @@ def compose(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 
         points = np.vstack([points] + [p["v"] for p in first._parts.values()])
         colours = np.vstack([colours] + [p["colors_a"] for p in first._parts.values()])
         faces, landmarks, regions = first._with_parts(len(points))
-    return Actor(_frozen(points), faces, _frozen(colours), landmarks=landmarks, regions=regions, name=name,
-                 _trusted=True)
+    return Actor.from_frozen(frozen(points), faces, frozen(colours), landmarks=landmarks, regions=regions, name=name)

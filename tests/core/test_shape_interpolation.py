@@ -5,8 +5,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import facecore as fc
-from facecore.interpolation.grid import Grid, generate_grid, grid_error
 from facecore.interpolation.bands import BANDS, band_levels, face_bands
+from facecore.interpolation.grid import Grid, generate_grid, grid_error
 from facecore.interpolation.morph import Morph, compose, correspondence, inbetween
 from facecore.interpolation.planes import Plane, parallel_planes, radial_planes
 from facecore.interpolation.profiles import profiles
