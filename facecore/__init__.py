@@ -35,8 +35,10 @@ from .files.project import SUFFIX as PROJECT_SUFFIX
 from .files.project import Project, load_project, save_project
 from .generator import Conformation, generate_face
 from .interpolation.bands import BANDS, band_levels, face_bands
+from .interpolation.correspondence import Correspondence, correspond
 from .interpolation.grid import Grid, generate_grid, grid_error
-from .interpolation.morph import Morph, compose, correspondence, inbetween
+from .interpolation.grid_morph import GridMorph, compose_grid, correspondence, inbetween
+from .interpolation.morph import Morph, compose
 from .interpolation.planes import Plane, parallel_planes, radial_planes
 from .interpolation.profiles import Profile, profiles
 from .landmarks import estimate_landmarks
@@ -90,7 +92,7 @@ __all__ = [
     "Script", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_track",
     "validate_rig",
-    "BANDS", "PROJECT_SUFFIX", "band_levels",
+    "BANDS", "Correspondence", "GridMorph", "PROJECT_SUFFIX", "band_levels", "compose_grid", "correspond",
     "Actor", "Conformation", "FaceError", "Grid", "Morph", "Operation", "Plane", "Profile", "Project", "Region",
     "TRANSFORMS", "compose", "correspondence", "estimate_landmarks", "face_bands", "generate_grid", "grid_error",
     "inbetween", "parallel_planes", "profiles", "radial_planes",

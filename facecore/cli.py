@@ -31,6 +31,7 @@ from .files.meshes import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
 from .files.project import SUFFIX, Project, load_project, save_project
 from .generator import Conformation, generate_face
 from .interpolation.grid import SPACINGS, generate_grid, grid_error
+from .interpolation.grid_morph import compose_grid
 from .interpolation.morph import Morph, compose
 from .interpolation.planes import parallel_planes
 from .operations import PARAMETERS, apply_transform
@@ -234,7 +235,10 @@ def cmd_morph(args) -> int:
     _, a = open_source(args.a)
     _, b = open_source(args.b)
     logging.getLogger(__name__).info("preparing the morph of %s and %s", a.name, b.name)
-    morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing, method=args.method)
+    if args.method == "dense":
+        morph = Morph(a, b)
+    else:
+        morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing, method=args.method)
     if args.strip:
         folder = Path(args.output)
         folder.mkdir(parents=True, exist_ok=True)
@@ -254,7 +258,10 @@ def cmd_compose(args) -> int:
         if not name or not source:
             raise FaceError(f"--part must be NAME=FILE (e.g. nose=builtin:bruno), got {spec!r}")
         parts[name] = open_source(source)[1]
-    actor = compose(base, parts, feather=args.feather, planes=args.planes, m=args.points)
+    if args.method == "dense":
+        actor = compose(base, parts, feather=args.feather)
+    else:
+        actor = compose_grid(base, parts, feather=args.feather, planes=args.planes, m=args.points)
     save_actor(actor, args.output)
     print(f"composed {actor.name!r}")
     return 0
@@ -415,11 +422,12 @@ def build_parser() -> argparse.ArgumentParser:
     morph.add_argument("b")
     morph.add_argument("--t", type=float, default=0.5, help="0 = A, 1 = B (default 0.5)")
     morph.add_argument("--strip", help="several t, e.g. 0,0.2,0.4,0.5: one file each into the -o folder")
-    morph.add_argument("--planes", type=int, default=80)
-    morph.add_argument("--points", type=int, default=120)
-    morph.add_argument("--spacing", choices=list(SPACINGS), default="normalized")
-    morph.add_argument("--method", choices=["grids", "nricp"], default="grids",
-                       help="grids: the design's correspondence; nricp: fit A's grid onto B (slower)")
+    morph.add_argument("--method", choices=Morph.METHODS, default="dense",
+                       help="dense: every vertex of A registered onto B (full resolution, the default); grid: "
+                            "the design's profiles and grids; nricp: A's grid fitted onto B")
+    morph.add_argument("--planes", type=int, default=80, help="grid methods: planes")
+    morph.add_argument("--points", type=int, default=120, help="grid methods: points per profile")
+    morph.add_argument("--spacing", choices=list(SPACINGS), default="normalized", help="grid methods: spacing")
     morph.add_argument("-o", "--output", required=True, help="a mesh file, or a folder with --strip")
     morph.set_defaults(run=cmd_morph)
 
@@ -427,9 +435,11 @@ def build_parser() -> argparse.ArgumentParser:
     compose.add_argument("base")
     compose.add_argument("--part", action="append", required=True, metavar="NAME=FILE",
                          help="a band (forehead, brows, eyes, nose, upper_lip, chin, neck) or region from FILE")
-    compose.add_argument("--feather", type=float, default=2.0, help="seam width in grid cells (default 2)")
-    compose.add_argument("--planes", type=int, default=80)
-    compose.add_argument("--points", type=int, default=120)
+    compose.add_argument("--feather", type=float, default=2.0,
+                         help="seam width (default 2): rings of vertices (dense) or grid cells (grid)")
+    compose.add_argument("--method", choices=("dense", "grid"), default="dense", help="how parts are registered")
+    compose.add_argument("--planes", type=int, default=80, help="grid method: planes")
+    compose.add_argument("--points", type=int, default=120, help="grid method: points per profile")
     compose.add_argument("-o", "--output", required=True)
     compose.set_defaults(run=cmd_compose)
 

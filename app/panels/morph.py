@@ -59,7 +59,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.spacing.setToolTip("normalized: each profile in equal steps of its own length; paper: the design's "
                                 "steps of the longest profile; spanning: holes counted, columns straight past the eyes")
         self.method = QtWidgets.QComboBox()
-        self.method.addItems(["grids", "nricp"])
+        self.method.addItems(["grid", "nricp"])
         self.method.setToolTip("grids: the design's profiles and correspondence; nricp: fit A's grid onto B")
         self.band_actor = QtWidgets.QComboBox()
         self.band_actor.addItems(["A", "B"])
@@ -444,7 +444,7 @@ class QtMorphPanel(QtWidgets.QWidget):
                 def done(actor):
                     result["name"] = self.document.add_actor(actor.replace(name=name))
 
-                job = run_in_background(lambda: fc.compose(base, sources, feather=feather, planes=planes, m=m),
+                job = run_in_background(lambda: fc.compose_grid(base, sources, feather=feather, planes=planes, m=m),
                                         done, self.error.emit)
                 if wait:
                     job.wait()

@@ -25,16 +25,6 @@ from .rig import RIG_REGIONS, auto_rig
 from .script import Script
 
 
-def _grid_weights(grid, name: str, n_points: int):
-    w = grid.region_weights.get(name)
-    if w is None:
-        return None
-    out = np.zeros(n_points)
-    flat = np.asarray(w, dtype=float).reshape(-1)
-    out[: len(flat)] = flat
-    return out
-
-
 class ActorBlend:
     """The family of inbetween actors between ``a1`` and ``a2`` (one ``fc.Morph``, built once);
     ``at(l)`` gives the inbetween actor, fully rigged, cached per l."""
@@ -64,8 +54,7 @@ class ActorBlend:
         for name in RIG_REGIONS:
             if name.endswith("_eyeball"):
                 continue   # the eyeballs ride along as parts when both faces share their mesh
-            wa = _grid_weights(self.morph.grid_a, name, n)
-            wb = _grid_weights(self.morph.grid_b, name, n)
+            wa, wb = self.morph.region_weights(name, n)
             if wa is None and wb is None:
                 continue
             wa = wb if wa is None else wa

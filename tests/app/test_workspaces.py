@@ -285,7 +285,7 @@ def test_compose_parts_taken_from_other_actors(morphing):
     name = panel.compose(wait=True)
     assert name == "ada composed"
     ada, bruno = document.project.actors["ada"], document.project.actors["bruno"]
-    expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value(), planes=panel.planes.value(),
+    expected = fc.compose_grid(ada, {"nose": bruno}, feather=panel.feather.value(), planes=panel.planes.value(),
                           m=panel.points.value())
     np.testing.assert_allclose(document.project.actors[name].points, expected.points)
 

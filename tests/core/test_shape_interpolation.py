@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 import facecore as fc
 from facecore.interpolation.bands import BANDS, band_levels, face_bands
 from facecore.interpolation.grid import Grid, generate_grid, grid_error
-from facecore.interpolation.morph import Morph, compose, correspondence, inbetween
+from facecore.interpolation.grid_morph import GridMorph, compose_grid, correspondence, inbetween
 from facecore.interpolation.planes import Plane, parallel_planes, radial_planes
 from facecore.interpolation.profiles import profiles
 
@@ -138,13 +138,13 @@ def on_grid(morph, actor):
 
 
 def test_morph_of_a_face_with_itself_is_its_grid(ada):
-    morph = Morph(ada, ada, planes=30, m=40)
+    morph = GridMorph(ada, ada, planes=30, m=40)
     for t in (0.0, 0.3, 1.0):
         np.testing.assert_allclose(on_grid(morph, morph.at(t)), morph.grid_a.points.reshape(-1, 3), atol=1e-9)
 
 
 def test_morph_between_the_builtins(ada, bruno):
-    morph = Morph(ada, bruno, planes=40, m=60)
+    morph = GridMorph(ada, bruno, planes=40, m=60)
     np.testing.assert_allclose(on_grid(morph, morph.at(0)), morph.grid_a.points.reshape(-1, 3), atol=1e-9)
     np.testing.assert_allclose(on_grid(morph, morph.at(1)), morph.grid_b.points.reshape(-1, 3), atol=1e-9)
     half = morph.at(0.5)
@@ -170,14 +170,14 @@ def test_bands_follow_the_landmarks_and_stitch(ada):
                                                                       "left_eye_inner", "left_eye_outer")], 1])) < 1e-9
     assert abs(levels[4] - ada.points[ada.landmarks["mouth_left"], 1]) < 1e-9
     assert eye > levels[2]
-    morph = Morph(ada, ada, planes=30, m=40)
+    morph = GridMorph(ada, ada, planes=30, m=40)
     rows = morph.band_of_row
     assert np.all(np.diff(rows) >= 0)   # one grid, band after band: border rows are shared, no cracks
 
 
 def test_composition_by_parts(ada, bruno):
-    composed = compose(ada, {"nose": bruno}, feather=1.5, planes=40, m=60)
-    morph = Morph(ada, bruno, planes=40, m=60)
+    composed = compose_grid(ada, {"nose": bruno}, feather=1.5, planes=40, m=60)
+    morph = GridMorph(ada, bruno, planes=40, m=60)
     nose = morph._regions["nose"].indices
     forehead = morph._regions["forehead"].indices
     base = on_grid(morph, morph.at(0))
@@ -238,7 +238,7 @@ def test_batched_parallel_planes_match_one_plane_at_a_time(bruno):
 def test_morph_between_real_faces_of_different_topology():
     head = fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"))
     mask = fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"))
-    morph = Morph(head, mask, planes=40, m=60)
+    morph = GridMorph(head, mask, planes=40, m=60)
     assert morph.grid_a.closed.any() and not morph.grid_b.closed.any()   # a head against a mask
     for t in (0.25, 0.5, 0.75):
         actor = morph.at(t)
@@ -257,7 +257,7 @@ def test_select_connected_drops_separate_parts(ada):
 
 
 def test_nricp_morph_fits_a_onto_b(ada, bruno):
-    morph = Morph(ada, bruno, planes=24, m=40, method="nricp")
+    morph = GridMorph(ada, bruno, planes=24, m=40, method="nricp")
     at_one = morph.at(1.0).points
     # every fitted point lies close to B's surface
     from scipy.spatial import cKDTree
@@ -268,16 +268,16 @@ def test_nricp_morph_fits_a_onto_b(ada, bruno):
 
 
 def test_correspondence_error_map_and_project_record(ada, bruno, tmp_path):
-    morph = Morph(ada, bruno, planes=24, m=40)
+    morph = GridMorph(ada, bruno, planes=24, m=40)
     error = morph.correspondence_error()
     assert error.shape == (morph.shape[0] * morph.shape[1],) and np.all(error >= 0)
-    assert np.allclose(Morph(ada, ada, planes=24, m=40).correspondence_error(), 0.0, atol=1e-6)
+    assert np.allclose(GridMorph(ada, ada, planes=24, m=40).correspondence_error(), 0.0, atol=1e-6)
     project = fc.Project([ada, bruno], extras={"morphs": [morph.record()]})
     back = fc.load_project(fc.save_project(project, tmp_path / "m.hfp"))
-    again = Morph.from_record(back, back.extras["morphs"][0])
+    again = fc.Morph.from_record(back, back.extras["morphs"][0])
     np.testing.assert_allclose(again.at(0.4).points, morph.at(0.4).points)
     with pytest.raises(fc.FaceError, match="names no actor"):
-        Morph.from_record(back, {"a": "carol", "b": "bruno"})
+        fc.Morph.from_record(back, {"a": "carol", "b": "bruno"})
 
 
 def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
@@ -285,7 +285,7 @@ def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
     levels = band_levels(ada)
     moved = levels.copy()
     moved[4] += 4.0                                   # the mouth border 4 mm higher on A
-    morph = Morph(ada, bruno, planes=24, m=40, levels_a=moved)
+    morph = GridMorph(ada, bruno, planes=24, m=40, levels_a=moved)
     np.testing.assert_array_equal(morph.levels[0], moved)
     np.testing.assert_array_equal(morph.levels[1], band_levels(bruno))
     # the mouth row of A's grid sits at the border the designer chose
@@ -293,9 +293,9 @@ def test_morph_with_band_borders_of_the_designers(ada, bruno, tmp_path):
     assert np.min(np.abs(rows - moved[4])) < 1e-6
     project = fc.Project([ada, bruno], extras={"morphs": [morph.record()]})
     back = fc.load_project(fc.save_project(project, tmp_path / "m.hfp"))
-    np.testing.assert_allclose(Morph.from_record(back, back.extras["morphs"][0]).levels[0], moved)
+    np.testing.assert_allclose(fc.Morph.from_record(back, back.extras["morphs"][0]).levels[0], moved)
     with pytest.raises(fc.FaceError, match="levels_b must be 6 band borders from top to bottom"):
-        Morph(ada, bruno, levels_b=levels[::-1])
+        GridMorph(ada, bruno, levels_b=levels[::-1])
 
 
 @given(st.integers(3, 300), st.floats(-100, 100), st.floats(0.01, 10), st.lists(st.floats(-3000, 3000), max_size=60))
@@ -334,7 +334,7 @@ def test_spanning_spacing_keeps_columns_straight_across_a_hole():
 
 
 def test_spanning_morph_leaves_the_holes_of_either_face_open(ada, bruno):
-    morph = Morph(ada, bruno, spacing="spanning")
+    morph = GridMorph(ada, bruno, spacing="spanning")
     in_a = morph.grid_a.piece.reshape(-1) == -1
     in_b = morph.grid_b.piece.reshape(-1) == -1
     assert in_a.any() and in_b.any()
@@ -343,4 +343,4 @@ def test_spanning_morph_leaves_the_holes_of_either_face_open(ada, bruno):
     assert not np.isin(grid_faces, np.flatnonzero(in_a | in_b)).any()
     assert np.isfinite(half.points).all()
     with pytest.raises(fc.FaceError, match="method 'nricp' fits a surface"):
-        Morph(ada, bruno, spacing="spanning", method="nricp")
+        GridMorph(ada, bruno, spacing="spanning", method="nricp")

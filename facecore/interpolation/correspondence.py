@@ -1,0 +1,394 @@
+"""Dense correspondence: every vertex of face A mapped to a point on face B's surface.
+
+Same mesh: the identity. Otherwise a landmark-guided non-rigid registration, as registration
+tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
+
+1. landmark pairs on both faces (the actors' shared named landmarks, or given);
+2. a similarity on the landmarks (Umeyama), trimmed of outliers;
+3. a coarse warp of the whole of A by a thin-plate spline through the landmark pairs;
+4. a fit of A's skin onto B: closest points on B's skin with normal compatibility and distance
+   rejection, pulled against a Laplacian smoothness term whose stiffness goes from high to low,
+   with the landmarks kept as soft constraints.
+
+The skin (what is fitted) is the outer surface: a "skin" region when the actor has one, else
+the parts of its largest connected piece that face outwards. Inner parts (mouth socket, a
+scan's pockets) have no data term and follow the skin smoothly; separate parts (eyeballs,
+teeth) move as rigid bodies with the skin around them; thin cards (eyelashes) follow it.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import cg
+from scipy.spatial import cKDTree
+
+from ..actor import Actor
+from ..errors import FaceError
+from ..topology import actor_adjacency, actor_components, vertex_normals
+from .nearest import SurfaceIndex
+
+log = logging.getLogger(__name__)
+
+# (stiffness, iterations): high to low, so the fit settles globally before it follows detail
+SCHEDULE = ((30.0, 3), (10.0, 3), (3.0, 3), (1.0, 3), (0.3, 4))
+LANDMARK_WEIGHT = 10.0
+NORMAL_COMPATIBILITY = 0.5   # cos 60°: a match whose normals differ more is rejected
+
+
+class Cancelled(FaceError):
+    """A long computation was stopped by its ``cancel`` callback."""
+
+
+@dataclass(frozen=True)
+class Correspondence:
+    """Where every vertex of A lies on B.
+
+    fitted : (V_A, 3) A's mesh fitted onto B, in B's frame and unit (what the morph reaches at 1)
+    triangles : (V_A,) int, B's triangle under each fitted vertex
+    barycentric : (V_A, 3) float, the point's weights of that triangle's corners
+    points_on_b : (V_A, 3) the corresponding points on B's surface
+    distance : (V_A,) |fitted - points_on_b| in B's unit
+    covered : (V_A,) bool, True where the vertex found its counterpart on B (False where B has no
+        such part: a neck B lacks, the back of a mask's head, A's inner parts)
+    identity : True when A and B share one mesh (fitted is B's points, vertex by vertex)
+    """
+
+    fitted: np.ndarray
+    triangles: np.ndarray
+    barycentric: np.ndarray
+    points_on_b: np.ndarray
+    distance: np.ndarray
+    covered: np.ndarray
+    identity: bool = False
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays a project file keeps (``from_arrays`` reads them back exactly)."""
+        return {"fitted": self.fitted, "triangles": self.triangles, "barycentric": self.barycentric,
+                "covered": self.covered, "identity": np.array(self.identity)}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, b: Actor) -> "Correspondence":
+        """The correspondence onto ``b`` saved by ``to_arrays``."""
+        try:
+            tri = np.asarray(arrays["triangles"], dtype=np.int64)
+            bary = np.asarray(arrays["barycentric"], dtype=np.float64)
+            fitted = np.asarray(arrays["fitted"], dtype=np.float64)
+            covered = np.asarray(arrays["covered"], dtype=bool)
+            identity = bool(arrays["identity"])
+        except KeyError as exc:
+            raise FaceError(f"a saved correspondence lacks {exc}") from None
+        if tri.size and (tri.min() < 0 or tri.max() >= len(b.faces)):
+            raise FaceError(f"a saved correspondence names triangles that actor {b.name!r} does not have")
+        on_b = surface_points(b, tri, bary)
+        return cls(fitted, tri, bary, on_b, np.linalg.norm(fitted - on_b, axis=1), covered, identity)
+
+
+def same_mesh(a: Actor, b: Actor) -> bool:
+    """Whether a and b share one mesh: the same vertex count and the same triangles."""
+    return a.n_vertices == b.n_vertices and np.array_equal(a.faces, b.faces)
+
+
+def surface_points(actor: Actor, triangles: np.ndarray, barycentric: np.ndarray, values=None) -> np.ndarray:
+    """(N, 3) points (or ``values`` (V, C) per vertex) interpolated on the actor's triangles."""
+    values = actor.points if values is None else np.asarray(values)
+    corners = values[actor.faces[triangles]]                  # (N, 3, C)
+    return np.einsum("nk,nkc->nc", barycentric, corners)
+
+
+def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], None] | None = None,
+               cancel: Callable[[], bool] | None = None) -> Correspondence:
+    """The dense correspondence of A onto B (see the module's docstring).
+
+    landmarks : optional pair (points_a (K, 3), points_b (K, 3)) of corresponding surface points
+        in each actor's own frame; by default the landmarks both actors name.
+    progress(fraction) is called as the fit advances; ``cancel()`` returning True stops it
+    (raises ``Cancelled``); both are checked at least every 0.5 s.
+    """
+    for name, actor in (("a", a), ("b", b)):
+        if not isinstance(actor, Actor):
+            raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
+    if same_mesh(a, b):
+        fitted = b.points.copy()
+        tri, bary = _vertex_barycentrics(b)
+        return Correspondence(fitted, tri, bary, fitted.copy(), np.zeros(a.n_vertices), np.ones(a.n_vertices, bool),
+                              identity=True)
+    la, lb = _landmark_pairs(a, b) if landmarks is None else (np.asarray(landmarks[0], float),
+                                                              np.asarray(landmarks[1], float))
+    if la.shape != lb.shape or la.ndim != 2 or la.shape[1] != 3 or len(la) < 4:
+        raise FaceError(f"the morph needs at least 4 landmark pairs on both faces, got {len(la)} "
+                        f"(detect or place landmarks on {a.name!r} and {b.name!r})")
+    step = _Steps(progress, cancel)
+    scale, rotation, shift, kept = similarity(la, lb)
+    start = a.points @ rotation.T * scale + shift               # A in B's frame
+    la_moved = la @ rotation.T * scale + shift
+    warped = _thin_plate_warp(start, la_moved[kept], lb[kept])
+    step(0.05)
+    skin_a, body = outer_skin(a), _body(a, outer_skin(a))
+    target = _target_surface(b)
+    lm_rows = _landmark_rows(a, la[kept])
+    fitted = _fit(a, warped, body, skin_a, target, lm_rows, lb[kept], step)
+    fitted = _carry_parts(a, start, fitted, body)
+    on_b, local, bary, distance = target.index.closest(fitted)
+    covered = skin_a & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local)
+    tri = target.triangle_ids[local]
+    inner = ~skin_a   # eyeballs, teeth, sockets: their counterpart is whatever part of B is nearest
+    if inner.any():
+        on_b[inner], tri[inner], bary[inner], distance[inner] = SurfaceIndex.build(b.points, b.faces).closest(
+            fitted[inner])
+    step(1.0)
+    return Correspondence(fitted, tri, bary, on_b, distance, covered)
+
+
+class _Steps:
+    def __init__(self, progress, cancel):
+        self.progress, self.cancel = progress, cancel
+
+    def __call__(self, fraction: float) -> None:
+        if self.cancel is not None and self.cancel():
+            raise Cancelled("the correspondence was cancelled")
+        if self.progress is not None:
+            self.progress(float(fraction))
+
+
+def similarity(source: np.ndarray, target: np.ndarray, rounds: int = 3) -> tuple[float, np.ndarray, np.ndarray,
+                                                                                     np.ndarray]:
+    """The similarity ``target ≈ scale · R · source + shift`` (Umeyama) over (K, 3) pairs,
+    refitted ``rounds`` times without the pairs whose residual exceeds 3 median residuals.
+
+    Returns (scale, R (3, 3), shift (3,), kept (K,) bool).
+    """
+    kept = np.ones(len(source), dtype=bool)
+    for _ in range(rounds + 1):
+        s, r, t = _umeyama(source[kept], target[kept])
+        residual = np.linalg.norm(source @ r.T * s + t - target, axis=1)
+        limit = 3.0 * np.median(residual[kept]) + 1e-12
+        new = residual <= limit
+        if new.sum() < 4 or np.array_equal(new, kept):
+            break
+        kept = new
+    return s, r, t, kept
+
+
+def _umeyama(src: np.ndarray, dst: np.ndarray):
+    mu_s, mu_d = src.mean(axis=0), dst.mean(axis=0)
+    xs, xd = src - mu_s, dst - mu_d
+    u, sigma, vt = np.linalg.svd(xd.T @ xs / len(src))
+    d = np.ones(3)
+    if np.linalg.det(u) * np.linalg.det(vt) < 0:
+        d[-1] = -1.0
+    rotation = u @ np.diag(d) @ vt
+    var = (xs ** 2).sum() / len(src)
+    scale = float((sigma * d).sum() / var) if var > 0 else 1.0
+    return scale, rotation, mu_d - scale * rotation @ mu_s
+
+
+def _thin_plate_warp(points: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """(V, 3) points moved by the thin-plate spline that takes source (K, 3) to target (K, 3)."""
+    from scipy.interpolate import (
+        RBFInterpolator,  # scipy.interpolate costs 0.2 s to import; only morphs use it
+    )
+
+    size = float(np.ptp(target, axis=0).max())
+    spline = RBFInterpolator(source, target - source, kernel="thin_plate_spline", smoothing=1e-3 * size)
+    return points + spline(points)
+
+
+@dataclass(frozen=True)
+class _Target:
+    index: SurfaceIndex
+    triangle_ids: np.ndarray      # (F',) B's triangle numbers of the indexed skin triangles
+    normals: np.ndarray           # (V_B, 3) B's vertex normals
+    boundary: np.ndarray          # (V_B,) bool, vertices on B's open border
+
+
+def _target_surface(b: Actor) -> _Target:
+    skin = outer_skin(b)
+    keep = skin[b.faces].all(axis=1)
+    ids = np.flatnonzero(keep)
+    if not len(ids):
+        raise FaceError(f"actor {b.name!r} has no outer surface to fit onto")
+    normals = vertex_normals(b.points, b.faces)
+    return _Target(SurfaceIndex.build(b.points, b.faces[ids]), ids, normals, boundary_vertices(b))
+
+
+def boundary_vertices(actor: Actor) -> np.ndarray:
+    """(V,) bool, True on the mesh's open borders (edges used by one triangle only)."""
+    f = actor.faces
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    key = e[:, 0] * actor.n_vertices + e[:, 1]
+    unique, count = np.unique(key, return_counts=True)
+    single = unique[count == 1]
+    out = np.zeros(actor.n_vertices, dtype=bool)
+    out[single // actor.n_vertices] = True
+    out[single % actor.n_vertices] = True
+    return out
+
+
+def _coverage_limit(b: Actor) -> float:
+    """Matches farther than this (5 % of B's head size) are not counted as covered."""
+    return 0.05 * float(np.ptp(b.points, axis=0).max())
+
+
+def outer_skin(actor: Actor) -> np.ndarray:
+    """(V,) bool: the outer surface that carries the face.
+
+    The actor's "skin" region (or "face" with "head_and_neck") when it has one; else the
+    vertices of its largest connected piece whose outward normal ray leaves the mesh (so the
+    mouth socket and eye sockets of a head with inner parts are not skin)."""
+    regions = actor.regions
+    if "skin" in regions:
+        return regions["skin"].mask()
+    if "face" in regions:
+        mask = regions["face"].mask()
+        if "head_and_neck" in regions:
+            mask = mask | regions["head_and_neck"].mask()
+        return mask
+    labels = actor_components(actor)
+    largest = labels == np.argmax(np.bincount(labels))
+    return largest & ~_occluded_along_normals(actor, largest)
+
+
+def _occluded_along_normals(actor: Actor, candidates: np.ndarray) -> np.ndarray:
+    """(V,) True where a ray from the vertex along its normal hits the mesh again within the
+    head's size: the vertex faces into a cavity (a mouth socket, the inside of a part)."""
+    import trimesh  # only imported meshes without a skin region need ray casts (0.3 s to import)
+
+    idx = np.flatnonzero(candidates)
+    if len(idx) == 0:
+        return np.zeros(actor.n_vertices, dtype=bool)
+    normals = vertex_normals(actor.points, actor.faces)
+    size = float(np.ptp(actor.points, axis=0).max())
+    mesh = trimesh.Trimesh(actor.points, actor.faces, process=False)
+    origins = actor.points[idx] + normals[idx] * 1e-3 * size
+    hit = mesh.ray.intersects_any(origins, normals[idx])
+    out = np.zeros(actor.n_vertices, dtype=bool)
+    out[idx[hit]] = True
+    return out
+
+
+def _body(actor: Actor, skin: np.ndarray) -> np.ndarray:
+    """(V,) bool: the connected pieces that hold skin (fitted together, inner parts included)."""
+    labels = actor_components(actor)
+    return np.isin(labels, np.unique(labels[skin]))
+
+
+def _vertex_barycentrics(b: Actor) -> tuple[np.ndarray, np.ndarray]:
+    """For each vertex of B, one triangle it is a corner of and its barycentric coordinates there."""
+    tri = np.zeros(b.n_vertices, dtype=np.int64)
+    corner = np.zeros(b.n_vertices, dtype=np.int64)
+    for k in range(3):  # three corners, not vertices
+        tri[b.faces[:, k]] = np.arange(len(b.faces))
+        corner[b.faces[:, k]] = k
+    bary = np.zeros((b.n_vertices, 3))
+    bary[np.arange(b.n_vertices), corner] = 1.0
+    return tri, bary
+
+
+def _landmark_pairs(a: Actor, b: Actor) -> tuple[np.ndarray, np.ndarray]:
+    shared = [k for k in a.landmarks if k in b.landmarks]
+    return (a.points[[a.landmarks[k] for k in shared]].reshape(-1, 3),
+            b.points[[b.landmarks[k] for k in shared]].reshape(-1, 3))
+
+
+def _landmark_rows(a: Actor, points_a: np.ndarray) -> sparse.csr_matrix:
+    """(K, V) rows that pick each landmark's point on A's surface (barycentric weights)."""
+    index = SurfaceIndex.build(a.points, a.faces)
+    _, tri, bary, _ = index.closest(points_a)
+    cols = a.faces[tri].reshape(-1)
+    rows = np.repeat(np.arange(len(points_a)), 3)
+    return sparse.csr_matrix((bary.reshape(-1), (rows, cols)), shape=(len(points_a), a.n_vertices))
+
+
+def _laplacian(actor: Actor, body: np.ndarray) -> sparse.csr_matrix:
+    """(n, n) uniform graph Laplacian of the body's vertices (I - D^-1 A)."""
+    adj = actor_adjacency(actor)[body][:, body].astype(np.float64)
+    degree = np.asarray(adj.sum(axis=1)).ravel()
+    inv = sparse.diags(1.0 / np.maximum(degree, 1.0))
+    return (sparse.identity(adj.shape[0], format="csr") - inv @ adj).tocsr()
+
+
+def _fit(a: Actor, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, target: _Target,
+         landmark_rows: sparse.csr_matrix, landmark_targets: np.ndarray, step: _Steps) -> np.ndarray:
+    """(V, 3) the warped A with its body fitted onto B's skin (the rest as warped)."""
+    idx = np.flatnonzero(body)
+    n = len(idx)
+    lap = _laplacian(a, body)
+    ltl = (lap.T @ lap).tocsr()
+    rows = landmark_rows[:, idx]
+    rtr = (rows.T @ rows).tocsr()
+    skin_local = skin[idx]
+    x0 = warped[idx]
+    x = x0.copy()
+    size = float(np.ptp(target.index.points, axis=0).max())
+    local_faces = np.full(a.n_vertices, -1)
+    local_faces[idx] = np.arange(n)
+    faces = local_faces[a.faces[body[a.faces].all(axis=1)]]
+    total = sum(count for _, count in SCHEDULE)
+    done = 0
+    for level, (stiffness, iterations) in enumerate(SCHEDULE):
+        reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
+        for _ in range(iterations):
+            on_b, tri, _, distance = target.index.closest(x)
+            normal_a = vertex_normals(x, faces)
+            normal_b = target.normals[target.index.faces[tri]].mean(axis=1)
+            normal_b /= np.maximum(np.linalg.norm(normal_b, axis=1, keepdims=True), 1e-12)
+            ok = skin_local & (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY)
+            ok &= ~_on_border(target, on_b, tri)
+            w = sparse.diags(ok.astype(np.float64))
+            system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
+            rhs = (stiffness ** 2) * (ltl @ x0) + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+            diag = system.diagonal()
+            precondition = sparse.diags(1.0 / np.where(diag > 0, diag, 1.0))
+            for c in range(3):  # the three coordinates share the system
+                x[:, c], _ = cg(system, rhs[:, c], x0=x[:, c], rtol=1e-6, maxiter=400, M=precondition)
+            done += 1
+            step(0.05 + 0.9 * done / total)
+    out = warped.copy()
+    out[idx] = x
+    return out
+
+
+def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(N,) True where a closest point (on the indexed ``triangles``) lies on B's open border:
+    B has no surface beyond it, so the match is not a counterpart."""
+    corner_ids = target.index.faces[triangles]
+    corners = target.index.points[corner_ids]
+    border = target.boundary[corner_ids]
+    if not border.any():
+        return np.zeros(len(on_b), dtype=bool)
+    d = np.linalg.norm(corners - on_b[:, None, :], axis=2)
+    d = np.where(border, d, np.inf).min(axis=1)
+    edge = np.linalg.norm(corners[:, 0] - corners[:, 1], axis=1)
+    return d < 0.3 * edge
+
+
+def _carry_parts(a: Actor, start: np.ndarray, fitted: np.ndarray, body: np.ndarray) -> np.ndarray:
+    """The pieces that are not body (eyeballs, teeth, lashes) follow the body's displacement:
+    closed pieces as rigid bodies (a similarity fitted to the followed points), open cards as
+    they are carried."""
+    rest = np.flatnonzero(~body)
+    if not len(rest):
+        return fitted
+    out = fitted.copy()
+    body_idx = np.flatnonzero(body)
+    tree = cKDTree(start[body_idx])
+    d, near = tree.query(start[rest], k=8)
+    w = 1.0 / np.maximum(d, 1e-9) ** 2
+    w /= w.sum(axis=1, keepdims=True)
+    shift = np.einsum("nk,nkc->nc", w, fitted[body_idx][near] - start[body_idx][near])
+    followed = start[rest] + shift
+    labels = actor_components(a)[rest]
+    border = boundary_vertices(a)[rest]
+    order = np.argsort(labels, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
+    for piece in np.split(order, starts[1:]):  # one pass per separate part (tens), not per vertex
+        if border[piece].mean() > 0.05 or len(piece) < 4:
+            out[rest[piece]] = followed[piece]
+            continue
+        s, r, t = _umeyama(start[rest[piece]], followed[piece])
+        out[rest[piece]] = start[rest[piece]] @ r.T * s + t
+    return out
