@@ -4,9 +4,10 @@ import sys
 
 import numpy as np
 
-from . import bench_animation, bench_app, bench_foundation, bench_morph
+from . import bench_animation, bench_app, bench_dense, bench_foundation, bench_morph
 
-SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "animation": bench_animation.run,
+SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "dense": bench_dense.run,
+          "animation": bench_animation.run,
           "app": bench_app.run}
 
 

@@ -11,7 +11,7 @@ import trimesh
 
 import facecore as fc
 from facecore.interpolation.grid import generate_grid
-from facecore.interpolation.morph import Morph
+from facecore.interpolation.grid_morph import GridMorph
 from facecore.interpolation.planes import parallel_planes
 
 from ._timing import against_baseline, table
@@ -44,12 +44,12 @@ def run() -> str:
     a, b = fc.builtin_actor("ada"), fc.builtin_actor("bruno")
     rows = []
     for planes, m in ((250, 200), (800, 625)):
-        morph = Morph(a, b, planes=planes, m=m)
+        morph = GridMorph(a, b, planes=planes, m=m)
         points = morph.points_at(0.3)
         t_at, t_copy = against_baseline(lambda: morph.at(0.3), points.copy, repeat=9)
         rows.append([f"{morph.shape[0]} x {morph.shape[1]}", morph.shape[0] * morph.shape[1], t_at * 1e3,
                      t_copy * 1e3, t_at / t_copy])
-    text += "\n" + table("morph.at(t) vs a numpy copy of its points, ms",
+    text += "\n" + table("grid morph.at(t) (the design's method) vs a numpy copy of its points, ms",
                          ["grid", "points", "morph.at", "copy", "x copy"], rows)
     return text
 

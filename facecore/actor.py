@@ -189,7 +189,21 @@ class Actor:
     def evolve(self, **changes) -> "Actor":
         """A new actor with some fields changed, trusting the given arrays to be validated and
         read-only already (``frozen``): the fast path for model functions whose results are known
-        good; it skips the O(V) checks that ``replace`` makes."""
+        good; it skips the O(V) checks that ``replace`` makes. Changing only arrays, the name and
+        the history (a morph step, an edit) reuses every other field as it is: no check at all."""
+        if set(changes) <= {"points", "colors", "name", "history", "base_points"}:
+            new = object.__new__(Actor)
+            for slot in ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base",
+                         "basic_parameters", "targets", "expressions"):
+                object.__setattr__(new, slot, getattr(self, slot))
+            for key, value in changes.items():
+                if key == "base_points":
+                    key, value = "_base", (None if value is None or value is changes.get("points", self.points)
+                                           else value)
+                object.__setattr__(new, key, value)
+            if not new.history:
+                object.__setattr__(new, "_base", None)
+            return new
         fields = {name: getattr(self, name) for name in self._FIELDS}
         fields.update(changes)
         return Actor(_trusted=True, **fields)

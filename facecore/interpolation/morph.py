@@ -71,8 +71,9 @@ class Morph:
         self._mesh, self._other = mesh, other
         self._start = mesh.points
         self._delta = self.correspondence.fitted - mesh.points
-        self._colors_end = np.clip(surface_points(other, self.correspondence.triangles, self.correspondence.barycentric,
-                                                  other.colors), 0.0, 1.0)
+        self._colors_end = frozen(np.clip(surface_points(other, self.correspondence.triangles,
+                                                         self.correspondence.barycentric, other.colors), 0.0, 1.0))
+        self._colors_delta = self._colors_end - mesh.colors
         self._parts = None
 
     # -- what the inbetweens are made of ------------------------------------------------------
@@ -133,23 +134,32 @@ class Morph:
                 return self._start.copy()
             if t == 1.0:
                 return self.correspondence.fitted.copy()
-            return self._start + t * self._delta
+            out = self._delta * t          # two passes, no temporary beyond the result
+            out += self._start
+            return out
         field = self.t_field(t, weights, feather)
-        return self._start + field[:, None] * self._delta
+        out = self._delta * field[:, None]
+        out += self._start
+        return out
 
     def at(self, t: float, weights: dict | None = None, feather: float = 2.0, name: str | None = None) -> Actor:
         """The inbetween Actor at t (0 = A, 1 = B), in the inbetween mesh with all its regions,
         landmarks, rig, targets and expressions; ``weights`` gives named bands or regions their
         own t (composition by parts)."""
-        points = self.points_at(t, weights, feather)
-        tc = float(np.clip(t if self.topology == "a" else 1.0 - t, 0.0, 1.0))
-        start = self._mesh.colors
-        colors = start if tc == 0.0 else start + tc * (self._colors_end - start)
-        label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
         if self.topology == "a" and t == 0.0 and not weights and name is None:
             return self.actor_a
-        return self._mesh.evolve(points=frozen(points), colors=frozen(colors), name=label, history=(),
-                                 base_points=None)
+        points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
+        points.setflags(write=False)
+        tc = float(np.clip(t if self.topology == "a" else 1.0 - t, 0.0, 1.0))
+        start = self._mesh.colors
+        if tc in (0.0, 1.0):
+            colors = start if tc == 0.0 else self._colors_end
+        else:
+            colors = self._colors_delta * tc
+            colors += start
+            colors.setflags(write=False)
+        label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
+        return self._mesh.evolve(points=points, colors=colors, name=label, history=(), base_points=None)
 
     def correspondence_error(self) -> np.ndarray:
         """(V,) how much the correspondence stretches the surface at each vertex: the mean
