@@ -27,6 +27,7 @@ def main(argv=None) -> int:
     started = time.perf_counter()
     from PySide6 import QtCore, QtWidgets
 
+    from .demo import show_demo
     from .mainwindow import QtMainWindow
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
@@ -38,7 +39,7 @@ def main(argv=None) -> int:
     if args.file:
         window.open_file(args.file, wait=bool(args.screenshot))
     if args.workspace != "sculpt":
-        window.show_demo(args.workspace)
+        show_demo(window, args.workspace)
     logging.getLogger(__name__).info("interactive after %.2f s", time.perf_counter() - started)
     if args.screenshot:
         status = {"code": 1}

@@ -19,10 +19,10 @@ class ReplaceActorCommand(QUndoCommand):
         self.after = after
 
     def redo(self):
-        self.document._put_actor(self.after)
+        self.document.put_actor(self.after)
 
     def undo(self):
-        self.document._put_actor(self.before)
+        self.document.put_actor(self.before)
 
 
 class ApplyTransformCommand(ReplaceActorCommand):
@@ -54,10 +54,10 @@ class AddActorCommand(QUndoCommand):
         self.previous = document.current
 
     def redo(self):
-        self.document._insert_actor(self.actor)
+        self.document.insert_actor(self.actor)
 
     def undo(self):
-        self.document._remove_actor(self.actor.name)
+        self.document.remove_actor(self.actor.name)
         if self.previous in self.document.project.actors:
             self.document.set_current(self.previous)
 
@@ -71,7 +71,7 @@ class SetScriptCommand(QUndoCommand):
         self.before, self.after = before, after
 
     def redo(self):
-        self.document._put_script(self.name, self.after)
+        self.document.put_script(self.name, self.after)
 
     def undo(self):
-        self.document._put_script(self.name, self.before)
+        self.document.put_script(self.name, self.before)

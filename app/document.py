@@ -46,17 +46,21 @@ class FaceDocument(QtCore.QObject):
 
     # project-level -------------------------------------------------------------------------
     def new_project(self, actors=()) -> None:
-        self._replace_project(fc.Project(actors), None)
+        self.set_project(fc.Project(actors), None)
+
+    @staticmethod
+    def read(path) -> tuple[fc.Project, Path | None]:
+        """Read a project or a mesh file without touching any document (safe in a worker thread):
+        (the project, its path), the path None for a mesh, which becomes an unsaved project of one
+        actor. Raises FaceError."""
+        path = Path(path)
+        if path.suffix.lower() == fc.PROJECT_SUFFIX:
+            return fc.load_project(path), path
+        return fc.Project([fc.load_actor(path)]), None
 
     def open(self, path) -> None:
         """Open a project or a mesh file; raises FaceError (the open project stays as it was)."""
-        path = Path(path)
-        if path.suffix.lower() == fc.PROJECT_SUFFIX:
-            project = fc.load_project(path)
-            self._replace_project(project, path)
-        else:
-            actor = fc.load_actor(path)
-            self._replace_project(fc.Project([actor]), None)
+        self.set_project(*self.read(path))
 
     def save(self, path=None) -> Path:
         """Save atomically; raises FaceError."""
@@ -92,7 +96,9 @@ class FaceDocument(QtCore.QObject):
             name, k = f"{base} {k}", k + 1
         return name
 
-    def _replace_project(self, project: fc.Project, path: Path | None) -> None:
+    def set_project(self, project: fc.Project, path: Path | None) -> None:
+        """Make ``project`` the open one (saved at ``path``, or None for a new or imported one): the
+        undo history and the selection start afresh and every view is told."""
         self.project = project
         self.path = path
         self.selection = None
@@ -119,17 +125,22 @@ class FaceDocument(QtCore.QObject):
         self.current_changed.emit(name or "")
         self.selection_changed.emit()
 
-    # called by undo commands only
-    def _put_actor(self, actor: fc.Actor) -> None:
+    # The undo commands' primitives: they change the project and emit the signals, but push no undo
+    # step, so that widgets call the undoable methods above and below instead.
+    def put_actor(self, actor: fc.Actor) -> None:
+        """Store ``actor`` under its name (replacing the version there); for undo commands."""
         self.project.actors[actor.name] = actor
         self.actor_changed.emit(actor.name)
 
-    def _insert_actor(self, actor: fc.Actor) -> None:
+    def insert_actor(self, actor: fc.Actor) -> None:
+        """Add ``actor`` to the project and edit it; for undo commands."""
         self.project.actors[actor.name] = actor
         self.actors_changed.emit()
         self.set_current(actor.name)
 
-    def _remove_actor(self, name: str) -> None:
+    def remove_actor(self, name: str) -> None:
+        """Take actor ``name`` out of the project (editing the first left if it was edited); for
+        undo commands."""
         del self.project.actors[name]
         self.actors_changed.emit()
         if self.current == name:
@@ -186,7 +197,8 @@ class FaceDocument(QtCore.QObject):
         if before != after:
             self.undo_stack.push(commands.SetScriptCommand(self, name, before, after, text))
 
-    def _put_script(self, name: str, data) -> None:   # undo commands only
+    def put_script(self, name: str, data) -> None:
+        """Store script ``name`` in its JSON form ``data`` (None removes it); for undo commands."""
         scripts = dict(self.project.extras.get("scripts", {}))
         if data is None:
             scripts.pop(name, None)

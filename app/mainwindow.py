@@ -1,63 +1,38 @@
-"""The main window: viewport in the middle, panels in docks, menus, status bar."""
+"""The main window: viewport in the middle, panels in docks, menus, status bar, and the
+connections between them. Files go through the document (``app.document``), dialogs are in
+``app.dialogs``; the comparison view, the recent files and the strip view have their own modules."""
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 
+from . import dialogs
 from .background import run_in_background
+from .compare import CompareView
 from .document import FaceDocument
 from .panels.actors import QtActorList
-from .panels.animation import QtExpressionsPanel, QtParametersPanel, QtScriptPanel
+from .panels.expressions import QtExpressionsPanel
+from .panels.parameters import QtParametersPanel
+from .panels.script import QtScriptPanel
 from .panels.morph import QtMorphPanel
 from .panels.regions import QtRegionsPanel
 from .panels.selection import QtSelectionPanel
 from .panels.transform import QtTransformPanel
+from .recent import RecentFiles, settings
+from .stripview import QtStripView
 from .viewport import QtViewport
-from .widgets import QtImageView
 
 log = logging.getLogger(__name__)
-
-MAX_RECENT = 8
-MESH_FILTER = "Meshes (*.obj *.ply *.stl *.off *.glb *.gltf)"
-PROJECT_FILTER = "Human Factory projects (*.hfp)"
-KEYS = """<table>
-<tr><td><b>Left drag</b></td><td>rotate</td></tr>
-<tr><td><b>Middle drag</b> / <b>Shift + left drag</b></td><td>pan</td></tr>
-<tr><td><b>Wheel</b> / <b>right drag</b></td><td>zoom</td></tr>
-<tr><td><b>Click</b> (Vertices tool)</td><td>pick a vertex; Shift adds, Ctrl removes</td></tr>
-<tr><td><b>Ctrl+Z</b> / <b>Ctrl+Shift+Z</b></td><td>undo / redo</td></tr>
-<tr><td><b>Ctrl+O</b>, <b>Ctrl+S</b>, <b>Ctrl+Shift+S</b></td><td>open, save, save as</td></tr>
-<tr><td><b>1</b>, <b>3</b>, <b>7</b></td><td>front, three-quarter, profile view</td></tr>
-<tr><td><b>Home</b></td><td>reset the camera</td></tr>
-<tr><td><b>W</b></td><td>wireframe</td></tr>
-<tr><td><b>Esc</b></td><td>clear the selection</td></tr>
-<tr><td><b>F1</b>, <b>F2</b>, <b>F3</b></td><td>sculpt, morph, animate workspace</td></tr>
-<tr><td colspan=2><i>Timeline (click it first)</i></td></tr>
-<tr><td><b>Space</b></td><td>play / pause</td></tr>
-<tr><td><b>Left</b> / <b>Right</b></td><td>one frame back / on</td></tr>
-<tr><td><b>Double-click</b> a track</td><td>add a key there</td></tr>
-<tr><td><b>Delete</b>, <b>Ctrl+C</b>, <b>Ctrl+V</b></td><td>delete, copy, paste keys (at the playhead)</td></tr>
-<tr><td><b>Ctrl+wheel</b>, <b>+</b> / <b>-</b></td><td>zoom the time axis</td></tr>
-</table>"""
 
 WORKSPACES = {
     "sculpt": ("Actors", "Regions", "Select", "Transform", "History"),
     "morph": ("Actors", "Morph", "History"),
     "animate": ("Actors", "Parameters", "Expressions", "Timeline", "History"),
 }
-
-
-def settings() -> QtCore.QSettings:
-    """The app's settings; $HUMANFACTORY_SETTINGS names an INI file instead (tests use it)."""
-    path = os.environ.get("HUMANFACTORY_SETTINGS")
-    if path:
-        return QtCore.QSettings(path, QtCore.QSettings.IniFormat)
-    return QtCore.QSettings("HumanFactory", "Human Factory")
 
 
 class QtMainWindow(QtWidgets.QMainWindow):
@@ -68,7 +43,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.setDockOptions(QtWidgets.QMainWindow.AnimatedDocks | QtWidgets.QMainWindow.AllowTabbedDocks)
         self.document = FaceDocument(self)
         self.viewport = QtViewport(self)
-        self.compare_view: QtViewport | None = None
         self.splitter = QtWidgets.QSplitter()
         self.splitter.addWidget(self.viewport)
         self.central = QtWidgets.QSplitter(QtCore.Qt.Vertical)   # the views above, the morph strip below
@@ -85,6 +59,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.history_view = QtWidgets.QUndoView(self.document.undo_stack)
         self.history_view.setEmptyLabel("<original>")
         self.docks = {}
+        self.compare = CompareView(self, self.document, self.viewport, self.splitter)
         self._dock("Actors", self.actor_list, QtCore.Qt.LeftDockWidgetArea)
         self._dock("Regions", self.regions_panel, QtCore.Qt.LeftDockWidgetArea)
         self._dock("Select", self.selection_panel, QtCore.Qt.RightDockWidgetArea)
@@ -106,13 +81,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
         self.docks["Morph"].setMinimumWidth(390)
         self.docks["Parameters"].setMinimumWidth(390)
-        self.strip_view = QtImageView()
-        self.strip_view.setObjectName("stripView")
-        self.strip_view.setMinimumHeight(160)
-        self.strip_view.setStyleSheet("background: #2b2d31; color: #c0c0c0")
-        self.strip_view.hide()
+        self.strip_view = QtStripView()
         self.central.addWidget(self.strip_view)
-        self.strip_image = None
         self.workspace = "sculpt"
 
         self._build_status_bar()
@@ -182,13 +152,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.strip_view.hide()
             self.viewport.hide_band_widgets()
             self.viewport.show_wire_overlay(None)
-        elif self.strip_image is not None:
+        elif self.strip_view.image is not None:
             self.strip_view.show()
         if previous != name and name != "animate" and not (name == "morph" and self.morph_panel.morph):
             self.viewport.show_actor(self.document.actor, reset_camera=False)
             self.viewport.set_highlight(self.document.selection)
         if name == "morph" and self.morph_panel.morph is not None:
-            self.morph_panel._update_view()
+            self.morph_panel.update_view()
 
     def _action(self, menu, text, slot=None, shortcut=None, checkable=False, checked=False, name=None):
         action = QtGui.QAction(text, self)
@@ -210,7 +180,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         file = bar.addMenu("&File")
         self._action(file, "&New", self.new_project, Key.New, name="actionNew")
         self._action(file, "&Open…", self.open_dialog, Key.Open, name="actionOpen")
-        self.recent_menu = file.addMenu("Open &Recent")
+        self.recent = RecentFiles(file.addMenu("Open &Recent"), self)
         self._action(file, "&Save", self.save, Key.Save, name="actionSave")
         self._action(file, "Save &As…", self.save_as_dialog, Key("Ctrl+Shift+S"), name="actionSaveAs")
         file.addSeparator()
@@ -246,23 +216,20 @@ class QtMainWindow(QtWidgets.QMainWindow):
                                              checkable=True, name="actionLandmarks")
         self._action(view, "Show vertex &numbers (small selections)", self.viewport.set_show_numbers,
                      checkable=True, checked=True)
-        self.compare_action = self._action(view, "&Compare side by side", self.set_compare, checkable=True,
-                                           name="actionCompare")
-        self.compare_menu = view.addMenu("Compare &with")
-        self.compare_group = QtGui.QActionGroup(self)
-        self.compare_target: str | None = None
+        view.addAction(self.compare.action)
+        view.addMenu(self.compare.menu)
         view.addSeparator()
         for dock in self.docks.values():
             view.addAction(dock.toggleViewAction())
 
         help_menu = bar.addMenu("&Help")
-        self._action(help_menu, "&Keyboard reference", self.keyboard_dialog, Key.HelpContents)
-        self._action(help_menu, "&About Human Factory", self.about_dialog)
+        self._action(help_menu, "&Keyboard reference", lambda: dialogs.keyboard_reference(self), Key.HelpContents)
+        self._action(help_menu, "&About Human Factory", lambda: dialogs.about(self))
 
     def _connect(self) -> None:
         d, v = self.document, self.viewport
         d.current_changed.connect(self._on_current_changed)
-        d.actors_changed.connect(self._refresh_compare_menu)
+        self.recent.chosen.connect(lambda path: self.maybe_save() and self.open_file(path))
         d.actor_changed.connect(self._on_actor_changed)
         d.selection_changed.connect(self._on_selection_changed)
         d.preview_changed.connect(self._on_preview)
@@ -287,7 +254,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         m = self.morph_panel
         m.show_actor.connect(self._show_other_actor)
         m.show_error_map.connect(v.set_highlight)
-        m.show_strip.connect(self.show_strip)
+        m.show_strip.connect(self._show_strip)
         m.show_bands.connect(self._show_bands)
         m.show_overlay.connect(v.show_wire_overlay)
         v.band_moved.connect(m.on_band_moved)
@@ -300,7 +267,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.script_panel.frame_ready.connect(self._on_animation_frame)
         self.script_panel.status.connect(lambda text: self.statusBar().showMessage(text, 3000))
         self.docks["Select"].visibilityChanged.connect(lambda on: on and self.selection_panel.activate())
-        self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel._update_plane_widget())
+        self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel.update_plane_widget())
 
     # document -> view ------------------------------------------------------------------------
     def _on_current_changed(self, name: str) -> None:
@@ -308,8 +275,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.viewport.show_actor(actor)
         self.viewport.set_wireframe(self.wireframe_action.isChecked())
         self._update_vertex_label()
-        if self.compare_view is not None:
-            self._refresh_compare()
+        self.compare.refresh()
 
     def _on_actor_changed(self, name: str) -> None:
         if name == self.document.current:
@@ -360,29 +326,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.viewport.update_actor(actor)
         self.viewport.set_points(points)
 
-    def show_demo(self, workspace: str) -> None:
-        """Open a workspace as its screenshot shows it: the morph of the first two actors at 50 %
-        with the strip, or a demo script of several tracks at mid-script."""
-        self.set_workspace(workspace)
-        actors = list(self.document.project.actors)
-        if workspace == "morph" and len(actors) >= 2:
-            self.morph_panel.a_combo.setCurrentText(actors[0])
-            self.morph_panel.b_combo.setCurrentText(actors[1])
-            self.morph_panel.prepare(wait=True)
-            self.morph_panel.slider.setValue(50)
-            self.morph_panel.strip_check.setChecked(True)
-        elif workspace == "animate" and actors:
-            script = fc.Script({
-                "speech": fc.speech_track("Design, transformation and animation of human faces.", start=0.3),
-                "emotion": [fc.Key(0.0, "rest", "ease"), fc.Key(1.0, "smile", "kb"), fc.Key(2.4, "surprise", "kb"),
-                            fc.Key(3.6, "laugh")],
-                "eyes": [fc.Key(1.5, "rest", "step"), fc.Key(1.6, "blink"), fc.Key(1.75, "rest")],
-                "head": [fc.Key(0.0, {"HEAD_TURN": -0.2}, "ease"), fc.Key(3.6, {"HEAD_TURN": 0.25, "HEAD_NOD": 0.1})]})
-            self.document.set_script(script, "Demo script")
-            self.document.undo_stack.setClean()
-            self.script_panel.timeline.set_time(1.8)
-            self.expressions_panel.list.setCurrentRow(10)
-
     def _define_rig_part(self, name: str) -> None:
         self.set_workspace("sculpt")
         self.docks["Select"].raise_()
@@ -390,31 +333,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
                                      f"in Regions as {name!r}" if name else
                                      "select the missing part, then save it in Regions under its rig name", 10000)
 
-    def show_strip(self, actors) -> None:
-        """The morph's strip of inbetweens, rendered offscreen into the strip view."""
-        if not actors:
-            self.strip_image = None
-            self.strip_view.set_image(None)
-            self.strip_view.hide()
-            return
-        import numpy as np
-
-        from facecore.rendering import FrameRenderer
-
-        first = actors[0]
-        with FrameRenderer(first, (200, 240)) as renderer:
-            if "nose_tip" in first.landmarks:   # the faces, not the necks
-                renderer.focus(first.points[first.landmarks["nose_tip"]] - [0, 15, 0], 2.2)
-            tiles = []
-            for actor in actors:
-                renderer.set_colors(actor.colors)
-                tiles.append(renderer.frame(actor.points))
-        image = np.ascontiguousarray(np.concatenate(tiles, axis=1))   # one row, left to right
-        h, w, _ = image.shape
-        self.strip_image = QtGui.QImage(image.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
-        self.strip_view.set_image(self.strip_image)
-        self.strip_view.show()
-        self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
+    def _show_strip(self, actors) -> None:
+        self.strip_view.show_actors(actors)
+        if actors:
+            self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
 
     def _on_anchor_picked(self, vertex: int, point) -> None:
         if self.transform_panel.pending_anchor is not None:
@@ -461,8 +383,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def open_dialog(self) -> None:
         if not self.maybe_save():
             return
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open", str(self._last_folder()),
-                                                        f"{PROJECT_FILTER};;{MESH_FILTER};;All files (*)")
+        path = dialogs.open_path(self, self.recent.last_folder())
         if path:
             self.open_file(path)
 
@@ -470,22 +391,15 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """Open a project or mesh in the background; errors show a message, the open project stays."""
         path = Path(path)
 
-        def load():
-            if path.suffix.lower() == fc.PROJECT_SUFFIX:
-                return fc.load_project(path), path
-            return fc.Project([fc.load_actor(path)]), None
-
         def done(result):
-            project, project_path = result
-            self.document._replace_project(project, project_path)
-            self._add_recent(path)
+            self.document.set_project(*result)
+            self.recent.add(path)
             self.statusBar().showMessage(f"opened {path.name}", 4000)
 
-        self._start(f"Opening {path.name}…", load, done, f"Cannot open {path.name}", wait)
+        self._start(f"Opening {path.name}…", lambda: FaceDocument.read(path), done, f"Cannot open {path.name}", wait)
 
     def import_dialog(self) -> None:
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import mesh", str(self._last_folder()),
-                                                        f"{MESH_FILTER};;All files (*)")
+        path = dialogs.import_path(self, self.recent.last_folder())
         if path:
             self.import_file(path)
 
@@ -500,8 +414,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         return self.save_to(self.document.path)
 
     def save_as_dialog(self) -> bool:
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save project", str(self._last_folder() / "faces.hfp"),
-                                                        PROJECT_FILTER)
+        path = dialogs.save_project_path(self, self.recent.last_folder())
         return self.save_to(path) if path else False
 
     def save_to(self, path) -> bool:
@@ -510,16 +423,14 @@ class QtMainWindow(QtWidgets.QMainWindow):
         except fc.FaceError as exc:
             self.show_error("Cannot save", str(exc))
             return False
-        self._add_recent(saved)
+        self.recent.add(saved)
         self.statusBar().showMessage(f"saved {saved.name}", 4000)
         return True
 
     def export_dialog(self) -> None:
         if self.document.actor is None:
             return
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export mesh",
-                                                        str(self._last_folder() / f"{self.document.current}.ply"),
-                                                        "PLY (*.ply);;OBJ (*.obj);;glTF binary (*.glb)")
+        path = dialogs.export_mesh_path(self, self.recent.last_folder(), self.document.current)
         if path:
             self.export_file(path)
 
@@ -532,10 +443,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         return True
 
     def screenshot_dialog(self) -> None:
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Screenshot of the viewport",
-                                                        str(self._last_folder() / "face.png"), "PNG (*.png)")
+        path = dialogs.screenshot_path(self, self.recent.last_folder())
         if path:
-            self.viewport.plotter.screenshot(path)
+            self.viewport.plotter.screenshot(str(path))
 
     def save_window_screenshot(self, path) -> bool:
         """The whole main window as a PNG."""
@@ -553,10 +463,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         return choice == QtWidgets.QMessageBox.Discard
 
     def ask_save_changes(self):
-        return QtWidgets.QMessageBox.question(
-            self, "Unsaved changes", "The project has unsaved changes. Save them?",
-            QtWidgets.QMessageBox.Save | QtWidgets.QMessageBox.Discard | QtWidgets.QMessageBox.Cancel,
-            QtWidgets.QMessageBox.Save)
+        return dialogs.ask_save_changes(self)
 
     def _start(self, label: str, work, done, error_title: str, wait: bool) -> None:
         progress = QtWidgets.QProgressDialog(label, None, 0, 0, self)
@@ -583,77 +490,18 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """A message box that does not block (window-modal): a bad file never ends the session."""
         self.last_error = message
         log.warning("%s: %s", title, message)
-        box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Warning, title, message, QtWidgets.QMessageBox.Ok, self)
-        box.setObjectName("errorBox")
-        box.setAttribute(QtCore.Qt.WA_DeleteOnClose)
-        box.open()
+        dialogs.error_box(self, title, message)
 
     def show_status_error(self, message: str) -> None:
         self.last_error = message
         self.statusBar().showMessage(message, 6000)
 
-    def about_dialog(self) -> None:
-        QtWidgets.QMessageBox.about(self, "About Human Factory",
-                                    f"<h3>Human Factory {fc.__version__}</h3><p>Design, transform and animate "
-                                    "3D human faces, after Magnenat-Thalmann, Minh, de Angelis and Thalmann.</p>")
-
-    def keyboard_dialog(self) -> None:
-        QtWidgets.QMessageBox.information(self, "Keyboard reference", KEYS)
-
     def preferences_dialog(self) -> None:
-        dialog = QtWidgets.QDialog(self)
-        dialog.setWindowTitle("Preferences")
-        form = QtWidgets.QFormLayout(dialog)
-        background = QtWidgets.QComboBox()
-        background.addItems(["Dark", "Light"])
-        form.addRow("Viewport background:", background)
-        buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
-        form.addRow(buttons)
-        buttons.accepted.connect(dialog.accept)
-        buttons.rejected.connect(dialog.reject)
-        if dialog.exec() == QtWidgets.QDialog.Accepted:
-            dark = background.currentIndex() == 0
-            self.viewport.plotter.set_background("#30343b" if dark else "#e8e8e8", top="#596273" if dark else "white")
-            settings().setValue("background", "dark" if dark else "light")
-
-    # compare -------------------------------------------------------------------------------------
-    def set_compare(self, on: bool) -> None:
-        if on and self.compare_view is None:
-            self.compare_view = QtViewport(self)
-            self.splitter.addWidget(self.compare_view)
-            self.compare_view.plotter.renderer.camera = self.viewport.plotter.renderer.camera
-            self.viewport.plotter.iren.interactor.AddObserver(
-                "InteractionEvent", lambda *a: self.compare_view and self.compare_view.plotter.render())
-            self._refresh_compare()
-        elif not on and self.compare_view is not None:
-            self.compare_view.close()
-            self.compare_view.setParent(None)
-            self.compare_view = None
-
-    def _refresh_compare(self) -> None:
-        actors = self.document.project.actors
-        target = actors.get(self.compare_target) if self.compare_target != self.document.current else None
-        if target is None:
-            others = [a for n, a in actors.items() if n != self.document.current]
-            target = others[0] if others else self.document.actor
-        self.compare_view.show_actor(target, reset_camera=False)
-
-    def compare_with(self, name: str) -> None:
-        """Show actor ``name`` in the comparison view (turning it on)."""
-        self.compare_target = name
-        if not self.compare_action.isChecked():
-            self.compare_action.setChecked(True)
-        elif self.compare_view is not None:
-            self._refresh_compare()
-
-    def _refresh_compare_menu(self) -> None:
-        self.compare_menu.clear()
-        for name in self.document.project.actors:
-            action = self.compare_menu.addAction(name)
-            action.setCheckable(True)
-            action.setChecked(name == self.compare_target)
-            self.compare_group.addAction(action)
-            action.triggered.connect(lambda checked=False, n=name: self.compare_with(n))
+        background = dialogs.preferences(self)
+        if background is not None:
+            bottom, top = dialogs.BACKGROUNDS[background]
+            self.viewport.plotter.set_background(bottom, top=top)
+            settings().setValue("background", background)
 
     # settings ------------------------------------------------------------------------------------
     def _restore_settings(self) -> None:
@@ -666,34 +514,11 @@ class QtMainWindow(QtWidgets.QMainWindow):
         state = s.value("windowState")
         if state is not None:
             self.restoreState(state)
-        self._refresh_recent_menu()
 
     def _save_settings(self) -> None:
         s = settings()
         s.setValue("geometry", self.saveGeometry())
         s.setValue("windowState", self.saveState())
-
-    def recent_files(self) -> list[str]:
-        value = settings().value("recent", [])
-        return [value] if isinstance(value, str) else list(value or [])
-
-    def _add_recent(self, path) -> None:
-        path = str(Path(path).resolve())
-        recent = [path] + [p for p in self.recent_files() if p != path]
-        settings().setValue("recent", recent[:MAX_RECENT])
-        self._refresh_recent_menu()
-
-    def _refresh_recent_menu(self) -> None:
-        self.recent_menu.clear()
-        for path in self.recent_files():
-            action = self.recent_menu.addAction(Path(path).name)
-            action.setToolTip(path)
-            action.triggered.connect(lambda checked=False, p=path: self.maybe_save() and self.open_file(p))
-        self.recent_menu.setEnabled(bool(self.recent_files()))
-
-    def _last_folder(self) -> Path:
-        recent = self.recent_files()
-        return Path(recent[0]).parent if recent else Path.cwd()
 
     def closeEvent(self, event) -> None:
         if not self.maybe_save():
@@ -704,7 +529,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.expressions_panel.shutdown()
         for job in list(self._jobs):
             job.wait()
-        if self.compare_view is not None:
-            self.compare_view.close()
+        self.compare.close()
         self.viewport.close()
         event.accept()

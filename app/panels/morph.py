@@ -171,16 +171,16 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.slider.valueChanged.connect(self._on_slider)
         self.percent.valueChanged.connect(self.slider.setValue)
         self.strip_check.toggled.connect(self._update_strip)
-        self.grid_check.toggled.connect(self._update_view)
-        self.lines_check.toggled.connect(self._update_view)
-        self.band_check.toggled.connect(self._update_view)
+        self.grid_check.toggled.connect(self.update_view)
+        self.lines_check.toggled.connect(self.update_view)
+        self.band_check.toggled.connect(self.update_view)
         self.band_actor.currentIndexChanged.connect(lambda i: self._load_band_spins())
         self.a_combo.currentTextChanged.connect(lambda name: self._load_band_spins())
         self.b_combo.currentTextChanged.connect(lambda name: self._load_band_spins())
         self.band_reset.clicked.connect(self._reset_bands)
         for k, spin in enumerate(self.band_spins):
             spin.valueChanged.connect(lambda value, k=k: self._on_band_spin(k, value))
-        self.error_check.toggled.connect(self._update_view)
+        self.error_check.toggled.connect(self.update_view)
         self.add_button.clicked.connect(self.add_inbetween)
         self.compose_button.clicked.connect(self.compose)
         document.actors_changed.connect(self.refresh)
@@ -270,7 +270,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.parts.setCellWidget(row, 2, source)
         self._set_ready(True)
         self.prepared.emit()
-        self._update_view()
+        self.update_view()
         self._update_strip()
 
     def _failed(self, message: str) -> None:
@@ -284,7 +284,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         with signals_blocked(self.percent):
             self.percent.setValue(value)
         self.warning.setText("caricature: beyond the two actors" if not 0 <= value <= 100 else "")
-        self._update_view()
+        self.update_view()
 
     def inbetween(self) -> fc.Actor:
         return self.morph.at(self.t)
@@ -323,7 +323,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             with signals_blocked(spin):
                 spin.setValue(float(levels[k]) if levels is not None else 0.0)
         if self.band_check.isChecked():
-            self._update_view()
+            self.update_view()
 
     def _reset_bands(self) -> None:
         actor = self.band_target()
@@ -370,7 +370,10 @@ class QtMorphPanel(QtWidgets.QWidget):
             self._grid_views_of = self.morph
         return self._grid_views_cache
 
-    def _update_view(self) -> None:
+    def update_view(self) -> None:
+        """Ask the viewport for what the check boxes choose: the band borders, the grid lines, the
+        grid comparison or the inbetween at the slider (the main window calls it when the morph
+        workspace is shown again)."""
         if self.band_check.isChecked():
             actor = self.band_target()
             if actor is not None:

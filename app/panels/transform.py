@@ -109,7 +109,7 @@ class QtTransformPanel(QtWidgets.QWidget):
             row.addWidget(spin)
         self.show_plane = QtWidgets.QCheckBox("Show the plane")
         self.show_plane.setChecked(True)
-        self.show_plane.toggled.connect(self._update_plane_widget)
+        self.show_plane.toggled.connect(self.update_plane_widget)
         page.layout().insertLayout(1, row)
         page.layout().insertWidget(2, self.show_plane)
         return page
@@ -189,22 +189,22 @@ class QtTransformPanel(QtWidgets.QWidget):
         else:
             centre = actor.points.mean(axis=0)
         self.anchors["origin"].setText(",".join(f"{c:.2f}" for c in centre))
-        self._update_plane_widget()
+        self.update_plane_widget()
 
     def _on_kind_changed(self) -> None:
         self.pages.setCurrentIndex(self.kind.currentIndex())
         self.document.end_session()
         self.document.cancel_preview()
-        self._update_plane_widget()
+        self.update_plane_widget()
 
     def _on_anchor_edited(self) -> None:
         self.document.end_session()
-        self._update_plane_widget()
+        self.update_plane_widget()
         self._emit_markers()
 
     def _on_normal_edited(self) -> None:
         self.document.end_session()
-        self._update_plane_widget()
+        self.update_plane_widget()
 
     def _request_anchor(self, field) -> None:
         for other in self.anchors.values():
@@ -229,7 +229,9 @@ class QtTransformPanel(QtWidgets.QWidget):
                 spin.setValue(float(c))
         self.document.end_session()
 
-    def _update_plane_widget(self) -> None:
+    def update_plane_widget(self) -> None:
+        """Show the plane widget while "scale to plane" is chosen and the panel is visible, hide it
+        otherwise (the main window calls it when the Transform dock is shown or hidden)."""
         if self.transform == "scale_to_plane" and self.show_plane.isChecked() and self.document.actor is not None \
                 and self.isVisible():
             try:

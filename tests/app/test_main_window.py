@@ -264,7 +264,7 @@ def test_save_and_reopen_project(window, tmp_path, qtbot):
     assert window.document.path is None
     window.open_file(path, wait=True)
     assert window.document.project == edited
-    assert window.recent_files()[0] == str(path.resolve())
+    assert window.recent.paths()[0] == str(path.resolve())
 
 
 def test_corrupted_file_shows_an_error_and_keeps_the_project(window, tmp_path, qtbot):
@@ -313,15 +313,15 @@ def test_view_options(window):
     assert window.viewport._mesh_actor.prop.show_edges
     window.landmarks_action.setChecked(True)
     assert "landmarks" in window.viewport._overlay_names
-    window.compare_action.setChecked(True)
-    assert window.compare_view is not None and window.compare_view.actor.name == "bruno"
-    window.compare_action.setChecked(False)
-    assert window.compare_view is None
-    names = [a.text() for a in window.compare_menu.actions()]
+    window.compare.action.setChecked(True)
+    assert window.compare.view is not None and window.compare.view.actor.name == "bruno"
+    window.compare.action.setChecked(False)
+    assert window.compare.view is None
+    names = [a.text() for a in window.compare.menu.actions()]
     assert names == ["ada", "bruno"]
-    window.compare_menu.actions()[1].trigger()
-    assert window.compare_action.isChecked() and window.compare_view.actor.name == "bruno"
-    window.compare_action.setChecked(False)
+    window.compare.menu.actions()[1].trigger()
+    assert window.compare.action.isChecked() and window.compare.view.actor.name == "bruno"
+    window.compare.action.setChecked(False)
 
 
 def test_scaling_plane_widget_and_fields_stay_in_sync(window):

@@ -9,6 +9,7 @@ from PySide6 import QtCore
 from test_screenshots import assert_not_blank, image_array
 
 import facecore as fc
+from app.demo import show_demo
 
 
 @pytest.fixture
@@ -56,8 +57,8 @@ def test_add_inbetween_compose_and_undo(morphing):
 def test_strip_grid_comparison_and_error_map(morphing, tmp_path):
     panel = morphing.morph_panel
     panel.strip_check.setChecked(True)
-    assert morphing.strip_view.isVisible() and morphing.strip_image is not None
-    assert morphing.strip_image.width() == 8 * morphing.strip_image.height() * 200 // 240
+    assert morphing.strip_view.isVisible() and morphing.strip_view.image is not None
+    assert morphing.strip_view.image.width() == 8 * morphing.strip_view.image.height() * 200 // 240
     panel.error_check.setChecked(True)
     highlight = morphing.viewport._highlight
     assert highlight is not None and highlight.weights.max() == pytest.approx(1.0)
@@ -68,7 +69,7 @@ def test_strip_grid_comparison_and_error_map(morphing, tmp_path):
     assert morphing.save_window_screenshot(path)
     assert_not_blank(path)
     strip = tmp_path / "strip.png"
-    morphing.strip_image.save(str(strip))
+    morphing.strip_view.image.save(str(strip))
     pixels = image_array(strip)
     w = pixels.shape[1] // 8
     first, last = pixels[:, :w].astype(int), pixels[:, -w:].astype(int)
@@ -122,10 +123,10 @@ def test_timeline_keys_add_move_delete_and_undo(animating):
     expressions = animating.expressions_panel
     expressions.list.setCurrentItem(expressions.list.findItems("smile", QtCore.Qt.MatchExactly)[0])
     timeline.set_time(0.4)
-    script_panel.add_key_at("emotion", timeline.time)
+    script_panel.keys.add_key_at("emotion", timeline.time)
     timeline.set_time(1.2)
     expressions.list.setCurrentItem(expressions.list.findItems("surprise", QtCore.Qt.MatchExactly)[0])
-    script_panel.add_key_at("emotion", timeline.time)
+    script_panel.keys.add_key_at("emotion", timeline.time)
     script = document.script()
     assert [(k.time, k.value) for k in script.tracks["emotion"]] == [(0.4, "smile"), (1.2, "surprise")]
     # drag the first key 0.2 s later with the mouse
@@ -139,9 +140,9 @@ def test_timeline_keys_add_move_delete_and_undo(animating):
                        QtCore.QPoint(int(x0 + 0.2 * timeline.pixels_per_second), y))
     assert [k.time for k in document.script().tracks["emotion"]] == [pytest.approx(0.6), 1.2]
     # interpolation of the selected key
-    script_panel.interp.setCurrentText("kb")
-    script_panel.tension.setValue(0.5)
-    script_panel.apply_key_properties()
+    script_panel.keys.interp.setCurrentText("kb")
+    script_panel.keys.tension.setValue(0.5)
+    script_panel.keys.apply_key_properties()
     first = document.script().tracks["emotion"][0]
     assert first.interpolation == "kb" and first.tension == 0.5
     # copy / paste at the playhead, delete
@@ -179,23 +180,40 @@ def test_scrub_matches_render_frame_and_text_edit(animating):
 def test_say_makes_speech_keys(animating):
     panel = animating.script_panel
     panel.timeline.set_time(0.5)
-    panel.say_edit.setText("kid")
-    panel.say()
+    panel.speech.say_edit.setText("kid")
+    panel.speech.say()
     keys = animating.document.script().tracks["speech"]
     assert [k.label for k in keys if k.label] == ["K", "IH", "D"] and keys[0].time == 0.5
-    panel.say_edit.setText("blorptang")
-    panel.say()
+    panel.speech.say_edit.setText("blorptang")
+    panel.speech.say()
     assert "cannot pronounce" in animating.last_error
 
 
 def test_playback_drops_frames_and_reports_its_rate(animating, qtbot):
+    """Frames that take 0.1 s to show at 50 fps: the script time keeps to the wall clock, so the
+    clock skips the frames it had no time for (times still on whole frames) and reports the rate
+    it really reached, not the script's."""
+    import re
+    import time
+
     panel = animating.script_panel
-    animating.document.set_script(fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(0.8, "smile")]}))
+    qtbot.waitUntil(lambda: not animating.expressions_panel._timer.isActive(), timeout=60000)  # thumbnails done
+    animating.document.set_script(fc.Script({"emotion": [fc.Key(0, "rest"), fc.Key(2.0, "smile")]}))
     panel.fps_spin.setValue(50)
+    shown, messages = [], []
+    panel.clock.ticked.connect(shown.append)
+    panel.status.connect(messages.append)
+    panel.frame_ready.connect(lambda actor, points: time.sleep(0.1))   # a slow frame
     panel.play()
-    qtbot.waitUntil(lambda: not panel._playing, timeout=10000)
-    assert panel.timeline.time == pytest.approx(0.8)
-    assert "fps" in animating.statusBar().currentMessage() or panel._frames
+    qtbot.waitUntil(lambda: not panel.playing, timeout=20000)
+    assert panel.timeline.time == pytest.approx(2.0)
+    assert shown, "no frame was shown while playing"
+    frames = np.asarray(shown) * 50
+    np.testing.assert_allclose(frames, np.round(frames), atol=1e-9)         # on whole frames
+    assert np.all(np.diff(shown) >= 0.1 - 1 / 50 - 1e-9)                   # each slow frame skips the next ones
+    assert len(shown) <= 2.0 / 0.1 + 1 < 2.0 * 50                           # far fewer than the script's 100
+    rates = [int(m) for text in messages for m in re.findall(r"playing at (\d+) fps \(script 50 fps\)", text)]
+    assert rates and max(rates) <= 11
 
 
 def test_inbetween_actor_plays_with_keyed_l(animating):
@@ -204,7 +222,7 @@ def test_inbetween_actor_plays_with_keyed_l(animating):
                                    "actor": [fc.Key(0, {"l": 0.0}), fc.Key(2, {"l": 1.0})]},
                                   modes={"actor": "override"}))
     panel.partner_combo.setCurrentText("bruno")
-    panel._on_partner("bruno", wait=True)
+    panel.choose_partner("bruno", wait=True)
     assert panel.blend is not None
     panel.timeline.set_time(1.0)
     expected = fc.render_frame(document.actor, document.script(), 1.0, partner=panel.blend)
@@ -224,7 +242,7 @@ def test_export_a_short_video(animating, tmp_path):
 
 
 def test_animate_screenshot_shows_keys_and_curves(window, tmp_path):
-    window.show_demo("animate")
+    show_demo(window, "animate")
     path = tmp_path / "animate.png"
     assert window.save_window_screenshot(path)
     assert_not_blank(path)

@@ -1,0 +1,183 @@
+"""The app's dialogs: file choosers, preferences, the export options, progress while rendering,
+messages. Each is a function that shows the dialog and returns what the user chose (None or
+False when cancelled), so the windows and panels only decide what to do with it."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from PySide6 import QtCore, QtWidgets
+
+import facecore as fc
+
+MESH_FILTER = "Meshes (*.obj *.ply *.stl *.off *.glb *.gltf)"
+PROJECT_FILTER = "Human Factory projects (*.hfp)"
+KEYS = """<table>
+<tr><td><b>Left drag</b></td><td>rotate</td></tr>
+<tr><td><b>Middle drag</b> / <b>Shift + left drag</b></td><td>pan</td></tr>
+<tr><td><b>Wheel</b> / <b>right drag</b></td><td>zoom</td></tr>
+<tr><td><b>Click</b> (Vertices tool)</td><td>pick a vertex; Shift adds, Ctrl removes</td></tr>
+<tr><td><b>Ctrl+Z</b> / <b>Ctrl+Shift+Z</b></td><td>undo / redo</td></tr>
+<tr><td><b>Ctrl+O</b>, <b>Ctrl+S</b>, <b>Ctrl+Shift+S</b></td><td>open, save, save as</td></tr>
+<tr><td><b>1</b>, <b>3</b>, <b>7</b></td><td>front, three-quarter, profile view</td></tr>
+<tr><td><b>Home</b></td><td>reset the camera</td></tr>
+<tr><td><b>W</b></td><td>wireframe</td></tr>
+<tr><td><b>Esc</b></td><td>clear the selection</td></tr>
+<tr><td><b>F1</b>, <b>F2</b>, <b>F3</b></td><td>sculpt, morph, animate workspace</td></tr>
+<tr><td colspan=2><i>Timeline (click it first)</i></td></tr>
+<tr><td><b>Space</b></td><td>play / pause</td></tr>
+<tr><td><b>Left</b> / <b>Right</b></td><td>one frame back / on</td></tr>
+<tr><td><b>Double-click</b> a track</td><td>add a key there</td></tr>
+<tr><td><b>Delete</b>, <b>Ctrl+C</b>, <b>Ctrl+V</b></td><td>delete, copy, paste keys (at the playhead)</td></tr>
+<tr><td><b>Ctrl+wheel</b>, <b>+</b> / <b>-</b></td><td>zoom the time axis</td></tr>
+</table>"""
+BACKGROUNDS = {"dark": ("#30343b", "#596273"), "light": ("#e8e8e8", "white")}   # (bottom, top) of the gradient
+
+
+# files ------------------------------------------------------------------------------------------
+def _chosen(path: str) -> Path | None:
+    return Path(path) if path else None
+
+
+def open_path(parent, folder: Path) -> Path | None:
+    """A project or a mesh to open."""
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(parent, "Open", str(folder),
+                                                    f"{PROJECT_FILTER};;{MESH_FILTER};;All files (*)")
+    return _chosen(path)
+
+
+def import_path(parent, folder: Path) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(parent, "Import mesh", str(folder), f"{MESH_FILTER};;All files (*)")
+    return _chosen(path)
+
+
+def save_project_path(parent, folder: Path) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Save project", str(folder / "faces.hfp"), PROJECT_FILTER)
+    return _chosen(path)
+
+
+def export_mesh_path(parent, folder: Path, name: str) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export mesh", str(folder / f"{name}.ply"),
+                                                    "PLY (*.ply);;OBJ (*.obj);;glTF binary (*.glb)")
+    return _chosen(path)
+
+
+def screenshot_path(parent, folder: Path) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Screenshot of the viewport", str(folder / "face.png"),
+                                                    "PNG (*.png)")
+    return _chosen(path)
+
+
+def gltf_path(parent, name: str) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export glTF", f"{name}.glb", "glTF binary (*.glb)")
+    return _chosen(path)
+
+
+# questions and messages -------------------------------------------------------------------------
+def ask_save_changes(parent):
+    """Save, Discard or Cancel (a QMessageBox.StandardButton)."""
+    return QtWidgets.QMessageBox.question(
+        parent, "Unsaved changes", "The project has unsaved changes. Save them?",
+        QtWidgets.QMessageBox.Save | QtWidgets.QMessageBox.Discard | QtWidgets.QMessageBox.Cancel,
+        QtWidgets.QMessageBox.Save)
+
+
+def error_box(parent, title: str, message: str) -> QtWidgets.QMessageBox:
+    """A message box that does not block (window-modal): a bad file never ends the session."""
+    box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Warning, title, message, QtWidgets.QMessageBox.Ok, parent)
+    box.setObjectName("errorBox")
+    box.setAttribute(QtCore.Qt.WA_DeleteOnClose)
+    box.open()
+    return box
+
+
+def about(parent) -> None:
+    QtWidgets.QMessageBox.about(parent, "About Human Factory",
+                                f"<h3>Human Factory {fc.__version__}</h3><p>Design, transform and animate "
+                                "3D human faces, after Magnenat-Thalmann, Minh, de Angelis and Thalmann.</p>")
+
+
+def keyboard_reference(parent) -> None:
+    QtWidgets.QMessageBox.information(parent, "Keyboard reference", KEYS)
+
+
+def preferences(parent) -> str | None:
+    """The viewport background chosen ("dark" or "light"), or None when cancelled."""
+    dialog = QtWidgets.QDialog(parent)
+    dialog.setWindowTitle("Preferences")
+    form = QtWidgets.QFormLayout(dialog)
+    background = QtWidgets.QComboBox()
+    background.addItems(["Dark", "Light"])
+    form.addRow("Viewport background:", background)
+    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+    form.addRow(buttons)
+    buttons.accepted.connect(dialog.accept)
+    buttons.rejected.connect(dialog.reject)
+    if dialog.exec() != QtWidgets.QDialog.Accepted:
+        return None
+    return "dark" if background.currentIndex() == 0 else "light"
+
+
+# video export -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class VideoOptions:
+    """What the export dialog asks: the frame size (pixels), the camera views, the time range (s)."""
+
+    size: tuple[int, int]
+    views: tuple[str, ...]
+    start: float
+    end: float
+    path: Path
+
+
+def video_options(parent, duration: float) -> VideoOptions | None:
+    """Ask for the size, views and range of a script ``duration`` s long, then the file."""
+    dialog = QtWidgets.QDialog(parent)
+    dialog.setWindowTitle("Export video")
+    form = QtWidgets.QFormLayout(dialog)
+    width, height = QtWidgets.QSpinBox(), QtWidgets.QSpinBox()
+    for spin, value in ((width, 480), (height, 560)):
+        spin.setRange(16, 4096)
+        spin.setValue(value)
+    views = QtWidgets.QLineEdit("front,three-quarter")
+    start, end = QtWidgets.QDoubleSpinBox(), QtWidgets.QDoubleSpinBox()
+    for spin, value in ((start, 0.0), (end, duration)):
+        spin.setRange(0.0, max(duration, 0.0))
+        spin.setValue(value)
+    form.addRow("Width:", width)
+    form.addRow("Height:", height)
+    form.addRow("Views:", views)
+    form.addRow("From (s):", start)
+    form.addRow("To (s):", end)
+    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+    form.addRow(buttons)
+    buttons.accepted.connect(dialog.accept)
+    buttons.rejected.connect(dialog.reject)
+    if dialog.exec() != QtWidgets.QDialog.Accepted:
+        return None
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export video", "script.mp4",
+                                                    "MP4 (*.mp4);;GIF (*.gif);;PNG sequence (*.png)")
+    if not path:
+        return None
+    return VideoOptions((width.value(), height.value()), tuple(v.strip() for v in views.text().split(",") if v.strip()),
+                        start.value(), end.value(), Path(path))
+
+
+def render_video(parent, actor: fc.Actor, script: fc.Script, path, *, fps: int, size=(480, 560), views=("front",),
+                 start=0.0, end=None, partner=None) -> Path:
+    """``fc.render`` under a cancellable progress dialog; the event loop keeps running between
+    frames. Returns the file written; raises FaceError (cancelled, bad options)."""
+    progress = QtWidgets.QProgressDialog("Rendering…", "Cancel", 0, 100, parent)
+    progress.setWindowModality(QtCore.Qt.WindowModal)
+    progress.setMinimumDuration(200)
+
+    def report(done, total):
+        progress.setMaximum(total)
+        progress.setValue(done)
+        QtWidgets.QApplication.processEvents()
+
+    try:
+        return fc.render(actor, script, path, fps=fps, size=size, views=list(views), start=start, end=end,
+                         partner=partner, progress=report, cancel=progress.wasCanceled)
+    finally:
+        progress.close()

@@ -1,0 +1,40 @@
+"""The speech bar: a typed sentence becomes the script's speech track from the playhead."""
+from __future__ import annotations
+
+from PySide6 import QtCore, QtWidgets
+
+import facecore as fc
+
+
+class QtSpeechBar(QtWidgets.QWidget):
+    """A line edit and a Say button; the sentence's visemes replace the 'speech' track."""
+
+    error = QtCore.Signal(str)
+
+    def __init__(self, document, script, timeline, parent=None):
+        super().__init__(parent)
+        self.document = document
+        self.script = script              # () -> the fc.Script being edited
+        self.timeline = timeline
+        self.say_edit = QtWidgets.QLineEdit()
+        self.say_edit.setObjectName("sayEdit")
+        self.say_edit.setPlaceholderText("type a sentence: it becomes the speech track from the playhead")
+        self.say_button = QtWidgets.QPushButton("Say")
+        layout = QtWidgets.QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(QtWidgets.QLabel("Say:"))
+        layout.addWidget(self.say_edit, 1)
+        layout.addWidget(self.say_button)
+        self.say_button.clicked.connect(self.say)
+        self.say_edit.returnPressed.connect(self.say)
+
+    def say(self) -> None:
+        text = self.say_edit.text().strip()
+        if not text:
+            return
+        try:
+            keys = fc.speech_track(text, start=self.timeline.time)
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+            return
+        self.document.set_script(self.script().with_track("speech", keys), f"Say {text!r}")
