@@ -4,11 +4,11 @@ import sys
 
 import numpy as np
 
-from . import bench_animation, bench_app, bench_dense, bench_foundation, bench_morph
+from . import bench_animation, bench_app, bench_dense, bench_face, bench_foundation, bench_morph
 
 SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "dense": bench_dense.run,
           "animation": bench_animation.run,
-          "app": bench_app.run}
+          "app": bench_app.run, "face": bench_face.run}
 
 
 def main(argv=None) -> int:

@@ -30,6 +30,7 @@ from .animation import (
 from .animation.export import export_gltf, export_point_cache
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
+from .face import FaceLandmarks, Similarity, crop_head, detect_landmarks, head_region, normalize_face
 from .files.meshes import load_actor, save_actor
 from .files.project import SUFFIX as PROJECT_SUFFIX
 from .files.project import Project, load_project, save_project
@@ -93,7 +94,8 @@ __all__ = [
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_track",
     "validate_rig",
     "BANDS", "Correspondence", "GridMorph", "PROJECT_SUFFIX", "band_levels", "compose_grid", "correspond",
-    "Actor", "Conformation", "FaceError", "Grid", "Morph", "Operation", "Plane", "Profile", "Project", "Region",
+    "Actor", "Conformation", "FaceError", "FaceLandmarks", "Similarity", "crop_head", "detect_landmarks",
+    "head_region", "normalize_face", "Grid", "Morph", "Operation", "Plane", "Profile", "Project", "Region",
     "TRANSFORMS", "compose", "correspondence", "estimate_landmarks", "face_bands", "generate_grid", "grid_error",
     "inbetween", "parallel_planes", "profiles", "radial_planes",
     "adapt_operation", "apply_operation", "apply_recipe", "apply_transform", "builtin_actor", "builtin_actors",

@@ -186,6 +186,34 @@ class Actor:
         fields.update(changes)
         return Actor(**fields)
 
+    def subset(self, region) -> tuple["Actor", np.ndarray]:
+        """The part of the mesh a region holds, as an actor of its own, and where it came from.
+
+        Returns (actor, vertices): vertices (K,) int, the original number of each new vertex
+        (new vertex i is old vertex ``vertices[i]``). Kept: the triangles with all three corners
+        in the region, colours, the landmarks on kept vertices, every region restricted to them
+        (their recorded selections are dropped: vertex numbers changed), shape targets, basic
+        parameters and expressions. The history starts afresh from the cropped points.
+        """
+        if not isinstance(region, Region) or region.n_vertices != self.n_vertices:
+            raise FaceError(f"region must be a Region over this mesh's {self.n_vertices} vertices")
+        if len(region) == 0:
+            raise FaceError("the region is empty: a subset needs at least one vertex")
+        vertices = region.indices
+        new_index = np.full(self.n_vertices, -1, dtype=np.int64)
+        new_index[vertices] = np.arange(len(vertices))
+        mapped = new_index[self.faces]
+        faces = mapped[(mapped >= 0).all(axis=1)]
+        marks = {name: int(new_index[i]) for name, i in self.landmarks.items() if new_index[i] >= 0}
+        regions = {}
+        for name, r in self.regions.items():
+            inside = new_index[r.indices] >= 0
+            regions[name] = Region(new_index[r.indices[inside]], len(vertices), r.weights[inside])
+        targets = {name: delta[vertices] for name, delta in self.targets.items()}
+        actor = Actor(self.points[vertices], faces, self.colors[vertices], marks, regions, self.name,
+                      basic_parameters=self.basic_parameters, targets=targets, expressions=self.expressions)
+        return actor, vertices.copy()
+
     def evolve(self, **changes) -> "Actor":
         """A new actor with some fields changed, trusting the given arrays to be validated and
         read-only already (``frozen``): the fast path for model functions whose results are known

@@ -1,7 +1,7 @@
 """The ``facecore`` command line: info, select, transform, generate, grid, morph, compose, rig,
-animate, say, export-gltf.
+animate, say, export-gltf, landmarks, normalize.
 
-A FILE is a mesh (OBJ, PLY, STL, OFF, GLB, GLTF), a project (.hfp) or ``builtin:NAME``.
+A FILE is a mesh (OBJ, PLY, STL, OFF, GLB, GLTF, VTK, VTP), a project (.hfp) or ``builtin:NAME``.
 Bad input prints one line ``facecore: error: ...`` and exits with status 2.
 """
 from __future__ import annotations
@@ -352,6 +352,61 @@ def cmd_export_gltf(args) -> int:
     return 0
 
 
+def cmd_landmarks(args) -> int:
+    import json
+
+    from .face import detect_landmarks
+    from .face.mediapipe import GROUPS
+    from .face.picture import save_landmark_picture
+
+    _, actor = open_source(args.file, args.actor)
+    found = detect_landmarks(actor, args.view)
+    marks = found.rig_landmarks(actor)
+    print(f"face found looking {found.view}: presence {found.presence:.3f}, {int(found.on_face.sum())} of 468 "
+          f"points on the face, interocular {found.interocular():.4g} (file units)")
+    for name in ("right_eye_outer", "left_eye_outer", "nose_tip", "mouth_right", "mouth_left", "chin"):
+        x, y, z = actor.points[marks[name]]
+        print(f"  {name:16s} vertex {marks[name]:6d}  ({x:.4g}, {y:.4g}, {z:.4g})")
+    if args.json:
+        from .files.atomic import atomic_write
+
+        record = {
+            "view": found.view, "presence": found.presence, "interocular": found.interocular(),
+            "points": found.points.tolist(), "triangles": found.triangles.tolist(),
+            "barycentric": found.barycentric.tolist(), "vertices": found.vertices.tolist(),
+            "confidence": found.confidence.tolist(), "on_face": found.on_face.tolist(), "iris": found.iris.tolist(),
+            "multipie_68": found.multipie_68().tolist(), "landmarks": marks,
+            "groups": {name: index.tolist() for name, index in GROUPS.items()},
+        }
+        atomic_write(Path(args.json), json.dumps(record, indent=1).encode())
+        print(f"wrote {args.json}")
+    if args.picture:
+        save_landmark_picture(actor, found, args.picture, args.size)
+        print(f"wrote {args.picture}")
+    return 0
+
+
+def cmd_normalize(args) -> int:
+    from .face import crop_head, normalize_face
+
+    project, actor = open_source(args.file, args.actor)
+    source = actor
+    if args.head:
+        actor, vertices = crop_head(actor)
+        print(f"head and neck: {actor.n_vertices} of {source.n_vertices} vertices")
+    new, similarity = normalize_face(actor, unit=args.unit)
+    print(similarity.describe())
+    lo, hi = new.bounds()
+    print(f"bounds (mm): {np.round(lo, 1).tolist()} to {np.round(hi, 1).tolist()}")
+    if args.head:
+        project = Project([new])
+    else:
+        project = _replace_actor(project, source, new)
+    _write(project, new, args.output)
+    print(f"wrote {args.output}")
+    return 0
+
+
 def cmd_build_builtins(args) -> int:
     for path in build_builtins(args.folder):
         print(path)
@@ -377,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     transform = sub.add_parser("transform", help="apply one local transformation to a region of FILE")
     transform.add_argument("file")
-    transform.add_argument("transform", choices=list(PARAMETERS))
+    transform.add_argument("transform", choices=[t for t in PARAMETERS if t != "similarity"])
     transform.add_argument("--actor", help="which actor of a project (default: the first)")
     add_selection_flags(transform)
     params = transform.add_argument_group("parameters (anchors: vertex number, landmark name or x,y,z)")
@@ -474,6 +529,25 @@ def build_parser() -> argparse.ArgumentParser:
     gltf.add_argument("--point-cache", help="also write the script's exact frames: out.pc2 or a folder for OBJs")
     gltf.add_argument("-o", "--output", required=True, help="out.glb")
     gltf.set_defaults(run=cmd_export_gltf)
+
+    marks = sub.add_parser("landmarks", help="detect the 468 MediaPipe face landmarks on FILE")
+    marks.add_argument("file")
+    marks.add_argument("--actor", help="which actor of a project")
+    marks.add_argument("--view", choices=["+Z", "-Z", "+X", "-X", "+Y", "-Y"],
+                       help="look for the face in this axis view only (default: +Z, then all six)")
+    marks.add_argument("--json", metavar="OUT", help="write every point, its triangle and the groups as JSON")
+    marks.add_argument("--picture", metavar="OUT.png", help="draw the points on a render of the face")
+    marks.add_argument("--size", type=int, default=768, help="--picture: its side in pixels")
+    marks.set_defaults(run=cmd_landmarks)
+
+    normalize = sub.add_parser("normalize", help="bring the face of FILE into the project frame, in mm")
+    normalize.add_argument("file")
+    normalize.add_argument("--actor", help="which actor of a project")
+    normalize.add_argument("--unit", choices=["mm", "cm", "dm", "m", "inch"],
+                           help="the file's unit (default: found from the distance between the eyes)")
+    normalize.add_argument("--head", action="store_true", help="keep only the head and neck (a whole body)")
+    normalize.add_argument("-o", "--output", required=True, help="a mesh, or a .hfp that keeps the step in its history")
+    normalize.set_defaults(run=cmd_normalize)
 
     builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp")
     builtins.add_argument("--folder", help="where to write (default: resources/actors)")

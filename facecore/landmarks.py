@@ -1,6 +1,10 @@
-"""Finding a face's main landmarks from its geometry (for imported faces without any).
+"""A face's main landmarks for imported faces without any: detected, else guessed from geometry.
 
-The face must look towards +Z with +Y up. Along the midline (vertices near the nose tip's x)
+``estimate_landmarks`` and ``key_levels`` first detect the face (``facecore.face``: MediaPipe's
+468 landmarks placed on the surface, in any orientation). Only when no face is found do they
+fall back on the geometric estimate below, and log a warning that says so.
+
+The geometric estimate: the face must look towards +Z with +Y up. Along the midline (vertices near the nose tip's x)
 the front-most surface z(y) is read bin by bin: the nose tip is its maximum, the nasion the
 deepest point between it and the brow, the mouth the deepest point between the two lips (the
 most prominent bumps below the nose), the chin the lowest bump; the eye level lies just below
@@ -8,10 +12,14 @@ the nasion. A first heuristic: check the result (``key_levels``) on unusual scan
 """
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from .actor import Actor, derived
 from .errors import FaceError
+
+log = logging.getLogger(__name__)
 
 
 def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120):
@@ -28,13 +36,45 @@ def _front_profile(points: np.ndarray, x0: float, width: float, bins: int = 120)
     return 0.5 * (edges[:-1] + edges[1:]), front
 
 
-def estimate_landmarks(actor: Actor) -> dict[str, int]:
-    """Vertex indices of nose_tip, nasion, mouth (on the midline at the mouth), chin and
-    menton (the lowest front point), found from the geometry of a face looking towards +Z.
-    Cached per actor (actors are immutable): a Morph asks for them several times."""
+def detected_landmarks(actor: Actor) -> dict[str, int] | None:
+    """The detected face's landmarks under facecore's names (``FaceLandmarks.rig_landmarks``:
+    eye corners, lids, mouth corners, lips, nose tip, chin, menton, nasion, jaw, brows,
+    pupils ...), or None, with a logged warning, when no face is found. Cached per actor."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-    return dict(derived(actor, "estimated_landmarks", lambda: _estimate(actor)))
+
+    def compute():
+        from .face.detect import detect_landmarks  # the face package builds on this layer
+
+        try:
+            return detect_landmarks(actor).rig_landmarks(actor)
+        except FaceError as exc:
+            log.warning("%s: %s; using the geometric estimate of the landmarks instead", actor.name or "actor", exc)
+            return None
+
+    marks = derived(actor, "detected_rig_landmarks", compute)
+    return None if marks is None else dict(marks)
+
+
+def estimate_landmarks(actor: Actor) -> dict[str, int]:
+    """Vertex indices of nose_tip, nasion, mouth (on the midline at the mouth), chin and
+    menton (the lowest front point): from the detected face (``detected_landmarks``; the mouth
+    is the vertex nearest the inner lips' mid point), else, with a warning, from the
+    geometry of a face looking towards +Z. Cached per actor (actors are immutable)."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    return dict(derived(actor, "estimated_landmarks", lambda: _detected_or_estimated(actor)))
+
+
+def _detected_or_estimated(actor: Actor) -> dict[str, int]:
+    marks = detected_landmarks(actor)
+    if marks is None:
+        return _estimate(actor)
+    p = actor.points
+    middle = 0.5 * (p[marks["upper_lip"]] + p[marks["lower_lip"]])
+    mouth = int(np.argmin(((p - middle) ** 2).sum(axis=1)))
+    return {"nose_tip": marks["nose_tip"], "nasion": marks["nasion"], "mouth": mouth, "chin": marks["chin"],
+            "menton": marks["menton"]}
 
 
 def _estimate(actor: Actor) -> dict[str, int]:
@@ -101,18 +141,21 @@ def key_levels(actor: Actor) -> dict[str, float]:
     """Heights (y) used by band cuts and morph normalisation: eyes, nose tip, mouth, chin.
 
     From the actor's landmarks when it has them (eye corners, mouth corners, nose_tip, chin),
-    else from ``estimate_landmarks``.
+    else from the detected face (``detected_landmarks``), else from the geometric estimate.
     """
     marks = actor.landmarks
     p = actor.points
-    if all(k in marks for k in ("right_eye_inner", "left_eye_outer", "mouth_left", "nose_tip", "chin")):
+    needed = ("right_eye_inner", "left_eye_outer", "mouth_left", "nose_tip", "chin")
+    if not all(k in marks for k in needed):
+        marks = detected_landmarks(actor) or marks
+    if all(k in marks for k in needed):
         eye = float(np.mean(p[[marks["right_eye_inner"], marks["right_eye_outer"], marks["left_eye_inner"],
                                 marks["left_eye_outer"]], 1]))
         mouth = float(np.mean(p[[marks["mouth_left"], marks["mouth_right"]], 1]))
         nasion = float(p[marks["nasion"], 1]) if "nasion" in marks else eye + 0.1 * (eye - mouth)
         return {"eye": eye, "nasion": nasion, "nose": float(p[marks["nose_tip"], 1]), "mouth": mouth,
                 "chin": float(p[marks["chin"], 1]), "menton": float(p[marks.get("menton", marks["chin"]), 1])}
-    est = estimate_landmarks(actor)
+    est = _estimate(actor)
     nasion, tip = float(p[est["nasion"], 1]), float(p[est["nose_tip"], 1])
     return {"eye": nasion - 0.15 * (nasion - tip), "nasion": nasion, "nose": tip,
             "mouth": float(p[est["mouth"], 1]), "chin": float(p[est["chin"], 1]),

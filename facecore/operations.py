@@ -30,6 +30,7 @@ PARAMETERS: Mapping[str, Mapping[str, str]] = MappingProxyType({
     "scale_to_plane": {"origin": "anchor", "normal": "vector", "factor": "scalar"},
     "variable_translation": {"translation": "vector", "variation": "scalar",
                              "acceleration": "scalar", "center": "anchor"},
+    "similarity": {"rotation": "vector", "scale": "scalar", "translation": "vector"},
 })
 OPTIONAL = {"variable_translation": {"acceleration": 0.0, "center": None}}
 

@@ -444,12 +444,19 @@ _SELECTION_METHODS = {
     "region": lambda actor, s, ops: _region(actor, s["name"]),
     "connected": lambda actor, s, ops: select_connected(actor, s.get("vertex")),
     "band": lambda actor, s, ops: face_bands(actor)[s["band"]],
+    "head": lambda actor, s, ops: _head_region(actor),
     "grow": lambda actor, s, ops: grow_region(actor, ops[0], s["steps"]),
     "shrink": lambda actor, s, ops: shrink_region(actor, ops[0], s["steps"]),
     "mirror": lambda actor, s, ops: mirror_region(actor, ops[0]),
     "complement": lambda actor, s, ops: ~ops[0],
     **{name: (lambda name: lambda actor, s, ops: ops[0].combine(ops[1], name))(name) for name in SET_OPERATIONS},
 }
+
+
+def _head_region(actor) -> Region:
+    from .face.head import head_region  # face detection imports the selection layer
+
+    return head_region(actor)
 
 
 def select_region(actor, name: str) -> Region:

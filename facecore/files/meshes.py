@@ -1,6 +1,7 @@
-"""Reading and writing face meshes: OBJ (own reader), PLY, STL, OFF, GLB/GLTF (trimesh).
+"""Reading and writing face meshes: OBJ (own reader), VTK legacy ``.vtk`` and XML ``.vtp`` (own
+reader, ``vtk_formats``), PLY, STL, OFF, GLB/GLTF (trimesh).
 
-Loading keeps the file's vertex numbering: OBJ through ``obj_ply``, the others through
+Loading keeps the file's vertex numbering: OBJ and VTK through their readers, the others through
 trimesh with ``process=False`` (no merging, no reordering). STL has no shared vertices,
 so its exactly coincident corners are merged into one vertex each.
 """
@@ -14,12 +15,12 @@ import numpy as np
 
 from ..actor import Actor
 from ..errors import FaceError
-from . import obj_ply
+from . import obj_ply, vtk_formats
 from .atomic import atomic_write
 
 log = logging.getLogger(__name__)
 
-READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf", ".vtk", ".vtp")
 WRITE_FORMATS = (".obj", ".ply", ".glb")
 
 
@@ -31,12 +32,25 @@ def _suffix(path: Path, allowed: tuple[str, ...], verb: str) -> str:
     return suffix
 
 
-def load_actor(path, name: str | None = None) -> Actor:
+def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
     """Read a mesh file into an Actor, keeping the file's vertex numbering.
+
+    normalize : also bring the face into the project frame, in millimetres
+        (``fc.normalize_face``: the step is the actor's first history operation, so
+        ``fc.replay(actor, 0)`` gives the file's points back); FaceError when no face is found.
 
     Raises FaceError for a missing or unreadable file, an empty mesh, non-finite
     coordinates or faces that reference missing vertices.
     """
+    actor = _load(path, name)
+    if not normalize:
+        return actor
+    from ..face.frame import normalize_face  # face detection builds on the file layer
+
+    return normalize_face(actor)[0]
+
+
+def _load(path, name: str | None) -> Actor:
     path = Path(path)
     suffix = _suffix(path, READ_FORMATS, "read")
     try:
@@ -46,6 +60,10 @@ def load_actor(path, name: str | None = None) -> Actor:
     try:
         if suffix == ".obj":
             points, colors, faces = obj_ply.read_obj(data)
+        elif suffix == ".vtk":
+            points, colors, faces = vtk_formats.read_legacy_vtk(data)
+        elif suffix == ".vtp":
+            points, colors, faces = vtk_formats.read_vtp(data)
         else:
             points, colors, faces = _read_with_trimesh(data, suffix)
     except FaceError as exc:
