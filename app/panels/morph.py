@@ -228,7 +228,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.prepare_button.setEnabled(False)
         def work():   # the grid error too: it costs most of a second at 100k vertices
             morph = fc.Morph(a, b, **options)
-            return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph._slice_regions[0])
+            return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph.sliced[0])
 
         self.job = run_in_background(work, self._prepared, self._failed)
         if wait:
@@ -258,7 +258,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.status.setText(f"{n} × {m} grid; grid error of A: mean {self.grid_error['face_to_grid_mean']:.2f}, "
                             f"Hausdorff {self.grid_error['hausdorff']:.2f} (mesh units)")
         self.parts.setRowCount(0)
-        for name in morph._regions:
+        for name in morph.parts:
             row = self.parts.rowCount()
             self.parts.insertRow(row)
             item = QtWidgets.QTableWidgetItem(name)

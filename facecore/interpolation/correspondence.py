@@ -3,7 +3,8 @@
 Same mesh: the identity. Otherwise a landmark-guided non-rigid registration, as registration
 tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
 
-1. landmark pairs on both faces (the actors' shared named landmarks, or given);
+1. landmark pairs on both faces (the 468 detected Face Mesh points, or the actors' shared
+   named landmarks, or given);
 2. a similarity on the landmarks (Umeyama), trimmed of outliers;
 3. a coarse warp of the whole of A by a thin-plate spline through the landmark pairs;
 4. a fit of A's skin onto B: closest points on B's skin with normal compatibility and distance
@@ -27,6 +28,9 @@ from scipy.spatial import cKDTree
 
 from ..actor import Actor
 from ..errors import FaceError
+from ..face.detect import detect_landmarks
+from ..face.mediapipe import GROUPS
+from ..face.raster import Camera, rasterize
 from ..topology import actor_adjacency, actor_components, vertex_normals
 from .nearest import SurfaceIndex
 
@@ -36,6 +40,15 @@ log = logging.getLogger(__name__)
 SCHEDULE = ((30.0, 3), (10.0, 3), (3.0, 3), (1.0, 3), (0.3, 4))
 LANDMARK_WEIGHT = 10.0
 NORMAL_COMPATIBILITY = 0.5   # cos 60°: a match whose normals differ more is rejected
+NAMED_RADIUS = 0.08          # detected points this near a named landmark (x interocular) give way to it
+# Openings that may be open on one face and closed on the other: (name, upper and lower contour
+# groups, how far round it, in its widths, the fit leaves A's shape alone)
+OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
+            ("the left eye", "left_upper_lid", "left_lower_lid", 0.75),
+            ("the mouth", "inner_upper_lip", "inner_lower_lip", 0.35))
+CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
+#                reads about half as open as an open eye: the detector guesses the lids)
+RELAX_PASSES, RELAX_RINGS = 4, 3   # folded patches (and 3 rings round them) let go of their matches
 
 
 class Cancelled(FaceError):
@@ -51,9 +64,12 @@ class Correspondence:
     barycentric : (V_A, 3) float, the point's weights of that triangle's corners
     points_on_b : (V_A, 3) the corresponding points on B's surface
     distance : (V_A,) |fitted - points_on_b| in B's unit
-    covered : (V_A,) bool, True where the vertex found its counterpart on B (False where B has no
-        such part: a neck B lacks, the back of a mask's head, A's inner parts)
+    covered : (V_A,) bool, True where the vertex found its counterpart on B: it was fitted onto a
+        trusted match (compatible normals, not past B's border) and ends within two of B's edge
+        lengths of B's surface; False where B has no such part (a neck B lacks, the back of a
+        mask's head, A's inner parts, lids open on A and closed on B)
     identity : True when A and B share one mesh (fitted is B's points, vertex by vertex)
+    landmark_gaps : (K,) how far each landmark pair the fit used ends apart (B's unit), or None
     """
 
     fitted: np.ndarray
@@ -63,6 +79,7 @@ class Correspondence:
     distance: np.ndarray
     covered: np.ndarray
     identity: bool = False
+    landmark_gaps: np.ndarray | None = None
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays a project file keeps (``from_arrays`` reads them back exactly)."""
@@ -103,7 +120,8 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     """The dense correspondence of A onto B (see the module's docstring).
 
     landmarks : optional pair (points_a (K, 3), points_b (K, 3)) of corresponding surface points
-        in each actor's own frame; by default the landmarks both actors name.
+        in each actor's own frame; by default the detected Face Mesh landmarks (see
+        ``_landmark_pairs``), or the landmarks both actors name.
     progress(fraction) is called as the fit advances; ``cancel()`` returning True stops it
     (raises ``Cancelled``); both are checked at least every 0.5 s.
     """
@@ -115,8 +133,11 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
         tri, bary = _vertex_barycentrics(b)
         return Correspondence(fitted, tri, bary, fitted.copy(), np.zeros(a.n_vertices), np.ones(a.n_vertices, bool),
                               identity=True)
-    la, lb = _landmark_pairs(a, b) if landmarks is None else (np.asarray(landmarks[0], float),
-                                                              np.asarray(landmarks[1], float))
+    if landmarks is None:
+        la, lb, untrusted = _landmark_pairs(a, b)
+    else:
+        la, lb = np.asarray(landmarks[0], float), np.asarray(landmarks[1], float)
+        untrusted = np.zeros(a.n_vertices, dtype=bool)
     if la.shape != lb.shape or la.ndim != 2 or la.shape[1] != 3 or len(la) < 4:
         raise FaceError(f"the morph needs at least 4 landmark pairs on both faces, got {len(la)} "
                         f"(detect or place landmarks on {a.name!r} and {b.name!r})")
@@ -126,20 +147,22 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     la_moved = la @ rotation.T * scale + shift
     warped = _thin_plate_warp(start, la_moved[kept], lb[kept])
     step(0.05)
-    skin_a, body = outer_skin(a), _body(a, outer_skin(a))
+    skin_a = outer_skin(a)
+    body = _body(a, skin_a)
     target = _target_surface(b)
     lm_rows = _landmark_rows(a, la[kept])
-    fitted = _fit(a, warped, body, skin_a, target, lm_rows, lb[kept], step)
+    fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
     fitted = _carry_parts(a, start, fitted, body)
     on_b, local, bary, distance = target.index.closest(fitted)
-    covered = skin_a & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local)
+    covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local)
     tri = target.triangle_ids[local]
     inner = ~skin_a   # eyeballs, teeth, sockets: their counterpart is whatever part of B is nearest
     if inner.any():
         on_b[inner], tri[inner], bary[inner], distance[inner] = SurfaceIndex.build(b.points, b.faces).closest(
             fitted[inner])
     step(1.0)
-    return Correspondence(fitted, tri, bary, on_b, distance, covered)
+    gaps = np.linalg.norm(lm_rows @ fitted - lb[kept], axis=1)
+    return Correspondence(fitted, tri, bary, on_b, distance, covered, landmark_gaps=gaps)
 
 
 class _Steps:
@@ -232,16 +255,17 @@ def boundary_vertices(actor: Actor) -> np.ndarray:
 
 
 def _coverage_limit(b: Actor) -> float:
-    """Matches farther than this (5 % of B's head size) are not counted as covered."""
-    return 0.05 * float(np.ptp(b.points, axis=0).max())
+    """Matches farther than this (twice B's median edge) are not counted as covered."""
+    f = b.faces
+    return 2.0 * float(np.median(np.linalg.norm(b.points[f[:, 0]] - b.points[f[:, 1]], axis=1)))
 
 
 def outer_skin(actor: Actor) -> np.ndarray:
     """(V,) bool: the outer surface that carries the face.
 
     The actor's "skin" region (or "face" with "head_and_neck") when it has one; else the
-    vertices of its largest connected piece whose outward normal ray leaves the mesh (so the
-    mouth socket and eye sockets of a head with inner parts are not skin)."""
+    vertices of its largest connected piece that some view from outside sees (so the mouth
+    socket and eye sockets of a head with inner parts are not skin)."""
     regions = actor.regions
     if "skin" in regions:
         return regions["skin"].mask()
@@ -252,25 +276,34 @@ def outer_skin(actor: Actor) -> np.ndarray:
         return mask
     labels = actor_components(actor)
     largest = labels == np.argmax(np.bincount(labels))
-    return largest & ~_occluded_along_normals(actor, largest)
+    return largest & ~_occluded(actor, largest)
 
 
-def _occluded_along_normals(actor: Actor, candidates: np.ndarray) -> np.ndarray:
-    """(V,) True where a ray from the vertex along its normal hits the mesh again within the
-    head's size: the vertex faces into a cavity (a mouth socket, the inside of a part)."""
-    import trimesh  # only imported meshes without a skin region need ray casts (0.3 s to import)
-
+def _occluded(actor: Actor, candidates: np.ndarray, size: int = 256) -> np.ndarray:
+    """(V,) True for candidate vertices that no view sees: from each of 14 directions (the axes
+    and the diagonals) a z-buffer of the mesh is drawn, and a vertex is seen when nothing lies
+    in front of it there (a mouth socket, eye sockets, the inside of a part are never seen)."""
+    points, faces = actor.points, actor.faces
+    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    radius = float(np.linalg.norm(points - centre, axis=1).max()) * 1.02
+    tolerance = 0.01 * radius
+    seen = np.zeros(actor.n_vertices, dtype=bool)
     idx = np.flatnonzero(candidates)
-    if len(idx) == 0:
-        return np.zeros(actor.n_vertices, dtype=bool)
-    normals = vertex_normals(actor.points, actor.faces)
-    size = float(np.ptp(actor.points, axis=0).max())
-    mesh = trimesh.Trimesh(actor.points, actor.faces, process=False)
-    origins = actor.points[idx] + normals[idx] * 1e-3 * size
-    hit = mesh.ray.intersects_any(origins, normals[idx])
-    out = np.zeros(actor.n_vertices, dtype=bool)
-    out[idx[hit]] = True
-    return out
+    axes = np.eye(3)
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) / np.sqrt(3)
+    for towards in np.vstack([axes, -axes, corners]):   # 14 views, not vertices
+        up = np.array([0.0, 1.0, 0.0]) if abs(towards[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
+        right = np.cross(up, towards)
+        right /= np.linalg.norm(right)
+        up = np.cross(towards, right)
+        camera = Camera(np.stack([right, up, towards]), centre, radius, size)
+        raster = rasterize(points, faces, camera, layers=False)
+        uvz = camera.project(points[idx])
+        col = np.clip(uvz[:, 0].astype(np.int64), 0, size - 1)
+        row = np.clip(uvz[:, 1].astype(np.int64), 0, size - 1)
+        front = raster.depth[row, col]
+        seen[idx] |= ~np.isfinite(front) | (uvz[:, 2] >= front - tolerance)
+    return candidates & ~seen
 
 
 def _body(actor: Actor, skin: np.ndarray) -> np.ndarray:
@@ -291,10 +324,47 @@ def _vertex_barycentrics(b: Actor) -> tuple[np.ndarray, np.ndarray]:
     return tri, bary
 
 
-def _landmark_pairs(a: Actor, b: Actor) -> tuple[np.ndarray, np.ndarray]:
+def _landmark_pairs(a: Actor, b: Actor) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Corresponding points on A and B ((K, 3) each) and A's (V,) vertices whose matches the fit
+    must not trust.
+
+    The detected Face Mesh landmarks where both faces have them on the face (468 points in one
+    numbering); where one face has an eye or the mouth closed and the other open (a scan with
+    closed eyes, a mouth at rest against a parted one), its contours are left out and A keeps
+    its own shape around it: open lids or lips stay open, closed ones closed. The landmarks both actors name (the built-ins', or ones a
+    designer placed or corrected) are pairs too, and the detected points near them give way;
+    they are all there is when the detector does not read a face.
+    """
+    untrusted = np.zeros(a.n_vertices, dtype=bool)
     shared = [k for k in a.landmarks if k in b.landmarks]
-    return (a.points[[a.landmarks[k] for k in shared]].reshape(-1, 3),
-            b.points[[b.landmarks[k] for k in shared]].reshape(-1, 3))
+    named = (a.points[[a.landmarks[k] for k in shared]].reshape(-1, 3),
+             b.points[[b.landmarks[k] for k in shared]].reshape(-1, 3), untrusted)
+    try:
+        la, lb = detect_landmarks(a), detect_landmarks(b)
+    except FaceError as exc:
+        log.info("landmarks not detected (%s): using the named landmarks both faces have", exc)
+        return named
+    keep = la.on_face & lb.on_face
+    if len(shared):   # named landmarks (a designer's, or corrected) win over detected ones near them
+        near = cKDTree(named[0]).query(la.points, distance_upper_bound=NAMED_RADIUS * la.interocular())[0]
+        keep &= ~np.isfinite(near)
+    for feature, upper, lower, reach in OPENINGS:
+        upper, lower = GROUPS[upper], GROUPS[lower]
+        open_a, open_b = _opening(la, upper, lower), _opening(lb, upper, lower)
+        if min(open_a, open_b) < CLOSED * max(open_a, open_b):
+            keep[np.r_[upper, lower]] = False
+            centre = la.points[np.r_[upper, lower]].mean(axis=0)
+            width = np.linalg.norm(la.points[upper[0]] - la.points[upper[-1]])
+            untrusted |= np.linalg.norm(a.points - centre, axis=1) < reach * width
+            log.info("%s open on one face, closed on the other: %s's keeps its shape", feature, a.name)
+    return np.vstack([la.points[keep], named[0]]), np.vstack([lb.points[keep], named[1]]), untrusted
+
+
+def _opening(marks, upper: np.ndarray, lower: np.ndarray) -> float:
+    """The gap between an opening's upper and lower contours (lids, inner lips), over its width."""
+    gap = np.linalg.norm(marks.points[upper[1:-1]].mean(axis=0) - marks.points[lower[1:-1]].mean(axis=0))
+    width = np.linalg.norm(marks.points[upper[0]] - marks.points[upper[-1]])
+    return float(gap / max(width, 1e-12))
 
 
 def _landmark_rows(a: Actor, points_a: np.ndarray) -> sparse.csr_matrix:
@@ -314,9 +384,11 @@ def _laplacian(actor: Actor, body: np.ndarray) -> sparse.csr_matrix:
     return (sparse.identity(adj.shape[0], format="csr") - inv @ adj).tocsr()
 
 
-def _fit(a: Actor, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, target: _Target,
+def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, target: _Target,
          landmark_rows: sparse.csr_matrix, landmark_targets: np.ndarray, step: _Steps) -> np.ndarray:
-    """(V, 3) the warped A with its body fitted onto B's skin (the rest as warped)."""
+    """(V, 3) the warped A with its body fitted onto B's skin (the rest as warped), and (V,) bool
+    the vertices that kept a trusted match to the end; ``start`` is A rigidly in B's frame, the
+    orientation no fitted triangle may turn against."""
     idx = np.flatnonzero(body)
     n = len(idx)
     lap = _laplacian(a, body)
@@ -324,7 +396,7 @@ def _fit(a: Actor, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, targe
     rows = landmark_rows[:, idx]
     rtr = (rows.T @ rows).tocsr()
     skin_ids = np.flatnonzero(skin[idx])
-    x0 = warped[idx]
+    x0 = warped[idx]   # the smoothness term keeps the warped shape's Laplacian coordinates
     x = x0.copy()
     size = float(np.ptp(target.index.points, axis=0).max())
     local_faces = np.full(a.n_vertices, -1)
@@ -354,9 +426,34 @@ def _fit(a: Actor, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, targe
             x = conjugate_gradients(system.tocsr(), rhs, x)
             done += 1
             step(0.05 + 0.9 * done / total)
+    # folds come from bad matches in pockets (lid rims over closed eyes, nostrils, ear folds):
+    # let the patches around folded triangles go of their matches and follow their neighbours
+    reference = _triangle_normals(start[idx], faces)
+    ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
+    for _ in range(RELAX_PASSES):
+        folded = (_triangle_normals(x, faces) * reference).sum(axis=1) <= 0
+        if not folded.any():
+            break
+        loose = np.zeros(n)
+        loose[faces[folded].reshape(-1)] = 1.0
+        for _ in range(RELAX_RINGS):
+            loose = ring @ loose
+        ok &= loose == 0
+        w = sparse.diags(ok.astype(np.float64))
+        system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
+        rhs = (stiffness ** 2) * (ltl @ x0) + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+        x = conjugate_gradients(system.tocsr(), rhs, x)
+        step(0.95)
     out = warped.copy()
     out[idx] = x
-    return out
+    matched = np.zeros(a.n_vertices, dtype=bool)
+    matched[idx] = ok
+    return out, matched
+
+
+def _triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F, 3) unnormalised triangle normals (twice the area)."""
+    return np.cross(points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]])
 
 
 def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarray, rtol: float = 1e-5,
@@ -402,7 +499,7 @@ def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray) -> np.n
 def _carry_parts(a: Actor, start: np.ndarray, fitted: np.ndarray, body: np.ndarray) -> np.ndarray:
     """The pieces that are not body (eyeballs, teeth, lashes) follow the body's displacement:
     closed pieces as rigid bodies (a similarity fitted to the followed points), open cards as
-    they are carried."""
+    they are carried unless that would fold them (then rigidly too)."""
     rest = np.flatnonzero(~body)
     if not len(rest):
         return fitted
@@ -419,9 +516,19 @@ def _carry_parts(a: Actor, start: np.ndarray, fitted: np.ndarray, body: np.ndarr
     order = np.argsort(labels, kind="stable")
     starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
     for piece in np.split(order, starts[1:]):  # one pass per separate part (tens), not per vertex
-        if border[piece].mean() > 0.05 or len(piece) < 4:
-            out[rest[piece]] = followed[piece]
+        if border[piece].mean() > 0.05 and not _folds(a, rest[piece], start, followed[piece]):
+            out[rest[piece]] = followed[piece]    # an open card (lashes) bends with the skin it sits on
             continue
         s, r, t = _umeyama(start[rest[piece]], followed[piece])
         out[rest[piece]] = start[rest[piece]] @ r.T * s + t
     return out
+
+
+def _folds(a: Actor, piece: np.ndarray, start: np.ndarray, moved: np.ndarray) -> bool:
+    """Whether moving the vertices ``piece`` (a separate part) to ``moved`` turns a triangle over."""
+    local = np.full(a.n_vertices, -1)
+    local[piece] = np.arange(len(piece))
+    faces = local[a.faces[np.isin(a.faces, piece).all(axis=1)]]
+    if not len(faces):
+        return False
+    return bool(((_triangle_normals(moved, faces) * _triangle_normals(start[piece], faces)).sum(axis=1) <= 0).any())

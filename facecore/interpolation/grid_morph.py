@@ -302,6 +302,16 @@ class GridMorph:
         return padded(self.grid_a), padded(self.grid_b)
 
     @property
+    def sliced(self) -> tuple:
+        """(Region of A, Region of B): what of each face was sliced into its grid."""
+        return tuple(self._slice_regions)
+
+    @property
+    def parts(self) -> dict:
+        """The bands and named regions a composition can give their own t, on the grid's points."""
+        return dict(self._regions)
+
+    @property
     def shape(self) -> tuple[int, int]:
         return self.grid_a.shape
 

@@ -21,9 +21,12 @@ def quality(a: fc.Actor, points: np.ndarray) -> dict:
     e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     la = np.linalg.norm(a.points[e[:, 0]] - a.points[e[:, 1]], axis=1)
     lb = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    # slivers' edges (under a tenth of the median edge, a few in the real scans) are left out of
+    # the stretch: a hundredth of a millimetre on them reads as a huge ratio
+    real = la > 0.1 * np.median(la)
     return {"flipped": float(((na * nb).sum(axis=1) < 0)[live].mean()),
             "new_degenerate": int((live & (area_b <= tiny)).sum()),
-            "stretch": float((lb[la > 0] / la[la > 0]).max())}
+            "stretch": float((lb[real] / la[real]).max())}
 
 
 @pytest.fixture(scope="module")
@@ -124,3 +127,65 @@ def test_grid_method_is_the_designs_pipeline():
     assert isinstance(morph, fc.GridMorph) and morph.shape == (24, 40) or morph.shape[1] == 40
     with pytest.raises(fc.FaceError, match="method"):
         fc.Morph(ada, bruno, method="warp")
+
+
+# -- the real pairs of the dense-morph issue, both faces normalised into millimetres ---------------
+def _real(name: str) -> fc.Actor:
+    if name == "ict":
+        return fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"), normalize=True)
+    if name == "ict_face":   # ICT's face area (vertices 0-9408), for the MediaPipe mask
+        ict = _real("ict")
+        return ict.subset(fc.Region(np.arange(9409), ict.n_vertices))[0]
+    if name == "lee":
+        return fc.load_actor(shared_face("lee-perry-smith-head/LeePerrySmith.glb"), normalize=True)
+    if name == "mediapipe":
+        return fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"), normalize=True)
+    if name == "makehuman_head":
+        body = fc.load_actor(shared_face("makehuman-hm08/base.obj"), normalize=True)
+        return fc.crop_head(body)[0]
+    return fc.builtin_actor(name)
+
+
+_REAL: dict = {}
+
+
+def real_pair(a_name, b_name):
+    if (a_name, b_name) not in _REAL:
+        a, b = _real(a_name), _real(b_name)
+        _REAL[(a_name, b_name)] = (a, b, fc.Morph(a, b))
+    return _REAL[(a_name, b_name)]
+
+
+def _short(reason):
+    return pytest.mark.xfail(strict=True, reason=reason)
+
+
+# Each pair against the issue's bounds. Those still short of them say by how much (measured), so
+# the test turns red the day they are met and the mark can go.
+REAL_PAIRS = [
+    pytest.param(("ict", "lee"), marks=_short("0.052 % of triangles flipped at t = 0.25 (bound 0.05 %), in the "
+                                              "lacrimal and eye-occlusion cards round the lids")),
+    pytest.param(("ict_face", "mediapipe"), marks=_short("0.065 % flipped at t = 0.5: ICT's lid and nostril "
+                                                         "detail folds on MediaPipe's 898 coarse triangles")),
+    pytest.param(("makehuman_head", "ict"), marks=_short("about 2 % flipped at t = 0.75: MakeHuman's eye-socket "
+                                                         "tunnels turn inside out as the lids close to ICT's")),
+    pytest.param(("ada", "ict"), marks=_short("edges up to 5.7 times longer: ada's stylised neck and ears "
+                                              "stretched onto ICT's")),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pair", REAL_PAIRS, ids=["ict-lee", "ict_face-mediapipe", "makehuman_head-ict", "ada-ict"])
+def test_real_pairs_fit_and_stay_clean(pair):
+    a, b, morph = real_pair(*pair)
+    assert morph.at(0) is a
+    c = morph.correspondence
+    covered = c.covered
+    height = float(np.ptp(b.points[:, 1]))
+    assert c.distance[covered].mean() <= 0.5, "mean distance to B (mm)"
+    assert np.percentile(c.distance[covered], 95) <= 2.0, "95th percentile (mm)"
+    iod = fc.detect_landmarks(b).interocular()
+    assert np.median(c.landmark_gaps) <= 0.02 * iod, "the landmark pairs end on each other"
+    for t in (0.25, 0.5, 0.75, 1.0):
+        q = quality(a, morph.points_at(t))
+        assert q["flipped"] <= 0.0005 and q["new_degenerate"] == 0 and q["stretch"] <= 4.0, (t, q, height)
