@@ -59,8 +59,10 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.spacing.setToolTip("normalized: each profile in equal steps of its own length; paper: the design's "
                                 "steps of the longest profile; spanning: holes counted, columns straight past the eyes")
         self.method = QtWidgets.QComboBox()
-        self.method.addItems(["grid", "nricp"])
-        self.method.setToolTip("grids: the design's profiles and correspondence; nricp: fit A's grid onto B")
+        self.method.addItems(["dense", "grid", "nricp"])
+        self.method.setToolTip("dense: every vertex of A registered onto B, the inbetween in A's full mesh "
+                               "(the default); grid: the design's profiles and grids (the settings below); "
+                               "nricp: A's grid fitted onto B")
         self.band_actor = QtWidgets.QComboBox()
         self.band_actor.addItems(["A", "B"])
         self.band_check = QtWidgets.QCheckBox("Show the band borders (drag them on the face)")
@@ -215,9 +217,13 @@ class QtMorphPanel(QtWidgets.QWidget):
         except fc.FaceError as exc:
             self.error.emit(str(exc))
             return
-        options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
-                       method=self.method.currentText(), levels_a=self.levels.get(a.name),
-                       levels_b=self.levels.get(b.name), start_a=starts[0], start_b=starts[1])
+        method = self.method.currentText()
+        if method == "dense":   # the registration checks the flag between its steps: Cancel stops it
+            options = dict(cancel=lambda: self._cancelled)
+        else:
+            options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
+                           method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
+                           start_a=starts[0], start_b=starts[1])
         self._cancelled = False
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)
@@ -228,6 +234,8 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.prepare_button.setEnabled(False)
         def work():   # the grid error too: it costs most of a second at 100k vertices
             morph = fc.Morph(a, b, **options)
+            if not isinstance(morph, fc.GridMorph):
+                return morph, None
             return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph.sliced[0])
 
         self.job = run_in_background(work, self._prepared, self._failed)
@@ -235,7 +243,8 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.job.wait()
 
     def _cancel(self) -> None:
-        # the grids cannot stop halfway: the result is dropped when it arrives
+        # the dense registration stops at its next check; the grids cannot stop halfway, and their
+        # result is dropped when it arrives
         self._cancelled = True
         self.status.setText("cancelled")
         self.prepare_button.setEnabled(True)
@@ -253,10 +262,18 @@ class QtMorphPanel(QtWidgets.QWidget):
         if self._cancelled:
             return
         self.morph = morph
-        n, m = morph.shape
         self.grid_error = grid_error
-        self.status.setText(f"{n} × {m} grid; grid error of A: mean {self.grid_error['face_to_grid_mean']:.2f}, "
-                            f"Hausdorff {self.grid_error['hausdorff']:.2f} (mesh units)")
+        if grid_error is None:
+            c = morph.correspondence
+            covered = c.covered.mean() if c.covered.size else 0.0
+            text = "same mesh: vertex by vertex" if c.identity else (
+                f"dense: {morph.mesh.n_vertices} vertices, {100 * covered:.0f} % covered, mean distance to "
+                f"{morph.actor_b.name} {c.distance[c.covered].mean() if c.covered.any() else 0.0:.2f} mm")
+            self.status.setText(text)
+        else:
+            n, m = morph.shape
+            self.status.setText(f"{n} × {m} grid; grid error of A: mean {grid_error['face_to_grid_mean']:.2f}, "
+                                f"Hausdorff {grid_error['hausdorff']:.2f} (mesh units)")
         self.parts.setRowCount(0)
         for name in morph.parts:
             row = self.parts.rowCount()
@@ -269,6 +286,12 @@ class QtMorphPanel(QtWidgets.QWidget):
             source.addItems(["—"] + [n for n in self.document.project.actors if n != morph.actor_a.name])
             self.parts.setCellWidget(row, 2, source)
         self._set_ready(True)
+        is_grid = isinstance(morph, fc.GridMorph)
+        for widget in (self.grid_check, self.lines_check):   # only grids have these views
+            widget.setEnabled(is_grid)
+            if not is_grid:
+                with signals_blocked(widget):
+                    widget.setChecked(False)
         self.prepared.emit()
         self.update_view()
         self._update_strip()
@@ -276,6 +299,8 @@ class QtMorphPanel(QtWidgets.QWidget):
     def _failed(self, message: str) -> None:
         self._close_progress()
         self.prepare_button.setEnabled(True)
+        if self._cancelled:
+            return   # stopped by Cancel: not an error
         self.status.setText("failed")
         self.error.emit(message)
 
@@ -447,8 +472,11 @@ class QtMorphPanel(QtWidgets.QWidget):
                 def done(actor):
                     result["name"] = self.document.add_actor(actor.replace(name=name))
 
-                job = run_in_background(lambda: fc.compose_grid(base, sources, feather=feather, planes=planes, m=m),
-                                        done, self.error.emit)
+                if isinstance(self.morph, fc.GridMorph):
+                    work = lambda: fc.compose_grid(base, sources, feather=feather, planes=planes, m=m)  # noqa: E731
+                else:
+                    work = lambda: fc.compose(base, sources, feather=feather)  # noqa: E731
+                job = run_in_background(work, done, self.error.emit)
                 if wait:
                     job.wait()
                 return result.get("name")

@@ -12,15 +12,50 @@ import facecore as fc
 from app.demo import show_demo
 
 
-@pytest.fixture
-def morphing(window):
+def _morph_workspace(window, method):
     window.set_workspace("morph")
     panel = window.morph_panel
     panel.a_combo.setCurrentText("ada")
     panel.b_combo.setCurrentText("bruno")
+    panel.method.setCurrentText(method)
     panel.prepare(wait=True)
     assert panel.morph is not None
     return window
+
+
+@pytest.fixture
+def morphing(window):
+    """The morph workspace on ada and bruno with the default, dense morph."""
+    assert window.morph_panel.method.currentText() == "dense"
+    return _morph_workspace(window, "dense")
+
+
+@pytest.fixture
+def morphing_grid(window):
+    """The morph workspace with the design's grids."""
+    return _morph_workspace(window, "grid")
+
+
+def test_dense_morph_in_the_workspace_is_full_resolution(morphing):
+    panel, viewport = morphing.morph_panel, morphing.viewport
+    ada = morphing.document.project.actors["ada"]
+    assert isinstance(panel.morph, fc.Morph) and "dense" in panel.status.text()
+    panel.slider.setValue(50)
+    assert np.asarray(viewport.mesh.points).shape == ada.points.shape
+    assert not panel.grid_check.isEnabled() and not panel.lines_check.isEnabled()
+
+
+def test_cancel_stops_a_dense_prepare(window, qtbot):
+    window.set_workspace("morph")
+    panel = window.morph_panel
+    panel.a_combo.setCurrentText("ada")
+    panel.b_combo.setCurrentText("bruno")
+    panel.prepare()
+    panel.progress.cancel()
+    qtbot.waitUntil(lambda: panel.job is not None and panel.job.isFinished(),
+                    timeout=20000)
+    QtCore.QCoreApplication.processEvents()
+    assert panel.morph is None and panel.status.text() == "cancelled" and panel.prepare_button.isEnabled()
 
 
 def test_morph_slider_shows_morph_at_t(morphing):
@@ -54,7 +89,8 @@ def test_add_inbetween_compose_and_undo(morphing):
     assert name in document.project.actors
 
 
-def test_strip_grid_comparison_and_error_map(morphing, tmp_path):
+def test_strip_grid_comparison_and_error_map(morphing_grid, tmp_path):
+    morphing = morphing_grid
     panel = morphing.morph_panel
     panel.strip_check.setChecked(True)
     assert morphing.strip_view.isVisible() and morphing.strip_view.image is not None
@@ -262,7 +298,8 @@ def test_workspace_screenshot_command_line(tmp_path, workspace):
     assert_not_blank(out)
 
 
-def test_band_borders_drag_and_grid_lines(morphing):
+def test_band_borders_drag_and_grid_lines(morphing_grid):
+    morphing = morphing_grid
     panel, viewport = morphing.morph_panel, morphing.viewport
     panel.band_check.setChecked(True)
     assert len(viewport.band_widgets) == 6
@@ -283,7 +320,8 @@ def test_band_borders_drag_and_grid_lines(morphing):
     assert not viewport._wire_overlay
 
 
-def test_start_points_reach_the_morph(morphing):
+def test_start_points_reach_the_morph(morphing_grid):
+    morphing = morphing_grid
     panel = morphing.morph_panel
     panel.start_a.setText("nose_tip")
     panel.start_b.setText("0,0,-200")
@@ -303,8 +341,7 @@ def test_compose_parts_taken_from_other_actors(morphing):
     name = panel.compose(wait=True)
     assert name == "ada composed"
     ada, bruno = document.project.actors["ada"], document.project.actors["bruno"]
-    expected = fc.compose_grid(ada, {"nose": bruno}, feather=panel.feather.value(), planes=panel.planes.value(),
-                          m=panel.points.value())
+    expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value())
     np.testing.assert_allclose(document.project.actors[name].points, expected.points)
 
 
