@@ -1,0 +1,375 @@
+"""The parameter level: abstract muscle action (AMA) procedures deforming an actor.
+
+Each procedure is a local transformation of a rig region (see ``rig``), scaled by one of the
+actor's basic parameters: a rotation of the jaw region about the hinge axis, weighted
+translations of lip and mouth-corner regions (the weight is the variable translation's
+falloff), rotations of the lids and of each eyeball about the eye's centre, a translation of
+the brows, and a rotation of the head region about the top of the neck.
+
+They are not independent, so they run in this fixed order (the order of ``AMA_PROCEDURES``):
+the jaw first; then the lips, whose closing is measured on the opened jaw (CLOSE_*_LIP at 1
+closes whatever gap the jaw left); then the mouth corners, lids, eyes and brows; the head
+rotations last, carrying everything with them. A parameter the actor has as a shape target
+(``actor.targets``) is that target, scaled by the value, in the same place of the order;
+any other target is a parameter of its own (range 0..1) applied after the brows.
+
+Signs, in the actor's frame (+X the actor's left, +Y up, +Z forward): VERTICAL_JAW opens;
+*_EYELID 1 closes, -1 opens wide; MOVE_*_EYE_VERTICAL 1 looks up; MOVE_*_EYE_HORIZONTAL 1
+looks towards the actor's left; MOVE_*_EYEBROW 1 raises; HEAD_NOD 1 nods down; HEAD_TURN 1
+turns to the actor's left; HEAD_ROLL 1 tilts the top of the head to the actor's left.
+
+``apply_parameters`` raises FaceError for a value outside its range; ``clamp=True`` (what
+scripts use) clamps instead.
+"""
+from __future__ import annotations
+
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from facecore import _validate as v
+from facecore.actor import Actor, derived
+from facecore.errors import FaceError
+from facecore.animation.rig import SIDES, default_basic_parameters, face_scale, sphere_centre
+
+_UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
+AMA_PROCEDURES = MappingProxyType({
+    "VERTICAL_JAW": _UNIT, "CLOSE_UPPER_LIP": _UNIT, "CLOSE_LOWER_LIP": _UNIT, "COMPRESSED_LIP": _UNIT,
+    "MOUTH_BEAK": _UNIT, "LEFT_LIP_RAISER": _UNIT, "RIGHT_LIP_RAISER": _UNIT,
+    "LEFT_ZYGOMATIC": _UNIT, "RIGHT_ZYGOMATIC": _UNIT, "LEFT_RISORIUS": _UNIT, "RIGHT_RISORIUS": _UNIT,
+    "LEFT_DEPRESSOR": _UNIT, "RIGHT_DEPRESSOR": _UNIT,
+    "LEFT_EYELID": _SIGNED, "RIGHT_EYELID": _SIGNED,
+    "MOVE_RIGHT_EYE_HORIZONTAL": _SIGNED, "MOVE_RIGHT_EYE_VERTICAL": _SIGNED,
+    "MOVE_LEFT_EYE_HORIZONTAL": _SIGNED, "MOVE_LEFT_EYE_VERTICAL": _SIGNED,
+    "MOVE_RIGHT_EYEBROW": _SIGNED, "MOVE_LEFT_EYEBROW": _SIGNED,
+    "HEAD_NOD": _SIGNED, "HEAD_TURN": _SIGNED, "HEAD_ROLL": _SIGNED,
+})
+
+def basic_parameters(actor: Actor) -> dict:
+    """The actor's basic parameters, with the defaults for its size where it sets none."""
+    return {**derived(actor, "default_basics_v0", lambda: default_basic_parameters(actor)), **actor.basic_parameters}
+
+
+def parameter_ranges(actor: Actor | None = None) -> dict:
+    """{parameter: (low, high)}: the AMA procedures, plus the actor's own target parameters."""
+    ranges = dict(AMA_PROCEDURES)
+    if actor is not None:
+        ranges.update({name: _UNIT for name in actor.targets if name not in AMA_PROCEDURES})
+    return ranges
+
+
+# rotations --------------------------------------------------------------------------------
+def rotation_matrix(axis, angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` radians about the unit ``axis`` (right-handed)."""
+    k = np.asarray(axis, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return c * np.eye(3) + s * cross + (1 - c) * np.outer(k, k)
+
+
+def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """(K, 3) rows turned by ``matrix`` about ``centre``. Column by column: numpy's (K, 3) @ (3, 3)
+    runs an inner loop of 3 and is several times slower."""
+    r0, r1, r2 = (rows[:, i] - centre[i] for i in range(3))
+    out = np.empty_like(rows)
+    for i in range(3):
+        out[:, i] = matrix[i, 0] * r0 + matrix[i, 1] * r1 + matrix[i, 2] * r2 + centre[i]
+    return out
+
+
+def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray):
+    """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues)."""
+    rows = points[idx]
+    r = [rows[:, i] - centre[i] for i in range(3)]
+    c, s = np.cos(angles), np.sin(angles)
+    along = (r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2]) * (1 - c)
+    cross = (axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2], axis[0] * r[1] - axis[1] * r[0])
+    for i in range(3):
+        rows[:, i] = centre[i] + r[i] * c + cross[i] * s + along * axis[i]
+    points[idx] = rows
+
+
+def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
+    angle = float(np.arccos(np.clip((np.trace(matrix) - 1) / 2, -1, 1)))
+    if angle < 1e-12:
+        return np.array([1.0, 0, 0]), 0.0
+    axis = np.array([matrix[2, 1] - matrix[1, 2], matrix[0, 2] - matrix[2, 0], matrix[1, 0] - matrix[0, 1]])
+    return axis / np.linalg.norm(axis), angle
+
+
+class _Weighted:
+    """A soft region split for speed: the rows at weight 1 and the others with their weights."""
+
+    def __init__(self, region):
+        full = region.weights >= 1.0 - 1e-12
+        self.full = region.indices[full]
+        self.part = region.indices[~full]
+        self.part_w = region.weights[~full]
+        self.indices, self.weights = region.indices, region.weights
+        # the rows not at weight 1, for regions that are most of the mesh (the head): turning
+        # everything and putting these back is cheaper than gathering the full rows
+        self.mostly = len(self.full) > 0.6 * region.n_vertices
+        if self.mostly:
+            inside = np.zeros(region.n_vertices, dtype=bool)
+            inside[self.full] = True
+            self.rest_rows = np.flatnonzero(~inside)
+
+
+# the compiled rig ---------------------------------------------------------------------------
+class CompiledRig:
+    """Per-actor data of every procedure, computed once (``compiled_rig``); basic parameters are
+    read at each call, so editing V_MAX costs nothing."""
+
+    def __init__(self, actor: Actor):
+        p = actor.points
+        marks, regions = actor.landmarks, actor.regions
+        self.n = len(p)
+        self.scale = face_scale(actor)
+        self.marks = {k: int(i) for k, i in marks.items()}
+        self.rest = p
+        get = regions.get
+        self.regions = {name: _Weighted(r) for name, r in regions.items() if len(r)}
+        x_axis = np.array([1.0, 0.0, 0.0])
+        if "jaw_right" in marks and "jaw_left" in marks:
+            hinge = p[marks["jaw_left"]] - p[marks["jaw_right"]]
+            self.hinge_axis = hinge / max(np.linalg.norm(hinge), 1e-12)
+            self.hinge = 0.5 * (p[marks["jaw_left"]] + p[marks["jaw_right"]])
+        else:
+            self.hinge_axis, self.hinge = x_axis, None
+        # eyes: centre from a sphere fit of the eyeball, else behind the eye corners
+        self.eye_centre = {}
+        for tag, _ in SIDES:
+            ball = get(f"{tag}_eyeball")
+            if ball is not None and len(ball) >= 4:
+                self.eye_centre[tag] = sphere_centre(p[ball.indices])[0]
+            elif f"{tag}_eye_inner" in marks and f"{tag}_eye_outer" in marks:
+                mid = 0.5 * (p[marks[f"{tag}_eye_inner"]] + p[marks[f"{tag}_eye_outer"]])
+                self.eye_centre[tag] = mid - np.array([0.0, 0.0, 0.09 * self.scale])
+        self.lids = {tag: self._lid_angles(actor, tag) for tag, _ in SIDES}
+        # closing lips move most in the middle of the mouth, not at the corners (where the gap
+        # is nil and the skin beyond is not cut)
+        self.closing = {}
+        if all(k in marks for k in ("upper_lip", "lower_lip", "mouth_right", "mouth_left")):
+            mid_x = 0.5 * (p[marks["mouth_right"], 0] + p[marks["mouth_left"], 0])
+            half = max(0.5 * abs(p[marks["mouth_left"], 0] - p[marks["mouth_right"], 0]), 1e-9)
+            for name in ("upper_lip", "lower_lip"):
+                r = self.regions.get(name)
+                if r is not None:
+                    u = (p[r.indices, 0] - mid_x) / half
+                    self.closing[name] = (r.indices, r.weights * np.sqrt(np.clip(1 - u * u, 0.0, 1.0)))
+        self.fields = self._fields(actor)
+        chin = p[marks["chin"]] if "chin" in marks else p[np.argmin(p[:, 1])]
+        base = self.hinge if self.hinge is not None else chin
+        self.pivot = np.array([base[0], chin[1] - 0.1 * self.scale, base[2] - 0.2 * self.scale])
+        self.targets = {name: self._sparse(delta) for name, delta in actor.targets.items()}
+
+    @staticmethod
+    def _sparse(delta: np.ndarray):
+        rows = np.flatnonzero(np.abs(delta).max(axis=1) > 0)
+        return rows, np.ascontiguousarray(delta[rows])
+
+    def _lid_angles(self, actor: Actor, tag: str):
+        """Per-vertex closing angles (radians at *_EYELID = 1) of the upper and lower lids."""
+        p, marks = actor.points, actor.landmarks
+        centre = self.eye_centre.get(tag)
+        names = [f"{tag}_upper_eyelid", f"{tag}_lower_eyelid", f"{tag}_eye_inner", f"{tag}_eye_outer"]
+        up_r, lo_r = self.regions.get(f"{tag}_upper_eyelid"), self.regions.get(f"{tag}_lower_eyelid")
+        if centre is None or any(n not in marks for n in names) or up_r is None or lo_r is None:
+            return None
+
+        def phi(point):  # the angle above the eye's forward direction, about the x axis
+            return np.arctan2(point[..., 1] - centre[1], point[..., 2] - centre[2])
+
+        gap = float(phi(p[marks[names[0]]]) - phi(p[marks[names[1]]]))
+        inner, outer = p[marks[names[2]]], p[marks[names[3]]]
+        mid, half = 0.5 * (inner[0] + outer[0]), max(0.5 * abs(outer[0] - inner[0]), 1e-9)
+
+        def profile(idx):
+            u = (p[idx, 0] - mid) / half
+            return np.sqrt(np.clip(1 - u * u, 0.0, 1.0))
+
+        upper = up_r.weights * profile(up_r.indices) * gap
+        lower = lo_r.weights * profile(lo_r.indices) * gap
+        return {"upper": (up_r.indices, 0.75 * upper, up_r.weights), "lower": (lo_r.indices, 0.25 * lower, lo_r.weights),
+                "centre": centre}
+
+    def _fields(self, actor: Actor) -> dict:
+        """Unit displacement fields (K, 3) of the translation procedures, to be scaled by the
+        value times a basic parameter."""
+        p, marks = actor.points, actor.landmarks
+        out = {}
+
+        def add(name, region_name, direction, basic):
+            r = self.regions.get(region_name)
+            if r is None:
+                return
+            d = np.broadcast_to(direction, (len(r.indices), 3)) if np.ndim(direction) == 1 else direction
+            out[name] = (r.indices, np.ascontiguousarray(r.weights[:, None] * d), basic)
+
+        if "upper_lip" in self.closing and "lower_lip" in self.closing:
+            y_mouth = 0.5 * (p[marks["upper_lip"], 1] + p[marks["lower_lip"], 1])
+            for name in ("upper_lip", "lower_lip"):
+                # pressed lips thin towards the mouth line and go back (least at the corners)
+                idx, weights = self.closing[name]
+                d = np.zeros((len(idx), 3))
+                d[:, 1] = -(p[idx, 1] - y_mouth) * 0.5 / max(self.scale * 0.03, 1e-9)
+                d[:, 2] = -1.0
+                out[f"COMPRESSED_LIP.{name}"] = (idx, weights[:, None] * d, "LIP_MAX")
+        mouth, up = self.regions.get("mouth"), self.regions.get("upper_lip")
+        if mouth is not None and "mouth_right" in marks and "mouth_left" in marks:
+            mid_x = 0.5 * (p[marks["mouth_right"], 0] + p[marks["mouth_left"], 0])
+            half = max(0.5 * abs(p[marks["mouth_left"], 0] - p[marks["mouth_right"], 0]), 1e-9)
+            d = np.zeros((len(mouth.indices), 3))
+            d[:, 2] = 1.0                               # forward, BEAK_MAX
+            out["MOUTH_BEAK.push"] = (mouth.indices, mouth.weights[:, None] * d, "BEAK_MAX")
+            d = np.zeros((len(mouth.indices), 3))
+            d[:, 0] = -(p[mouth.indices, 0] - mid_x) / half  # narrow towards the midline, PUCKER of the half width
+            out["MOUTH_BEAK.pucker"] = (mouth.indices, mouth.weights[:, None] * d * half, "PUCKER")
+            if up is not None:
+                for tag, side in SIDES:
+                    u = side * (p[up.indices, 0] - mid_x) / half
+                    w = up.weights * np.clip(0.5 + u, 0.0, 1.0)  # the raiser's own side, fading over the midline
+                    d = np.tile([0.0, 1.0, 0.25], (len(up.indices), 1))
+                    out[f"{tag.upper()}_LIP_RAISER"] = (up.indices, w[:, None] * d, "LIP_MAX")
+        for tag, side in SIDES:
+            add(f"{tag.upper()}_ZYGOMATIC", f"{tag}_mouth_corner", _unit([side * 0.55, 0.75, -0.3]), "SMILE_MAX")
+            add(f"{tag.upper()}_ZYGOMATIC.cheek", f"{tag}_cheek", _unit([side * 0.2, 1.0, 0.35]) * 0.35, "SMILE_MAX")
+            add(f"{tag.upper()}_RISORIUS", f"{tag}_mouth_corner", _unit([side * 1.0, -0.1, -0.4]), "RISORIUS_MAX")
+            add(f"{tag.upper()}_DEPRESSOR", f"{tag}_mouth_corner", _unit([side * 0.3, -1.0, -0.1]), "DEPRESSOR_MAX")
+            add(f"MOVE_{tag.upper()}_EYEBROW", f"{tag}_brow", np.array([0.0, 1.0, 0.0]), "BROW_MAX")
+        return out
+
+    # applying ---------------------------------------------------------------------------
+    def apply(self, values: dict, basics: dict) -> np.ndarray:
+        out = np.array(self.rest, dtype=np.float64, copy=True)
+        value = values.get
+        targets = self.targets
+
+        def field(name, amount):
+            entry = self.fields.get(name)
+            if entry is not None and amount:
+                idx, unit, basic = entry
+                out[idx] += (amount * basics[basic]) * unit
+
+        def target(name, amount) -> bool:
+            if name not in targets:
+                return False
+            if amount:
+                rows, delta = targets[name]
+                out[rows] += amount * delta
+            return True
+
+        jaw = value("VERTICAL_JAW", 0.0)
+        if not target("VERTICAL_JAW", jaw) and jaw and self.hinge is not None and "jaw" in self.regions:
+            r = self.regions["jaw"]
+            _rotate_rows(out, r.indices, self.hinge, self.hinge_axis, r.weights * (jaw * np.radians(basics["JAW_MAX"])))
+        if self.closing:   # the gap the jaw left, measured before either lip moves
+            opened = out[self.marks["lower_lip"]] - out[self.marks["upper_lip"]]
+        for name, region, sign in (("CLOSE_UPPER_LIP", "upper_lip", 1.0), ("CLOSE_LOWER_LIP", "lower_lip", -1.0)):
+            amount = value(name, 0.0)
+            if target(name, amount) or not amount or region not in self.closing:
+                continue
+            idx, weights = self.closing[region]
+            out[idx] += (0.5 * sign * amount * weights)[:, None] * opened
+        amount = value("COMPRESSED_LIP", 0.0)
+        if not target("COMPRESSED_LIP", amount):
+            field("COMPRESSED_LIP.upper_lip", amount)
+            field("COMPRESSED_LIP.lower_lip", amount)
+        amount = value("MOUTH_BEAK", 0.0)
+        if not target("MOUTH_BEAK", amount):
+            field("MOUTH_BEAK.push", amount)
+            field("MOUTH_BEAK.pucker", amount)
+        for name in ("LEFT_LIP_RAISER", "RIGHT_LIP_RAISER", "LEFT_ZYGOMATIC", "RIGHT_ZYGOMATIC",
+                     "LEFT_RISORIUS", "RIGHT_RISORIUS", "LEFT_DEPRESSOR", "RIGHT_DEPRESSOR"):
+            amount = value(name, 0.0)
+            if not target(name, amount):
+                field(name, amount)
+                field(name + ".cheek", amount)
+        x_axis = np.array([1.0, 0.0, 0.0])
+        for tag, _ in SIDES:
+            name = f"{tag.upper()}_EYELID"
+            amount = value(name, 0.0)
+            lids = self.lids[tag]
+            if target(name, amount) or not amount or lids is None:
+                continue
+            open_wide = np.radians(basics["EYELID_OPEN_MAX"])
+            for part, sign in (("upper", 1.0), ("lower", -1.0)):
+                idx, closing, weights = lids[part]
+                angles = amount * closing if amount > 0 else amount * weights * open_wide * (1.0 if part == "upper" else 0.4)
+                _rotate_rows(out, idx, lids["centre"], x_axis, sign * angles)
+        for tag, _ in SIDES:
+            h_name, v_name = f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL"
+            h, vv = value(h_name, 0.0), value(v_name, 0.0)
+            h = 0.0 if target(h_name, h) else h
+            vv = 0.0 if target(v_name, vv) else vv
+            ball = self.regions.get(f"{tag}_eyeball")
+            if (h or vv) and ball is not None and tag in self.eye_centre:
+                turn = (rotation_matrix([0, 1, 0], np.radians(h * basics["H_MAX"]))
+                        @ rotation_matrix([1, 0, 0], -np.radians(vv * basics["V_MAX"])))
+                out[ball.indices] = _turned(out[ball.indices], turn, self.eye_centre[tag])
+        for tag, _ in SIDES:
+            name = f"MOVE_{tag.upper()}_EYEBROW"
+            amount = value(name, 0.0)
+            if not target(name, amount):
+                field(name, amount)
+        for name in targets:
+            if name not in AMA_PROCEDURES:
+                target(name, value(name, 0.0))
+        # the head turns last; a head parameter given as a target is that target instead
+        nod, turn_, roll = (0.0 if target(name, value(name, 0.0)) else value(name, 0.0)
+                            for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"))
+        head = self.regions.get("head")
+        if (nod or turn_ or roll) and head is not None:
+            turn = (rotation_matrix([0, 0, 1], -np.radians(roll * basics["ROLL_MAX"]))
+                    @ rotation_matrix([0, 1, 0], np.radians(turn_ * basics["TURN_MAX"]))
+                    @ rotation_matrix([1, 0, 0], np.radians(nod * basics["NOD_MAX"])))
+            c = self.pivot
+            if head.mostly:
+                before = out[head.rest_rows]
+                out = _turned(out, turn, c)
+                out[head.rest_rows] = before
+            else:
+                out[head.full] = _turned(out[head.full], turn, c)
+            if len(head.part):
+                axis, angle = _axis_angle(turn)
+                _rotate_rows(out, head.part, c, axis, head.part_w * angle)
+        return out
+
+
+def _unit(vector) -> np.ndarray:
+    vector = np.asarray(vector, dtype=float)
+    return vector / np.linalg.norm(vector)
+
+
+def compiled_rig(actor: Actor) -> CompiledRig:
+    """The actor's procedures, compiled once per actor (actors are immutable)."""
+    return derived(actor, "compiled_rig_v0", lambda: CompiledRig(actor))
+
+
+def check_values(values: Mapping, ranges: Mapping, clamp: bool) -> dict:
+    """Validated {parameter: float}; unknown names and (without ``clamp``) out-of-range values
+    raise FaceError naming them."""
+    if not isinstance(values, Mapping):
+        raise FaceError(f"parameters must be a mapping of name -> value, got {type(values).__name__}")
+    out = {}
+    for name, value in values.items():
+        if name not in ranges:
+            raise FaceError(f"unknown facial parameter {name!r}; the parameters are {', '.join(ranges)}")
+        lo, hi = ranges[name]
+        x = v.number(value, name)
+        if clamp:
+            x = min(max(x, lo), hi)
+        elif not lo <= x <= hi:
+            raise FaceError(f"{name} must lie in [{lo:g}, {hi:g}], got {x:g}")
+        out[name] = x
+    return out
+
+
+def apply_parameters(actor: Actor, values: Mapping, clamp: bool = False) -> np.ndarray:
+    """(V, 3) the actor's points deformed by AMA procedure values {name: value}, applied in
+    the fixed order (module docstring). Out-of-range values raise FaceError unless ``clamp``."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    clean = check_values(values, parameter_ranges(actor), clamp)
+    return compiled_rig(actor).apply(clean, basic_parameters(actor))

@@ -1,0 +1,404 @@
+"""Profiles: the polylines where planes cut a face (design, grid generation, step 1).
+
+An edge (v1, v2) crosses plane (O, N) when d1 and d2 = (v - O).N have different signs; the
+crossing point is I = v1 + t (v2 - v1) with t = d1 / (d1 - d2) (the design's printed ratio is
+wrong; this is the correct one). A vertex exactly on the plane counts as being on its positive
+side, so it yields exactly one point, never two or none. The crossing points are chained
+through the mesh's triangles (each crossed triangle links its two crossed edges), not sorted
+by angle, so concave profiles come out right. When a cut has a closed loop beside other
+pieces, only the longest loop is kept: the others are inner parts (eye sockets, nostrils, a
+mouth cavity) of a scanned head.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse import csgraph
+
+from facecore import _validate as v
+from facecore.actor import Actor, derived
+from facecore.errors import FaceError
+from facecore.regions import Region
+from facecore.interpolation.planes import Plane
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Where one plane cuts the face: ordered pieces, from the end nearest the start point.
+
+    pieces : tuple of (k_i, 3) float arrays, the polylines in order along the profile
+    edges : tuple of (k_i, 2) int arrays, the mesh edge each point lies on
+    t : tuple of (k_i,) float arrays, the point's position along its edge
+    closed : bool, whether a closing segment joins the last point to the first
+    """
+
+    plane: Plane
+    pieces: tuple
+    edges: tuple
+    t: tuple
+    closed: bool
+
+    @property
+    def points(self) -> np.ndarray:
+        """(K, 3) every point, piece after piece."""
+        return np.vstack(self.pieces) if self.pieces else np.zeros((0, 3))
+
+    @property
+    def gap_length(self) -> float:
+        """The straight lengths across the holes between consecutive pieces."""
+        return sum(float(np.linalg.norm(b[0] - a[-1])) for a, b in zip(self.pieces, self.pieces[1:]))
+
+    @property
+    def length(self) -> float:
+        """Arc length, without the gaps between pieces (holes), with the closing segment."""
+        total = sum(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) for p in self.pieces)
+        if self.closed and self.pieces:
+            total += float(np.linalg.norm(self.pieces[-1][-1] - self.pieces[0][0]))
+        return total
+
+
+def _topology(actor: Actor, region: Region | None):
+    """Edges (E, 2), each usable triangle's three edge ids (F', 3) and the triangles (F', 3),
+    cached per actor."""
+    key = ("profile_topology_v0", None if region is None else region.indices.tobytes())
+
+    def compute():
+        faces = np.asarray(actor.faces)
+        if region is not None:
+            inside = region.mask()
+            faces = faces[inside[faces].all(axis=1)]
+        corners = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+        corners = np.sort(corners, axis=1)
+        edges, inverse = np.unique(corners, axis=0, return_inverse=True)
+        face_edges = inverse.reshape(3, -1).T  # columns: edges v0v1, v1v2, v2v0 (winding order)
+        return edges, face_edges, faces
+
+    return derived(actor, key, compute)
+
+
+def _chains(n_nodes: int, links: np.ndarray) -> list[tuple[np.ndarray, bool]]:
+    """Order the nodes of a graph of degree <= 2 into chains: [(nodes in order, is_cycle)]."""
+    graph = sparse.csr_matrix((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n_nodes, n_nodes))
+    graph = ((graph + graph.T) > 0).astype(np.int8)
+    degree = np.asarray(graph.sum(axis=1)).ravel()
+    count, label = csgraph.connected_components(graph, directed=False)
+    chains = []
+    order = np.argsort(label, kind="stable")
+    bounds = np.searchsorted(label[order], np.arange(count + 1))
+    for c in range(count):
+        members = order[bounds[c]:bounds[c + 1]]
+        ends = members[degree[members] == 1]
+        first = int(ends[0]) if len(ends) else int(members[0])
+        walk = csgraph.depth_first_order(graph, first, directed=False, return_predecessors=False)
+        chains.append((walk, len(ends) == 0 and len(members) > 2))
+    return chains
+
+
+def _dedupe(points, edges, t):
+    """Drop consecutive repeats (a vertex on the plane is reached through several edges)."""
+    if len(points) < 2:
+        return points, edges, t
+    keep = np.r_[True, np.any(np.diff(points, axis=0) != 0, axis=1)]
+    return points[keep], edges[keep], t[keep]
+
+
+def _pieces_from(points, edge_pairs, t, links, n_nodes):
+    """Chain crossing nodes (points on edges) into pieces: [(points, edges, t, is_cycle)]."""
+    pieces = []
+    for chain, cycle in _chains(n_nodes, links):
+        pts, es, ts = _dedupe(points[chain], edge_pairs[chain], t[chain])
+        if cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+            pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+        pieces.append((pts, es, ts, cycle))
+    return pieces
+
+
+def plane_pieces(actor: Actor, plane: Plane, region: Region | None = None) -> list[tuple]:
+    """The unordered pieces where one plane cuts the mesh: [(points, edges, t, is_cycle)]."""
+    edges, face_edges, _ = _topology(actor, region)
+    p = actor.points
+    d = plane.distances(p)
+    positive = d >= 0
+    crossed = positive[edges[:, 0]] != positive[edges[:, 1]]
+    crossed_ids = np.flatnonzero(crossed)
+    if not len(crossed_ids):
+        return []
+    node = np.full(len(edges), -1)
+    node[crossed_ids] = np.arange(len(crossed_ids))
+    hit = crossed[face_edges]
+    tri = face_edges[hit.sum(axis=1) == 2]
+    pick = np.argsort(~crossed[tri], axis=1, kind="stable")[:, :2]
+    links = node[np.take_along_axis(tri, pick, axis=1)]
+    e = edges[crossed_ids]
+    d0, d1 = d[e[:, 0]], d[e[:, 1]]
+    t = d0 / (d0 - d1)
+    points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
+    return _pieces_from(points, e, t, links, len(crossed_ids))
+
+
+def _two_true_columns(crosses: np.ndarray) -> np.ndarray:
+    """(K, 2) the two True columns, in order, of each row of a (K, 3) mask with two Trues."""
+    missing = np.where(~crosses[:, 0], 0, np.where(~crosses[:, 1], 1, 2))
+    return np.array([[1, 2], [0, 2], [0, 1]])[missing]
+
+
+def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
+    """Order every plane's crossing nodes at once, without a graph search.
+
+    Each crossed triangle enters the positive side through one crossed edge and leaves it
+    through the other, in its winding order; on a consistently wound mesh that makes every node
+    the successor of at most one node, so the cuts are linked lists (or cycles, broken at their
+    smallest node). Pointer jumping ranks them in log2(N) vectorised steps.
+    Returns (head (N,), position (N,), cycle (N,) bool), or None if the winding is inconsistent.
+    """
+    rows = np.arange(len(cols))[:, None]
+    first_vertex = tri_faces[rows, cols]            # the edge's first vertex in winding order
+    leaves = s[first_vertex] >= offsets[:, None]    # positive -> negative: leaving the positive side
+    if np.any(leaves[:, 0] == leaves[:, 1]):
+        return None
+    exit_col = np.where(leaves[:, 0], 0, 1)
+    entry = node_ids[rows[:, 0], 1 - exit_col]
+    leave = node_ids[rows[:, 0], exit_col]
+    succ = np.full(n_nodes, -1)
+    pred = np.full(n_nodes, -1)
+    if len(entry) and (np.bincount(entry, minlength=n_nodes).max() > 1
+                       or np.bincount(leave, minlength=n_nodes).max() > 1):
+        return None
+    succ[entry] = leave
+    pred[leave] = entry
+    rounds = int(np.ceil(np.log2(max(n_nodes, 2)))) + 1
+    ids = np.arange(n_nodes)
+    # each chain or cycle is one weakly connected piece of the successor graph; a cycle is a
+    # piece without an end, broken at its smallest node
+    has = np.flatnonzero(succ >= 0)
+    graph = sparse.csr_matrix((np.ones(len(has), dtype=np.int8), (has, succ[has])), shape=(n_nodes, n_nodes))
+    _, label = csgraph.connected_components(graph, directed=True, connection="weak")
+    open_piece = np.zeros(label.max() + 1 if n_nodes else 0, dtype=bool)
+    open_piece[label[succ < 0]] = True
+    pieces, smallest = np.unique(label, return_index=True)   # node ids ascend: the first is the smallest
+    breakers = smallest[~open_piece[pieces]]
+    cycle_start = np.zeros(n_nodes, dtype=bool)
+    cycle_start[breakers] = True
+    pred = pred.copy()
+    pred[breakers] = -1
+    # list ranking: every node's chain head and its distance from it
+    head = np.where(pred >= 0, pred, ids)
+    position = (pred >= 0).astype(np.int64)
+    back = pred.copy()
+    for _ in range(rounds):
+        ok = np.flatnonzero(back >= 0)
+        if not len(ok):
+            break
+        target = back[ok]
+        position[ok] += position[target]
+        head[ok] = head[target]
+        back[ok] = back[target]
+    return head, position, cycle_start[head]
+
+
+def _planes_at_or_below(offsets: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``np.searchsorted(offsets, x, side="right")`` for sorted ``offsets``: how many planes lie
+    at or below each value. Evenly spaced planes (``parallel_planes``) are counted by arithmetic
+    and one exact correction, several times faster than a binary search over large arrays."""
+    n = len(offsets)
+    if n < 3:
+        return np.searchsorted(offsets, x, side="right")
+    step = (offsets[-1] - offsets[0]) / (n - 1)
+    if step <= 0 or not np.allclose(np.diff(offsets), step, rtol=1e-9, atol=0.0):
+        return np.searchsorted(offsets, x, side="right")
+    k = np.clip(np.floor((x - offsets[0]) / step).astype(np.int64) + 1, 0, n)
+    # rounding can be one off exactly at a plane: compare with the offsets themselves
+    k -= (k > 0) & (offsets[np.maximum(k - 1, 0)] > x)
+    k += (k < n) & (offsets[np.minimum(k, n - 1)] <= x)
+    return k
+
+
+def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = None) -> list[list[tuple]]:
+    """``plane_pieces`` for many parallel planes at once: one projection of the vertices, and
+    each edge and triangle visits only the planes between its lowest and highest vertex."""
+    edges, face_edges, faces = _topology(actor, region)
+    p = actor.points
+    normal = np.asarray(planes[0].normal)
+    offsets = np.array([np.asarray(pl.origin) @ normal for pl in planes])
+    order = np.argsort(offsets, kind="stable")
+    sorted_offsets = offsets[order]
+    s = p @ normal
+    # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi
+    s0, s1 = s[edges[:, 0]], s[edges[:, 1]]
+    lo, hi = np.minimum(s0, s1), np.maximum(s0, s1)  # column-wise: a reduce over an axis of 2 is slow
+    first = _planes_at_or_below(sorted_offsets, lo)
+    last = _planes_at_or_below(sorted_offsets, hi)
+    count = last - first
+    edge_of = np.repeat(np.arange(len(edges)), count)
+    rank = np.arange(len(edge_of)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(first, count)
+    # nodes sorted by (plane, edge): a node id is its position in that order
+    key = rank * len(edges) + edge_of
+    sort = np.argsort(key, kind="stable")
+    key, edge_of, rank = key[sort], edge_of[sort], rank[sort]
+    e = edges[edge_of]
+    d0 = s[e[:, 0]] - sorted_offsets[rank]
+    d1 = s[e[:, 1]] - sorted_offsets[rank]
+    t = d0 / (d0 - d1)
+    points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
+    # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
+    f0, f1, f2 = face_edges[:, 0], face_edges[:, 1], face_edges[:, 2]
+    ftri_lo = np.minimum(np.minimum(lo[f0], lo[f1]), lo[f2])
+    ftri_hi = np.maximum(np.maximum(hi[f0], hi[f1]), hi[f2])
+    tf, tl = _planes_at_or_below(sorted_offsets, ftri_lo), _planes_at_or_below(sorted_offsets, ftri_hi)
+    tcount = tl - tf
+    tri_of = np.repeat(np.arange(len(face_edges)), tcount)
+    trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
+    fe = face_edges[tri_of]
+    o = sorted_offsets[trank][:, None]
+    crosses = (lo[fe] < o) & (o <= hi[fe])
+    two = (crosses[:, 0].astype(np.int8) + crosses[:, 1] + crosses[:, 2]) == 2
+    fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
+    pick = _two_true_columns(crosses)
+    pair_edges = np.take_along_axis(fe, pick, axis=1)
+    node_ids = np.searchsorted(key, trank[:, None] * len(edges) + pair_edges)
+    node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
+    chained = _ranked_chains(faces[tri_of], pick, s, sorted_offsets[trank], node_ids, len(key))
+    result = [None] * len(planes)
+    if chained is not None:
+        head, position, cycle = chained
+        # one sort for every plane: heads are node ids, so a plane's chains stay together
+        ordered = np.lexsort((position, head))
+        pts_all, e_all, t_all, h_all = points[ordered], e[ordered], t[ordered], head[ordered]
+        new_chain = np.r_[True, h_all[1:] != h_all[:-1]]
+        keep = new_chain | np.r_[True, np.any(pts_all[1:] != pts_all[:-1], axis=1)]  # drop repeats
+        pts_all, e_all, t_all, h_all, new_chain = (pts_all[keep], e_all[keep], t_all[keep], h_all[keep],
+                                                   new_chain[keep])
+        starts = np.flatnonzero(new_chain)
+        ends = np.r_[starts[1:], len(h_all)]
+        plane_of_chain = np.searchsorted(node_bounds, h_all[starts], side="right") - 1
+        pieces_by_plane = [[] for _ in planes]
+        for c0, c1, k in zip(starts.tolist(), ends.tolist(), plane_of_chain.tolist()):
+            pts, es, ts = pts_all[c0:c1], e_all[c0:c1], t_all[c0:c1]
+            is_cycle = bool(cycle[h_all[c0]]) and c1 - c0 > 2
+            if is_cycle and len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+                pts, es, ts = pts[:-1], es[:-1], ts[:-1]
+            pieces_by_plane[k].append((pts, es, ts, is_cycle))
+        for k in range(len(planes)):
+            result[order[k]] = pieces_by_plane[k]
+        return result
+    # the mesh's winding is not consistent: chain each plane as an undirected graph
+    link_order = np.argsort(trank, kind="stable")
+    trank, node_ids = trank[link_order], node_ids[link_order]
+    link_bounds = np.searchsorted(trank, np.arange(len(planes) + 1))
+    for k in range(len(planes)):
+        a, b = node_bounds[k], node_bounds[k + 1]
+        links = node_ids[link_bounds[k]:link_bounds[k + 1]] - a
+        result[order[k]] = _pieces_from(points[a:b], e[a:b], t[a:b], links, b - a) if b > a else []
+    return result
+
+
+def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tuple[list[tuple], bool]:
+    """Order and orient the pieces of one profile; returns (pieces, is_ring).
+
+    Angles are measured about the plane's normal around the centroid of the cut, with angle 0
+    towards the start point. A ring (a closed loop, or pieces that together go most of the way
+    round, e.g. a head cut through its eye holes) runs counter-clockwise about the normal from
+    its point nearest the start, so that neighbouring profiles run the same way. An arc (an
+    open face mask) runs from its end nearest the start.
+    """
+    # one pass over every point of the cut: angles about the normal, distances to the start
+    sizes = [len(p[0]) for p in pieces]
+    allpts = np.concatenate([p[0] for p in pieces])
+    centre = allpts.mean(axis=0)
+    u = (start - centre) - ((start - centre) @ normal) * normal
+    if np.sqrt(u @ u) < 1e-12:
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
+    u = u / np.sqrt(u @ u)
+    w = np.array([normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
+                  normal[0] * u[1] - normal[1] * u[0]])   # normal x u (np.cross costs more for one pair)
+    rel = allpts - centre
+    raw = np.arctan2(rel @ w, rel @ u)
+    far = allpts - start
+    distance = np.einsum("ij,ij->i", far, far)
+    bounds = np.cumsum([0] + sizes)
+    oriented, turn = [], 0.0
+    for (pts, es, ts, cycle), a, b in zip(pieces, bounds[:-1], bounds[1:]):
+        step = np.diff(raw[a:b])
+        angle = raw[a] + np.concatenate([[0.0], np.cumsum((step + np.pi) % (2 * np.pi) - np.pi)])  # unwrapped
+        d = distance[a:b]
+        if len(pts) > 1 and angle[-1] < angle[0]:
+            pts, es, ts, angle, d = pts[::-1], es[::-1], ts[::-1], angle[::-1], d[::-1]
+        turn += (angle[-1] - angle[0]) if len(pts) > 1 else 0.0
+        oriented.append((pts, es, ts, cycle, angle[0] % (2 * np.pi), d))
+    ring = any(p[3] for p in oriented) or turn > 0.85 * 2 * np.pi
+    oriented.sort(key=lambda p: p[4])
+    ordered = [p[:4] for p in oriented]
+    if ring:
+        # start at the point nearest the start point, splitting its piece there
+        k = int(np.argmin([p[5].min() for p in oriented]))
+        pts, es, ts, cycle = ordered[k]
+        q = int(np.argmin(oriented[k][5]))
+        if cycle:
+            turn_to = np.concatenate((np.arange(q, len(pts)), np.arange(q)))
+            ordered[k] = (pts[turn_to], es[turn_to], ts[turn_to], cycle)
+            ordered = ordered[k:] + ordered[:k]
+        else:
+            head, tail = (pts[q:], es[q:], ts[q:], False), (pts[:q], es[:q], ts[:q], False)
+            ordered = [head] + ordered[k + 1:] + ordered[:k] + ([tail] if q > 0 else [])
+    else:
+        if oriented[-1][5][-1] < oriented[0][5][0]:   # the last end is nearer the start
+            ordered = [(p[::-1], e[::-1], t[::-1], c) for p, e, t, c in ordered[::-1]]
+    return ordered, ring
+
+
+def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]:
+    """One Profile per plane (design step 1).
+
+    actor : Actor;  planes : list of Plane;  start : (3,) point or vertex index, the designer's
+    start point A: each profile starts at its end nearest to it.
+    threshold : when the first and last points are farther apart than this, the profile is
+    open; closer, it is closed. None: closed exactly when the cut is one closed loop.
+    region : Region or region name: slice only the triangles inside it (e.g. "skin", without
+    the eyeballs).
+    """
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    planes = list(planes) if not isinstance(planes, Plane) else [planes]
+    if not planes:
+        raise FaceError("planes is empty: give at least one Plane")
+    for k, plane in enumerate(planes):
+        if not isinstance(plane, Plane):
+            raise FaceError(f"planes[{k}] must be a Plane, got {type(plane).__name__}")
+    a = v.vertex_or_point(start, actor.points, "start")
+    if threshold is not None:
+        threshold = v.number(threshold, "threshold", 0.0)
+    if isinstance(region, str):
+        if region not in actor.regions:
+            raise FaceError(f"actor {actor.name!r} has no region {region!r}")
+        region = actor.regions[region]
+    extent = float(np.linalg.norm(np.ptp(actor.points, axis=0)))
+    normals = np.array([pl.normal for pl in planes])
+    if len(planes) > 1 and np.allclose(normals, normals[0], atol=1e-12):
+        all_pieces = parallel_pieces(actor, planes, region)
+    else:
+        all_pieces = [plane_pieces(actor, pl, region) for pl in planes]
+    result = []
+    for k, (plane, pieces) in enumerate(zip(planes, all_pieces)):
+        if not pieces:
+            raise FaceError(f"plane {k} (origin {np.round(plane.origin, 3).tolist()}, normal "
+                            f"{np.round(plane.normal, 3).tolist()}) misses the face")
+        nearest = min(float(np.linalg.norm(pts - a, axis=1).min()) for pts, _, _, _ in pieces)
+        if nearest > extent:
+            raise FaceError(f"start point {a.tolist()} is far from profile {k}: {nearest:.3g} away, "
+                            f"more than the face's size {extent:.3g}")
+        cycles = [q for q in pieces if q[3]]
+        if cycles and len(pieces) > 1:
+            # a closed loop beside others: the others are inner parts (eye sockets, nostrils,
+            # a mouth cavity) seen through holes; the face's own cut is the longest loop
+            longest = max(cycles, key=lambda q: float(np.linalg.norm(np.diff(q[0], axis=0), axis=1).sum()))
+            pieces = [q for q in pieces if not q[3] or q is longest]
+        ordered, ring = _arrange(pieces, np.asarray(plane.normal), a)
+        if threshold is None:
+            closed = ring
+        else:
+            closed = float(np.linalg.norm(ordered[-1][0][-1] - ordered[0][0][0])) <= threshold
+        result.append(Profile(plane, tuple(o[0] for o in ordered), tuple(o[1] for o in ordered),
+                              tuple(o[2] for o in ordered), bool(closed)))
+    return result

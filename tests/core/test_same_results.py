@@ -1,0 +1,214 @@
+"""The fast paths of issue 17 compute what the code computed before them.
+
+``reference/`` holds the transforms, the compiled rig, the OBJ reader and the profiles and grid
+as they stood before the performance work; each test runs both on the same inputs in the same
+process. Equal means bitwise equal, except where the new code evaluates the same formula in
+another order (a fused evaluator, a precomputed product): there within 1e-12 of the face's size.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference import grid_v0, obj_ply_v0, procedures_v0, profiles_v0, transforms_v0
+
+import facecore as fc
+from facecore.animation.procedures import parameter_ranges
+from facecore.files import obj_ply
+from facecore.interpolation.grid import generate_grid
+from facecore.interpolation.planes import parallel_planes, radial_planes
+from facecore.interpolation.profiles import profiles
+
+
+def close(new, old, scale=1.0, tol=1e-12):
+    """Same shape and dtype, and equal to ``tol * scale`` (tol 0: bitwise)."""
+    new, old = np.asarray(new), np.asarray(old)
+    assert new.shape == old.shape and new.dtype == old.dtype
+    if tol == 0:
+        np.testing.assert_array_equal(new, old)
+    else:
+        np.testing.assert_allclose(new, old, rtol=0, atol=tol * scale)
+
+
+# transforms --------------------------------------------------------------------------------
+def wavy(side=90):
+    i, j = np.meshgrid(np.arange(side, dtype=float), np.arange(side, dtype=float), indexing="ij")
+    return np.stack([i.ravel(), j.ravel(), 5 * np.sin(i.ravel() / 9) * np.cos(j.ravel() / 13)], axis=1)
+
+
+def regions_over(n, rng):
+    some = np.sort(rng.choice(n, n // 10, replace=False))
+    odd = np.sort(rng.choice(n, 131, replace=False))  # not a multiple of the row block
+    return {
+        "10%": fc.Region(some, n),
+        "100%": fc.Region.full(n),
+        "10% soft": fc.Region(some, n, rng.uniform(0.1, 1, len(some))),
+        "100% soft": fc.Region(np.arange(n), n, rng.uniform(0.1, 1, n)),
+        "131 soft": fc.Region(odd, n, rng.uniform(0.1, 1, len(odd))),
+        "one": fc.Region([7], n),
+        "empty": fc.Region([], n),
+    }
+
+
+TRANSFORM_CALLS = [
+    ("percentage_to_vertex", (0, 0.3)), ("percentage_to_vertex", ([1.0, -2.0, 40.0], -0.7)),
+    ("guided_translation", (0, 5, 0.5)), ("guided_translation", ([0, 0, 0], [3.0, 1.0, -2.0], -1.5)),
+    ("scale_to_plane", (0, [0, 0, 1], 1.4)), ("scale_to_plane", ([5.0, 5.0, 0.0], [1, 2, -0.5], -0.6)),
+    ("variable_translation", ([0, 0, 3], 0.8, 1.0)), ("variable_translation", ([1, -2, 3], 0.5, 0.0)),
+    ("variable_translation", ([1, -2, 3], 1.0, -2.5)), ("variable_translation", ([0.5, 0, 0], 0.3, 3.7)),
+    ("variable_translation", ([0, 4, 0], 0.9, 10.0, 11)), ("variable_translation", ([0, 4, 0], 0.0, -10.0, [1, 2, 3])),
+]
+
+
+@pytest.mark.parametrize("name,args", TRANSFORM_CALLS)
+def test_transforms_as_before(name, args):
+    rng = np.random.default_rng(5)
+    for points in (wavy(), fc.builtin_actor("ada").points):
+        scale = float(np.abs(points).max())
+        for label, region in regions_over(len(points), rng).items():
+            new = fc.TRANSFORMS[name](points, region, *args)
+            old = transforms_v0.TRANSFORMS[name](points, region, *args)
+            # variable_translation may evaluate its falloff with a fused evaluator
+            close(new, old, scale, 1e-12 if name == "variable_translation" else 0)
+            assert not np.shares_memory(new, points), label
+
+
+def test_ease_as_before():
+    r = np.linspace(0, 1, 1001)
+    for a in (-10, -2.5, -1, 0, 0.5, 1, 2, 3.7, 10):
+        close(fc.transforms.ease(r, a), transforms_v0.ease(r, a), 1.0, 1e-15)
+
+
+# the compiled rig ----------------------------------------------------------------------------
+def parameter_sets(actor, rng):
+    ranges = parameter_ranges(actor)
+    yield {}
+    yield {name: 0.6 * hi if hi > 0 else 0.0 for name, (lo, hi) in ranges.items()}
+    for name, (lo, hi) in ranges.items():
+        yield {name: hi}
+        yield {name: lo if lo < 0 else 0.37 * hi}
+    for _ in range(12):
+        names = rng.choice(list(ranges), size=rng.integers(2, len(ranges)), replace=False)
+        yield {str(n): float(rng.uniform(*ranges[n])) for n in names}
+
+
+def with_targets(actor):
+    """The actor with two procedures and one free parameter as shape targets."""
+    rng = np.random.default_rng(3)
+    targets = {}
+    for name in ("HEAD_TURN", "LEFT_EYELID", "PUFF"):
+        delta = np.zeros_like(actor.points)
+        rows = rng.choice(actor.n_vertices, 300, replace=False)
+        delta[rows] = rng.normal(0, 2.0, (300, 3))
+        targets[name] = delta
+    return actor.replace(targets=targets)
+
+
+@pytest.mark.parametrize("which", ["ada", "bruno", "ada with targets", "bruno edited basics"])
+def test_apply_parameters_as_before(which):
+    actor = fc.builtin_actor(which.split()[0])
+    if "targets" in which:
+        actor = with_targets(actor)
+    if "basics" in which:
+        actor = actor.with_basic_parameters(V_MAX=40.0, JAW_MAX=22.0, TURN_MAX=50.0, LIP_MAX=3.0)
+    scale = float(np.abs(actor.points).max())
+    rng = np.random.default_rng(11)
+    for values in parameter_sets(actor, rng):
+        new = fc.apply_parameters(actor, values)
+        old = procedures_v0.apply_parameters(actor, values)
+        close(new, old, scale)
+        assert not np.shares_memory(new, actor.points)
+    # clamped values as scripts give them
+    wild = {name: 3.0 * (hi if hi else 1.0) for name, (lo, hi) in parameter_ranges(actor).items()}
+    close(fc.apply_parameters(actor, wild, clamp=True), procedures_v0.apply_parameters(actor, wild, clamp=True), scale)
+
+
+# the OBJ reader ------------------------------------------------------------------------------
+OBJ_TEXTS = {
+    "plain": b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
+    "quads, n-gons, slashes, negatives": (
+        b"# made by hand\no thing\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 2 0.25\nv -1 -1 3e-2\n"
+        b"vt 0 0\nvt 1 0\nvn 0 0 1\ng part\ns 1\nusemtl skin\n"
+        b"f 1/1/1 2/2/1 3/1/1 4/2/1\nf 3//1 5//1 4//1\nf -1 -5 -4 -3 -2\nf\t1 2   6 \n"),
+    "colours 0..1, CRLF, tabs": (
+        b"v 0 0 0 0.1 0.2 0.3\r\nv\t1 0 0 1 0.5 0\r\nv 1 1 0 0 0 1\r\nv 0 1 0 0.25 0.25 0.25  \r\n"
+        b"f 1 2 3 4\r\n"),
+    "colours 0..255": b"v 0 0 0 10 20 255\nv 1 0 0 0 0 0\nv 0 1 0 128 64 32\nf 3 2 1\n",
+    "some colours only": b"v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 1 0\nf 1 2 3\n",
+    "exponents and signs": b"v +1.5e+2 -2.25E-3 .5\nv -0 1e308 -1e-308\nv 3 4 5\nf 1 2 3\n",
+    "long polygon": b"".join(b"v %d %d 0\n" % (i, i * i) for i in range(9)) + b"f 1 2 3 4 5 6 7 8 9\n",
+    "no final newline": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3",
+}
+
+
+@pytest.mark.parametrize("label", list(OBJ_TEXTS))
+def test_obj_reader_as_before(label):
+    data = OBJ_TEXTS[label]
+    new, old = obj_ply.read_obj(data), obj_ply_v0.read_obj(data)
+    for a, b in zip(new, old):
+        if b is None:
+            assert a is None
+        else:
+            close(a, b, tol=0)
+
+
+def test_obj_reader_on_a_written_face_as_before(ada):
+    data = obj_ply.write_obj(ada.points, ada.faces, ada.colors, "ada")
+    for a, b in zip(obj_ply.read_obj(data), obj_ply_v0.read_obj(data)):
+        close(a, b, tol=0)
+
+
+BAD_OBJ = {
+    "no vertices": b"f 1 2 3\n",
+    "no faces": b"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
+    "two coordinates": b"v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n",
+    "a word": b"v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n",
+    "two corners": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n",
+    "a bad index": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 x 3\n",
+}
+
+
+@pytest.mark.parametrize("label", list(BAD_OBJ))
+def test_obj_reader_refuses_as_before(label):
+    with pytest.raises(fc.FaceError) as old:
+        obj_ply_v0.read_obj(BAD_OBJ[label])
+    with pytest.raises(fc.FaceError) as new:
+        obj_ply.read_obj(BAD_OBJ[label])
+    assert str(new.value).split(":")[0] == str(old.value).split(":")[0]
+
+
+# profiles and the grid ---------------------------------------------------------------------------
+def same_profiles(new, old):
+    assert len(new) == len(old)
+    for a, b in zip(new, old):
+        assert a.plane == b.plane and a.closed == b.closed and len(a.pieces) == len(b.pieces)
+        for field in ("pieces", "edges", "t"):
+            for x, y in zip(getattr(a, field), getattr(b, field)):
+                close(x, y, tol=0)
+
+
+def same_grids(new, old):
+    for field in ("points", "piece", "sources", "source_weights", "colors", "closed"):
+        close(getattr(new, field), getattr(old, field), tol=0)
+    assert new.region_weights.keys() == old.region_weights.keys()
+    for name in new.region_weights:
+        close(new.region_weights[name], old.region_weights[name], tol=0)
+
+
+@pytest.mark.parametrize("which", ["ada", "bruno"])
+def test_profiles_and_grids_as_before(which):
+    actor = fc.builtin_actor(which)
+    skin = actor.replace(regions={"skin": actor.regions["skin"]})
+    lo, hi = actor.bounds()
+    start = [lo[0], 0.5 * (lo[1] + hi[1]), lo[2]]
+    centre = 0.5 * (lo + hi)
+    series = [parallel_planes(actor, (0, 1, 0), 40), parallel_planes(actor, (0.2, 1, 0.1), 7),
+              radial_planes(actor, centre, (0, 1, 0), 12)]
+    for planes in series:
+        for region in (None, "skin"):
+            same_profiles(profiles(actor, planes, start, None, region), profiles_v0.profiles(actor, planes, start,
+                                                                                             None, region))
+        same_profiles(profiles(actor, planes, start, 5.0), profiles_v0.profiles(actor, planes, start, 5.0))
+        for spacing in ("paper", "normalized", "spanning"):
+            same_grids(generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"),
+                       grid_v0.generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"))
+    same_grids(generate_grid(actor, series[0], 50, start), grid_v0.generate_grid(actor, series[0], 50, start))
