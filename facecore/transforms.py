@@ -28,25 +28,43 @@ def _check(points, region) -> np.ndarray:
     return pts
 
 
-def _selected(points: np.ndarray, region: Region) -> np.ndarray:
-    """(K, 3) the selected points (the points themselves, not a copy, for a full selection)."""
-    return points if region.is_full else np.take(points, region.indices, axis=0)
+# Rows per block. A transform reads, moves and writes one block of rows at a time, so the block
+# of input, its output and the temporaries stay in the L2 cache: a whole-array pass per numpy
+# step (and, for a part of the mesh, a gather and a scatter across the whole array) costs main
+# memory traffic several times that of the copy the result needs anyway.
+BLOCK = 16384
 
 
-def _write(points: np.ndarray, region: Region, moved: np.ndarray) -> np.ndarray:
-    """The new (V, 3) points with the selected rows replaced by ``moved`` (K, 3)."""
+def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True) -> np.ndarray:
+    """The new (V, 3) points: the selected rows replaced by their moved values, block by block.
+
+    ``move(rows, k0, k1)`` returns the (k1 - k0, 3) new values of the selected rows k0:k1 (in
+    the region's order), given those rows of ``points`` (a view for a full selection, a
+    gathered copy otherwise; None when ``gather`` is False). Unselected rows are copied.
+    """
+    n = len(points)
+    out = np.empty((n, 3))
     if region.is_full:
-        return moved
-    out = points.copy()
-    np.put(out.reshape(-1), region.flat_indices, moved)
+        for a in range(0, n, BLOCK):
+            out[a:a + BLOCK] = move(points[a:a + BLOCK], a, min(a + BLOCK, n))
+        return out
+    idx = region.indices
+    flat = region.flat_indices.reshape(-1, 3)
+    bounds = np.searchsorted(idx, np.arange(0, n + BLOCK, BLOCK)).tolist()
+    flat_out = out.reshape(-1)
+    for b, a in enumerate(range(0, n, BLOCK)):
+        out[a:a + BLOCK] = points[a:a + BLOCK]
+        k0, k1 = bounds[b], bounds[b + 1]
+        if k1 > k0:
+            rows_in = np.take(points, idx[k0:k1], axis=0) if gather else None
+            # a flat fancy assignment runs several times faster than np.put or a row assignment
+            flat_out[flat[k0:k1].reshape(-1)] = move(rows_in, k0, k1).reshape(-1)
     return out
 
 
 def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """selected + scale[:, None] * vector, (K, 3), with one allocation."""
-    moved = rows.outer(scale, vector)
-    moved += selected
-    return moved
+    """selected + scale[:, None] * vector, (K, 3), a new array."""
+    return rows.add_outer(selected, scale, vector)
 
 
 def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
@@ -58,15 +76,16 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     pts = _check(points, region)
     target = v.vertex_or_point(reference, pts, "reference")
     percent = v.number(percent, "percent")
-    selected = _selected(pts, region)
-    if region.is_hard:  # v' = (1 - p) v + p R
-        moved = selected * (1.0 - percent)
-        rows.add_vector(moved, percent * target, out=moved)
-    else:  # v' = (1 - w p) v + w p R
-        amount = region.weights * percent
-        moved = rows.scale_rows(selected, 1.0 - amount)
-        moved += rows.outer(amount, target)
-    return _write(pts, region, moved)
+    weights = region.weights
+
+    def move(selected, k0, k1):
+        if region.is_hard:  # v' = (1 - p) v + p R
+            moved = selected * (1.0 - percent)
+            return rows.add_vector(moved, percent * target, out=moved)
+        amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
+        return rows.add_outer(rows.scale_rows(selected, 1.0 - amount), amount, target, in_place=True)
+
+    return _rewrite(pts, region, move)
 
 
 def guided_translation(points, region, a, b, percent) -> np.ndarray:
@@ -79,10 +98,14 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
     pb = v.vertex_or_point(b, pts, "b")
     percent = v.number(percent, "percent")
     step = percent * (pb - pa)
-    selected = _selected(pts, region)
-    if region.is_hard:
-        return _write(pts, region, rows.add_vector(selected, step))
-    return _write(pts, region, _move_by(selected, region.weights, step))
+    weights = region.weights
+
+    def move(selected, k0, k1):
+        if region.is_hard:
+            return rows.add_vector(selected, step)
+        return _move_by(selected, weights[k0:k1], step)
+
+    return _rewrite(pts, region, move)
 
 
 def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
@@ -96,13 +119,18 @@ def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
     n = v.vector3(normal, "normal", nonzero=True)
     n = n / np.linalg.norm(n)
     factor = v.number(factor, "factor")
-    selected = _selected(pts, region)
-    amount = selected @ n
-    amount -= o @ n
-    amount *= factor - 1.0
-    if not region.is_hard:
-        amount *= region.weights
-    return _write(pts, region, _move_by(selected, amount, n))
+    weights = region.weights
+    level = o @ n
+
+    def move(selected, k0, k1):
+        amount = rows.dot(selected, n)
+        amount -= level
+        amount *= factor - 1.0
+        if not region.is_hard:
+            amount *= weights[k0:k1]
+        return _move_by(selected, amount, n)
+
+    return _rewrite(pts, region, move)
 
 
 def ease(r, acceleration: float) -> np.ndarray:
@@ -132,29 +160,34 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     t = v.vector3(translation, "translation")
     variation = v.number(variation, "variation", 0.0, 1.0)
     acceleration = v.number(acceleration, "acceleration", -ACCELERATION_LIMIT, ACCELERATION_LIMIT)
-    selected = _selected(pts, region)
+    selected = pts if region.is_full else np.take(pts, region.indices, axis=0)
     if center is None:
         if len(region) == 0:
             return pts.copy()
         c = (region.weights @ selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
-    # |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no (K, 3) temporary of v - c
-    r2 = rows.squared_norms(selected)
-    r2 -= 2.0 * (selected @ c)
-    r2 += c @ c
-    r = np.sqrt(np.maximum(r2, 0.0, out=r2), out=r2)
+    # first pass, block by block: r = |v - c|; |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no
+    # (K, 3) temporary of v - c
+    r = np.empty(len(selected))
+    for k0 in range(0, len(selected), BLOCK):
+        part = selected[k0:k0 + BLOCK]
+        r2 = rows.squared_norms_by_column(part)
+        r2 -= 2.0 * rows.dot(part, c)
+        r2 += c @ c
+        np.sqrt(np.maximum(r2, 0.0, out=r2), out=r[k0:k0 + BLOCK])
     r_max = float(r.max()) if r.size else 0.0
-    if r_max > 0:
-        r /= r_max
-    else:
-        r[:] = 0.0
-    w = ease(r, acceleration)
-    w *= -variation
-    w += 1.0
-    if not region.is_hard:
-        w *= region.weights
-    return _write(pts, region, _move_by(selected, w, t))
+    weights = region.weights
+
+    def move(_, k0, k1):  # second pass: the falloff and the move
+        w = ease(r[k0:k1] / r_max if r_max > 0 else np.zeros(k1 - k0), acceleration)
+        w *= -variation
+        w += 1.0
+        if not region.is_hard:
+            w *= weights[k0:k1]
+        return _move_by(selected[k0:k1], w, t)
+
+    return _rewrite(pts, region, move, gather=False)
 
 
 def rotation_matrix(rotation_vector) -> np.ndarray:

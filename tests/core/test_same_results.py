@@ -67,8 +67,8 @@ def test_transforms_as_before(name, args):
         for label, region in regions_over(len(points), rng).items():
             new = fc.TRANSFORMS[name](points, region, *args)
             old = transforms_v0.TRANSFORMS[name](points, region, *args)
-            # variable_translation may evaluate its falloff with a fused evaluator
-            close(new, old, scale, 1e-12 if name == "variable_translation" else 0)
+            # dot products by column instead of BLAS: the last bit may differ
+            close(new, old, scale, 1e-12 if name in ("variable_translation", "scale_to_plane") else 0)
             assert not np.shares_memory(new, points), label
 
 
