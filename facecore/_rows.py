@@ -78,3 +78,33 @@ def add_outer(rows: np.ndarray, scale: np.ndarray, vector: np.ndarray, in_place:
         if vector[j] != 0:
             out[:, j] += scale * vector[j]
     return out
+
+
+# OpenBLAS runs a long product with an inner dimension of 3 on several threads, and on a busy
+# machine waiting for them costs 10-50x the product itself; blocks this size stay on one thread.
+PRODUCT_ROWS = 4096
+
+
+def times_matrix(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """rows @ matrix: (K, 3) @ (3, 3) -> a new (K, 3), block by block."""
+    rows = np.asarray(rows, dtype=np.float64)
+    out = np.empty((len(rows), matrix.shape[1]))
+    for a in range(0, len(rows), PRODUCT_ROWS):
+        np.matmul(rows[a:a + PRODUCT_ROWS], matrix, out=out[a:a + PRODUCT_ROWS])
+    return out
+
+
+def matrix_times(matrix: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """matrix @ columns: (3, 3) @ (3, K) -> a new (3, K), block by block."""
+    out = np.empty((matrix.shape[0], columns.shape[1]))
+    for a in range(0, columns.shape[1], PRODUCT_ROWS):
+        np.matmul(matrix, columns[:, a:a + PRODUCT_ROWS], out=out[:, a:a + PRODUCT_ROWS])
+    return out
+
+
+def weighted_sum(weights: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """weights @ rows: (K,) . (K, 3) -> (3,), block by block."""
+    total = np.zeros(3)
+    for a in range(0, len(rows), PRODUCT_ROWS):
+        total += weights[a:a + PRODUCT_ROWS] @ rows[a:a + PRODUCT_ROWS]
+    return total

@@ -164,7 +164,7 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     if center is None:
         if len(region) == 0:
             return pts.copy()
-        c = (region.weights @ selected) / region.weights.sum()
+        c = rows.weighted_sum(region.weights, selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
     # first pass, block by block: r = |v - c|; |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no

@@ -27,8 +27,10 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
+from scipy import sparse
 
 from .. import _validate as v
+from .._rows import add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
 from ..errors import FaceError
 from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
@@ -69,25 +71,46 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
 
 
 def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """(K, 3) rows turned by ``matrix`` about ``centre``. Column by column: numpy's (K, 3) @ (3, 3)
-    runs an inner loop of 3 and is several times slower."""
-    r0, r1, r2 = (rows[:, i] - centre[i] for i in range(3))
-    out = np.empty_like(rows)
-    for i in range(3):
-        out[:, i] = matrix[i, 0] * r0 + matrix[i, 1] * r1 + matrix[i, 2] * r2 + centre[i]
+    """(K, 3) rows turned by ``matrix`` about ``centre``: one BLAS product and a blocked add
+    (a column-by-column product makes a dozen passes over the rows)."""
+    out = times_matrix(rows, matrix.T)
+    return add_vector(out, centre - matrix @ centre, out=out)
+
+
+def _cross_matrix(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) [k]x: [k]x @ r = k x r."""
+    return np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+
+
+def _rodrigues_terms(r: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The parts of a turn of (3, K) offsets ``r`` about the unit ``axis`` (Rodrigues):
+    R(phi) r = along + cos(phi) ortho + sin(phi) cross, with along = k (k . r), ortho = r - along
+    and cross = k x r, each (3, K). Coordinates as rows keep every product a long contiguous loop."""
+    along = matrix_times(np.outer(axis, axis), r)
+    return along, r - along, matrix_times(_cross_matrix(axis), r)
+
+
+def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """(3, K) base + cos(angles) ortho + sin(angles) cross."""
+    out = ortho * np.cos(angles)
+    out += base
+    out += cross * np.sin(angles)
     return out
 
 
+def _turn_rows(rows: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """(3, K): (K, 3) ``rows`` turned about the axis through ``centre`` by per-row ``angles`` (K,)."""
+    r = rows.T - centre[:, None]
+    along, ortho, cross = _rodrigues_terms(r, axis)
+    along += centre[:, None]
+    return _combine(along, ortho, cross, angles)
+
+
 def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray):
-    """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues)."""
-    rows = points[idx]
-    r = [rows[:, i] - centre[i] for i in range(3)]
-    c, s = np.cos(angles), np.sin(angles)
-    along = (r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2]) * (1 - c)
-    cross = (axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2], axis[0] * r[1] - axis[1] * r[0])
-    for i in range(3):
-        rows[:, i] = centre[i] + r[i] * c + cross[i] * s + along * axis[i]
-    points[idx] = rows
+    """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues),
+    in place. A flat fancy assignment is several times faster than a row assignment."""
+    turned = _turn_rows(np.take(points, idx, axis=0), centre, axis, angles)
+    points.reshape(-1)[_flat(idx)] = turned.T.ravel()
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
@@ -110,10 +133,12 @@ class _Weighted:
         # the rows not at weight 1, for regions that are most of the mesh (the head): turning
         # everything and putting these back is cheaper than gathering the full rows
         self.mostly = len(self.full) > 0.6 * region.n_vertices
+        self.flat, self.flat_full, self.flat_part = _flat(self.indices), _flat(self.full), _flat(self.part)
         if self.mostly:
             inside = np.zeros(region.n_vertices, dtype=bool)
-            inside[self.full] = True
-            self.rest_rows = np.flatnonzero(~inside)
+            inside[self.indices] = True
+            self.outside = np.flatnonzero(~inside)
+            self.flat_outside = _flat(self.outside)
 
 
 # the compiled rig ---------------------------------------------------------------------------
@@ -163,6 +188,24 @@ class CompiledRig:
         base = self.hinge if self.hinge is not None else chin
         self.pivot = np.array([base[0], chin[1] - 0.1 * self.scale, base[2] - 0.2 * self.scale])
         self.targets = {name: self._sparse(delta) for name, delta in actor.targets.items()}
+        # a frame sums the translations before the lids (lips, mouth, corners, cheeks) in one
+        # sparse product, and the brows (after the lids and eyes) in another
+        closing = [((name, j), idx, _along_axis(0.5 * sign * weights, j))
+                   for name, region, sign in (("CLOSE_UPPER_LIP", "upper_lip", 1.0),
+                                              ("CLOSE_LOWER_LIP", "lower_lip", -1.0))
+                   if region in self.closing for idx, weights in [self.closing[region]] for j in range(3)]
+        brows = {f"MOVE_{tag.upper()}_EYEBROW" for tag, _ in SIDES}
+        self.early = _FieldSum(closing + [(name, idx, unit) for name, (idx, unit, _) in self.fields.items()
+                                          if name not in brows], self.n)
+        self.late = _FieldSum([(name, idx, unit) for name, (idx, unit, _) in self.fields.items() if name in brows],
+                              self.n)
+        # the jaw turns the rest shape (it runs first): its Rodrigues terms are fixed
+        self.jaw = None
+        if self.hinge is not None and "jaw" in self.regions:
+            r = self.regions["jaw"]
+            along, ortho, cross = _rodrigues_terms(p[r.indices].T - self.hinge[:, None], self.hinge_axis)
+            along += self.hinge[:, None]
+            self.jaw = (_flat(r.indices), along, ortho, cross, r.weights)
 
     @staticmethod
     def _sparse(delta: np.ndarray):
@@ -246,11 +289,13 @@ class CompiledRig:
         value = values.get
         targets = self.targets
 
-        def field(name, amount):
+        early, late = np.zeros(len(self.early.column)), np.zeros(len(self.late.column))
+
+        def field(name, amount):  # sets the field's coefficient in its sum
             entry = self.fields.get(name)
             if entry is not None and amount:
-                idx, unit, basic = entry
-                out[idx] += (amount * basics[basic]) * unit
+                group = self.early if name in self.early.column else self.late
+                (early if group is self.early else late)[group.column[name]] = amount * basics[entry[2]]
 
         def target(name, amount) -> bool:
             if name not in targets:
@@ -261,17 +306,17 @@ class CompiledRig:
             return True
 
         jaw = value("VERTICAL_JAW", 0.0)
-        if not target("VERTICAL_JAW", jaw) and jaw and self.hinge is not None and "jaw" in self.regions:
-            r = self.regions["jaw"]
-            _rotate_rows(out, r.indices, self.hinge, self.hinge_axis, r.weights * (jaw * np.radians(basics["JAW_MAX"])))
+        if not target("VERTICAL_JAW", jaw) and jaw and self.jaw is not None:
+            flat, along, ortho, cross, weights = self.jaw
+            out.reshape(-1)[flat] = _combine(along, ortho, cross, weights * (jaw * np.radians(basics["JAW_MAX"]))).T.ravel()
         if self.closing:   # the gap the jaw left, measured before either lip moves
             opened = out[self.marks["lower_lip"]] - out[self.marks["upper_lip"]]
         for name, region, sign in (("CLOSE_UPPER_LIP", "upper_lip", 1.0), ("CLOSE_LOWER_LIP", "lower_lip", -1.0)):
             amount = value(name, 0.0)
             if target(name, amount) or not amount or region not in self.closing:
                 continue
-            idx, weights = self.closing[region]
-            out[idx] += (0.5 * sign * amount * weights)[:, None] * opened
+            for j in range(3):
+                early[self.early.column[name, j]] = amount * opened[j]
         amount = value("COMPRESSED_LIP", 0.0)
         if not target("COMPRESSED_LIP", amount):
             field("COMPRESSED_LIP.upper_lip", amount)
@@ -286,6 +331,7 @@ class CompiledRig:
             if not target(name, amount):
                 field(name, amount)
                 field(name + ".cheek", amount)
+        self.early.add_to(out, early)
         x_axis = np.array([1.0, 0.0, 0.0])
         for tag, _ in SIDES:
             name = f"{tag.upper()}_EYELID"
@@ -307,12 +353,14 @@ class CompiledRig:
             if (h or vv) and ball is not None and tag in self.eye_centre:
                 turn = (rotation_matrix([0, 1, 0], np.radians(h * basics["H_MAX"]))
                         @ rotation_matrix([1, 0, 0], -np.radians(vv * basics["V_MAX"])))
-                out[ball.indices] = _turned(out[ball.indices], turn, self.eye_centre[tag])
+                out.reshape(-1)[ball.flat] = _turned(np.take(out, ball.indices, axis=0), turn,
+                                                     self.eye_centre[tag]).ravel()
         for tag, _ in SIDES:
             name = f"MOVE_{tag.upper()}_EYEBROW"
             amount = value(name, 0.0)
             if not target(name, amount):
                 field(name, amount)
+        self.late.add_to(out, late)
         for name in targets:
             if name not in AMA_PROCEDURES:
                 target(name, value(name, 0.0))
@@ -325,16 +373,54 @@ class CompiledRig:
                     @ rotation_matrix([0, 1, 0], np.radians(turn_ * basics["TURN_MAX"]))
                     @ rotation_matrix([1, 0, 0], np.radians(nod * basics["NOD_MAX"])))
             c = self.pivot
+            part = np.take(out, head.part, axis=0)
             if head.mostly:
-                before = out[head.rest_rows]
+                outside = np.take(out, head.outside, axis=0)
                 out = _turned(out, turn, c)
-                out[head.rest_rows] = before
+                out.reshape(-1)[head.flat_outside] = outside.ravel()
             else:
-                out[head.full] = _turned(out[head.full], turn, c)
+                out.reshape(-1)[head.flat_full] = _turned(np.take(out, head.full, axis=0), turn, c).ravel()
             if len(head.part):
                 axis, angle = _axis_angle(turn)
-                _rotate_rows(out, head.part, c, axis, head.part_w * angle)
+                out.reshape(-1)[head.flat_part] = _turn_rows(part, c, axis, head.part_w * angle).T.ravel()
         return out
+
+
+def _flat(indices: np.ndarray) -> np.ndarray:
+    """(3K,) the coordinates of rows ``indices`` in a flattened (V, 3) array."""
+    return (3 * indices[:, None] + np.arange(3)).ravel()
+
+
+def _along_axis(values: np.ndarray, axis: int) -> np.ndarray:
+    """(K, 3) zeros with ``values`` (K,) in column ``axis``."""
+    out = np.zeros((len(values), 3))
+    out[:, axis] = values
+    return out
+
+
+class _FieldSum:
+    """Displacement fields added in one sparse product: delta = M @ c over the rows any field
+    moves, M (3S, C) holding each field's (K, 3) unit displacement as a column, c the frame's
+    coefficients. ``column`` maps a field's name to its column."""
+
+    def __init__(self, fields: list, n_vertices: int):
+        self.column = {name: j for j, (name, _, _) in enumerate(fields)}
+        support = np.unique(np.concatenate([idx for _, idx, _ in fields])) if fields else np.zeros(0, np.int64)
+        rows, cols, vals = [], [], []
+        for j, (_, idx, unit) in enumerate(fields):
+            rows.append(_flat(np.searchsorted(support, idx)))
+            cols.append(np.full(3 * len(idx), j))
+            vals.append(np.asarray(unit, dtype=np.float64).ravel())
+        self.matrix = sparse.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))) if fields else
+            (np.zeros(0), (np.zeros(0, np.int64), np.zeros(0, np.int64))), shape=(3 * len(support), len(fields)))
+        self.matrix.eliminate_zeros()
+        self.flat = _flat(support)
+
+    def add_to(self, out: np.ndarray, coefficients: np.ndarray) -> None:
+        """out (V, 3) += the fields scaled by ``coefficients`` (C,), in place."""
+        if coefficients.any():
+            out.reshape(-1)[self.flat] += self.matrix @ coefficients
 
 
 def _unit(vector) -> np.ndarray:
