@@ -2,34 +2,148 @@
 
 trimesh splits vertices at UV seams and reorders them; vertex numbers are how designers
 select and how same-topology expression shapes line up, so OBJ gets its own reader.
-Parsing is vectorised: regular expressions and numpy do the per-line work in C.
+Parsing is vectorised over the file's bytes: numpy finds the lines and counts their numbers,
+and numpy's C readers parse them; no Python object per line or number.
 """
 from __future__ import annotations
 
+import io
 import re
+import warnings
 
 import numpy as np
 
 from ..errors import FaceError
 
-_VERTEX_LINES = re.compile(rb"^v[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
-_FACE_LINES = re.compile(rb"^f[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
 _SLASH_PARTS = re.compile(rb"/[^\s]*")
-_SPACES = re.compile(rb"[ \t]+")
+_NEWLINE, _CR, _TAB, _SPACE, _SLASH = 10, 13, 9, 32, 47
+# bytes per vectorised pass: the per-byte temporaries of a pass stay a few times this size,
+# so the peak memory is the file plus the parsed arrays
+CHUNK = 1 << 22
 
 
-def _ragged_numbers(block: bytes, dtype, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Flatten the whitespace-separated numbers of each line: (flat values, starts, counts)."""
-    block = _SPACES.sub(b" ", block)
-    rows = np.array(block.split(b"\n"))
-    counts = np.char.count(rows, b" ") + 1
-    counts[np.char.str_len(rows) == 0] = 0
+def _line_bounds(buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(L,) start and (L,) end (exclusive, before the newline) of every line of ``buf``."""
+    kind = np.int32 if len(buf) < 2 ** 31 - 1 else np.int64  # half the memory for any usual file
+    newlines = np.concatenate([(np.flatnonzero(buf[a:a + CHUNK] == _NEWLINE) + a).astype(kind)
+                               for a in range(0, len(buf), CHUNK)] or [np.zeros(0, kind)])
+    starts = np.empty(len(newlines) + 1, kind)
+    starts[0] = 0
+    np.add(newlines, 1, out=starts[1:])
+    ends = np.empty(len(newlines) + 1, kind)
+    ends[:-1] = newlines
+    ends[-1] = len(buf)
+    return starts, ends
+
+
+def _keyword_lines(buf: np.ndarray, starts: np.ndarray, ends: np.ndarray, keyword: bytes) -> np.ndarray:
+    """Indices of the lines that start with ``keyword`` (one letter) and a space or tab."""
+    last = len(buf) - 1
+    first = buf[np.minimum(starts, last)]
+    second = buf[np.minimum(starts + 1, last)]
+    found = (ends - starts >= 2) & (first == keyword[0]) & ((second == _SPACE) | (second == _TAB))
+    return np.flatnonzero(found).astype(starts.dtype)
+
+
+def _ragged_numbers(buf: np.ndarray, starts, ends, lines, dtype, what: str):
+    """The whitespace-separated numbers after the keyword of each of ``lines``, in file order:
+    (flat values, starts, counts), the line's numbers being flat[start:start + count].
+
+    Works over the file's bytes in passes of about CHUNK bytes: a pass copies its span, blanks
+    the keywords, the lines of other kinds and anything after a '/' in a token (OBJ's
+    v/vt/vn corners), counts the tokens of each line and parses them all with one C call.
+    """
+    values, counts = [], []
+    window = starts[lines] // CHUNK  # a pass takes the lines that start in one CHUNK of the file
+    group_starts = np.r_[0, np.flatnonzero(np.diff(window)) + 1]
+    for g0, g1 in zip(group_starts.tolist(), np.r_[group_starts[1:], len(lines)].tolist()):
+        chosen = lines[g0:g1]
+        lo, hi = int(starts[chosen[0]]), int(ends[chosen[-1]])
+        # one blank past the end, so that the last line's newline is never needed
+        text = np.empty(hi - lo + 1, np.uint8)
+        text[:-1] = buf[lo:hi]
+        text[-1] = _SPACE
+        line_starts, line_ends = starts[chosen] - lo, ends[chosen] - lo
+        if chosen[-1] - chosen[0] != len(chosen) - 1:
+            # other lines in between: blank them, keeping one newline per chosen line
+            keep = np.zeros(len(text) + 2, dtype=np.int8)
+            keep[line_starts] += 1
+            keep[line_ends + 1] -= 1
+            text[np.cumsum(keep[:len(text)], dtype=np.int8) == 0] = _SPACE
+        text[line_starts] = _SPACE  # the keyword
+        text[text == _CR] = _SPACE
+        if what == "face" and (text == _SLASH).any():
+            text = np.frombuffer(_SLASH_PARTS.sub(b"", text.tobytes()), np.uint8).copy()  # ends in the blank
+            # the line bounds moved: find them again from the newlines
+            bounds = np.flatnonzero(text == _NEWLINE)
+            line_starts = np.r_[0, bounds + 1]
+        blank = (text == _SPACE) | (text == _TAB) | (text == _NEWLINE)
+        token_starts = np.flatnonzero(~blank & np.r_[True, blank[:-1]])
+        counts.append(np.diff(np.searchsorted(token_starts, np.r_[line_starts, len(text)])))
+        text.flags.writeable = False
+        try:
+            parsed = np.fromstring(text, dtype=dtype, sep=" ")
+        except ValueError:
+            parsed = None
+        if parsed is None or len(parsed) != len(token_starts):
+            raise FaceError(f"bad {what} line in OBJ: {_first_bad_token(text, dtype)!r} is not a number")
+        values.append(parsed)
+    flat = np.concatenate(values)
+    counts = np.concatenate(counts) if counts else np.zeros(0, np.int64)
+    return flat, np.cumsum(counts) - counts, counts
+
+
+def _first_bad_token(text: np.ndarray, dtype) -> str:
+    """The first token of ``text`` that does not read as a number (for the error message)."""
+    for token in text.tobytes().split():
+        try:
+            int(token) if dtype is np.int64 else float(token)
+        except ValueError:
+            return token.decode("latin-1")
+    return "?"
+
+
+def _uniform_vertices(data: bytes, buf: np.ndarray, starts, ends, vlines) -> np.ndarray | None:
+    """(V, k) the numbers of the ``v`` lines read by numpy's C text reader when they are one run
+    of lines and the first has k numbers; None when that does not apply (other lines between,
+    fewer numbers on a later line, a token the reader refuses): the general path reads them."""
+    if vlines[-1] - vlines[0] != len(vlines) - 1:
+        return None
+    k = len(data[starts[vlines[0]] + 1:ends[vlines[0]]].split())
+    if k < 3:
+        return None
+    stream = io.BytesIO(data)  # shares the bytes: no copy
+    stream.seek(int(starts[vlines[0]]))
     try:
-        flat = np.array(block.split(), dtype=dtype)
-    except ValueError as exc:
-        raise FaceError(f"bad {what} line in OBJ: {exc}") from exc
-    starts = np.cumsum(counts) - counts
-    return flat, starts, counts
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return np.loadtxt(stream, dtype=np.float64, comments=None, usecols=range(1, k + 1),
+                              max_rows=len(vlines), ndmin=2)
+    except (ValueError, UserWarning):
+        return None
+
+
+def _vertices(data: bytes, buf: np.ndarray, starts, ends, vlines) -> tuple[np.ndarray, np.ndarray | None]:
+    """(V, 3) points and (V, 3) colours or None of the ``v`` lines (see ``read_obj``); the
+    parsed table is dropped before the faces are read."""
+    table = _uniform_vertices(data, buf, starts, ends, vlines)
+    if table is not None:
+        flat, counts = table.reshape(-1), np.full(len(table), table.shape[1])
+        vstarts = np.arange(len(table)) * table.shape[1]
+    else:
+        flat, vstarts, counts = _ragged_numbers(buf, starts, ends, vlines, np.float64, "vertex")
+    if counts.min() < 3:
+        bad = int(np.flatnonzero(counts < 3)[0])
+        raise FaceError(f"OBJ vertex {bad + 1} has {counts[bad]} coordinates, needs 3")
+    uniform = counts.min() == counts.max()
+    points = flat.reshape(-1, counts[0])[:, :3].copy() if uniform else flat[vstarts[:, None] + np.arange(3)]
+    colors = None
+    if counts.min() >= 6:
+        colors = flat.reshape(-1, counts[0])[:, 3:6].copy() if uniform else flat[vstarts[:, None] + np.arange(3, 6)]
+        if colors.max() > 1.0:  # some exporters write 0..255
+            colors = colors / 255.0
+        colors = np.clip(colors, 0.0, 1.0)
+    return points, colors
 
 
 def read_obj(data: bytes) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
@@ -41,37 +155,34 @@ def read_obj(data: bytes) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     colors : (V, 3) float64 in [0, 1] when every ``v`` line carries r g b, else None
     faces : (F, 3) int64, polygons fanned into triangles, 0-based
     """
-    vlines = _VERTEX_LINES.findall(data)
-    if not vlines:
+    buf = np.frombuffer(data, np.uint8)
+    if not len(buf):
         raise FaceError("OBJ file has no vertices ('v' lines)")
-    flat, starts, counts = _ragged_numbers(b"\n".join(vlines), np.float64, "vertex")
-    if counts.min() < 3:
-        bad = int(np.flatnonzero(counts < 3)[0])
-        raise FaceError(f"OBJ vertex {bad + 1} has {counts[bad]} coordinates, needs 3")
-    points = flat[starts[:, None] + np.arange(3)]
-    colors = None
-    if counts.min() >= 6:
-        colors = flat[starts[:, None] + np.arange(3, 6)]
-        if colors.max() > 1.0:  # some exporters write 0..255
-            colors = colors / 255.0
-        colors = np.clip(colors, 0.0, 1.0)
-
-    flines = _FACE_LINES.findall(data)
-    if not flines:
+    starts, ends = _line_bounds(buf)
+    vlines = _keyword_lines(buf, starts, ends, b"v")
+    if not len(vlines):
+        raise FaceError("OBJ file has no vertices ('v' lines)")
+    points, colors = _vertices(data, buf, starts, ends, vlines)
+    del vlines
+    flines = _keyword_lines(buf, starts, ends, b"f")
+    if not len(flines):
         raise FaceError("OBJ file has no faces ('f' lines)")
-    block = _SLASH_PARTS.sub(b"", b"\n".join(flines))
-    flat, starts, counts = _ragged_numbers(block, np.int64, "face")
+    flat, fstarts, counts = _ragged_numbers(buf, starts, ends, flines, np.int64, "face")
+    del starts, ends, flines
     if counts.min() < 3:
         bad = int(np.flatnonzero(counts < 3)[0])
         raise FaceError(f"OBJ face {bad + 1} has {counts[bad]} vertices, needs at least 3")
     n = len(points)
-    flat = np.where(flat < 0, flat + n, flat - 1)  # 1-based; negative = relative to the end
+    flat -= 1  # 1-based; negative = relative to the end (in place: the index arrays are large)
+    flat[flat < -1] += n + 1
+    if counts.min() == counts.max() == 3:  # triangles only
+        return points, colors, flat.reshape(-1, 3)
     # fan each k-gon into k-2 triangles (v0, vj, vj+1)
     tri_per_poly = counts - 2
     poly = np.repeat(np.arange(len(counts)), tri_per_poly)
     first_tri = np.cumsum(tri_per_poly) - tri_per_poly
     j = np.arange(len(poly)) - first_tri[poly] + 1
-    base = starts[poly]
+    base = fstarts[poly]
     faces = np.stack([flat[base], flat[base + j], flat[base + j + 1]], axis=1)
     return points, colors, faces
 

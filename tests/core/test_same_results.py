@@ -137,6 +137,8 @@ OBJ_TEXTS = {
     "exponents and signs": b"v +1.5e+2 -2.25E-3 .5\nv -0 1e308 -1e-308\nv 3 4 5\nf 1 2 3\n",
     "long polygon": b"".join(b"v %d %d 0\n" % (i, i * i) for i in range(9)) + b"f 1 2 3 4 5 6 7 8 9\n",
     "no final newline": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3",
+    "kinds interleaved": (b"v 0 0 0\nvn 0 0 1\nf 1 2 3\nv 1 0 0\n# v 9 9 9\nv 0 1 0\nvt 0 0\nf 1/1 3/1 2/1\n"
+                          b"v 1 1 1\ng x\n\nf 4 2 3\nvv 1 2 3\nff 1 2 3\n"),
 }
 
 
@@ -151,10 +153,27 @@ def test_obj_reader_as_before(label):
             close(a, b, tol=0)
 
 
-def test_obj_reader_on_a_written_face_as_before(ada):
+@pytest.mark.parametrize("chunk", [obj_ply.CHUNK, 64, 7])
+def test_obj_reader_in_small_passes_as_before(monkeypatch, chunk):
+    """The reader works over the bytes in passes; lines cut across them read the same."""
+    monkeypatch.setattr(obj_ply, "CHUNK", chunk)
+    for data in OBJ_TEXTS.values():
+        for a, b in zip(obj_ply.read_obj(data), obj_ply_v0.read_obj(data)):
+            close(a, b, tol=0) if b is not None else None
+
+
+def test_obj_reader_on_a_written_face_as_before(ada, monkeypatch):
     data = obj_ply.write_obj(ada.points, ada.faces, ada.colors, "ada")
-    for a, b in zip(obj_ply.read_obj(data), obj_ply_v0.read_obj(data)):
-        close(a, b, tol=0)
+    for chunk in (obj_ply.CHUNK, 4096):
+        monkeypatch.setattr(obj_ply, "CHUNK", chunk)
+        for a, b in zip(obj_ply.read_obj(data), obj_ply_v0.read_obj(data)):
+            close(a, b, tol=0)
+    # without colours, quads with v/vt/vn corners
+    quads = b"".join(b"v %.17g %.17g %.17g\n" % tuple(p) for p in ada.points[:400])
+    quads += b"".join(b"f %d/%d/1 %d/%d/1 %d//1 %d\n" % (i, i, i + 1, i + 1, i + 21, i + 20) for i in range(1, 370))
+    for a, b in zip(obj_ply.read_obj(quads), obj_ply_v0.read_obj(quads)):
+        if b is not None:
+            close(a, b, tol=0)
 
 
 BAD_OBJ = {
