@@ -224,11 +224,15 @@ def similarity(points, region: Region, rotation, scale: float, translation) -> n
     if s <= 0:
         raise FaceError(f"scale must be positive, got {s}")
     t = v.vector3(translation, "translation")
-    selected = _selected(pts, region)
-    moved = s * selected @ r.T + t
-    if not region.is_hard:
-        moved = selected + region.weights[:, None] * (moved - selected)
-    return _write(pts, region, moved)
+    weights = region.weights
+
+    def move(selected, k0, k1):
+        moved = s * selected @ r.T + t
+        if not region.is_hard:
+            moved = selected + weights[k0:k1, None] * (moved - selected)
+        return moved
+
+    return _rewrite(pts, region, move)
 
 
 TRANSFORMS = {

@@ -56,6 +56,7 @@ TRANSFORM_CALLS = [
     ("variable_translation", ([0, 0, 3], 0.8, 1.0)), ("variable_translation", ([1, -2, 3], 0.5, 0.0)),
     ("variable_translation", ([1, -2, 3], 1.0, -2.5)), ("variable_translation", ([0.5, 0, 0], 0.3, 3.7)),
     ("variable_translation", ([0, 4, 0], 0.9, 10.0, 11)), ("variable_translation", ([0, 4, 0], 0.0, -10.0, [1, 2, 3])),
+    ("similarity", ([0.1, -0.2, 0.3], 1.3, [1.0, 2.0, -3.0])),
 ]
 
 
@@ -68,7 +69,7 @@ def test_transforms_as_before(name, args):
             new = fc.TRANSFORMS[name](points, region, *args)
             old = transforms_v0.TRANSFORMS[name](points, region, *args)
             # dot products by column instead of BLAS: the last bit may differ
-            close(new, old, scale, 1e-12 if name in ("variable_translation", "scale_to_plane") else 0)
+            close(new, old, scale, 1e-12 if name in ("variable_translation", "scale_to_plane", "similarity") else 0)
             assert not np.shares_memory(new, points), label
 
 

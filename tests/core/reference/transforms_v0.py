@@ -157,9 +157,51 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     return _write(pts, region, _move_by(selected, w, t))
 
 
+def rotation_matrix(rotation_vector) -> np.ndarray:
+    """(3, 3) the rotation by |r| radians about the axis r / |r| (Rodrigues); r : (3,)."""
+    r = v.vector3(rotation_vector, "rotation")
+    angle = float(np.linalg.norm(r))
+    if angle < 1e-15:
+        return np.eye(3)
+    k = r / angle
+    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * cross @ cross
+
+
+def rotation_vector(matrix) -> np.ndarray:
+    """(3,) the rotation vector (axis times angle, radians) of a (3, 3) rotation matrix."""
+    m = np.asarray(matrix, dtype=np.float64)
+    angle = float(np.arccos(np.clip((np.trace(m) - 1.0) / 2.0, -1.0, 1.0)))
+    if angle < 1e-12:
+        return np.zeros(3)
+    if np.pi - angle < 1e-6:  # half a turn: the axis is the eigenvector of eigenvalue 1
+        w, vecs = np.linalg.eigh(0.5 * (m + m.T))
+        return np.pi * vecs[:, np.argmax(w)]
+    axis = np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / (2.0 * np.sin(angle))
+    return angle * axis
+
+
+def similarity(points, region: Region, rotation, scale: float, translation) -> np.ndarray:
+    """v' = v + w (s R v + t - v): a rotation (rotation vector ``rotation`` (3,), radians),
+    uniform ``scale`` and ``translation`` (3,). On the whole mesh it brings an imported face
+    into the project frame (``fc.normalize_face``) as one undoable, replayable step."""
+    pts = _check(points, region)
+    r = rotation_matrix(rotation)
+    s = v.number(scale, "scale")
+    if s <= 0:
+        raise FaceError(f"scale must be positive, got {s}")
+    t = v.vector3(translation, "translation")
+    selected = _selected(pts, region)
+    moved = s * selected @ r.T + t
+    if not region.is_hard:
+        moved = selected + region.weights[:, None] * (moved - selected)
+    return _write(pts, region, moved)
+
+
 TRANSFORMS = {
     "percentage_to_vertex": percentage_to_vertex,
     "guided_translation": guided_translation,
     "scale_to_plane": scale_to_plane,
     "variable_translation": variable_translation,
+    "similarity": similarity,
 }
