@@ -62,6 +62,7 @@ class FrameRenderer:
             self.meshes.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices
+        self._normal_arrays = [mesh.point_data["Normals"] for mesh in self.meshes]
 
     def _place_camera(self, view: str, zoom: float = 1.3) -> None:
         azimuth, elevation = CAMERAS[view]
@@ -92,10 +93,12 @@ class FrameRenderer:
             points = np.asarray(points, dtype=float)
             if points.shape != (self.n_vertices, 3):
                 raise FaceError(f"points must have shape {(self.n_vertices, 3)}, got {points.shape}")
-            normals = vertex_normals(points, self._faces, self._incidence)
-            for mesh in self.meshes:
+            # the normals are computed straight into the first view's VTK array (no copy)
+            normals = vertex_normals(points, self._faces, self._incidence, out=self._normal_arrays[0])
+            for mesh, array in zip(self.meshes, self._normal_arrays):
                 mesh.points[:] = points
-                mesh.point_data["Normals"][:] = normals
+                if array is not normals:
+                    array[:] = normals
                 mesh.GetPoints().Modified()
                 mesh.GetPointData().GetNormals().Modified()
         self.plotter.render()

@@ -91,21 +91,40 @@ def face_incidence(faces: np.ndarray, n_vertices: int) -> sparse.csr_matrix:
     return sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_vertices, len(faces)))
 
 
-def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_matrix | None = None) -> np.ndarray:
+def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_matrix | None = None,
+                   out: np.ndarray | None = None) -> np.ndarray:
     """Area-weighted unit vertex normals, (V, 3), via the sparse incidence matrix (no loops).
 
     Pass ``incidence = face_incidence(faces, V)`` to reuse it across calls (it depends on the
-    topology only). Isolated vertices get the normal (0, 0, 1).
+    topology only), and ``out`` (V, 3) float64 to write into (a renderer's normal array).
+    Isolated vertices get the normal (0, 0, 1). Products and norms go column by column: numpy
+    loops of length 3 and BLAS products with an inner dimension of 3 are several times slower.
     """
+    points = np.asarray(points, dtype=np.float64)
     if incidence is None:
         incidence = face_incidence(faces, len(points))
-    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
-    face_normal = np.cross(b - a, c - a)  # length = twice the area: area weighting for free
-    normal = incidence @ face_normal
-    length = np.sqrt(np.square(normal) @ np.ones(3))
-    normal /= np.where(length > 0, length, 1.0)[:, None]
-    normal[length == 0] = (0.0, 0.0, 1.0)
-    return normal
+    corners = np.ascontiguousarray(np.asarray(faces).T)  # a gather by a strided index is 3x slower
+    a = np.take(points, corners[0], axis=0)
+    u = np.take(points, corners[1], axis=0)
+    u -= a
+    w = np.take(points, corners[2], axis=0)
+    w -= a
+    face_normal = a  # reused: the cross product u x w, as np.cross computes it
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(u[:, j], w[:, k], out=face_normal[:, i])
+        face_normal[:, i] -= u[:, k] * w[:, j]
+    normal = incidence @ face_normal  # length = twice the area: area weighting for free
+    length = normal[:, 0] * normal[:, 0]
+    length += normal[:, 1] * normal[:, 1]
+    length += normal[:, 2] * normal[:, 2]
+    np.sqrt(length, out=length)
+    empty = length == 0
+    length[empty] = 1.0
+    out = normal if out is None else out
+    for i in range(3):
+        np.divide(normal[:, i], length, out=out[:, i])
+    out[empty] = (0.0, 0.0, 1.0)
+    return out
 
 
 # -- per-actor caches: these accessors own the keys, so no two modules spell one differently --

@@ -232,3 +232,47 @@ def test_profiles_and_grids_as_before(which):
             same_grids(generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"),
                        grid_v0.generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"))
     same_grids(generate_grid(actor, series[0], 50, start), grid_v0.generate_grid(actor, series[0], 50, start))
+
+
+# normals and the offscreen frame ---------------------------------------------------------------
+def test_vertex_normals_as_before(ada):
+    from reference import topology_v0
+
+    from facecore.topology import face_incidence, vertex_normals
+
+    faces = np.asarray(ada.faces)
+    incidence = face_incidence(faces, ada.n_vertices)
+    for values in ({}, {"VERTICAL_JAW": 0.8, "HEAD_TURN": 0.4, "LEFT_ZYGOMATIC": 1.0}):
+        points = fc.apply_parameters(ada, values)
+        old = topology_v0.vertex_normals(points, faces, incidence)
+        close(vertex_normals(points, faces, incidence), old, tol=0)
+        out = np.empty_like(points)
+        assert vertex_normals(points, faces, None, out=out) is out
+        close(out, old, tol=0)
+    # an isolated vertex gets +Z, as before
+    lonely = np.vstack([ada.points, [[0.0, 0.0, 0.0]]])
+    close(vertex_normals(lonely, faces), topology_v0.vertex_normals(lonely, faces), tol=0)
+
+
+def test_frame_with_normals_written_in_place_is_the_frame_as_before(ada):
+    """The renderer computes the normals straight into VTK's array: the image is the one the
+    copying renderer made."""
+    pytest.importorskip("pyvista")
+    from reference import topology_v0
+
+    from facecore.rendering import FrameRenderer
+
+    points = fc.apply_parameters(ada, {"VERTICAL_JAW": 0.8, "HEAD_TURN": 0.4, "LEFT_EYELID": 0.7})
+    try:
+        renderer = FrameRenderer(ada, (160, 120))
+    except Exception as exc:  # no OpenGL context to be had
+        pytest.skip(f"offscreen rendering unavailable: {exc}")
+    with renderer:
+        new = renderer.frame(points)
+        for mesh in renderer.meshes:  # the old path: copy points and normals into VTK
+            mesh.points[:] = points
+            mesh.point_data["Normals"][:] = topology_v0.vertex_normals(points, np.asarray(ada.faces))
+            mesh.GetPoints().Modified()
+            mesh.GetPointData().GetNormals().Modified()
+        old = renderer.frame()
+    np.testing.assert_array_equal(new, old)

@@ -1,0 +1,135 @@
+"""Mesh connectivity and symmetry, as sparse matrices and index arrays (no loops over faces)."""
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse import csgraph
+from scipy.spatial import cKDTree
+
+from facecore.actor import Actor, derived
+from facecore.errors import FaceError
+
+
+def edges(faces: np.ndarray) -> np.ndarray:
+    """Unique undirected edges of a triangle mesh.
+
+    faces : (F, 3) int  ->  (E, 2) int64 with edges[:, 0] < edges[:, 1], sorted
+    """
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    e = np.sort(e, axis=1)
+    e = e[e[:, 0] != e[:, 1]]
+    return np.unique(e, axis=0)
+
+
+def adjacency(faces: np.ndarray, n_vertices: int) -> sparse.csr_matrix:
+    """(V, V) boolean vertex adjacency of the mesh's edges."""
+    e = edges(faces)
+    data = np.ones(2 * len(e), dtype=bool)
+    rows = np.concatenate([e[:, 0], e[:, 1]])
+    cols = np.concatenate([e[:, 1], e[:, 0]])
+    return sparse.csr_matrix((data, (rows, cols)), shape=(n_vertices, n_vertices))
+
+
+def edge_graph(points: np.ndarray, faces: np.ndarray) -> sparse.csr_matrix:
+    """(V, V) symmetric sparse matrix of edge lengths, for geodesic (Dijkstra) distances."""
+    e = edges(faces)
+    length = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    length = np.maximum(length, 1e-12)  # a zero weight would read as "no edge"
+    n = len(points)
+    graph = sparse.csr_matrix((length, (e[:, 0], e[:, 1])), shape=(n, n))
+    return graph + graph.T
+
+
+def ring_centroids(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(V, 3) mean position of each vertex's edge neighbours (the vertex itself when it has none)."""
+    adj = adjacency(faces, len(points)).astype(np.float64)
+    degree = np.asarray(adj.sum(axis=1)).ravel()
+    ring = adj @ points
+    return np.where(degree[:, None] > 0, ring / np.maximum(degree, 1)[:, None], points)
+
+
+def mirror_map(points: np.ndarray, faces: np.ndarray | None = None, axis: int = 0, center: float = 0.0,
+               tolerance: float | None = None) -> np.ndarray:
+    """For each vertex, the vertex nearest to its mirror image across the plane ``x[axis] = center``.
+
+    points : (V, 3) float; faces : (F, 3) int, optional  ->  (V,) int64, -1 where no vertex
+    lies within ``tolerance`` of the mirror image (default: 5% of the mesh's extent, so an
+    asymmetric scan still pairs up). With ``faces``, coincident vertices (the two lips of a
+    closed mouth) are told apart by where their edge neighbours lie.
+    """
+    if axis not in (0, 1, 2):
+        raise FaceError(f"axis must be 0, 1 or 2, got {axis!r}")
+    points = np.asarray(points, dtype=np.float64)
+    if tolerance is None:
+        extent = float(np.ptp(points, axis=0).max()) if len(points) else 0.0
+        tolerance = 0.05 * extent
+    flip = np.ones(3)
+    flip[axis] = -1.0
+    reflected = points * flip
+    reflected[:, axis] += 2.0 * center
+    k = min(8 if faces is not None else 1, len(points))
+    distance, nearest = cKDTree(points).query(reflected, k=k, distance_upper_bound=max(tolerance, 1e-12))
+    if k == 1 or faces is None or not len(faces):
+        distance, nearest = distance.reshape(-1, k)[:, 0], nearest.reshape(-1, k)[:, 0]
+    else:
+        # among the candidates tied for nearest, take the one whose neighbours mirror best
+        found = np.isfinite(distance)
+        tie = found & (distance <= distance[:, :1] + 1e-9 * (tolerance + 1.0))
+        offset = ring_centroids(points, faces) - points
+        candidate = np.where(found, nearest, 0)
+        mismatch = np.linalg.norm(offset[candidate] - (offset * flip)[:, None, :], axis=2)
+        best = np.argmin(np.where(tie, mismatch, np.inf), axis=1)
+        rows = np.arange(len(points))
+        distance, nearest = distance[rows, best], candidate[rows, best]
+    return np.where(np.isfinite(distance), nearest, -1).astype(np.int64)
+
+
+def face_incidence(faces: np.ndarray, n_vertices: int) -> sparse.csr_matrix:
+    """(V, F) sparse matrix with a 1 where vertex v is a corner of triangle f."""
+    rows = faces.reshape(-1)
+    cols = np.repeat(np.arange(len(faces)), 3)
+    return sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_vertices, len(faces)))
+
+
+def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_matrix | None = None) -> np.ndarray:
+    """Area-weighted unit vertex normals, (V, 3), via the sparse incidence matrix (no loops).
+
+    Pass ``incidence = face_incidence(faces, V)`` to reuse it across calls (it depends on the
+    topology only). Isolated vertices get the normal (0, 0, 1).
+    """
+    if incidence is None:
+        incidence = face_incidence(faces, len(points))
+    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    face_normal = np.cross(b - a, c - a)  # length = twice the area: area weighting for free
+    normal = incidence @ face_normal
+    length = np.sqrt(np.square(normal) @ np.ones(3))
+    normal /= np.where(length > 0, length, 1.0)[:, None]
+    normal[length == 0] = (0.0, 0.0, 1.0)
+    return normal
+
+
+# -- per-actor caches: these accessors own the keys, so no two modules spell one differently --
+def actor_adjacency(actor: Actor) -> sparse.csr_matrix:
+    """(V, V) boolean vertex adjacency of the actor's mesh (cached per actor)."""
+    return derived(actor, "adjacency", lambda: adjacency(actor.faces, actor.n_vertices))
+
+
+def actor_edge_graph(actor: Actor) -> sparse.csr_matrix:
+    """(V, V) edge lengths of the actor's mesh in its unit, for geodesic distances (cached)."""
+    return derived(actor, "edge_graph", lambda: edge_graph(actor.points, actor.faces))
+
+
+def actor_components(actor: Actor) -> np.ndarray:
+    """(V,) int the connected part of the mesh each vertex belongs to (cached)."""
+    return derived(actor, "components", lambda: csgraph.connected_components(
+        actor_adjacency(actor), directed=False)[1])
+
+
+def actor_mirror_map(actor: Actor) -> np.ndarray:
+    """(V,) the mirror partner of each vertex across x = 0, -1 if none (cached; see ``mirror_map``)."""
+    return derived(actor, "mirror_map", lambda: mirror_map(actor.points, actor.faces))
+
+
+def actor_kdtree(actor: Actor) -> cKDTree:
+    """A k-d tree of the actor's points, for nearest-vertex queries (cached)."""
+    return derived(actor, "kdtree", lambda: cKDTree(actor.points))
