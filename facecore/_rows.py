@@ -35,9 +35,9 @@ def outer(scale: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return _blocked(np.multiply, out, vector, out)
 
 
-def scale_rows(rows: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """rows * scale[:, None]: (K, 3) * (K,) -> a new (K, 3), column by column."""
-    out = np.empty((len(rows), 3))
+def scale_rows(rows: np.ndarray, scale: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """rows * scale[:, None]: (K, 3) * (K,) -> a new (K, 3) or ``out``, column by column."""
+    out = np.empty((len(rows), 3)) if out is None else out
     for j in range(3):
         np.multiply(rows[:, j], scale, out=out[:, j])
     return out

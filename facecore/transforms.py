@@ -38,15 +38,16 @@ BLOCK = 16384
 def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True) -> np.ndarray:
     """The new (V, 3) points: the selected rows replaced by their moved values, block by block.
 
-    ``move(rows, k0, k1)`` returns the (k1 - k0, 3) new values of the selected rows k0:k1 (in
-    the region's order), given those rows of ``points`` (a view for a full selection, a
-    gathered copy otherwise; None when ``gather`` is False). Unselected rows are copied.
+    ``move(rows, k0, k1, dest)`` writes into ``dest`` (k1 - k0, 3) the new values of the
+    selected rows k0:k1 (in the region's order), given those rows of ``points`` (a view for a
+    full selection, a gathered copy otherwise; None when ``gather`` is False). For a full
+    selection ``dest`` is the output block itself. Unselected rows are copied.
     """
     n = len(points)
     out = np.empty((n, 3))
     if region.is_full:
         for a in range(0, n, BLOCK):
-            out[a:a + BLOCK] = move(points[a:a + BLOCK], a, min(a + BLOCK, n))
+            move(points[a:a + BLOCK], a, min(a + BLOCK, n), out[a:a + BLOCK])
         return out
     idx = region.indices
     flat = region.flat_indices.reshape(-1, 3)
@@ -58,13 +59,16 @@ def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True) -> n
         if k1 > k0:
             rows_in = np.take(points, idx[k0:k1], axis=0) if gather else None
             # a flat fancy assignment runs several times faster than np.put or a row assignment
-            flat_out[flat[k0:k1].reshape(-1)] = move(rows_in, k0, k1).reshape(-1)
+            moved = np.empty((k1 - k0, 3))
+            move(rows_in, k0, k1, moved)
+            flat_out[flat[k0:k1].reshape(-1)] = moved.reshape(-1)
     return out
 
 
-def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """selected + scale[:, None] * vector, (K, 3), a new array."""
-    return rows.add_outer(selected, scale, vector)
+def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray, dest: np.ndarray) -> None:
+    """dest (K, 3) = selected + scale[:, None] * vector."""
+    np.copyto(dest, selected)
+    rows.add_outer(dest, scale, vector, in_place=True)
 
 
 def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
@@ -78,12 +82,13 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     percent = v.number(percent, "percent")
     weights = region.weights
 
-    def move(selected, k0, k1):
+    def move(selected, k0, k1, dest):
         if region.is_hard:  # v' = (1 - p) v + p R
-            moved = selected * (1.0 - percent)
-            return rows.add_vector(moved, percent * target, out=moved)
-        amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
-        return rows.add_outer(rows.scale_rows(selected, 1.0 - amount), amount, target, in_place=True)
+            np.multiply(selected, 1.0 - percent, out=dest)
+            rows.add_vector(dest, percent * target, out=dest)
+        else:
+            amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
+            rows.add_outer(rows.scale_rows(selected, 1.0 - amount, out=dest), amount, target, in_place=True)
 
     return _rewrite(pts, region, move)
 
@@ -100,10 +105,11 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
     step = percent * (pb - pa)
     weights = region.weights
 
-    def move(selected, k0, k1):
+    def move(selected, k0, k1, dest):
         if region.is_hard:
-            return rows.add_vector(selected, step)
-        return _move_by(selected, weights[k0:k1], step)
+            rows.add_vector(selected, step, out=dest)
+        else:
+            _move_by(selected, weights[k0:k1], step, dest)
 
     return _rewrite(pts, region, move)
 
@@ -122,13 +128,13 @@ def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
     weights = region.weights
     level = o @ n
 
-    def move(selected, k0, k1):
+    def move(selected, k0, k1, dest):
         amount = rows.dot(selected, n)
         amount -= level
         amount *= factor - 1.0
         if not region.is_hard:
             amount *= weights[k0:k1]
-        return _move_by(selected, amount, n)
+        _move_by(selected, amount, n, dest)
 
     return _rewrite(pts, region, move)
 
@@ -179,13 +185,13 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     r_max = float(r.max()) if r.size else 0.0
     weights = region.weights
 
-    def move(_, k0, k1):  # second pass: the falloff and the move
+    def move(_, k0, k1, dest):  # second pass: the falloff and the move
         w = ease(r[k0:k1] / r_max if r_max > 0 else np.zeros(k1 - k0), acceleration)
         w *= -variation
         w += 1.0
         if not region.is_hard:
             w *= weights[k0:k1]
-        return _move_by(selected[k0:k1], w, t)
+        _move_by(selected[k0:k1], w, t, dest)
 
     return _rewrite(pts, region, move, gather=False)
 
@@ -226,11 +232,11 @@ def similarity(points, region: Region, rotation, scale: float, translation) -> n
     t = v.vector3(translation, "translation")
     weights = region.weights
 
-    def move(selected, k0, k1):
+    def move(selected, k0, k1, dest):
         moved = s * selected @ r.T + t
         if not region.is_hard:
             moved = selected + weights[k0:k1, None] * (moved - selected)
-        return moved
+        dest[:] = moved
 
     return _rewrite(pts, region, move)
 
