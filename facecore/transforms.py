@@ -35,19 +35,22 @@ def _check(points, region) -> np.ndarray:
 BLOCK = 16384
 
 
-def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True) -> np.ndarray:
+def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True, passes: int = 3) -> np.ndarray:
     """The new (V, 3) points: the selected rows replaced by their moved values, block by block.
 
     ``move(rows, k0, k1, dest)`` writes into ``dest`` (k1 - k0, 3) the new values of the
     selected rows k0:k1 (in the region's order), given those rows of ``points`` (a view for a
     full selection, a gathered copy otherwise; None when ``gather`` is False). For a full
-    selection ``dest`` is the output block itself. Unselected rows are copied.
+    selection ``dest`` is the output block itself. Unselected rows are copied. A ``move`` of one
+    or two whole-array passes (``passes`` < 3) runs at memory speed already: on a full
+    selection it gets the whole array in one call, sparing the per-block overhead.
     """
     n = len(points)
     out = np.empty((n, 3))
     if region.is_full:
-        for a in range(0, n, BLOCK):
-            move(points[a:a + BLOCK], a, min(a + BLOCK, n), out[a:a + BLOCK])
+        block = BLOCK if passes >= 3 else max(n, 1)
+        for a in range(0, n, block):
+            move(points[a:a + block], a, min(a + block, n), out[a:a + block])
         return out
     idx = region.indices
     flat = region.flat_indices.reshape(-1, 3)
@@ -90,7 +93,7 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
             amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
             rows.add_outer(rows.scale_rows(selected, 1.0 - amount, out=dest), amount, target, in_place=True)
 
-    return _rewrite(pts, region, move)
+    return _rewrite(pts, region, move, passes=2 if region.is_hard else 3)
 
 
 def guided_translation(points, region, a, b, percent) -> np.ndarray:
@@ -111,7 +114,7 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
         else:
             _move_by(selected, weights[k0:k1], step, dest)
 
-    return _rewrite(pts, region, move)
+    return _rewrite(pts, region, move, passes=1 if region.is_hard else 3)
 
 
 def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
