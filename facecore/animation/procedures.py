@@ -23,6 +23,7 @@ scripts use) clamps instead.
 """
 from __future__ import annotations
 
+import math
 from types import MappingProxyType
 from typing import Mapping
 
@@ -64,10 +65,14 @@ def parameter_ranges(actor: Actor | None = None) -> dict:
 # rotations --------------------------------------------------------------------------------
 def rotation_matrix(axis, angle: float) -> np.ndarray:
     """(3, 3) rotation by ``angle`` radians about the unit ``axis`` (right-handed)."""
-    k = np.asarray(axis, dtype=float)
-    c, s = np.cos(angle), np.sin(angle)
-    cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return c * np.eye(3) + s * cross + (1 - c) * np.outer(k, k)
+    x, y, z = (float(a) for a in axis)
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1 - c
+    # c I + s [k]x + (1 - c) k k^T, entry by entry: a frame builds seven of these, and numpy's
+    # small-array calls cost more than the arithmetic
+    return np.array([[c + t * (x * x), t * (x * y) - s * z, t * (x * z) + s * y],
+                     [t * (y * x) + s * z, c + t * (y * y), t * (y * z) - s * x],
+                     [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]])
 
 
 def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
@@ -86,7 +91,7 @@ def _rodrigues_terms(r: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.nd
     """The parts of a turn of (3, K) offsets ``r`` about the unit ``axis`` (Rodrigues):
     R(phi) r = along + cos(phi) ortho + sin(phi) cross, with along = k (k . r), ortho = r - along
     and cross = k x r, each (3, K). Coordinates as rows keep every product a long contiguous loop."""
-    along = matrix_times(np.outer(axis, axis), r)
+    along = matrix_times(axis[:, None] * axis, r)
     return along, r - along, matrix_times(_cross_matrix(axis), r)
 
 
@@ -106,11 +111,13 @@ def _turn_rows(rows: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: n
     return _combine(along, ortho, cross, angles)
 
 
-def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray):
+def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray,
+                 flat: np.ndarray | None = None):
     """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues),
-    in place. A flat fancy assignment is several times faster than a row assignment."""
+    in place; ``flat`` = ``_flat(idx)`` when known. A flat fancy assignment is several times
+    faster than a row assignment."""
     turned = _turn_rows(np.take(points, idx, axis=0), centre, axis, angles)
-    points.reshape(-1)[_flat(idx)] = turned.T.ravel()
+    points.reshape(-1)[_flat(idx) if flat is None else flat] = turned.T.ravel()
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
@@ -234,8 +241,8 @@ class CompiledRig:
 
         upper = up_r.weights * profile(up_r.indices) * gap
         lower = lo_r.weights * profile(lo_r.indices) * gap
-        return {"upper": (up_r.indices, 0.75 * upper, up_r.weights), "lower": (lo_r.indices, 0.25 * lower, lo_r.weights),
-                "centre": centre}
+        return {"upper": (up_r.indices, 0.75 * upper, up_r.weights, _flat(up_r.indices)),
+                "lower": (lo_r.indices, 0.25 * lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre}
 
     def _fields(self, actor: Actor) -> dict:
         """Unit displacement fields (K, 3) of the translation procedures, to be scaled by the
@@ -341,9 +348,9 @@ class CompiledRig:
                 continue
             open_wide = np.radians(basics["EYELID_OPEN_MAX"])
             for part, sign in (("upper", 1.0), ("lower", -1.0)):
-                idx, closing, weights = lids[part]
+                idx, closing, weights, flat = lids[part]
                 angles = amount * closing if amount > 0 else amount * weights * open_wide * (1.0 if part == "upper" else 0.4)
-                _rotate_rows(out, idx, lids["centre"], x_axis, sign * angles)
+                _rotate_rows(out, idx, lids["centre"], x_axis, sign * angles, flat)
         for tag, _ in SIDES:
             h_name, v_name = f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL"
             h, vv = value(h_name, 0.0), value(v_name, 0.0)
