@@ -31,7 +31,9 @@ def _check(points, region) -> np.ndarray:
 # Rows per block. A transform reads, moves and writes one block of rows at a time, so the block
 # of input, its output and the temporaries stay in the L2 cache: a whole-array pass per numpy
 # step (and, for a part of the mesh, a gather and a scatter across the whole array) costs main
-# memory traffic several times that of the copy the result needs anyway.
+# memory traffic several times that of the copy the result needs anyway. (numexpr, which fuses
+# the passes, was measured too: on one thread no faster than these blocks, on two it wins only
+# when a core is idle, so it is not a dependency.)
 BLOCK = 16384
 
 

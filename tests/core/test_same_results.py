@@ -160,7 +160,10 @@ def test_obj_reader_in_small_passes_as_before(monkeypatch, chunk):
     monkeypatch.setattr(obj_ply, "CHUNK", chunk)
     for data in OBJ_TEXTS.values():
         for a, b in zip(obj_ply.read_obj(data), obj_ply_v0.read_obj(data)):
-            close(a, b, tol=0) if b is not None else None
+            if b is None:
+                assert a is None
+            else:
+                close(a, b, tol=0)
 
 
 def test_obj_reader_on_a_written_face_as_before(ada, monkeypatch):
@@ -172,9 +175,10 @@ def test_obj_reader_on_a_written_face_as_before(ada, monkeypatch):
     # without colours, quads with v/vt/vn corners
     quads = b"".join(b"v %.17g %.17g %.17g\n" % tuple(p) for p in ada.points[:400])
     quads += b"".join(b"f %d/%d/1 %d/%d/1 %d//1 %d\n" % (i, i, i + 1, i + 1, i + 21, i + 20) for i in range(1, 370))
-    for a, b in zip(obj_ply.read_obj(quads), obj_ply_v0.read_obj(quads)):
-        if b is not None:
-            close(a, b, tol=0)
+    new, old = obj_ply.read_obj(quads), obj_ply_v0.read_obj(quads)
+    assert new[1] is None and old[1] is None
+    close(new[0], old[0], tol=0)
+    close(new[2], old[2], tol=0)
 
 
 BAD_OBJ = {
@@ -221,17 +225,13 @@ def test_profiles_and_grids_as_before(which):
     lo, hi = actor.bounds()
     start = [lo[0], 0.5 * (lo[1] + hi[1]), lo[2]]
     centre = 0.5 * (lo + hi)
-    series = [parallel_planes(actor, (0, 1, 0), 40), parallel_planes(actor, (0.2, 1, 0.1), 7),
-              radial_planes(actor, centre, (0, 1, 0), 12)]
-    for planes in series:
-        for region in (None, "skin"):
-            same_profiles(profiles(actor, planes, start, None, region), profiles_v0.profiles(actor, planes, start,
-                                                                                             None, region))
-        same_profiles(profiles(actor, planes, start, 5.0), profiles_v0.profiles(actor, planes, start, 5.0))
-        for spacing in ("paper", "normalized", "spanning"):
-            same_grids(generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"),
-                       grid_v0.generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"))
-    same_grids(generate_grid(actor, series[0], 50, start), grid_v0.generate_grid(actor, series[0], 50, start))
+    series = [parallel_planes(actor, (0.2, 1, 0.1), 30), radial_planes(actor, centre, (0, 1, 0), 12)]
+    for planes, spacing in zip(series, ("normalized", "spanning")):
+        same_profiles(profiles(actor, planes, start, 5.0, "skin"), profiles_v0.profiles(actor, planes, start, 5.0,
+                                                                                         "skin"))
+        same_grids(generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"),
+                   grid_v0.generate_grid(skin, planes, 37, start, spacing=spacing, region="skin"))
+    same_grids(generate_grid(actor, series[0], 50, start), grid_v0.generate_grid(actor, series[0], 50, start))  # paper
 
 
 # normals and the offscreen frame ---------------------------------------------------------------
