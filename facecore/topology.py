@@ -100,7 +100,7 @@ def vertex_normals(points: np.ndarray, faces: np.ndarray, incidence: sparse.csr_
     Isolated vertices get the normal (0, 0, 1). Products and norms go column by column: numpy
     loops of length 3 and BLAS products with an inner dimension of 3 are several times slower.
     """
-    points = np.asarray(points, dtype=np.float64)
+    points = np.asarray(points)  # in its own dtype, as before (float32 rows give float32 cross products)
     if incidence is None:
         incidence = face_incidence(faces, len(points))
     corners = np.ascontiguousarray(np.asarray(faces).T)  # a gather by a strided index is 3x slower

@@ -249,6 +249,8 @@ def test_vertex_normals_as_before(ada):
         out = np.empty_like(points)
         assert vertex_normals(points, faces, None, out=out) is out
         close(out, old, tol=0)
+    single = ada.points.astype(np.float32)  # computed in the points' own precision, as before
+    close(vertex_normals(single, faces), topology_v0.vertex_normals(single, faces), tol=0)
     # an isolated vertex gets +Z, as before
     lonely = np.vstack([ada.points, [[0.0, 0.0, 0.0]]])
     close(vertex_normals(lonely, faces), topology_v0.vertex_normals(lonely, faces), tol=0)
