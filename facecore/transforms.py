@@ -28,25 +28,52 @@ def _check(points, region) -> np.ndarray:
     return pts
 
 
-def _selected(points: np.ndarray, region: Region) -> np.ndarray:
-    """(K, 3) the selected points (the points themselves, not a copy, for a full selection)."""
-    return points if region.is_full else np.take(points, region.indices, axis=0)
+# Rows per block. A transform reads, moves and writes one block of rows at a time, so the block
+# of input, its output and the temporaries stay in the L2 cache: a whole-array pass per numpy
+# step (and, for a part of the mesh, a gather and a scatter across the whole array) costs main
+# memory traffic several times that of the copy the result needs anyway. (numexpr, which fuses
+# the passes, was measured too: on one thread no faster than these blocks, on two it wins only
+# when a core is idle, so it is not a dependency.)
+BLOCK = 16384
 
 
-def _write(points: np.ndarray, region: Region, moved: np.ndarray) -> np.ndarray:
-    """The new (V, 3) points with the selected rows replaced by ``moved`` (K, 3)."""
+def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True, passes: int = 3) -> np.ndarray:
+    """The new (V, 3) points: the selected rows replaced by their moved values, block by block.
+
+    ``move(rows, k0, k1, dest)`` writes into ``dest`` (k1 - k0, 3) the new values of the
+    selected rows k0:k1 (in the region's order), given those rows of ``points`` (a view for a
+    full selection, a gathered copy otherwise; None when ``gather`` is False). For a full
+    selection ``dest`` is the output block itself. Unselected rows are copied. A ``move`` of one
+    or two whole-array passes (``passes`` < 3) runs at memory speed already: on a full
+    selection it gets the whole array in one call, sparing the per-block overhead.
+    """
+    n = len(points)
+    out = np.empty((n, 3))
     if region.is_full:
-        return moved
-    out = points.copy()
-    np.put(out.reshape(-1), region.flat_indices, moved)
+        block = BLOCK if passes >= 3 else max(n, 1)
+        for a in range(0, n, block):
+            move(points[a:a + block], a, min(a + block, n), out[a:a + block])
+        return out
+    idx = region.indices
+    flat = region.flat_indices.reshape(-1, 3)
+    bounds = np.searchsorted(idx, np.arange(0, n + BLOCK, BLOCK)).tolist()
+    flat_out = out.reshape(-1)
+    for b, a in enumerate(range(0, n, BLOCK)):
+        out[a:a + BLOCK] = points[a:a + BLOCK]
+        k0, k1 = bounds[b], bounds[b + 1]
+        if k1 > k0:
+            rows_in = np.take(points, idx[k0:k1], axis=0) if gather else None
+            # a flat fancy assignment runs several times faster than np.put or a row assignment
+            moved = np.empty((k1 - k0, 3))
+            move(rows_in, k0, k1, moved)
+            flat_out[flat[k0:k1].reshape(-1)] = moved.reshape(-1)
     return out
 
 
-def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """selected + scale[:, None] * vector, (K, 3), with one allocation."""
-    moved = rows.outer(scale, vector)
-    moved += selected
-    return moved
+def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray, dest: np.ndarray) -> None:
+    """dest (K, 3) = selected + scale[:, None] * vector."""
+    np.copyto(dest, selected)
+    rows.add_outer(dest, scale, vector, in_place=True)
 
 
 def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
@@ -58,15 +85,17 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     pts = _check(points, region)
     target = v.vertex_or_point(reference, pts, "reference")
     percent = v.number(percent, "percent")
-    selected = _selected(pts, region)
-    if region.is_hard:  # v' = (1 - p) v + p R
-        moved = selected * (1.0 - percent)
-        rows.add_vector(moved, percent * target, out=moved)
-    else:  # v' = (1 - w p) v + w p R
-        amount = region.weights * percent
-        moved = rows.scale_rows(selected, 1.0 - amount)
-        moved += rows.outer(amount, target)
-    return _write(pts, region, moved)
+    weights = region.weights
+
+    def move(selected, k0, k1, dest):
+        if region.is_hard:  # v' = (1 - p) v + p R
+            np.multiply(selected, 1.0 - percent, out=dest)
+            rows.add_vector(dest, percent * target, out=dest)
+        else:
+            amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
+            rows.add_outer(rows.scale_rows(selected, 1.0 - amount, out=dest), amount, target, in_place=True)
+
+    return _rewrite(pts, region, move, passes=2 if region.is_hard else 3)
 
 
 def guided_translation(points, region, a, b, percent) -> np.ndarray:
@@ -79,10 +108,15 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
     pb = v.vertex_or_point(b, pts, "b")
     percent = v.number(percent, "percent")
     step = percent * (pb - pa)
-    selected = _selected(pts, region)
-    if region.is_hard:
-        return _write(pts, region, rows.add_vector(selected, step))
-    return _write(pts, region, _move_by(selected, region.weights, step))
+    weights = region.weights
+
+    def move(selected, k0, k1, dest):
+        if region.is_hard:
+            rows.add_vector(selected, step, out=dest)
+        else:
+            _move_by(selected, weights[k0:k1], step, dest)
+
+    return _rewrite(pts, region, move, passes=1 if region.is_hard else 3)
 
 
 def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
@@ -96,13 +130,18 @@ def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
     n = v.vector3(normal, "normal", nonzero=True)
     n = n / np.linalg.norm(n)
     factor = v.number(factor, "factor")
-    selected = _selected(pts, region)
-    amount = selected @ n
-    amount -= o @ n
-    amount *= factor - 1.0
-    if not region.is_hard:
-        amount *= region.weights
-    return _write(pts, region, _move_by(selected, amount, n))
+    weights = region.weights
+    level = o @ n
+
+    def move(selected, k0, k1, dest):
+        amount = rows.dot(selected, n)
+        amount -= level
+        amount *= factor - 1.0
+        if not region.is_hard:
+            amount *= weights[k0:k1]
+        _move_by(selected, amount, n, dest)
+
+    return _rewrite(pts, region, move)
 
 
 def ease(r, acceleration: float) -> np.ndarray:
@@ -132,29 +171,34 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     t = v.vector3(translation, "translation")
     variation = v.number(variation, "variation", 0.0, 1.0)
     acceleration = v.number(acceleration, "acceleration", -ACCELERATION_LIMIT, ACCELERATION_LIMIT)
-    selected = _selected(pts, region)
+    selected = pts if region.is_full else np.take(pts, region.indices, axis=0)
     if center is None:
         if len(region) == 0:
             return pts.copy()
-        c = (region.weights @ selected) / region.weights.sum()
+        c = rows.weighted_sum(region.weights, selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
-    # |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no (K, 3) temporary of v - c
-    r2 = rows.squared_norms(selected)
-    r2 -= 2.0 * (selected @ c)
-    r2 += c @ c
-    r = np.sqrt(np.maximum(r2, 0.0, out=r2), out=r2)
+    # first pass, block by block: r = |v - c|; |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no
+    # (K, 3) temporary of v - c
+    r = np.empty(len(selected))
+    for k0 in range(0, len(selected), BLOCK):
+        part = selected[k0:k0 + BLOCK]
+        r2 = rows.squared_norms_by_column(part)
+        r2 -= 2.0 * rows.dot(part, c)
+        r2 += c @ c
+        np.sqrt(np.maximum(r2, 0.0, out=r2), out=r[k0:k0 + BLOCK])
     r_max = float(r.max()) if r.size else 0.0
-    if r_max > 0:
-        r /= r_max
-    else:
-        r[:] = 0.0
-    w = ease(r, acceleration)
-    w *= -variation
-    w += 1.0
-    if not region.is_hard:
-        w *= region.weights
-    return _write(pts, region, _move_by(selected, w, t))
+    weights = region.weights
+
+    def move(_, k0, k1, dest):  # second pass: the falloff and the move
+        w = ease(r[k0:k1] / r_max if r_max > 0 else np.zeros(k1 - k0), acceleration)
+        w *= -variation
+        w += 1.0
+        if not region.is_hard:
+            w *= weights[k0:k1]
+        _move_by(selected[k0:k1], w, t, dest)
+
+    return _rewrite(pts, region, move, gather=False)
 
 
 def rotation_matrix(rotation_vector) -> np.ndarray:
@@ -191,11 +235,15 @@ def similarity(points, region: Region, rotation, scale: float, translation) -> n
     if s <= 0:
         raise FaceError(f"scale must be positive, got {s}")
     t = v.vector3(translation, "translation")
-    selected = _selected(pts, region)
-    moved = s * selected @ r.T + t
-    if not region.is_hard:
-        moved = selected + region.weights[:, None] * (moved - selected)
-    return _write(pts, region, moved)
+    weights = region.weights
+
+    def move(selected, k0, k1, dest):
+        moved = s * selected @ r.T + t
+        if not region.is_hard:
+            moved = selected + weights[k0:k1, None] * (moved - selected)
+        dest[:] = moved
+
+    return _rewrite(pts, region, move)
 
 
 TRANSFORMS = {
