@@ -517,8 +517,8 @@ def _detect(actor: Actor, view: str | None) -> FaceLandmarks:
     tried = []
     orders = [[view]] if view is not None else [["+Z"], [v for v in VIEWS if v != "+Z"]]
     best = None
-    for scene in scenes:
-        for views in orders:
+    for views in orders:  # the front first, with and without helpers, then the other views
+        for scene in scenes:
             candidates = _search(scene, views)
             tried += [v for v in views if v not in tried]
             for candidate in candidates[:3]:
