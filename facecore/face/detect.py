@@ -8,7 +8,7 @@ sight): the front-most hit, unless the model's depth says a hit behind it is the
 (eyelashes in front of a lid, hair strands). Points whose ray hits nothing, hits far from
 where the model puts it (through the slit of an open mouth), or grazes a silhouette (the jaw
 line seen from the front) are kept but marked off ``on_face``. The iris model then finds the
-two iris centres.
+two iris centres and refines the lid contours between the eye corners.
 
 Where the face is not in front (+Z), the six axis views are searched, each turned by 0, 90,
 180 and 270 degrees in the picture, and on whole bodies windows of the views: the face found
@@ -54,9 +54,13 @@ MIN_VERTICES = 300       # fewer cannot model a face (MediaPipe's canonical face
 FRONTAL_ANGLE = 8.0      # degrees: a face turned further from the camera is looked at again, straight on
 BACKGROUND = 0.0
 
-# (person's side, outer corner, inner corner): the iris model is trained on one eye; the
-# other is mirrored into it
+# (person's side, outer corner, inner corner, mirrored): the iris model is trained on one eye;
+# the other is mirrored into it
 _EYES = (("right", 33, 133, False), ("left", 263, 362, True))
+# the Face Mesh points of the iris model's first 16 contour points, per eye (MediaPipe's
+# update_face_landmarks_calculator): the lower lid corner to corner, then the upper lid inside
+EYE_CONTOURS = {"right": np.array([33, 7, 163, 144, 145, 153, 154, 155, 133, 246, 161, 160, 159, 158, 157, 173]),
+                "left": np.array([263, 249, 390, 373, 374, 380, 381, 382, 362, 466, 388, 387, 386, 385, 384, 398])}
 
 
 def _axes(view: str, roll: float = 0.0) -> np.ndarray:
@@ -459,22 +463,35 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
     return triangle, weights, points, confidence, on_face
 
 
-def _irises(scene: _Scene, raster: Raster, pixels: np.ndarray) -> np.ndarray:
-    """(2, 3) the iris centres (right, left) cast onto the surface."""
+def _eyes(raster: Raster, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The iris model on each eye of the final crop: the refined (468, 2) pixels (its lid
+    contours replace Face Mesh's) and (2, 2) iris centre pixels (right, left)."""
+    refined = pixels.copy()
     centres = []
-    for _, outer, inner, flip in _EYES:
+    for side, outer, inner, flip in _EYES:
         centre = 0.5 * (pixels[outer] + pixels[inner])
-        side = IRIS_SCALE * float(np.linalg.norm(pixels[outer] - pixels[inner]))
-        crop = _resample(raster.image, centre, side, 64, flip=flip)
-        _, iris = models.iris(crop.astype(np.float32))
-        u = iris[0, 0] / 64.0 * side
-        u = side - u if flip else u
-        centres.append(centre + np.array([u, iris[0, 1] / 64.0 * side]) - 0.5 * side)
-    centres = np.array(centres)
+        side_px = IRIS_SCALE * float(np.linalg.norm(pixels[outer] - pixels[inner]))
+        crop = _resample(raster.image, centre, side_px, 64, flip=flip)
+        contour, iris = models.iris(crop.astype(np.float32))
+
+        def back(points):  # crop pixels -> raster pixels
+            u = points[:, 0] / 64.0 * side_px
+            u = side_px - u if flip else u
+            return centre + np.stack([u, points[:, 1] / 64.0 * side_px], axis=1) - 0.5 * side_px
+
+        # its first 16 points are the lids: the lower contour corner to corner, then the upper one
+        lids = np.r_[1:8, 9:16]  # the corners stay Face Mesh's: the iris model's lie in the canthi's shadow
+        refined[EYE_CONTOURS[side][lids]] = back(contour[lids])
+        centres.append(back(iris[:1])[0])
+    return refined, np.array(centres)
+
+
+def _irises(scene: _Scene, raster: Raster, centres: np.ndarray) -> np.ndarray:
+    """(2, 3) the iris centres (right, left) cast onto the surface."""
     pix = np.clip(np.floor(centres).astype(np.int64), 0, raster.camera.size - 1)
     triangle = raster.triangle[pix[:, 1], pix[:, 0]]
-    if (triangle < 0).any():  # an eye without surface under its centre: keep the model's plane point
-        triangle = np.where(triangle < 0, raster.triangle[pix[:, 1], pix[:, 0]].max(), triangle)
+    if (triangle < 0).any():  # an eye without surface under its centre: the front-most anywhere
+        triangle = np.where(triangle < 0, raster.triangle.max(), triangle)
     weights = barycentric_in(scene.points, scene.faces, raster.camera, triangle, centres)
     return np.einsum("nj,njd->nd", weights, scene.points[scene.faces[triangle]])
 
@@ -564,10 +581,11 @@ def _landmarks(scene: _Scene, candidate: _Candidate) -> FaceLandmarks:
     _, pixels, _, presence = _mesh_on(scene, candidate.camera)
     camera = _refit(candidate.camera, pixels, FINAL_SIZE)
     raster, pixels, nearness, presence2 = _mesh_on(scene, camera, layers=True)
+    pixels, iris_pixels = _eyes(raster, pixels)
     triangle, weights, points, confidence, on_face = _on_surface(scene, raster, pixels, nearness)
     corners = scene.faces[triangle]
     distance = np.linalg.norm(scene.points[corners] - points[:, None], axis=2)
     nearest = corners[np.arange(N_POINTS), np.argmin(distance, axis=1)]
-    iris = _irises(scene, raster, pixels)
+    iris = _irises(scene, raster, iris_pixels)
     return FaceLandmarks(points, scene.face_ids[triangle], weights, nearest, confidence * presence2, on_face, iris,
                          float(presence2), candidate.view, camera, pixels, len(scene.points))
