@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,7 @@ from ..resources import resources_folder
 
 log = logging.getLogger(__name__)
 
+_LOCK = threading.Lock()  # an interpreter is not thread-safe; the app detects in a worker thread
 MODELS = {"landmark": "face_landmark.tflite", "detector": "face_detection_short_range.tflite",
           "iris": "iris_landmark.tflite"}
 
@@ -50,10 +52,11 @@ def _interpreter(kind: str):
 
 def _run(kind: str, image: np.ndarray) -> dict[str, np.ndarray]:
     """Outputs by name of one model call on a (1, S, S, 3) float32 input."""
-    interpreter = _interpreter(kind)
-    interpreter.set_tensor(interpreter.get_input_details()[0]["index"], image[None].astype(np.float32))
-    interpreter.invoke()
-    return {d["name"]: np.array(interpreter.get_tensor(d["index"])) for d in interpreter.get_output_details()}
+    with _LOCK:
+        interpreter = _interpreter(kind)
+        interpreter.set_tensor(interpreter.get_input_details()[0]["index"], image[None].astype(np.float32))
+        interpreter.invoke()
+        return {d["name"]: np.array(interpreter.get_tensor(d["index"])) for d in interpreter.get_output_details()}
 
 
 def _check(image: np.ndarray, size: int, name: str) -> np.ndarray:
