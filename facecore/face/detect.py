@@ -50,6 +50,8 @@ IRIS_SCALE = 2.3         # MediaPipe's eye crop: 2.3 times the corner-to-corner 
 MIN_DETECTION = 0.5
 MIN_PRESENCE = 0.9       # real faces rendered score about 1; a shaded sphere about 0.6
 MAX_SHAPE_ERROR = 0.115  # RMS to the canonical face / interocular: faces 0.04 (0.1 a cut scan), spheres 0.12
+EDGE_REACH = 0.03        # how far (interocular distances) a face-oval point looks for the near side of its edge
+OUTLINE = GROUPS["face_oval"]
 MIN_VERTICES = 300       # fewer cannot model a face (MediaPipe's canonical face has 468)
 FRONTAL_ANGLE = 8.0      # degrees: a face turned further from the camera is looked at again, straight on
 BACKGROUND = 0.0
@@ -393,10 +395,27 @@ def _refit(camera: Camera, pixels: np.ndarray, size: int) -> Camera:
     return Camera(rotation, centre, 0.5 * CROP_SCALE * float(max(hi - lo)), size)
 
 
+def _near_side(raster: Raster, pixels: np.ndarray, radius: float) -> np.ndarray:
+    """(N, 2) the pixels moved onto the nearest surface within ``radius`` pixels: a contour
+    point lies on an occluding edge (the jaw over the neck), and its ray may pass just behind."""
+    size = raster.camera.size
+    r = int(np.ceil(radius))
+    offsets = np.array([(dx, dy) for dy in range(-r, r + 1) for dx in range(-r, r + 1) if dx * dx + dy * dy <= radius ** 2])
+    spots = np.clip(np.floor(pixels).astype(np.int64)[:, None, :] + offsets[None], 0, size - 1)
+    depth = raster.depth[spots[..., 1], spots[..., 0]]
+    best = np.argmax(depth - 1e-9 * (offsets ** 2).sum(axis=1)[None], axis=1)  # the nearest, then the closest
+    moved = spots[np.arange(len(pixels)), best] + 0.5
+    keep = np.isneginf(depth.max(axis=1))
+    return np.where(keep[:, None], pixels, moved)
+
+
 def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.ndarray):
     """Cast each point's ray: (triangle, barycentric, point, confidence, on_face)."""
     camera = raster.camera
     size = camera.size
+    iod_px = float(np.linalg.norm(pixels[263] - pixels[33]))
+    pixels = pixels.copy()
+    pixels[OUTLINE] = _near_side(raster, pixels[OUTLINE], EDGE_REACH * iod_px)
     pix = np.clip(np.floor(pixels).astype(np.int64), 0, size - 1)
     flat = pix[:, 1] * size + pix[:, 0]
     missed = raster.triangle.reshape(-1)[flat] < 0

@@ -55,8 +55,8 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the jaw contour (Multi-PIE 0-16) lies 10-15 % of the interocular behind "
-                   "ICT's own jaw vertices (MediaPipe's face oval sits further round the jaw): mean 6.4 %")
+@pytest.mark.xfail(strict=True, reason="the jaw contour (Multi-PIE 0-16) is 12 % of the interocular from "
+                   "ICT's own jaw vertices (MediaPipe's face oval sits further round the jaw): mean 5.7 %")
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68).mean() <= 0.05
 
