@@ -16,6 +16,7 @@ with the best score wins.
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -105,7 +106,9 @@ class FaceLandmarks:
 
     ``groups`` maps names to index arrays into the 468 (``facecore.face.mediapipe.GROUPS``);
     ``group(name)`` gives their points, ``multipie_68()`` the 68 Multi-PIE points,
-    ``rig_landmarks()`` the vertex numbers under the names the rest of facecore uses.
+    ``rig_landmarks()`` the vertex numbers under the names the rest of facecore uses;
+    ``moved(...)`` places points elsewhere on the surface (dragging a landmark), and
+    ``transformed(...)`` follows the mesh through a similarity.
     """
 
     points: np.ndarray
@@ -162,6 +165,29 @@ class FaceLandmarks:
         return FaceLandmarks(move(self.points), self.triangles, self.barycentric, self.vertices, self.confidence,
                              self.on_face, move(self.iris), self.presence, self.view, cam, self.pixels,
                              self.n_vertices, self.rendered)
+
+    def moved(self, actor: Actor, indices, triangles, barycentric) -> "FaceLandmarks":
+        """The landmarks with some points placed elsewhere on ``actor``'s surface (a designer's
+        correction): indices (K,) into the 468, triangles (K,) of ``actor.faces`` and
+        barycentric (K, 3) coordinates in them. The points, nearest vertices follow; the moved
+        points are trusted (``on_face``, confidence 1)."""
+        if actor.n_vertices != self.n_vertices:
+            raise FaceError(f"the landmarks were detected on {self.n_vertices} vertices, the actor has {actor.n_vertices}")
+        idx = np.asarray(indices, dtype=np.int64).reshape(-1)
+        tri = np.asarray(triangles, dtype=np.int64).reshape(-1)
+        w = np.asarray(barycentric, dtype=np.float64).reshape(-1, 3)
+        if not (len(idx) == len(tri) == len(w)) or (idx < 0).any() or (idx >= N_POINTS).any():
+            raise FaceError("moved needs as many indices (0-467), triangles and barycentric rows")
+        if (tri < 0).any() or (tri >= len(actor.faces)).any() or (w < -1e-9).any() or not np.allclose(w.sum(axis=1), 1):
+            raise FaceError("moved needs triangles of the actor and barycentric rows of non-negative weights summing to 1")
+        corners = actor.faces[tri]
+        where = np.einsum("kj,kjd->kd", w, actor.points[corners])
+        nearest = corners[np.arange(len(tri)), np.argmin(np.linalg.norm(actor.points[corners] - where[:, None], axis=2), axis=1)]
+        fields = {name: np.array(getattr(self, name)) for name in
+                  ("points", "triangles", "barycentric", "vertices", "confidence", "on_face")}
+        fields["points"][idx], fields["triangles"][idx], fields["barycentric"][idx] = where, tri, w
+        fields["vertices"][idx], fields["confidence"][idx], fields["on_face"][idx] = nearest, 1.0, True
+        return dataclasses.replace(self, **fields)
 
     def rig_landmarks(self, actor: Actor | None = None) -> dict[str, int]:
         """Vertex numbers under facecore's landmark names (``RIG_LANDMARKS`` and those of

@@ -273,3 +273,17 @@ def test_cli_landmarks_and_normalize(tmp_path, capsys):
     moved = next(iter(fc.load_project(tmp_path / "n.hfp").actors.values()))
     assert moved.history[0].transform == "similarity"
     assert main(["landmarks", str(tmp_path / "missing.obj")]) == 2
+
+
+@pytest.mark.slow
+def test_a_landmark_moved_by_hand_lands_on_the_surface():
+    face = fc.load_actor(shared_face(CANONICAL))
+    found = fc.detect_landmarks(face)
+    corrected = found.moved(face, [4], [0], [(0.2, 0.3, 0.5)])
+    assert np.allclose(corrected.points[4], (0.2, 0.3, 0.5) @ face.points[face.faces[0]])
+    assert corrected.triangles[4] == 0 and corrected.vertices[4] in face.faces[0] and corrected.on_face[4]
+    untouched = np.arange(468) != 4
+    assert np.array_equal(corrected.points[untouched], found.points[untouched])
+    assert np.array_equal(found.triangles, fc.detect_landmarks(face).triangles)  # the detection is unchanged
+    with pytest.raises(fc.FaceError):
+        found.moved(face, [4], [0], [(0.5, 0.5, 0.5)])
