@@ -3,7 +3,7 @@
 Actors (face meshes), region selection, local transformations, edit history and project
 files, the parametric head generator and the built-in actors; shape interpolation (grids,
 morphs, composition); facial animation (AMA parameters, expressions, scripts, speech,
-inbetween actors, export). Rendering (``fc.render``) loads VTK only when called. No Qt, no VTK: scriptable
+inbetween actors, lip sync from recorded voice, export). Rendering (``fc.render``) loads VTK only when called. No Qt, no VTK: scriptable
 and testable anywhere. ``import facecore as fc``.
 """
 from .actor import Actor
@@ -17,6 +17,7 @@ from .animation import (
     Key,
     Player,
     Script,
+    Sound,
     apply_parameters,
     auto_rig,
     basic_parameters,
@@ -24,6 +25,7 @@ from .animation import (
     inbetween_actor,
     inbetween_script,
     render_frame,
+    speech_from_audio,
     speech_track,
     validate_rig,
 )
@@ -90,8 +92,8 @@ def render(subject, script, path, **options):
 
 __all__ = [
     "AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "Expression", "Key", "Player", "RIG_LANDMARKS", "RIG_REGIONS",
-    "Script", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
-    "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_track",
+    "Script", "Sound", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
+    "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_from_audio", "speech_track",
     "validate_rig",
     "BANDS", "Correspondence", "GridMorph", "PROJECT_SUFFIX", "band_levels", "compose_grid", "correspond",
     "Actor", "Conformation", "FaceError", "FaceLandmarks", "Similarity", "crop_head", "detect_landmarks",

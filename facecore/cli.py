@@ -19,8 +19,10 @@ from .actor import Actor
 from .animation import (
     Key,
     Script,
+    Sound,
     auto_rig,
     script_from_json,
+    speech_from_audio,
     speech_track,
     validate_rig,
 )
@@ -332,12 +334,22 @@ def cmd_animate(args) -> int:
 
 def cmd_say(args) -> int:
     _, actor = open_source(args.actor)
-    tracks = {"speech": speech_track(args.text, start=0.2, rate=args.rate)}
+    sounds = ()
+    if args.audio:
+        # the voice starts 0.2 s in, like typed speech, so the face is seen at rest first
+        sound = Sound.from_file(args.audio, start=0.2)
+        keys = speech_from_audio(sound, args.text or args.text_option, start=sound.start)
+        sounds = (sound,)
+    elif args.text or args.text_option:
+        keys = speech_track(args.text or args.text_option, start=0.2, rate=args.rate)
+    else:
+        raise FaceError("say needs TEXT, or --audio VOICE (with --text TRANSCRIPT to align it)")
+    tracks = {"speech": keys}
     if args.emotion:
         end = tracks["speech"][-1].time
         tracks["emotion"] = [Key(0.0, args.emotion, "ease", intensity=0.6), Key(end + 0.4, args.emotion, intensity=0.6)]
     tracks["eyes"] = [Key(t, name, "ease") for t, name in ((0.0, "rest"), (0.9, "rest"), (1.0, "blink"), (1.1, "rest"))]
-    _render(args, actor, Script(tracks))
+    _render(args, actor, Script(tracks, sounds=sounds))
     return 0
 
 
@@ -512,10 +524,14 @@ def build_parser() -> argparse.ArgumentParser:
     animate.add_argument("--quiet", action="store_true", help="no progress bar")
     animate.set_defaults(run=cmd_animate)
 
-    say = sub.add_parser("say", help="render an actor saying TEXT")
+    say = sub.add_parser("say", help="render an actor saying TEXT, or lip-synced to a voice recording")
     say.add_argument("actor", help="a project, mesh or builtin:NAME")
-    say.add_argument("text")
-    say.add_argument("--rate", type=float, default=12.0, help="phonemes a second")
+    say.add_argument("text", nargs="?", help="what to say (with --audio: the transcript, optional)")
+    say.add_argument("--audio", help="a voice recording (WAV, FLAC, OGG, MP3): the mouth follows it and "
+                     "the video carries it")
+    say.add_argument("--text", dest="text_option", help="the recording's transcript: aligned, more exact "
+                     "than recognition")
+    say.add_argument("--rate", type=float, default=12.0, help="phonemes a second (typed text)")
     say.add_argument("--emotion", help="an expression held while speaking (e.g. smile)")
     _render_args(say)
     say.add_argument("--quiet", action="store_true", help="no progress bar")

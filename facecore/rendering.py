@@ -169,7 +169,9 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     ``fc.ActorBlend`` or a second actor) the script's "actor" track keys the percentage l
     between the two actors. ``progress``: True draws a bar on stderr, a callable gets
     (done, total). ``cancel()`` returning True stops early (what is written so far stays).
-    Returns the path written (the first frame's for a PNG sequence)."""
+    The script's sounds (``Script.sounds``) go into an MP4 as an AAC stream as long as the
+    video; a GIF or PNG sequence has none. Returns the path written (the first frame's for
+    a PNG sequence)."""
     from .animation.playback import Player, frame_times
     from .files.project import Project
 
@@ -195,7 +197,7 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     try:
         frames = _frames(player, renderer, times, report, cancel)
         if suffix == ".mp4":
-            _write_mp4(path, frames, renderer, fps)
+            _write_mp4(path, frames, renderer, fps, getattr(script, "sounds", ()), float(times[0]))
         elif suffix == ".gif":
             _write_gif(path, list(frames), fps)
         else:
@@ -216,7 +218,7 @@ def _frames(player, renderer: FrameRenderer, times, report, cancel):
         report(k + 1, len(times))
 
 
-def _write_mp4(path: Path, frames, renderer: FrameRenderer, fps: float) -> None:
+def _write_mp4(path: Path, frames, renderer: FrameRenderer, fps: float, sounds=(), start: float = 0.0) -> None:
     import imageio_ffmpeg
 
     w, h = renderer.plotter.window_size
@@ -224,12 +226,42 @@ def _write_mp4(path: Path, frames, renderer: FrameRenderer, fps: float) -> None:
     writer = imageio_ffmpeg.write_frames(str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
                                          macro_block_size=2, quality=7, ffmpeg_log_level="error")
     writer.send(None)
+    n = 0
     try:
         for image in frames:
             writer.send(np.ascontiguousarray(image))
+            n += 1
     finally:
         writer.close()
+    if sounds and n:
+        try:
+            _mux_sound(tmp, sounds, start, n / fps)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
     tmp.replace(path)   # atomic: a half-written video never takes the file's name
+
+
+def _mux_sound(video: Path, sounds, start: float, duration: float, rate: int = 48000) -> None:
+    """Add the sounds' mix over [start, start + duration) to ``video`` as AAC (video copied)."""
+    import subprocess
+
+    import imageio_ffmpeg
+
+    from .animation.sound import mix
+
+    pcm = mix(sounds, start, start + duration, rate)
+    out = video.with_name(video.name + ".av.mp4")
+    command = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-hide_banner", "-loglevel", "error", "-i", str(video),
+               "-f", "f32le", "-ar", str(rate), "-ac", "1", "-i", "pipe:0",
+               "-map", "0:v", "-map", "1:a", "-c:v", "copy", "-c:a", "aac", "-b:a", "128k",
+               "-t", f"{duration:.6f}", str(out)]
+    result = subprocess.run(command, input=pcm.astype("<f4").tobytes(), capture_output=True)
+    if result.returncode != 0:
+        out.unlink(missing_ok=True)
+        raise FaceError(f"cannot add the sound to {video.name}: ffmpeg says "
+                        f"{result.stderr.decode(errors='replace').strip()[-300:]}")
+    out.replace(video)
 
 
 def _write_gif(path: Path, frames: list, fps: float) -> None:

@@ -5,7 +5,8 @@ Tracks combine in order: an "add" track adds its values to what the tracks befor
 "override" track replaces them; with ``ranges`` the sums are clamped to each parameter's range
 (playing a script always clamps: ``fc.render_frame``). A track named "actor" is special: its
 parameter ``l`` keys the percentage between two actors (``fc.ActorBlend``) and is not a facial
-parameter.
+parameter. A script also carries sounds (``fc.Sound``: an audio file's bytes and its start
+time), which play with it and go into its video; the text form holds the keys only.
 
 Text form, one key a line (``#`` starts a comment)::
 
@@ -24,17 +25,23 @@ from typing import Mapping
 
 from ..errors import FaceError
 from .keys import INTERPOLATIONS, Key, evaluate_track
+from .sound import Sound
 
 MODES = ("add", "override")
 TEXT_VERSION = 1
 
 
 class Script:
-    """Tracks of keys: {track name: [Key, ...]}, with a combining mode per track."""
+    """Tracks of keys: {track name: [Key, ...]}, with a combining mode per track, and
+    ``sounds`` (a tuple of ``Sound``, in order of start)."""
 
-    def __init__(self, tracks: Mapping | None = None, modes: Mapping | None = None):
+    def __init__(self, tracks: Mapping | None = None, modes: Mapping | None = None, sounds=()):
         self.tracks: dict[str, tuple] = {}
         self.modes: dict[str, str] = {}
+        sounds = tuple(sounds or ())
+        if not all(isinstance(x, Sound) for x in sounds):
+            raise FaceError("a script's sounds must be Sounds")
+        self.sounds: tuple = tuple(sorted(sounds, key=lambda x: x.start))
         for name, keys in dict(tracks or {}).items():
             if not isinstance(name, str) or not name or any(c.isspace() for c in name):
                 raise FaceError(f"track names must be non-empty words, got {name!r}")
@@ -49,7 +56,8 @@ class Script:
 
     @property
     def duration(self) -> float:
-        times = [k.time for keys in self.tracks.values() for k in keys]
+        """The last key's time, or the end of the last sound if that is later."""
+        times = [k.time for keys in self.tracks.values() for k in keys] + [x.end for x in self.sounds]
         return max(times) if times else 0.0
 
     def evaluate(self, time: float, ranges: Mapping | None = None, library: Mapping | None = None) -> dict:
@@ -69,7 +77,8 @@ class Script:
         return result
 
     def __eq__(self, other):
-        return isinstance(other, Script) and self.tracks == other.tracks and self.modes == other.modes
+        return (isinstance(other, Script) and self.tracks == other.tracks and self.modes == other.modes
+                and self.sounds == other.sounds)
 
     def expressions_used(self) -> set:
         return {k.value for keys in self.tracks.values() for k in keys if isinstance(k.value, str)}
@@ -78,7 +87,11 @@ class Script:
         """A new script with track ``name`` set to ``keys`` (added last, or replaced in place)."""
         tracks, modes = dict(self.tracks), dict(self.modes)
         tracks[name], modes[name] = list(keys), mode
-        return Script(tracks, modes)
+        return Script(tracks, modes, self.sounds)
+
+    def with_sounds(self, sounds) -> "Script":
+        """A new script with the same tracks and ``sounds`` instead of its own."""
+        return Script(self.tracks, self.modes, sounds)
 
     # text form ------------------------------------------------------------------------------
     def to_text(self) -> str:
@@ -181,7 +194,8 @@ class Script:
 
 
 def script_to_json(script: Script) -> dict:
-    """The JSON form kept in project files (``Project.extras["scripts"]``)."""
+    """The JSON form kept in project files (``Project.extras["scripts"]``); each sound's
+    file is its ``bytes``, which the project file stores as a member of its own."""
     def key_json(k: Key) -> dict:
         entry = {"time": k.time, "interpolation": k.interpolation}
         if isinstance(k.value, str):
@@ -195,9 +209,12 @@ def script_to_json(script: Script) -> dict:
             entry["label"] = k.label
         return entry
 
-    return {"version": TEXT_VERSION, "tracks": [{"name": name, "mode": script.modes[name],
+    data = {"version": TEXT_VERSION, "tracks": [{"name": name, "mode": script.modes[name],
                                                  "keys": [key_json(k) for k in keys]}
                                                 for name, keys in script.tracks.items()]}
+    if script.sounds:
+        data["sounds"] = [{"name": x.name, "start": x.start, "data": x.data} for x in script.sounds]
+    return data
 
 
 def script_from_json(data) -> Script:
@@ -215,4 +232,10 @@ def script_from_json(data) -> Script:
         except (KeyError, TypeError) as exc:
             raise FaceError(f"script track {entry.get('name', '?') if isinstance(entry, dict) else entry!r} "
                             f"is malformed ({exc})") from None
-    return Script(tracks, modes)
+    sounds = []
+    for entry in data.get("sounds", []):
+        try:
+            sounds.append(Sound(entry["data"], entry.get("start", 0.0), entry.get("name", "sound")))
+        except (KeyError, TypeError) as exc:
+            raise FaceError(f"a sound of the script is malformed ({exc})") from None
+    return Script(tracks, modes, sounds)

@@ -29,10 +29,11 @@ def pronouncing_dictionary() -> dict:
     return _DICTIONARY
 
 
-def phonemes(text: str, pronunciations: Mapping | None = None) -> list:
-    """[(ARPAbet phoneme with stress digit, or None for a pause)] for ``text``. Words are
-    looked up in ``pronunciations`` {word: "K IH1 D"} first, then in the dictionary; a word
-    written as {K IH1 D} in the text is taken as those phonemes; punctuation is a pause."""
+def words(text: str, pronunciations: Mapping | None = None) -> list:
+    """[(word, [ARPAbet phonemes with stress digits]), or None for a pause] for ``text``.
+    Words are looked up in ``pronunciations`` {word: "K IH1 D"} first, then in the
+    dictionary; a word written as {K IH1 D} in the text is taken as those phonemes (its word
+    is then the spelling itself); punctuation is a pause."""
     if not isinstance(text, str):
         raise FaceError(f"text must be a string, got {type(text).__name__}")
     own = {str(k).lower(): str(x) for k, x in dict(pronunciations or {}).items()}
@@ -49,15 +50,26 @@ def phonemes(text: str, pronunciations: Mapping | None = None) -> list:
             if bad or not spelled:
                 raise FaceError(f"{bad[0] if bad else explicit!r} is not an ARPAbet phoneme "
                                 f"(they are {', '.join(sorted(known))})")
-            out.extend(ph.upper() for ph in spelled)
+            out.append((word.lower() if word else explicit, [ph.upper() for ph in spelled]))
             continue
         entries = pronouncing_dictionary().get(word.lower())
         if not entries:
             raise FaceError(f"cannot pronounce {word!r}: it is not in the pronouncing dictionary; spell it in "
                             f"ARPAbet as {{K IH1 D}} in the text, or pass pronunciations={{{word.lower()!r}: '...'}}")
-        out.extend(entries[0])
+        out.append((word.lower(), list(entries[0])))
     while out and out[-1] is None:
         out.pop()
+    return out
+
+
+def phonemes(text: str, pronunciations: Mapping | None = None) -> list:
+    """[(ARPAbet phoneme with stress digit, or None for a pause)] for ``text`` (see ``words``)."""
+    out: list = []
+    for entry in words(text, pronunciations):
+        if entry is None:
+            out.append(None)
+        else:
+            out.extend(entry[1])
     return out
 
 

@@ -29,8 +29,9 @@ from ..regions import Region
 from .atomic import atomic_write
 
 FORMAT = "human-factory-project"
-VERSION = 2
+VERSION = 3
 SUFFIX = ".hfp"
+_BYTES = "$bytes"
 _DIGEST_TAG = b"HF-SHA256:"
 _DIGEST_LENGTH = len(_DIGEST_TAG) + 64
 
@@ -38,7 +39,8 @@ _DIGEST_LENGTH = len(_DIGEST_TAG) + 64
 class Project:
     """Actors in order, by unique name.
 
-    ``extras`` holds sections added by later subsystems (morphs, scripts) as JSON-able data.
+    ``extras`` holds sections added by later subsystems (morphs, scripts) as JSON-able data,
+    where ``bytes`` may stand for any value (kept in the file as a member of its own).
     """
 
     def __init__(self, actors=(), extras: dict | None = None):
@@ -128,16 +130,44 @@ def _actor_json(actor: Actor, arrays: dict, key: str) -> dict:
     return entry
 
 
+def _pack(value, blobs: dict):
+    """``value`` with every bytes in it replaced by a reference to ``blobs`` {member: bytes}
+    (content-addressed: the same sound twice is stored once)."""
+    if isinstance(value, (bytes, bytearray)):
+        member = "blobs/" + hashlib.sha256(value).hexdigest()
+        blobs[member] = bytes(value)
+        return {_BYTES: member}
+    if isinstance(value, dict):
+        return {k: _pack(x, blobs) for k, x in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_pack(x, blobs) for x in value]
+    return value
+
+
+def _unpack(value, archive: zipfile.ZipFile):
+    if isinstance(value, dict):
+        if set(value) == {_BYTES} and isinstance(value[_BYTES], str):
+            data = archive.read(value[_BYTES])
+            if "blobs/" + hashlib.sha256(data).hexdigest() != value[_BYTES]:
+                raise ValueError(f"{value[_BYTES]} does not hold the bytes it names")
+            return data
+        return {k: _unpack(x, archive) for k, x in value.items()}
+    if isinstance(value, list):
+        return [_unpack(x, archive) for x in value]
+    return value
+
+
 def project_bytes(project: Project) -> bytes:
     """The project file's bytes (see the module docstring for the layout)."""
     if not isinstance(project, Project):
         raise FaceError(f"project must be a Project, got {type(project).__name__}")
     arrays: dict[str, np.ndarray] = {}
+    blobs: dict[str, bytes] = {}
     meta = {
         "format": FORMAT,
         "version": VERSION,
         "actors": [_actor_json(a, arrays, f"actor{i}") for i, a in enumerate(project.actors.values())],
-        "extras": project.extras,
+        "extras": _pack(project.extras, blobs),
     }
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
@@ -146,6 +176,8 @@ def project_bytes(project: Project) -> bytes:
             payload = io.BytesIO()
             np.save(payload, np.ascontiguousarray(array), allow_pickle=False)
             archive.writestr(f"arrays/{key}.npy", payload.getvalue())
+        for member, data in blobs.items():   # audio is compressed already: stored as it is
+            archive.writestr(member, data, compress_type=zipfile.ZIP_STORED)
         archive.comment = b"\0" * _DIGEST_LENGTH
     data = bytearray(buffer.getvalue())
     body = bytes(data[:-_DIGEST_LENGTH])
@@ -196,7 +228,7 @@ def project_from_bytes(data: bytes, path="project") -> Project:
                 return np.load(io.BytesIO(archive.read(f"arrays/{key}.npy")), allow_pickle=False)
 
             actors = [_actor_from(entry, array) for entry in meta["actors"]]
-            return Project(actors, meta.get("extras") or {})
+            return Project(actors, _unpack(meta.get("extras") or {}, archive))
     except FaceError:
         raise
     except (zipfile.BadZipFile, KeyError, ValueError, TypeError, OSError, EOFError) as exc:
