@@ -4,10 +4,19 @@ import sys
 
 import numpy as np
 
-from . import bench_animation, bench_app, bench_dense, bench_face, bench_files, bench_foundation, bench_morph
+from . import (
+    bench_animation,
+    bench_app,
+    bench_dense,
+    bench_face,
+    bench_files,
+    bench_foundation,
+    bench_lipsync,
+    bench_morph,
+)
 
 SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "dense": bench_dense.run,
-          "animation": bench_animation.run, "files": bench_files.run,
+          "animation": bench_animation.run, "files": bench_files.run, "lipsync": bench_lipsync.run,
           "app": bench_app.run, "face": bench_face.run}
 
 
