@@ -7,13 +7,14 @@ PYTHON ?= python3
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-# Qt's xcb platform plugin, OpenGL for VTK, a virtual X server for headless runs; espeak-ng
-# speaks the voices of the lip-sync tests
+# Qt's xcb platform plugin, OpenGL for VTK, a virtual X server for headless runs; libva for Qt
+# Multimedia's FFmpeg backend (sound in playback); espeak-ng speaks the voices of the lip-sync tests
 DEBIAN_PACKAGES := xvfb xauth libgl1 libegl1 libgl1-mesa-dri libglx-mesa0 libosmesa6 \
 	libxcb-cursor0 libxkbcommon-x11-0 libxkbcommon0 libxcb-icccm4 libxcb-image0 libxcb-keysyms1 \
 	libxcb-randr0 libxcb-render-util0 libxcb-shape0 libxcb-xinerama0 libxcb-xkb1 libxcb-xfixes0 \
 	libx11-xcb1 libxrender1 libxt6 libxext6 libxi6 libsm6 libice6 libfontconfig1 libfreetype6 \
-	libdbus-1-3 libglib2.0-0 fonts-dejavu-core espeak-ng
+	libdbus-1-3 libglib2.0-0 fonts-dejavu-core espeak-ng \
+	libva2 libva-drm2
 
 .PHONY: run test benchmark system-packages venv screenshot clean
 

@@ -181,3 +181,65 @@ def render_video(parent, actor: fc.Actor, script: fc.Script, path, *, fps: int, 
                          partner=partner, progress=report, cancel=progress.wasCanceled)
     finally:
         progress.close()
+
+
+# audio ------------------------------------------------------------------------------------------
+AUDIO_FILTER = "Audio (*.wav *.flac *.ogg *.mp3 *.m4a *.aac *.aiff *.opus)"
+
+
+def audio_path(parent, folder: Path) -> Path | None:
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(parent, "Import audio", str(folder),
+                                                    f"{AUDIO_FILTER};;All files (*)")
+    return _chosen(path)
+
+
+@dataclass(frozen=True)
+class LipSyncOptions:
+    """What the lip-sync dialog asks: which of the script's sounds, and its transcript ("" for none)."""
+
+    sound: int
+    transcript: str
+
+
+def lip_sync_options(parent, sounds) -> LipSyncOptions | None:
+    """Ask which sound to lip-sync and, optionally, what it says."""
+    dialog = QtWidgets.QDialog(parent)
+    dialog.setObjectName("lipSyncDialog")
+    dialog.setWindowTitle("Lip sync from audio")
+    form = QtWidgets.QFormLayout(dialog)
+    which = QtWidgets.QComboBox()
+    which.addItems([f"{s.name} (from {s.start:g} s, {s.duration:.1f} s long)" for s in sounds])
+    transcript = QtWidgets.QLineEdit()
+    transcript.setObjectName("transcriptEdit")
+    transcript.setPlaceholderText("optional: what is said (aligned, more exact than recognition)")
+    form.addRow("Sound:", which)
+    form.addRow("Transcript:", transcript)
+    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+    form.addRow(buttons)
+    buttons.accepted.connect(dialog.accept)
+    buttons.rejected.connect(dialog.reject)
+    if dialog.exec() != QtWidgets.QDialog.Accepted:
+        return None
+    return LipSyncOptions(which.currentIndex(), transcript.text().strip())
+
+
+def task_progress(parent, label: str, name: str) -> tuple[QtWidgets.QProgressDialog, "ProgressBridge"]:
+    """A window-modal progress dialog for work on another thread, and the bridge the work
+    reports its fraction done through (``bridge.moved.emit(fraction)``, from any thread)."""
+    progress = QtWidgets.QProgressDialog(label, "Cancel", 0, 100, parent)
+    progress.setObjectName(name)
+    progress.setWindowModality(QtCore.Qt.WindowModal)
+    progress.setMinimumDuration(0)
+    progress.setAutoClose(False)
+    progress.setValue(0)
+    return progress, ProgressBridge(progress)
+
+
+class ProgressBridge(QtCore.QObject):
+    """Carries progress from a worker thread to a progress dialog (a queued signal)."""
+
+    moved = QtCore.Signal(float)
+
+    def __init__(self, dialog: QtWidgets.QProgressDialog):
+        super().__init__(dialog)
+        self.moved.connect(lambda fraction: dialog.setValue(int(round(100 * fraction))), QtCore.Qt.QueuedConnection)

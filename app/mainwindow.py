@@ -186,6 +186,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         file.addSeparator()
         self._action(file, "&Import mesh…", self.import_dialog, Key("Ctrl+I"), name="actionImport")
         self._action(file, "&Export mesh…", self.export_dialog, Key("Ctrl+E"), name="actionExport")
+        self._action(file, "Import &audio…", lambda: self.script_panel.import_audio_dialog(), name="actionImportAudio")
         self._action(file, "Screens&hot…", self.screenshot_dialog, Key("F12"), name="actionScreenshot")
         file.addSeparator()
         self._action(file, "&Quit", self.close, Key.Quit, name="actionQuit")

@@ -3,7 +3,9 @@ the evaluated parameter curves.
 
 The widget holds no animation logic: it shows an ``fc.Script`` and emits the edited script
 (``script_edited``) for the document to push as an undo step; the curves are
-``script.evaluate`` sampled over time.
+``script.evaluate`` sampled over time. The script's sounds are drawn as a waveform under the
+tracks (click or drag it to scrub, like the ruler), and an audio file dropped on the timeline
+is offered to the panel (``audio_dropped``).
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ import facecore as fc
 HEADER = 96          # the track-name column, pixels
 RULER = 22           # the time ruler's height
 ROW = 26             # one track's height
+WAVE = 44            # the waveform strip's height under the tracks
+AUDIO_SUFFIXES = (".wav", ".flac", ".ogg", ".oga", ".mp3", ".m4a", ".aac", ".aif", ".aiff", ".opus")
 KEY_COLOURS = {"linear": "#6fa8dc", "ease": "#93c47d", "step": "#e6b85c", "kb": "#c27ba0"}
 
 
@@ -29,6 +33,7 @@ class QtTimeline(QtWidgets.QWidget):
     selection_changed = QtCore.Signal()
     add_requested = QtCore.Signal(str, float)       # track, time: the panel knows what to key
     play_toggled = QtCore.Signal()
+    audio_dropped = QtCore.Signal(str, float)       # an audio file's path, the time it was dropped at
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -43,10 +48,14 @@ class QtTimeline(QtWidgets.QWidget):
         self.selected: set[tuple[str, int]] = set()
         self._drag = None                           # ("scrub",) or ("keys", start_x, originals)
         self._clipboard: list[tuple[str, fc.Key]] = []
+        self._wave_cache: tuple | None = None       # (what it was computed for, peaks per sound)
+        self.setAcceptDrops(True)
 
     # model ----------------------------------------------------------------------------------
     def set_script(self, script: fc.Script) -> None:
         self.script = script
+        # room for the waveform under the tracks when there is a sound
+        self.setMinimumHeight(RULER + 4 * ROW + 4 + WAVE * bool(script.sounds))
         self.selected = {(t, i) for t, i in self.selected if t in script.tracks and i < len(script.tracks[t])}
         self.selection_changed.emit()
         self.update()
@@ -78,6 +87,13 @@ class QtTimeline(QtWidgets.QWidget):
     def time_of(self, x: float) -> float:
         return max(0.0, self.offset + (x - HEADER) / self.pixels_per_second)
 
+    def wave_top(self) -> int:
+        """The waveform strip's top (pixels); it is there when the script has sounds."""
+        return RULER + len(self.script.tracks) * ROW
+
+    def in_wave(self, y: float) -> bool:
+        return bool(self.script.sounds) and self.wave_top() <= y < self.wave_top() + WAVE
+
     def row_of(self, y: float) -> int | None:
         k = int((y - RULER) // ROW)
         return k if y >= RULER and 0 <= k < len(self.script.tracks) else None
@@ -107,7 +123,7 @@ class QtTimeline(QtWidgets.QWidget):
         self.update()
 
     def sizeHint(self):
-        return QtCore.QSize(800, RULER + max(4, len(self.script.tracks) + 1) * ROW)
+        return QtCore.QSize(800, RULER + max(4, len(self.script.tracks) + 1) * ROW + WAVE * bool(self.script.sounds))
 
     # painting -------------------------------------------------------------------------------
     def paintEvent(self, event) -> None:
@@ -154,12 +170,41 @@ class QtTimeline(QtWidgets.QWidget):
                     continue
                 room = self.x_of(keys[i + 1].time) - x if i + 1 < len(keys) else width
                 self._paint_key(painter, x, top + ROW / 2, key, (name, i) in self.selected, room)
+        if self.script.sounds:
+            self._paint_wave(painter, width)
         # playhead
         x = self.x_of(self.time)
         if x >= HEADER:
             painter.setPen(QtGui.QPen(QtGui.QColor("#e06666"), 2))
             painter.drawLine(QtCore.QPointF(x, 0), QtCore.QPointF(x, self.height()))
         painter.end()
+
+    def wave_peaks(self, width: int) -> list:
+        """[(sound, (W,) peaks)] for the pixel columns from HEADER to ``width`` (cached until the
+        view or the sounds change: a repaint during playback only draws)."""
+        what = (self.script.sounds, self.offset, self.pixels_per_second, width)
+        if self._wave_cache is None or self._wave_cache[0] != what:
+            columns = np.arange(HEADER, width + 1, dtype=np.float64)
+            times = self.offset + (columns - HEADER) / self.pixels_per_second
+            self._wave_cache = (what, [(sound, fc.animation.envelope(sound, times)) for sound in self.script.sounds])
+        return self._wave_cache[1]
+
+    def _paint_wave(self, painter, width: int) -> None:
+        top = self.wave_top()
+        mid, half = top + WAVE / 2, WAVE / 2 - 3
+        painter.fillRect(QtCore.QRect(0, top, width, WAVE), self.palette().alternateBase())
+        painter.fillRect(QtCore.QRect(0, top, HEADER, WAVE), self.palette().button())
+        painter.setPen(self.palette().buttonText().color())
+        names = ", ".join(sound.name for sound in self.script.sounds)
+        painter.drawText(QtCore.QRect(6, top, HEADER - 8, WAVE), QtCore.Qt.AlignVCenter | QtCore.Qt.TextWordWrap,
+                         painter.fontMetrics().elidedText(names, QtCore.Qt.ElideRight, 2 * (HEADER - 8)))
+        painter.setPen(QtGui.QPen(QtGui.QColor("#5fa8a0"), 1))
+        for sound, peaks in self.wave_peaks(width):
+            lines = [QtCore.QLineF(HEADER + i, mid - half * p, HEADER + i, mid + half * p)
+                     for i in np.flatnonzero(peaks > 0.002) for p in (float(peaks[i]),)]
+            painter.drawLines(lines)
+            x0, x1 = self.x_of(sound.start), self.x_of(sound.end)
+            painter.drawRect(QtCore.QRectF(max(x0, HEADER), top + 1, max(0.0, x1 - max(x0, HEADER)), WAVE - 2))
 
     def _paint_key(self, painter, x, y, key: fc.Key, selected: bool, room: float) -> None:
         r = 6.0
@@ -179,7 +224,7 @@ class QtTimeline(QtWidgets.QWidget):
         pos = event.position()
         if event.button() != QtCore.Qt.LeftButton:
             return
-        if pos.y() < RULER:
+        if pos.y() < RULER or self.in_wave(pos.y()):
             self._drag = ("scrub",)
             self.set_time(self._snap(self.time_of(pos.x())))
             return
@@ -216,6 +261,26 @@ class QtTimeline(QtWidgets.QWidget):
         if row is not None and event.position().x() > HEADER:
             self.add_requested.emit(self.track_names()[row], self._snap(self.time_of(event.position().x())))
 
+    def dragEnterEvent(self, event) -> None:
+        if self._dropped_audio(event.mimeData()):
+            event.acceptProposedAction()
+
+    def dragMoveEvent(self, event) -> None:
+        if self._dropped_audio(event.mimeData()):
+            event.acceptProposedAction()
+
+    def dropEvent(self, event) -> None:
+        paths = self._dropped_audio(event.mimeData())
+        if paths:
+            event.acceptProposedAction()
+            for path in paths:
+                self.audio_dropped.emit(path, self._snap(self.time_of(event.position().x())))
+
+    @staticmethod
+    def _dropped_audio(mime) -> list:
+        return [url.toLocalFile() for url in mime.urls()
+                if url.isLocalFile() and url.toLocalFile().lower().endswith(AUDIO_SUFFIXES)]
+
     def wheelEvent(self, event) -> None:
         delta = event.angleDelta().y()
         if event.modifiers() & QtCore.Qt.ControlModifier:
@@ -250,13 +315,13 @@ class QtTimeline(QtWidgets.QWidget):
 
     # edits: each emits the new script -------------------------------------------------------
     def _rebuilt(self, tracks: dict) -> fc.Script:
-        return fc.Script(tracks, self.script.modes)
+        return fc.Script(tracks, self.script.modes, self.script.sounds)
 
     def _preview_move(self, originals: dict, shift: float) -> None:
         tracks = {n: list(keys) for n, keys in self.script.tracks.items()}
         for (track, i), key in originals.items():
             tracks[track][i] = key.with_changes(time=max(0.0, self._snap(key.time + shift)))
-        self.script = fc.Script({n: keys for n, keys in tracks.items()}, self.script.modes)
+        self.script = fc.Script({n: keys for n, keys in tracks.items()}, self.script.modes, self.script.sounds)
         self.update()
 
     def move_keys(self, keys, shift: float, originals: dict | None = None) -> None:
@@ -279,7 +344,7 @@ class QtTimeline(QtWidgets.QWidget):
         if track not in tracks:
             tracks[track], modes[track] = [], "override" if track == "actor" else "add"
         tracks[track] = [k for k in tracks[track] if abs(k.time - key.time) > 1e-9] + [key]
-        script = fc.Script(tracks, modes)
+        script = fc.Script(tracks, modes, self.script.sounds)
         self.selected = {(track, script.tracks[track].index(key))}
         self.script_edited.emit(script, f"Add key at {key.time:g} s on {track}")
 
@@ -318,7 +383,7 @@ class QtTimeline(QtWidgets.QWidget):
             tracks.setdefault(track, [])
             tracks[track] = [k for k in tracks[track] if abs(k.time - new.time) > 1e-9] + [new]
             pasted.append((track, new))
-        script = fc.Script(tracks, {**{t: "add" for t in tracks}, **self.script.modes})
+        script = fc.Script(tracks, {**{t: "add" for t in tracks}, **self.script.modes}, self.script.sounds)
         self.selected = {(t, script.tracks[t].index(k)) for t, k in pasted}
         self.script_edited.emit(script, f"Paste {len(pasted)} key{'s' * (len(pasted) != 1)}")
 

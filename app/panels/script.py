@@ -1,9 +1,12 @@
 """The script panel: the timeline and curves with the transport above them, the key editor and
 the speech bar below, the partner actor for inbetweens, the plain-text view and the export
-buttons. Playback timing (``app.playback``), the partner blend (``app.partner``), key editing
-(``keys``), speech (``speech``) and the export dialogs (``app.dialogs``) live in their own modules."""
+buttons, and the script's sounds (imported or dropped, played in sync, lip-synced). Playback
+timing (``app.playback``), sound (``app.audio``), the partner blend (``app.partner``), key
+editing (``keys``), speech (``speech``) and the dialogs (``app.dialogs``) live in their own
+modules."""
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 from PySide6 import QtCore, QtGui, QtWidgets
@@ -11,6 +14,8 @@ from PySide6 import QtCore, QtGui, QtWidgets
 import facecore as fc
 
 from .. import dialogs
+from ..audio import QtSoundPlayer
+from ..background import run_in_background
 from ..partner import PartnerBlend
 from ..playback import PlaybackClock
 from ..timeline import QtCurveView, QtTimeline
@@ -41,6 +46,8 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.timeline = QtTimeline()
         self.curves = QtCurveView(self.timeline)
         self.clock = PlaybackClock(lambda: self.script().duration, self)
+        self.sound = QtSoundPlayer(self)
+        self.lip_sync_job = None
 
         self.play_button = QtWidgets.QPushButton("Play")
         self.play_button.setObjectName("playButton")
@@ -106,6 +113,8 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.clock.playing_changed.connect(lambda on: self.play_button.setText("Pause" if on else "Play"))
         self.keys.error.connect(self.error)
         self.speech.error.connect(self.error)
+        self.speech.lip_sync_requested.connect(self.lip_sync_dialog)
+        self.timeline.audio_dropped.connect(self.import_audio)
         self.partner.ready.connect(self._on_partner_ready)
         self.partner.failed.connect(self.error)
         self.play_button.clicked.connect(self.toggle_play)
@@ -139,6 +148,7 @@ class QtScriptPanel(QtWidgets.QWidget):
         self._script = None
         script = self.script()
         self.timeline.set_script(script)
+        self.sound.set_sounds(script.sounds)
         text = script.to_text()
         if self.text.toPlainText() != text:
             with signals_blocked(self.text):
@@ -227,10 +237,15 @@ class QtScriptPanel(QtWidgets.QWidget):
         if self.player() is None:
             return
         duration = self.script().duration
-        self.clock.play(self.timeline.time if self.timeline.time < duration else 0.0)
+        start = self.timeline.time if self.timeline.time < duration else 0.0
+        self.clock.play(start)
+        self.sound.sync(start, True)
+        if self.script().sounds and not self.sound.available:
+            self.status.emit(self.sound.message)
 
     def pause(self) -> None:
         self.clock.pause()
+        self.sound.sync(self.timeline.time, False)
 
     def stop(self) -> None:
         self.pause()
@@ -240,11 +255,14 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.timeline.set_time(t, emit=False)
         self.time_label.setText(f"{t:.2f} s")
         self.curves.update()
+        self.sound.sync(t, True)   # the frames' clock leads: a sound that drifted is moved back
         self.show_frame(t)
-        self.status.emit(f"playing at {self.clock.rate} fps (script {self.clock.fps} fps)")
+        silent = "" if self.sound.available or not self.script().sounds else f"; {self.sound.message}"
+        self.status.emit(f"playing at {self.clock.rate} fps (script {self.clock.fps} fps){silent}")
 
     def _on_end(self, duration: float) -> None:
         self.timeline.set_time(duration, emit=False)
+        self.sound.stop()
         self.show_frame(duration)
 
     # editing ---------------------------------------------------------------------------------
@@ -254,7 +272,66 @@ class QtScriptPanel(QtWidgets.QWidget):
         except fc.FaceError as exc:
             self.error.emit(str(exc))
             return
-        self.document.set_script(script, "Edit the script's text")
+        # the text holds the keys only: the sounds stay
+        self.document.set_script(script.with_sounds(self.script().sounds), "Edit the script's text")
+
+    # sounds -----------------------------------------------------------------------------------
+    def import_audio(self, path, start: float | None = None) -> bool:
+        """Add the audio file at ``path`` to the script, starting at ``start`` (default: the
+        playhead); one undo step."""
+        start = self.timeline.time if start is None else float(start)
+        try:
+            sound = fc.Sound.from_file(path, start=start)
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+            return False
+        script = self.script()
+        self.document.set_script(script.with_sounds(script.sounds + (sound,)), f"Import audio {sound.name}")
+        self.status.emit(f"{sound.name}: {sound.duration:.2f} s from {start:g} s")
+        return True
+
+    def import_audio_dialog(self) -> None:
+        path = dialogs.audio_path(self, Path.home())
+        if path:
+            self.import_audio(path)
+
+    def lip_sync_dialog(self) -> None:
+        sounds = self.script().sounds
+        if not sounds:
+            self.error.emit("the script has no sound: File ▸ Import audio…, or drop an audio file on the timeline")
+            return
+        options = dialogs.lip_sync_options(self, sounds)
+        if options is not None:
+            self.lip_sync(options.sound, options.transcript)
+
+    def lip_sync(self, index: int = 0, transcript: str = "", wait: bool = False) -> None:
+        """Make the speech track from the script's sound ``index`` (aligned to ``transcript``
+        when given) off the GUI thread, under a progress dialog with Cancel; one undo step.
+        ``wait`` blocks until done (scripts and tests)."""
+        sound = self.script().sounds[index]
+        progress, bridge = dialogs.task_progress(self, f"Lip sync of {sound.name}…", "lipSyncProgress")
+        cancelled = threading.Event()
+        progress.canceled.connect(cancelled.set)
+
+        def work():
+            return fc.speech_from_audio(sound, transcript or None, start=sound.start, progress=bridge.moved.emit,
+                                        cancel=cancelled.is_set)
+
+        def done(keys):
+            progress.close()
+            self.lip_sync_job = None
+            self.document.set_script(self.script().with_track("speech", keys), f"Lip sync from {sound.name}")
+            self.status.emit(f"lip sync of {sound.name}: {len(keys)} keys")
+
+        def failed(message):
+            progress.close()
+            self.lip_sync_job = None
+            self.error.emit(message)
+
+        self.lip_sync_job = run_in_background(work, done, failed)
+        self.lip_sync_job.progress_dialog = progress
+        if wait:
+            self.lip_sync_job.wait()
 
     # export -----------------------------------------------------------------------------------
     def export_video(self, path, size=(480, 560), views=("front",), start=0.0, end=None) -> Path | None:

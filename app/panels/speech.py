@@ -1,4 +1,5 @@
-"""The speech bar: a typed sentence becomes the script's speech track from the playhead."""
+"""The speech bar: a typed sentence becomes the script's speech track from the playhead; or
+the script's sound does (Lip sync from audio, which the script panel runs)."""
 from __future__ import annotations
 
 from PySide6 import QtCore, QtWidgets
@@ -10,6 +11,7 @@ class QtSpeechBar(QtWidgets.QWidget):
     """A line edit and a Say button; the sentence's visemes replace the 'speech' track."""
 
     error = QtCore.Signal(str)
+    lip_sync_requested = QtCore.Signal()
 
     def __init__(self, document, script, timeline, parent=None):
         super().__init__(parent)
@@ -20,12 +22,18 @@ class QtSpeechBar(QtWidgets.QWidget):
         self.say_edit.setObjectName("sayEdit")
         self.say_edit.setPlaceholderText("type a sentence: it becomes the speech track from the playhead")
         self.say_button = QtWidgets.QPushButton("Say")
+        self.lip_sync_button = QtWidgets.QPushButton("Lip sync from audio…")
+        self.lip_sync_button.setObjectName("lipSyncButton")
+        self.lip_sync_button.setToolTip("make the speech track from the script's sound (File ▸ Import audio…, "
+                                        "or drop a file on the timeline)")
         layout = QtWidgets.QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(QtWidgets.QLabel("Say:"))
         layout.addWidget(self.say_edit, 1)
         layout.addWidget(self.say_button)
+        layout.addWidget(self.lip_sync_button)
         self.say_button.clicked.connect(self.say)
+        self.lip_sync_button.clicked.connect(self.lip_sync_requested)
         self.say_edit.returnPressed.connect(self.say)
 
     def say(self) -> None:

@@ -102,13 +102,18 @@ def _run(decoder, pcm: bytes, progress: Callable, done: float, cancel) -> None:
 
     The utterance goes in at once (``full_utt``): the model's cepstral mean is then the whole
     recording's, as in training; fed in pieces, PocketSphinx falls back to a running estimate,
-    which on a short clip misplaces phonemes. So progress and cancel act between passes.
+    which on a short clip misplaces phonemes. So progress and cancel act between passes (a
+    cancel during a pass discards its result).
     """
-    if cancel is not None and cancel():
-        raise FaceError("lip sync was cancelled")
+    def check():
+        if cancel is not None and cancel():
+            raise FaceError("lip sync was cancelled")
+
+    check()
     decoder.start_utt()
     decoder.process_raw(pcm, False, True)
     decoder.end_utt()
+    check()
     progress(done)
 
 
