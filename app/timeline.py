@@ -199,6 +199,7 @@ class QtTimeline(QtWidgets.QWidget):
         painter.drawText(QtCore.QRect(6, top, HEADER - 8, WAVE), QtCore.Qt.AlignVCenter | QtCore.Qt.TextWordWrap,
                          painter.fontMetrics().elidedText(names, QtCore.Qt.ElideRight, 2 * (HEADER - 8)))
         painter.setPen(QtGui.QPen(QtGui.QColor("#5fa8a0"), 1))
+        painter.setBrush(QtCore.Qt.NoBrush)
         for sound, peaks in self.wave_peaks(width):
             lines = [QtCore.QLineF(HEADER + i, mid - half * p, HEADER + i, mid + half * p)
                      for i in np.flatnonzero(peaks > 0.002) for p in (float(peaks[i]),)]

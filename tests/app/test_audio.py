@@ -35,7 +35,7 @@ def drop(widget, path, x):
     point = QtCore.QPointF(x, widget.height() / 2)
     for kind in (QtCore.QEvent.DragEnter, QtCore.QEvent.DragMove):
         cls = QtGui.QDragEnterEvent if kind == QtCore.QEvent.DragEnter else QtGui.QDragMoveEvent
-        event = cls(point.toPoint(), QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
+        event = cls(point, QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
         QtWidgets.QApplication.sendEvent(widget, event)
         assert event.isAccepted()
     event = QtGui.QDropEvent(point, QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
