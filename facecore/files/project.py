@@ -5,9 +5,12 @@ A project file is a zip archive:
 - ``project.json``: human-readable metadata (format name, schema version, actors, their
   landmarks, region selections, edit history, basic parameters and own expressions);
 - ``arrays/<key>.npy``: every array (points, faces, colours, region indices and weights,
-  shape targets).
+  shape targets);
+- ``blobs/<sha256>``: every ``bytes`` value in the extras (a script's sound files), stored as
+  they are and referred to from the JSON as ``{"$bytes": "blobs/<sha256>"}``.
 
-Schema 2 added basic parameters, shape targets and expressions; schema 1 files still load.
+Schema 2 added basic parameters, shape targets and expressions; schema 3 the blobs. Files of
+schemas 1 and 2 still load.
 
 The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
 (truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
