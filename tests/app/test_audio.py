@@ -169,9 +169,10 @@ def test_exported_video_carries_the_sound(animating, voice_file, tmp_path):
 
     panel = animating.script_panel
     panel.import_audio(voice_file, start=0.0)
-    panel.fps_spin.setValue(10)
-    path = panel.export_video(tmp_path / "clip.mp4", size=(48, 48))
+    panel.fps_spin.setValue(4)   # few frames: the sound's length is what is checked
+    path = panel.export_video(tmp_path / "clip.mp4", size=(32, 32))
     raw = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-i", str(path), "-map", "0:a:0",
                           "-f", "s16le", "-ac", "1", "-ar", "8000", "pipe:1"], capture_output=True, check=True).stdout
     frames, _ = imageio_ffmpeg.count_frames_and_secs(str(path))
-    assert abs(len(raw) / 2 / 8000 - frames / 10) <= 0.03
+    assert frames == int(panel.script().duration * 4 + 1e-9) + 1
+    assert abs(len(raw) / 2 / 8000 - frames / 4) <= 0.03
