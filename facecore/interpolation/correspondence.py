@@ -133,6 +133,7 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
         tri, bary = _vertex_barycentrics(b)
         return Correspondence(fitted, tri, bary, fitted.copy(), np.zeros(a.n_vertices), np.ones(a.n_vertices, bool),
                               identity=True)
+    step = _Steps(progress, cancel)
     if landmarks is None:
         la, lb, untrusted = _landmark_pairs(a, b)
     else:
@@ -141,15 +142,15 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     if la.shape != lb.shape or la.ndim != 2 or la.shape[1] != 3 or len(la) < 4:
         raise FaceError(f"the morph needs at least 4 landmark pairs on both faces, got {len(la)} "
                         f"(detect or place landmarks on {a.name!r} and {b.name!r})")
-    step = _Steps(progress, cancel)
+    step(0.02)
     scale, rotation, shift, kept = similarity(la, lb)
     start = a.points @ rotation.T * scale + shift               # A in B's frame
     la_moved = la @ rotation.T * scale + shift
     warped = _thin_plate_warp(start, la_moved[kept], lb[kept])
     step(0.05)
-    skin_a = outer_skin(a)
+    skin_a = outer_skin(a, step.check)
     body = _body(a, skin_a)
-    target = _target_surface(b)
+    target = _target_surface(b, step.check)
     lm_rows = _landmark_rows(a, la[kept])
     fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
     fitted = _carry_parts(a, start, fitted, body)
@@ -170,10 +171,14 @@ class _Steps:
         self.progress, self.cancel = progress, cancel
 
     def __call__(self, fraction: float) -> None:
-        if self.cancel is not None and self.cancel():
-            raise Cancelled("the correspondence was cancelled")
+        self.check()
         if self.progress is not None:
             self.progress(float(fraction))
+
+    def check(self) -> None:
+        """Raise ``Cancelled`` if the cancel callback says so."""
+        if self.cancel is not None and self.cancel():
+            raise Cancelled("the correspondence was cancelled")
 
 
 def similarity(source: np.ndarray, target: np.ndarray, rounds: int = 3) -> tuple[float, np.ndarray, np.ndarray,
@@ -229,8 +234,8 @@ class _Target:
     vertex_tree: cKDTree          # of those vertices
 
 
-def _target_surface(b: Actor) -> _Target:
-    skin = outer_skin(b)
+def _target_surface(b: Actor, check=None) -> _Target:
+    skin = outer_skin(b, check)
     keep = skin[b.faces].all(axis=1)
     ids = np.flatnonzero(keep)
     if not len(ids):
@@ -260,12 +265,13 @@ def _coverage_limit(b: Actor) -> float:
     return 2.0 * float(np.median(np.linalg.norm(b.points[f[:, 0]] - b.points[f[:, 1]], axis=1)))
 
 
-def outer_skin(actor: Actor) -> np.ndarray:
+def outer_skin(actor: Actor, check=None) -> np.ndarray:
     """(V,) bool: the outer surface that carries the face.
 
     The actor's "skin" region (or "face" with "head_and_neck") when it has one; else the
     vertices of its largest connected piece that some view from outside sees (so the mouth
-    socket and eye sockets of a head with inner parts are not skin)."""
+    socket and eye sockets of a head with inner parts are not skin). ``check()`` is called between
+    the views (it may raise to stop)."""
     regions = actor.regions
     if "skin" in regions:
         return regions["skin"].mask()
@@ -276,10 +282,10 @@ def outer_skin(actor: Actor) -> np.ndarray:
         return mask
     labels = actor_components(actor)
     largest = labels == np.argmax(np.bincount(labels))
-    return largest & ~_occluded(actor, largest)
+    return largest & ~_occluded(actor, largest, check=check)
 
 
-def _occluded(actor: Actor, candidates: np.ndarray, size: int = 256) -> np.ndarray:
+def _occluded(actor: Actor, candidates: np.ndarray, size: int = 256, check=None) -> np.ndarray:
     """(V,) True for candidate vertices that no view sees: from each of 14 directions (the axes
     and the diagonals) a z-buffer of the mesh is drawn, and a vertex is seen when nothing lies
     in front of it there (a mouth socket, eye sockets, the inside of a part are never seen)."""
@@ -292,6 +298,8 @@ def _occluded(actor: Actor, candidates: np.ndarray, size: int = 256) -> np.ndarr
     axes = np.eye(3)
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) / np.sqrt(3)
     for towards in np.vstack([axes, -axes, corners]):   # 14 views, not vertices
+        if check is not None:
+            check()   # a view takes a fraction of a second: Cancel answers between them
         up = np.array([0.0, 1.0, 0.0]) if abs(towards[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
         right = np.cross(up, towards)
         right /= np.linalg.norm(right)
@@ -423,6 +431,7 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             w = sparse.diags(ok.astype(np.float64))
             system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
             rhs = (stiffness ** 2) * (ltl @ x0) + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+            step.check()
             x = conjugate_gradients(system.tocsr(), rhs, x)
             done += 1
             step(0.05 + 0.9 * done / total)

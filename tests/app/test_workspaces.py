@@ -5,7 +5,7 @@ import sys
 
 import numpy as np
 import pytest
-from PySide6 import QtCore
+from PySide6 import QtCore, QtWidgets
 from test_screenshots import assert_not_blank, image_array
 
 import facecore as fc
@@ -51,9 +51,10 @@ def test_cancel_stops_a_dense_prepare(window, qtbot):
     panel.a_combo.setCurrentText("ada")
     panel.b_combo.setCurrentText("bruno")
     panel.prepare()
-    panel.progress.cancel()
-    qtbot.waitUntil(lambda: panel.job is not None and panel.job.isFinished(),
-                    timeout=20000)
+    qtbot.mouseClick(panel.progress.findChild(QtWidgets.QPushButton), QtCore.Qt.LeftButton)   # Cancel
+    # the registration checks the flag between its steps (the landmark detection of each face is
+    # the longest step, about a second on a quiet machine)
+    qtbot.waitUntil(lambda: panel.job is not None and panel.job.isFinished(), timeout=60000)
     QtCore.QCoreApplication.processEvents()
     assert panel.morph is None and panel.status.text() == "cancelled" and panel.prepare_button.isEnabled()
 
