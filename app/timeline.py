@@ -46,7 +46,7 @@ class QtTimeline(QtWidgets.QWidget):
         self.pixels_per_second = 160.0
         self.offset = 0.0                           # the time at the left edge
         self.selected: set[tuple[str, int]] = set()
-        self._drag = None                           # ("scrub",) or ("keys", start_x, originals)
+        self._drag = None                           # ("scrub",) or ("keys", start_x, script before the drag, moved yet)
         self._clipboard: list[tuple[str, fc.Key]] = []
         self._wave_cache: tuple | None = None       # (what it was computed for, peaks per sound)
         self.setAcceptDrops(True)
@@ -237,7 +237,7 @@ class QtTimeline(QtWidgets.QWidget):
             return
         if hit not in self.selected:
             self.select([hit], add=shift)
-        self._drag = ("keys", pos.x(), {k: self.script.tracks[k[0]][k[1]] for k in self.selected}, False)
+        self._drag = ("keys", pos.x(), self.script, False)   # the script before the drag: moves start from it
 
     def mouseMoveEvent(self, event) -> None:
         if self._drag is None:
@@ -246,16 +246,16 @@ class QtTimeline(QtWidgets.QWidget):
         if self._drag[0] == "scrub":
             self.set_time(self._snap(self.time_of(pos.x())))
         elif self._drag[0] == "keys":
-            _, x0, originals, _ = self._drag
+            _, x0, base, _ = self._drag
             shift = (pos.x() - x0) / self.pixels_per_second
-            self._drag = ("keys", x0, originals, True)
-            self._preview_move(originals, shift)
+            self._drag = ("keys", x0, base, True)
+            self._preview_move(base, self.selected, shift)
 
     def mouseReleaseEvent(self, event) -> None:
         drag, self._drag = self._drag, None
         if drag and drag[0] == "keys" and drag[3]:
             shift = (event.position().x() - drag[1]) / self.pixels_per_second
-            self.move_keys(list(drag[2]), shift, originals=drag[2])
+            self.move_keys(self.selected, shift, base=drag[2])
 
     def mouseDoubleClickEvent(self, event) -> None:
         row = self.row_of(event.position().y())
@@ -314,79 +314,52 @@ class QtTimeline(QtWidgets.QWidget):
         """Times land on frames."""
         return round(time * self.fps) / self.fps
 
-    # edits: each emits the new script -------------------------------------------------------
-    def _rebuilt(self, tracks: dict) -> fc.Script:
-        return fc.Script(tracks, self.script.modes, self.script.sounds)
+    # edits: the script computes them (fc.Script's edit methods); the timeline emits the result -------
+    def _emit(self, script: fc.Script, selected, what: str) -> None:
+        self.selected = set(selected)
+        self.script_edited.emit(script, what)
 
-    def _preview_move(self, originals: dict, shift: float) -> None:
-        tracks = {n: list(keys) for n, keys in self.script.tracks.items()}
-        for (track, i), key in originals.items():
-            tracks[track][i] = key.with_changes(time=max(0.0, self._snap(key.time + shift)))
-        self.script = fc.Script({n: keys for n, keys in tracks.items()}, self.script.modes, self.script.sounds)
+    @staticmethod
+    def _keys_text(verb: str, count: int) -> str:
+        return f"{verb} {count} key{'s' * (count != 1)}"
+
+    def _preview_move(self, base: fc.Script, refs, shift: float) -> None:
+        self.script, _ = base.with_moved_keys(refs, shift, self.fps)
         self.update()
 
-    def move_keys(self, keys, shift: float, originals: dict | None = None) -> None:
-        """Move keys [(track, index)] by ``shift`` seconds (snapped to frames)."""
-        base_tracks = {n: list(k) for n, k in self.script.tracks.items()}
-        originals = originals or {k: base_tracks[k[0]][k[1]] for k in keys}
-        tracks = {n: [k for j, k in enumerate(ks) if (n, j) not in originals] for n, ks in base_tracks.items()}
-        moved = []
-        for (track, _), key in originals.items():
-            new = key.with_changes(time=max(0.0, self._snap(key.time + shift)))
-            tracks[track].append(new)
-            moved.append((track, new))
-        script = self._rebuilt(tracks)
-        self.selected = {(t, script.tracks[t].index(k)) for t, k in moved}
-        self.script_edited.emit(script, f"Move {len(moved)} key{'s' * (len(moved) != 1)}")
+    def move_keys(self, keys, shift: float, base: fc.Script | None = None) -> None:
+        """Move keys [(track, index)] of ``base`` (default: the shown script) by ``shift`` seconds,
+        snapped to frames."""
+        script, moved = (base or self.script).with_moved_keys(keys, shift, self.fps)
+        self._emit(script, moved, self._keys_text("Move", len(moved)))
 
     def add_key(self, track: str, key: fc.Key) -> None:
-        tracks = {n: list(k) for n, k in self.script.tracks.items()}
-        modes = dict(self.script.modes)
-        if track not in tracks:
-            tracks[track], modes[track] = [], "override" if track == "actor" else "add"
-        tracks[track] = [k for k in tracks[track] if abs(k.time - key.time) > 1e-9] + [key]
-        script = fc.Script(tracks, modes, self.script.sounds)
-        self.selected = {(track, script.tracks[track].index(key))}
-        self.script_edited.emit(script, f"Add key at {key.time:g} s on {track}")
+        script, ref = self.script.with_key(track, key)
+        self._emit(script, [ref], f"Add key at {key.time:g} s on {track}")
 
     def delete_selected(self) -> None:
         if not self.selected:
             return
-        tracks = {n: [k for j, k in enumerate(ks) if (n, j) not in self.selected]
-                  for n, ks in self.script.tracks.items()}
         count = len(self.selected)
-        self.selected = set()
-        self.script_edited.emit(self._rebuilt(tracks), f"Delete {count} key{'s' * (count != 1)}")
+        self._emit(self.script.without_keys(self.selected), [], self._keys_text("Delete", count))
 
     def replace_selected(self, **changes) -> None:
         """Change every selected key (interpolation, tension, value, ...)."""
         if not self.selected:
             return
-        tracks = {n: list(k) for n, k in self.script.tracks.items()}
-        for track, i in self.selected:
-            tracks[track][i] = tracks[track][i].with_changes(**changes)
-        self.script_edited.emit(self._rebuilt(tracks), f"Change {', '.join(changes)} of "
-                                f"{len(self.selected)} key{'s' * (len(self.selected) != 1)}")
+        self._emit(self.script.with_changed_keys(self.selected, **changes), self.selected,
+                   f"Change {', '.join(changes)} of " + self._keys_text("", len(self.selected)).strip())
 
     def copy_selected(self) -> None:
-        keys = self.selected_keys()
+        keys = self.script.copied_keys(self.selected)
         if keys:
-            first = min(k.time for _, _, k in keys)
-            self._clipboard = [(t, k.with_changes(time=k.time - first)) for t, _, k in keys]
+            self._clipboard = keys
 
     def paste(self, time: float) -> None:
         if not self._clipboard:
             return
-        tracks = {n: list(k) for n, k in self.script.tracks.items()}
-        pasted = []
-        for track, key in self._clipboard:
-            new = key.with_changes(time=self._snap(time + key.time))
-            tracks.setdefault(track, [])
-            tracks[track] = [k for k in tracks[track] if abs(k.time - new.time) > 1e-9] + [new]
-            pasted.append((track, new))
-        script = fc.Script(tracks, {**{t: "add" for t in tracks}, **self.script.modes}, self.script.sounds)
-        self.selected = {(t, script.tracks[t].index(k)) for t, k in pasted}
-        self.script_edited.emit(script, f"Paste {len(pasted)} key{'s' * (len(pasted) != 1)}")
+        script, pasted = self.script.with_pasted_keys(self._clipboard, time, self.fps)
+        self._emit(script, pasted, self._keys_text("Paste", len(self._clipboard)))
 
 
 class QtCurveView(QtWidgets.QWidget):

@@ -29,6 +29,19 @@ from .sound import Sound
 
 MODES = ("add", "override")
 TEXT_VERSION = 1
+SAME_TIME = 1e-9    # seconds: keys closer than this on one track are at the same time
+
+
+def default_mode(track: str) -> str:
+    """The mode a new track gets: the 'actor' track overrides (l is a percentage between two
+    actors, never a sum), every other track adds."""
+    return "override" if track == "actor" else "add"
+
+
+def _on_frame(time: float, fps: float | None) -> float:
+    """``time`` (s) no earlier than 0, rounded to a whole frame when ``fps`` is given."""
+    time = max(0.0, float(time))
+    return round(time * fps) / fps if fps else time
 
 
 class Script:
@@ -83,15 +96,104 @@ class Script:
     def expressions_used(self) -> set:
         return {k.value for keys in self.tracks.values() for k in keys if isinstance(k.value, str)}
 
-    def with_track(self, name: str, keys, mode: str = "add") -> "Script":
-        """A new script with track ``name`` set to ``keys`` (added last, or replaced in place)."""
+    def with_track(self, name: str, keys, mode: str | None = None) -> "Script":
+        """A new script with track ``name`` set to ``keys`` (added last, or replaced in place);
+        ``mode`` None keeps the track's mode, or gives a new track ``default_mode(name)``."""
         tracks, modes = dict(self.tracks), dict(self.modes)
-        tracks[name], modes[name] = list(keys), mode
+        tracks[name] = list(keys)
+        modes[name] = mode if mode is not None else self.modes.get(name, default_mode(name))
         return Script(tracks, modes, self.sounds)
 
     def with_sounds(self, sounds) -> "Script":
         """A new script with the same tracks and ``sounds`` instead of its own."""
         return Script(self.tracks, self.modes, sounds)
+
+    # edits: each returns a new script ---------------------------------------------------------
+    # A key is referred to as (track, index) into ``tracks[track]``, which is sorted by time; the
+    # edits that place keys also return where the placed keys ended up, for a selection to follow.
+    def _refs(self, refs) -> list[tuple[str, int]]:
+        out = []
+        for ref in refs:
+            track, index = ref
+            if track not in self.tracks or not 0 <= index < len(self.tracks[track]):
+                raise FaceError(f"the script has no key {index!r} on track {track!r}")
+            out.append((track, index))
+        return sorted(set(out))
+
+    def _placed(self, tracks: dict, placed) -> tuple["Script", list[tuple[str, int]]]:
+        """The script of ``tracks`` {name: [Key]} and the (track, index) of its keys at the list
+        positions ``placed`` [(track, position)], found by the same stable sort by time that
+        ``Script`` does (so equal keys are told apart)."""
+        modes = {name: self.modes.get(name, default_mode(name)) for name in tracks}
+        refs = []
+        for track, position in placed:
+            keys = tracks[track]
+            order = sorted(range(len(keys)), key=lambda j: keys[j].time)
+            refs.append((track, order.index(position)))
+        return Script(tracks, modes, self.sounds), refs
+
+    def with_key(self, track: str, key: Key) -> tuple["Script", tuple[str, int]]:
+        """``key`` added on ``track`` (replacing a key at the same time there; a new track gets
+        ``default_mode``): (the new script, the key's (track, index))."""
+        if not isinstance(key, Key):
+            raise FaceError(f"with_key needs a Key, got {key!r}")
+        tracks = {n: list(k) for n, k in self.tracks.items()}
+        tracks[track] = [k for k in tracks.get(track, []) if abs(k.time - key.time) > SAME_TIME] + [key]
+        script, (ref,) = self._placed(tracks, [(track, len(tracks[track]) - 1)])
+        return script, ref
+
+    def without_keys(self, refs) -> "Script":
+        """The keys ``refs`` [(track, index)] removed (their tracks stay, perhaps empty)."""
+        gone = set(self._refs(refs))
+        return Script({n: [k for j, k in enumerate(ks) if (n, j) not in gone] for n, ks in self.tracks.items()},
+                      self.modes, self.sounds)
+
+    def with_moved_keys(self, refs, shift: float, fps: float | None = None) -> tuple["Script", list[tuple[str, int]]]:
+        """The keys ``refs`` moved by ``shift`` seconds (never before 0; on whole frames when
+        ``fps`` is given): (the new script, the moved keys' (track, index))."""
+        refs = self._refs(refs)
+        shift = float(shift)
+        chosen = set(refs)
+        tracks = {n: [k for j, k in enumerate(ks) if (n, j) not in chosen] for n, ks in self.tracks.items()}
+        moved = []
+        for track, index in refs:
+            key = self.tracks[track][index]
+            tracks[track].append(key.with_changes(time=_on_frame(key.time + shift, fps)))
+            moved.append((track, len(tracks[track]) - 1))
+        return self._placed(tracks, moved)
+
+    def with_changed_keys(self, refs, **changes) -> "Script":
+        """Every key of ``refs`` with ``changes`` (interpolation, tension, intensity, ...;
+        ``Key.with_changes`` checks them)."""
+        tracks = {n: list(k) for n, k in self.tracks.items()}
+        for track, index in self._refs(refs):
+            tracks[track][index] = tracks[track][index].with_changes(**changes)
+        return Script(tracks, self.modes, self.sounds)
+
+    def copied_keys(self, refs) -> list[tuple[str, Key]]:
+        """The keys ``refs`` as a clipboard: [(track, key)] with times from the earliest (0 s)."""
+        refs = self._refs(refs)
+        if not refs:
+            return []
+        first = min(self.tracks[t][i].time for t, i in refs)
+        return [(t, self.tracks[t][i].with_changes(time=self.tracks[t][i].time - first)) for t, i in refs]
+
+    def with_pasted_keys(self, clipboard, time: float, fps: float | None = None) -> tuple["Script", list[tuple[str, int]]]:
+        """A clipboard of ``copied_keys`` put back from ``time`` (s), each key replacing one at the
+        same time on its track; a track the script lacks is made with ``default_mode`` (so a
+        pasted 'actor' track overrides): (the new script, the pasted keys' (track, index))."""
+        tracks = {n: list(k) for n, k in self.tracks.items()}
+        pasted: dict[str, list[Key]] = {}
+        for track, key in clipboard:
+            new = key.with_changes(time=_on_frame(time + key.time, fps))
+            # a key pasted earlier at the same time and track is replaced too
+            pasted[track] = [k for k in pasted.get(track, []) if abs(k.time - new.time) > SAME_TIME] + [new]
+        placed = []
+        for track, new_keys in pasted.items():
+            old = [k for k in tracks.get(track, []) if all(abs(k.time - n.time) > SAME_TIME for n in new_keys)]
+            tracks[track] = old + new_keys
+            placed += [(track, len(old) + j) for j in range(len(new_keys))]
+        return self._placed(tracks, sorted(placed))
 
     # text form ------------------------------------------------------------------------------
     def to_text(self) -> str:
