@@ -272,8 +272,8 @@ def cmd_compose(args) -> int:
 def cmd_rig(args) -> int:
     project, actor = open_source(args.file, args.actor)
     problems = validate_rig(actor)
-    for line in problems:
-        print(f"{actor.name}: {line}")
+    for problem in problems:
+        print(f"{actor.name}: {problem.message}")
     if not problems:
         print(f"{actor.name}: fully rigged")
     if args.output:

@@ -76,6 +76,16 @@ def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray, dest: 
     rows.add_outer(dest, scale, vector, in_place=True)
 
 
+def weighted_centroid(points, region) -> np.ndarray:
+    """The region's centroid weighted by its weights: c = sum_i w_i v_i / sum_i w_i, (3,) in the
+    points' units. points : (V, 3); region : a Region over the V vertices, not empty."""
+    pts = _check(points, region)
+    if len(region) == 0:
+        raise FaceError("the region is empty: it has no centroid")
+    selected = pts if region.is_full else np.take(pts, region.indices, axis=0)
+    return rows.weighted_sum(region.weights, selected) / region.weights.sum()
+
+
 def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     """Move each selected vertex towards a reference: v' = v + percent * (R - v).
 

@@ -6,23 +6,14 @@ import numpy as np
 from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
+from facecore.interpolation.bands import checked_levels
+from facecore.interpolation.grid import half_and_half
 
 from ..background import run_in_background
 from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
-
-
-def half_and_half(actor: fc.Actor, grid_actor: fc.Actor) -> fc.Actor:
-    """The design's comparison: the original's left half of the picture (its x < 0 side) beside
-    the grid's other half, as one actor."""
-    keep_a = (actor.points[actor.faces, 0] <= 0).all(axis=1)
-    keep_g = (grid_actor.points[grid_actor.faces, 0] >= 0).all(axis=1)
-    points = np.vstack([actor.points, grid_actor.points])
-    faces = np.vstack([actor.faces[keep_a], grid_actor.faces[keep_g] + actor.n_vertices])
-    colors = np.vstack([actor.colors, grid_actor.colors])
-    return fc.Actor(points, faces, np.clip(colors, 0, 1), name=f"{actor.name}: original | grid")
 
 
 class QtMorphPanel(QtWidgets.QWidget):
@@ -366,13 +357,13 @@ class QtMorphPanel(QtWidgets.QWidget):
         if abs(height - levels[k]) < 1e-9:
             return   # the widget reports where it already is
         levels = levels.copy()
-        lo = levels[k + 1] if k + 1 < 6 else -np.inf
-        hi = levels[k - 1] if k > 0 else np.inf
-        if not lo < height < hi:
+        levels[k] = height
+        try:
+            checked_levels(levels, "the band borders")
+        except fc.FaceError:
             self.error.emit(f"the {BORDERS[k]} border must stay between its neighbours")
             self._load_band_spins()
             return
-        levels[k] = height
         self.levels[actor.name] = levels
         with signals_blocked(self.band_spins[k]):
             self.band_spins[k].setValue(height)

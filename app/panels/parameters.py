@@ -131,8 +131,12 @@ class QtParametersPanel(QtWidgets.QWidget):
             with signals_blocked(spin):
                 spin.setValue(basics.get(name, 0.0))
         problems = fc.validate_rig(actor)
-        for line in problems or ["fully rigged"]:
-            self.rig_list.addItem(line)
+        for problem in problems:
+            item = QtWidgets.QListWidgetItem(problem.message)
+            item.setData(QtCore.Qt.UserRole, problem)
+            self.rig_list.addItem(item)
+        if not problems:
+            self.rig_list.addItem("fully rigged")
 
     def _auto_rig(self) -> None:
         try:
@@ -141,7 +145,11 @@ class QtParametersPanel(QtWidgets.QWidget):
             self.error.emit(str(exc))
 
     def _define(self) -> None:
-        item = self.rig_list.currentItem() or self.rig_list.item(0)
-        text = item.text() if item else ""
-        name = text.split("'")[1] if text.count("'") >= 2 else ""
-        self.define_requested.emit(name)
+        """Ask to define the chosen problem's landmark or region (else the first definable one)."""
+        problems = [self.rig_list.item(i).data(QtCore.Qt.UserRole) for i in range(self.rig_list.count())]
+        definable = [p for p in problems if p is not None and p.definable]
+        item = self.rig_list.currentItem()
+        chosen = item.data(QtCore.Qt.UserRole) if item is not None else None
+        if chosen is None or not chosen.definable:
+            chosen = definable[0] if definable else None
+        self.define_requested.emit(chosen.name if chosen is not None else "")

@@ -10,6 +10,7 @@ import numpy as np
 from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
+from facecore.transforms import weighted_centroid
 
 from ..widgets import QtAnchorField, QtDialSpin, signals_blocked
 
@@ -185,7 +186,7 @@ class QtTransformPanel(QtWidgets.QWidget):
         if actor is None:
             return
         if selection is not None:
-            centre = np.average(actor.points[selection.indices], axis=0, weights=selection.weights)
+            centre = weighted_centroid(actor.points, selection)
         else:
             centre = actor.points.mean(axis=0)
         self.anchors["origin"].setText(",".join(f"{c:.2f}" for c in centre))

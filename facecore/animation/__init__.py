@@ -12,7 +12,7 @@ from .procedures import (
            basic_parameters,
            parameter_ranges,
 )
-from .rig import BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, auto_rig, validate_rig
+from .rig import BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, RigProblem, auto_rig, validate_rig
 from .script import Script, script_from_json, script_to_json
 from .sound import Sound, envelope, mix
 from .speech import phonemes, speech_track
@@ -21,4 +21,5 @@ __all__ = ["AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "BlendedScript", 
            "Key", "Phone", "Player", "RIG_LANDMARKS", "RIG_REGIONS", "Script", "Sound", "align", "apply_parameters", "arpabet_map",
            "auto_rig", "basic_parameters", "blend", "envelope", "evaluate_track", "expression_library", "inbetween_actor",
            "inbetween_script", "mix", "parameter_ranges", "phone_keys", "phonemes", "recognise", "render_frame", "script_from_json", "script_to_json",
-           "speech_from_audio", "speech_track", "validate_rig"]
+           "speech_from_audio", "speech_track", "validate_rig",
+           "RigProblem"]

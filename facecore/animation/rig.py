@@ -28,6 +28,8 @@ Rig regions (soft: weight 1 moves fully, less moves less)
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.sparse import csgraph
 
@@ -116,25 +118,51 @@ def _midline(actor: Actor) -> dict:
     return marks
 
 
-def validate_rig(actor: Actor) -> list[str]:
-    """What the AMA procedures miss on this actor, one sentence each ([] = fully rigged)."""
+@dataclass(frozen=True)
+class RigProblem:
+    """One thing the AMA procedures miss on an actor.
+
+    kind : "landmark", "region" (missing or empty) or "basic_parameter" (not set: the default
+    is used); name : the landmark, region or basic parameter; procedures : the procedures that
+    need it (sorted names); message : the same in one English sentence (``str(problem)``)."""
+
+    kind: str
+    name: str
+    procedures: tuple[str, ...]
+    message: str
+
+    @property
+    def definable(self) -> bool:
+        """A landmark or region the designer can define with the selection tools."""
+        return self.kind in ("landmark", "region")
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def validate_rig(actor: Actor) -> list[RigProblem]:
+    """What the AMA procedures miss on this actor, one ``RigProblem`` each ([] = fully rigged)."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     problems = []
     for name in RIG_LANDMARKS:
         if name not in actor.landmarks:
-            users = sorted(p for p, (marks, _) in PROCEDURE_NEEDS.items() if name in marks)
-            problems.append(f"landmark {name!r} is missing" + (f" ({', '.join(users)} need it)" if users else ""))
+            users = tuple(sorted(p for p, (marks, _) in PROCEDURE_NEEDS.items() if name in marks))
+            problems.append(RigProblem("landmark", name, users, f"landmark {name!r} is missing"
+                                       + (f" ({', '.join(users)} need it)" if users else "")))
     for name in RIG_REGIONS:
         region = actor.regions.get(name)
-        users = sorted(p for p, (_, regions) in PROCEDURE_NEEDS.items() if name in regions)
+        users = tuple(sorted(p for p, (_, regions) in PROCEDURE_NEEDS.items() if name in regions))
         if region is None:
-            problems.append(f"region {name!r} is missing" + (f": {', '.join(users)} will do nothing" if users else ""))
+            problems.append(RigProblem("region", name, users, f"region {name!r} is missing"
+                                       + (f": {', '.join(users)} will do nothing" if users else "")))
         elif len(region) == 0:
-            problems.append(f"region {name!r} is empty: {', '.join(users) or 'nothing'} will do nothing")
+            problems.append(RigProblem("region", name, users,
+                                       f"region {name!r} is empty: {', '.join(users) or 'nothing'} will do nothing"))
     for name, (unit, what) in BASIC_PARAMETERS.items():
         if name not in actor.basic_parameters:
-            problems.append(f"basic parameter {name} ({unit}, {what}) is not set: the default is used")
+            problems.append(RigProblem("basic_parameter", name, (),
+                                       f"basic parameter {name} ({unit}, {what}) is not set: the default is used"))
     return problems
 
 

@@ -218,3 +218,18 @@ def grid_error(actor, grid, samples: int = 3, region=None) -> dict:
             "face_to_grid_mean": float(to_grid.mean()) if len(to_grid) else 0.0,
             "face_to_grid_max": float(to_grid.max()) if len(to_grid) else 0.0,
             "hausdorff": float(max(to_face.max(), to_grid.max() if len(to_grid) else 0.0))}
+
+
+def half_and_half(actor: Actor, other: Actor, name: str | None = None) -> Actor:
+    """The design's grid comparison as one actor: ``actor``'s triangles on its x <= 0 side (the
+    actor's right, the picture's left) beside ``other``'s on its x >= 0 side (the grid surface
+    ``Grid.to_actor`` gives, usually). A triangle that crosses x = 0 is dropped from both.
+    The points are ``actor``'s (V, 3) then ``other``'s (W, 3); colours clipped to [0, 1]."""
+    if not isinstance(actor, Actor) or not isinstance(other, Actor):
+        raise FaceError("half_and_half needs two Actors")
+    keep_a = (actor.points[actor.faces, 0] <= 0).all(axis=1)
+    keep_b = (other.points[other.faces, 0] >= 0).all(axis=1)
+    points = np.vstack([actor.points, other.points])
+    faces = np.vstack([actor.faces[keep_a], other.faces[keep_b] + actor.n_vertices])
+    colors = np.clip(np.vstack([actor.colors, other.colors]), 0, 1)
+    return Actor(points, faces, colors, name=name or f"{actor.name}: original | grid")

@@ -133,6 +133,29 @@ def test_parameter_sliders_deform_like_apply_parameters(animating):
     assert [panel.rig_list.item(i).text() for i in range(panel.rig_list.count())] == ["fully rigged"]
 
 
+def test_define_asks_for_the_chosen_rig_part(animating, qtbot):
+    """The rig check lists validate_rig's problems; Define sends the chosen one's region or
+    landmark name (taken from the problem, not parsed from its sentence) and opens sculpting."""
+    panel, document = animating.parameters_panel, animating.document
+    ada = document.actor
+    rigless = ada.replace(regions={k: r for k, r in ada.regions.items() if k not in ("jaw", "mouth")},
+                          landmarks={k: x for k, x in ada.landmarks.items() if k != "chin"},
+                          basic_parameters={k: x for k, x in ada.basic_parameters.items() if k != "JAW_MAX"})
+    document.put_actor(rigless)
+    texts = [panel.rig_list.item(i).text() for i in range(panel.rig_list.count())]
+    assert texts == [p.message for p in fc.validate_rig(rigless)]
+    asked = []
+    panel.define_requested.connect(asked.append)
+    qtbot.mouseClick(panel.define_button, QtCore.Qt.LeftButton)       # nothing chosen: the first one
+    row = {p.name: i for i, p in enumerate(fc.validate_rig(rigless))}
+    panel.rig_list.setCurrentRow(row["mouth"])
+    qtbot.mouseClick(panel.define_button, QtCore.Qt.LeftButton)
+    panel.rig_list.setCurrentRow(row["JAW_MAX"])                     # a basic parameter: not drawn
+    qtbot.mouseClick(panel.define_button, QtCore.Qt.LeftButton)
+    assert asked == ["chin", "mouth", "chin"]
+    assert animating.workspace == "sculpt" and "'chin'" in animating.statusBar().currentMessage()
+
+
 def test_create_rename_delete_an_expression(animating, qtbot):
     parameters, expressions = animating.parameters_panel, animating.expressions_panel
     parameters.set_values({"MOUTH_BEAK": 0.7, "LEFT_EYELID": 0.4})

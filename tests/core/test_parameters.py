@@ -143,19 +143,25 @@ def test_bad_values_raise_or_clamp(ada):
                                   fc.apply_parameters(ada, {"VERTICAL_JAW": 1.0}))
 
 
-def test_validate_rig_reports_in_words(ada, grid):
+def test_validate_rig_reports_what_is_missing_and_says_it_in_words(ada, grid):
     assert fc.validate_rig(ada) == []
     problems = fc.validate_rig(ada.replace(regions={k: r for k, r in ada.regions.items() if k != "jaw"}))
-    assert problems == ["region 'jaw' is missing: VERTICAL_JAW will do nothing"]
-    bare = fc.validate_rig(grid)
-    assert any("landmark 'jaw_right' is missing" in p for p in bare)
-    assert any("basic parameter V_MAX" in p for p in bare)
+    assert problems == [fc.RigProblem("region", "jaw", ("VERTICAL_JAW",),
+                                      "region 'jaw' is missing: VERTICAL_JAW will do nothing")]
+    assert str(problems[0]) == problems[0].message and problems[0].definable
+    emptied = fc.validate_rig(ada.replace(regions={**ada.regions, "mouth": fc.Region([], ada.n_vertices)}))
+    assert [(p.kind, p.name, p.procedures) for p in emptied] == [("region", "mouth", ("MOUTH_BEAK",))]
+    bare = {(p.kind, p.name): p for p in fc.validate_rig(grid)}
+    jaw = bare["landmark", "jaw_right"]
+    assert "landmark 'jaw_right' is missing" in jaw.message and jaw.procedures and jaw.definable
+    assert "basic parameter V_MAX" in bare["basic_parameter", "V_MAX"].message
+    assert not bare["basic_parameter", "V_MAX"].definable
 
 
 def test_automatic_rig_of_a_face_without_landmarks(ada):
     bare = fc.Actor(ada.points, ada.faces, ada.colors, name="imported")
     rigged = fc.auto_rig(bare)
-    assert [p for p in fc.validate_rig(rigged) if "basic parameter" not in p] == []
+    assert [p for p in fc.validate_rig(rigged) if p.kind != "basic_parameter"] == []
     # the estimated landmarks land near the generator's own (measured: eyes and mouth within
     # 12 mm, the chin 21 mm low, the hinges 32 mm off: the designer refines those)
     for name in ("mouth_left", "mouth_right", "upper_lip", "lower_lip", "left_eye_inner", "right_eye_outer",
@@ -198,7 +204,7 @@ def test_ict_face_procedures_move_the_areas_of_its_real_shapes():
     folder = shared_face("ict-facekit")
     neutral = fc.load_actor(folder / "generic_neutral_mesh.obj")
     rigged = fc.auto_rig(neutral)
-    assert [p for p in fc.validate_rig(rigged) if "basic parameter" not in p] == []
+    assert [p for p in fc.validate_rig(rigged) if p.kind != "basic_parameter"] == []
     face = np.arange(9409)   # the face area of the model (its README)
     cases = {"jawOpen": ({"VERTICAL_JAW": 0.8}, 0.8), "eyeBlink_L": ({"LEFT_EYELID": 1.0}, 0.55),
              "eyeBlink_R": ({"RIGHT_EYELID": 1.0}, 0.55), "mouthSmile_L": ({"LEFT_ZYGOMATIC": 1.0}, 0.85),

@@ -344,3 +344,22 @@ def test_spanning_morph_leaves_the_holes_of_either_face_open(ada, bruno):
     assert np.isfinite(half.points).all()
     with pytest.raises(fc.FaceError, match="method 'nricp' fits a surface"):
         GridMorph(ada, bruno, spacing="spanning", method="nricp")
+
+
+def test_half_and_half_keeps_each_side_of_its_own_mesh():
+    """Two 3 x 2 strips of squares across x = 0: the first keeps its x <= 0 triangles, the second
+    its x >= 0 ones; the triangles across the middle of neither are kept."""
+    from facecore.interpolation.grid import half_and_half
+
+    xs, ys = np.meshgrid([-2.0, -1.0, 1.0, 2.0], [0.0, 1.0, 2.0])
+    points = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)])
+    quads = [(r * 4 + c, r * 4 + c + 1, r * 4 + c + 5, r * 4 + c + 4) for r in range(2) for c in range(3)]
+    faces = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
+    left = fc.Actor(points, faces, name="left")
+    right = fc.Actor(points + [0, 0, 5.0], faces, name="right")
+    both = half_and_half(left, right)
+    assert both.n_vertices == 2 * len(points) and both.name == "left: original | grid"
+    first, second = both.faces[both.faces < len(points)].reshape(-1, 3), both.faces[both.faces >= len(points)]
+    assert len(both.faces) == 8 and len(first) == 4   # 2 squares a side, 2 triangles each
+    assert np.all(both.points[first, 0] <= 0) and np.all(both.points[first, 2] == 0)
+    assert np.all(both.points[second, 0] >= 0) and np.all(both.points[second, 2] == 5)

@@ -126,3 +126,13 @@ def test_displacement_is_scaled_by_weight(points, region, percent):
     idx = region.indices
     np.testing.assert_allclose(soft[idx] - points[idx], (hard[idx] - points[idx]) * region.weights[:, None],
                                atol=1e-9)
+
+
+def test_weighted_centroid_is_the_weighted_mean():
+    from facecore.transforms import weighted_centroid
+
+    points = np.array([[0.0, 0, 0], [4.0, 0, 0], [0.0, 8, 0], [9.0, 9, 9]])
+    region = fc.Region([0, 1, 2], 4, weights=[1.0, 0.5, 0.5])
+    np.testing.assert_allclose(weighted_centroid(points, region), [1.0, 2.0, 0.0])   # (0 + 2 + 0, 0 + 0 + 4) / 2
+    with pytest.raises(fc.FaceError, match="empty"):
+        weighted_centroid(points, fc.Region([], 4))
