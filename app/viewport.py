@@ -16,10 +16,10 @@ from vtkmodules.vtkInteractionStyle import vtkInteractorStyleRubberBand2D
 from vtkmodules.vtkRenderingCore import vtkCellPicker, vtkSelectVisiblePoints
 
 import facecore as fc
+from facecore.cameras import CAMERAS, camera_position
 from facecore.topology import face_incidence, vertex_normals
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
-CAMERAS = {"front": (0.0, 0.0), "three-quarter": (35.0, 10.0), "profile": (90.0, 0.0)}
 TOOLS = ("navigate", "vertex", "brush", "rubber", "anchor")
 
 
@@ -136,12 +136,10 @@ class QtViewport(QtWidgets.QWidget):
 
     # display options ---------------------------------------------------------------------------
     def set_camera(self, preset: str) -> None:
+        """A preset of ``facecore.cameras.CAMERAS`` (the video's table too); "reset": the front."""
         if preset == "reset" or preset not in CAMERAS:
             preset = "front"
-        azimuth, elevation = CAMERAS[preset]
-        self.plotter.view_xy()
-        self.plotter.camera.azimuth = azimuth
-        self.plotter.camera.elevation = elevation
+        self.plotter.camera_position = camera_position(preset, (0.0, 0.0, 0.0), 1.0)   # the direction; reset fits
         self.plotter.reset_camera()
         self.plotter.camera.zoom(1.25)
         self.plotter.render()

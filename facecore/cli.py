@@ -312,7 +312,8 @@ def _render_args(parser) -> None:
     parser.add_argument("-o", "--output", required=True, help="out.mp4, out.gif or frames.png (a PNG sequence)")
     parser.add_argument("--fps", type=float, default=25.0)
     parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT of each view")
-    parser.add_argument("--views", default="front", help="comma-separated: front, three-quarter, profile, left")
+    parser.add_argument("--views", default="front", help="comma-separated camera presets: front, three-quarter, "
+                        "profile (the actor's left side), left, right")
     parser.add_argument("--partner", help="a second actor: the script's 'actor' track keys l between the two")
 
 

@@ -3,7 +3,8 @@
 The only facecore module that touches VTK: the model never imports it (``fc.render`` loads it
 on first call), so headless use of the model stays free of VTK.
 
-Camera presets: "front", "three-quarter", "profile" (the actor's right side), "left".
+Camera presets: ``facecore.cameras.CAMERAS`` ("front", "three-quarter", "profile" = "left": the
+actor's left side, "right"), the same table as the editor's viewport.
 """
 from __future__ import annotations
 
@@ -14,10 +15,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .actor import Actor
+from .cameras import CAMERAS, camera_position
 from .errors import FaceError
 from .topology import face_incidence, vertex_normals
 
-CAMERAS = {"front": (0.0, 0.0), "three-quarter": (-35.0, 8.0), "profile": (-90.0, 0.0), "left": (90.0, 0.0)}
 FORMATS = (".mp4", ".gif", ".png")
 
 
@@ -65,10 +66,7 @@ class FrameRenderer:
         self._normal_arrays = [mesh.point_data["Normals"] for mesh in self.meshes]
 
     def _place_camera(self, view: str, zoom: float = 1.3) -> None:
-        azimuth, elevation = CAMERAS[view]
-        self.plotter.view_xy()
-        self.plotter.camera.azimuth = azimuth
-        self.plotter.camera.elevation = elevation
+        self.plotter.camera_position = camera_position(view, (0.0, 0.0, 0.0), 1.0)   # the direction; reset fits
         self.plotter.reset_camera()
         self.plotter.camera.zoom(zoom)
 
