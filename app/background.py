@@ -1,68 +1,124 @@
-"""Long work (loading a large scan) off the GUI thread, results delivered back on it."""
+"""Long work (loading a large scan, preparing a morph, composing) off the GUI thread, with a
+real cancel flag, the results delivered back on the GUI thread.
+
+One ``JobRunner`` (the document's ``jobs``) owns every running job: a running QThread must
+outlive every Python reference to it, and closing the window cancels and waits for them all.
+The work is a function of one argument, ``cancelled``: a callable that turns True once the job
+is cancelled, to pass as facecore's ``cancel=`` (``fc.Morph``, ``fc.compose_grid``, ...), which
+then stops with ``Cancelled``.
+"""
 from __future__ import annotations
 
 import logging
+import threading
 
 from PySide6 import QtCore
 
 import facecore as fc
+from facecore.errors import Cancelled
 
 log = logging.getLogger(__name__)
 
 
 class Job(QtCore.QThread):
-    """Runs ``work()`` in a thread; ``succeeded(result)`` or ``failed(message)`` arrive on the GUI thread."""
+    """Runs ``work(cancelled)`` in a thread; ``succeeded(result)``, ``failed(message)`` or
+    ``cancelled()`` arrive on the GUI thread (queued to the runner's receiver)."""
 
     succeeded = QtCore.Signal(object)
     failed = QtCore.Signal(str)
+    was_cancelled = QtCore.Signal()
 
     def __init__(self, work, parent=None):
         super().__init__(parent)
         self.work = work
+        self._cancel = threading.Event()
+        self.delivered = False
+
+    def cancel(self) -> None:
+        """Ask the work to stop (it checks at least every 0.5 s); its result, if it still
+        finishes, is not delivered."""
+        self._cancel.set()
+
+    def is_cancelled(self) -> bool:
+        return self._cancel.is_set()
 
     def run(self):
         try:
-            result = self.work()
+            result = self.work(self.is_cancelled)
+        except Cancelled:
+            self.was_cancelled.emit()
         except fc.FaceError as exc:
             self.failed.emit(str(exc))
         except Exception as exc:  # never a traceback in the app: report it as a message
             log.exception("background job failed")
             self.failed.emit(f"unexpected error: {type(exc).__name__}: {exc}")
         else:
-            self.succeeded.emit(result)
+            if self.is_cancelled():
+                self.was_cancelled.emit()
+            else:
+                self.succeeded.emit(result)
 
-    def wait(self, *args) -> bool:
-        """Block until done and deliver its result (scripts and tests)."""
-        done = super().wait(*args)
-        QtCore.QCoreApplication.processEvents()
-        return done
+    def wait_delivered(self, timeout_ms: int = 600_000) -> bool:
+        """Block until the job is done and its result (or error) has been handed to the
+        callbacks, running the GUI event loop for that (scripts and tests); False on timeout.
+        ``wait()`` is QThread's plain wait, which runs no events."""
+        if not self.wait(timeout_ms):
+            return False
+        deadline = QtCore.QDeadlineTimer(5000)
+        while not self.delivered and not deadline.hasExpired():
+            QtCore.QCoreApplication.processEvents(QtCore.QEventLoop.AllEvents, 50)
+        return self.delivered
 
 
 class _Receiver(QtCore.QObject):
-    """Lives on the GUI thread so that queued signals call back there."""
+    """Lives on the GUI thread so that the queued signals call back there."""
 
-    def __init__(self, on_done, on_error):
+    def __init__(self, job: Job, on_done, on_error, on_cancelled):
         super().__init__()
-        self.on_done, self.on_error = on_done, on_error
+        self.job = job
+        self.on_done, self.on_error, self.on_cancelled = on_done, on_error, on_cancelled
 
     @QtCore.Slot(object)
     def done(self, result):
+        self.job.delivered = True
         self.on_done(result)
 
     @QtCore.Slot(str)
     def error(self, message):
+        self.job.delivered = True
         self.on_error(message)
 
+    @QtCore.Slot()
+    def cancelled(self):
+        self.job.delivered = True
+        if self.on_cancelled is not None:
+            self.on_cancelled()
 
-_RUNNING: set = set()   # a running QThread must outlive every Python reference to it
 
+class JobRunner(QtCore.QObject):
+    """Starts jobs and keeps them until they have finished."""
 
-def run_in_background(work, on_done, on_error) -> Job:
-    job = Job(work)
-    _RUNNING.add(job)
-    job.finished.connect(lambda: _RUNNING.discard(job))
-    job.receiver = _Receiver(on_done, on_error)
-    job.succeeded.connect(job.receiver.done, QtCore.Qt.QueuedConnection)
-    job.failed.connect(job.receiver.error, QtCore.Qt.QueuedConnection)
-    job.start()
-    return job
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.running: set[Job] = set()
+
+    def start(self, work, on_done, on_error, on_cancelled=None) -> Job:
+        """Run ``work(cancelled)`` off the GUI thread; then ``on_done(result)``,
+        ``on_error(message)`` or ``on_cancelled()`` on the GUI thread."""
+        job = Job(work)
+        self.running.add(job)
+        job.finished.connect(lambda: self.running.discard(job))
+        job.receiver = _Receiver(job, on_done, on_error, on_cancelled)
+        job.succeeded.connect(job.receiver.done, QtCore.Qt.QueuedConnection)
+        job.failed.connect(job.receiver.error, QtCore.Qt.QueuedConnection)
+        job.was_cancelled.connect(job.receiver.cancelled, QtCore.Qt.QueuedConnection)
+        job.start()
+        return job
+
+    def shutdown(self, timeout_ms: int = 30_000) -> None:
+        """Cancel every running job and wait for their threads (the window closes)."""
+        jobs = list(self.running)
+        for job in jobs:
+            job.cancel()
+        for job in jobs:
+            job.wait(timeout_ms)

@@ -14,6 +14,7 @@ from PySide6.QtGui import QUndoStack
 import facecore as fc
 
 from . import commands
+from .background import JobRunner
 
 log = logging.getLogger(__name__)
 
@@ -33,6 +34,7 @@ class FaceDocument(QtCore.QObject):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.undo_stack = QUndoStack(self)
+        self.jobs = JobRunner(self)    # the one owner of the app's background work
         self.undo_stack.cleanChanged.connect(self._on_clean_changed)   # a method: disconnected when deleted
         self.project = fc.Project()
         self.current: str | None = None

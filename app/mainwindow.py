@@ -11,7 +11,6 @@ from PySide6 import QtCore, QtGui, QtWidgets
 import facecore as fc
 
 from . import dialogs
-from .background import run_in_background
 from .compare import CompareView
 from .document import FaceDocument
 from .panels.actors import QtActorList
@@ -49,7 +48,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.central.addWidget(self.splitter)
         self.setCentralWidget(self.central)
         self.last_error: str | None = None
-        self._jobs = []
         self._fps = 0.0
 
         self.actor_list = QtActorList(self.document)
@@ -480,11 +478,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
             progress.close()
             self.show_error(error_title, message)
 
-        job = run_in_background(work, finished, failed)
-        self._jobs.append(job)
-        job.finished.connect(lambda *a: self._jobs.remove(job) if job in self._jobs else None)
+        job = self.document.jobs.start(lambda cancelled: work(), finished, failed)
         if wait:
-            job.wait()
+            job.wait_delivered()
 
     # messages -----------------------------------------------------------------------------------
     def show_error(self, title: str, message: str) -> None:
@@ -528,8 +524,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._save_settings()
         self.script_panel.pause()
         self.expressions_panel.shutdown()
-        for job in list(self._jobs):
-            job.wait()
+        self.document.jobs.shutdown()
         self.compare.close()
         self.viewport.close()
         event.accept()

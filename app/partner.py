@@ -5,7 +5,6 @@ from PySide6 import QtCore
 
 import facecore as fc
 
-from .background import run_in_background
 
 
 class PartnerBlend(QtCore.QObject):
@@ -16,16 +15,20 @@ class PartnerBlend(QtCore.QObject):
     ready = QtCore.Signal(object)        # the fc.ActorBlend now in use
     failed = QtCore.Signal(str)
 
-    def __init__(self, parent=None):
+    def __init__(self, jobs, parent=None):
         super().__init__(parent)
+        self.jobs = jobs              # the app's JobRunner
         self.blend: fc.ActorBlend | None = None
         self.pair: tuple[fc.Actor, fc.Actor] | None = None    # (edited actor, partner) of the blend
         self.job = None
         self._request = 0
 
     def clear(self) -> None:
-        """No partner (and forget any blend still being prepared)."""
+        """No partner (and cancel any blend still being prepared)."""
         self._request += 1
+        if self.job is not None:
+            self.job.cancel()
+            self.job = None
         self.blend = self.pair = None
 
     def prepare(self, a: fc.Actor, b: fc.Actor, wait: bool = False) -> None:
@@ -39,6 +42,7 @@ class PartnerBlend(QtCore.QObject):
                 self.blend, self.pair = blend, (a, b)
                 self.ready.emit(blend)
 
-        self.job = run_in_background(lambda: fc.ActorBlend(a, b), done, self.failed.emit)
+        job = self.job = self.jobs.start(lambda cancelled: fc.ActorBlend(a, b, cancel=cancelled), done,
+                                         self.failed.emit)
         if wait:
-            self.job.wait()
+            job.wait_delivered()

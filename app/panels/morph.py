@@ -9,7 +9,6 @@ import facecore as fc
 from facecore.interpolation.bands import checked_levels
 from facecore.interpolation.grid import half_and_half
 
-from ..background import run_in_background
 from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
@@ -35,7 +34,6 @@ class QtMorphPanel(QtWidgets.QWidget):
         self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
-        self._cancelled = False
         self.a_combo, self.b_combo = QtWidgets.QComboBox(), QtWidgets.QComboBox()
         self.a_combo.setObjectName("morphA")
         self.b_combo.setObjectName("morphB")
@@ -209,13 +207,12 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.error.emit(str(exc))
             return
         method = self.method.currentText()
-        if method == "dense":   # the registration checks the flag between its steps: Cancel stops it
-            options = dict(cancel=lambda: self._cancelled)
+        if method == "dense":
+            options = {}
         else:
             options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                            method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
                            start_a=starts[0], start_b=starts[1])
-        self._cancelled = False
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)
         self.progress.setWindowModality(QtCore.Qt.WindowModal)
@@ -223,20 +220,20 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.progress.canceled.connect(self._cancel)
         self.status.setText("preparing…")
         self.prepare_button.setEnabled(False)
-        def work():   # the grid error too: it costs most of a second at 100k vertices
-            morph = fc.Morph(a, b, **options)
+        def work(cancelled):   # the grid error too: it costs most of a second at 100k vertices
+            morph = fc.Morph(a, b, **options, cancel=cancelled)   # both methods check it between steps
             if not isinstance(morph, fc.GridMorph):
                 return morph, None
             return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph.sliced[0])
 
-        self.job = run_in_background(work, self._prepared, self._failed)
+        self.job = self.document.jobs.start(work, self._prepared, self._failed, self._close_progress)
         if wait:
-            self.job.wait()
+            self.job.wait_delivered()
 
     def _cancel(self) -> None:
-        # the dense registration stops at its next check; the grids cannot stop halfway, and their
-        # result is dropped when it arrives
-        self._cancelled = True
+        """The progress dialog's Cancel: the morph stops at its next check (well within a second)."""
+        if self.job is not None:
+            self.job.cancel()
         self.status.setText("cancelled")
         self.prepare_button.setEnabled(True)
 
@@ -250,8 +247,6 @@ class QtMorphPanel(QtWidgets.QWidget):
         morph, grid_error = result
         self._close_progress()
         self.prepare_button.setEnabled(True)
-        if self._cancelled:
-            return
         self.morph = morph
         self.grid_error = grid_error
         if grid_error is None:
@@ -290,8 +285,6 @@ class QtMorphPanel(QtWidgets.QWidget):
     def _failed(self, message: str) -> None:
         self._close_progress()
         self.prepare_button.setEnabled(True)
-        if self._cancelled:
-            return   # stopped by Cancel: not an error
         self.status.setText("failed")
         self.error.emit(message)
 
@@ -464,12 +457,14 @@ class QtMorphPanel(QtWidgets.QWidget):
                     result["name"] = self.document.add_actor(actor.replace(name=name))
 
                 if isinstance(self.morph, fc.GridMorph):
-                    work = lambda: fc.compose_grid(base, sources, feather=feather, planes=planes, m=m)  # noqa: E731
+                    def work(cancelled):
+                        return fc.compose_grid(base, sources, feather=feather, planes=planes, m=m, cancel=cancelled)
                 else:
-                    work = lambda: fc.compose(base, sources, feather=feather)  # noqa: E731
-                job = run_in_background(work, done, self.error.emit)
+                    def work(cancelled):
+                        return fc.compose(base, sources, feather=feather, cancel=cancelled)
+                job = self.document.jobs.start(work, done, self.error.emit)
                 if wait:
-                    job.wait()
+                    job.wait_delivered()
                 return result.get("name")
             weights = self.part_weights()
             if not weights:

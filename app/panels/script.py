@@ -40,7 +40,7 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.document = document
         self.expressions = expressions
         self.parameters = parameters
-        self.partner = PartnerBlend(self)
+        self.partner = PartnerBlend(document.jobs, self)
         self._player: fc.Player | None = None
         self._script: fc.Script | None = None
         self.timeline = QtTimeline()

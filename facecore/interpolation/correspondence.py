@@ -27,7 +27,7 @@ from scipy import sparse
 from scipy.spatial import cKDTree
 
 from ..actor import Actor
-from ..errors import FaceError
+from ..errors import Cancelled, FaceError
 from ..face.detect import detect_landmarks
 from ..face.mediapipe import GROUPS
 from ..face.raster import Camera, rasterize
@@ -49,10 +49,6 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
 RELAX_PASSES, RELAX_RINGS = 4, 3   # folded patches (and 3 rings round them) let go of their matches
-
-
-class Cancelled(FaceError):
-    """A long computation was stopped by its ``cancel`` callback."""
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 
 from .. import _validate as v
 from ..actor import Actor
-from ..errors import FaceError
+from ..errors import FaceError, stop_if_cancelled
 from ..regions import Region
 from .profiles import Profile, profiles
 
@@ -147,7 +147,8 @@ def _resample_all(cuts: list[Profile], targets: np.ndarray, span_holes: bool = F
     return points.reshape(n, m, 3), piece_at.reshape(n, m), sources.reshape(n, m, 4), weights.reshape(n, m, 4)
 
 
-def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None) -> Grid:
+def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None,
+                  cancel=None) -> Grid:
     """Slice ``actor`` by ``planes`` and resample every profile into ``m`` points.
 
     spacing : "paper" (the design: m - 1 equal steps of the longest profile, holes not
@@ -157,13 +158,14 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
         that fall in a hole get piece -1 and no triangle).
 
     Returns a Grid of shape (len(planes), m); colours and named regions of the actor are
-    carried over barycentrically. See ``profiles`` for start, threshold and region.
+    carried over barycentrically. See ``profiles`` for start, threshold, region and cancel.
     """
     if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 2:
         raise FaceError(f"m must be a whole number >= 2, got {m!r}")
     if spacing not in SPACINGS:
         raise FaceError(f"spacing must be one of {', '.join(SPACINGS)}, got {spacing!r}")
-    cuts = profiles(actor, planes, start, threshold, region)
+    cuts = profiles(actor, planes, start, threshold, region, cancel)
+    stop_if_cancelled(cancel, "the grid")
     lengths = np.array([p.length for p in cuts])
     l_max = float(lengths.max())
     if spacing == "spanning":   # each profile's own length, holes included

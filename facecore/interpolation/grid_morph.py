@@ -13,7 +13,7 @@ from scipy.spatial import cKDTree
 
 from .. import _validate as v
 from ..actor import Actor, frozen
-from ..errors import FaceError
+from ..errors import FaceError, stop_if_cancelled
 from ..landmarks import estimate_landmarks, key_levels
 from ..regions import Region
 from ..selection import resolve_anchor, select_connected
@@ -88,12 +88,17 @@ class GridMorph:
     B is normalised into A's frame (nose tips aligned, scaled by the nasion-to-chin height).
     ``at(t)`` blends the grids and undoes the normalisation progressively, so at(0) is A's
     grid and at(1) is B's grid in B's own frame.
+
+    ``progress(fraction)`` (optional) hears how far the set-up is; ``cancel()`` (optional)
+    returning True stops it with ``Cancelled``, checked once a plane and between the stages (the
+    nricp fit is one call and runs to its end).
     """
 
     METHODS = ("grid", "nricp")
 
     def __init__(self, actor_a, actor_b, planes: int = 64, m: int = 96, spacing: str = "normalized",
-                 region="skin", method: str = "grid", levels_a=None, levels_b=None, start_a=None, start_b=None):
+                 region="skin", method: str = "grid", levels_a=None, levels_b=None, start_a=None, start_b=None,
+                 progress=None, cancel=None):
         for name, actor in (("actor_a", actor_a), ("actor_b", actor_b)):
             if not isinstance(actor, Actor):
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
@@ -142,10 +147,21 @@ class GridMorph:
         self.starts = tuple(np.asarray(st, dtype=float) for st in starts)
 
         def grid(k, planes):
-            return generate_grid(faces[k], planes[k], m, self.starts[k], spacing=spacing, region=regions[k])
+            return generate_grid(faces[k], planes[k], m, self.starts[k], spacing=spacing, region=regions[k],
+                                 cancel=cancel)
 
+        def stage(fraction):
+            stop_if_cancelled(cancel, "the morph")
+            if progress is not None:
+                progress(float(fraction))
+
+        stage(0.0)
         planes_ab, self.band_of_row = cuts()
-        grid_a, grid_b = grid(0, planes_ab), grid(1, planes_ab)
+        stage(0.15)
+        grid_a = grid(0, planes_ab)
+        stage(0.5)
+        grid_b = grid(1, planes_ab)
+        stage(0.85)
         self.grid_a, self.grid_b = grid_a, grid_b
         self._slice_regions = regions
         self._v = self.grid_a.points
@@ -156,6 +172,7 @@ class GridMorph:
         faces = self._cut_between_lips(faces)
         if method == "nricp":
             self._w = self._register(faces)
+            stage(0.95)
         self._delta = self._w - self._v
         faces.setflags(write=False)
         self._faces = faces
@@ -169,6 +186,7 @@ class GridMorph:
                            if i in inside}
         self.ring = bool(np.all(np.linalg.norm(self._v[:, 0] - self._v[:, -1], axis=1) < 1e-6 * np.ptp(flat)))
         self._parts = self._separate_parts(len(flat))
+        stage(1.0)
 
     PARTS = ("right_eyeball", "left_eyeball")
 
@@ -400,13 +418,13 @@ def _nose_tip(actor) -> np.ndarray:
     return np.asarray(actor.points[index], dtype=float)
 
 
-def compose_grid(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 96):
+def compose_grid(base, parts: dict, feather: float = 2.0, planes: int = 64, m: int = 96, cancel=None):
     """A new actor from parts of several faces: ``parts`` = {band or region name: source actor}.
 
     Every source is brought onto the base's grid (a Morph from the base to it, in the base's
     frame) and each part takes the source's shape over its band or region, feathered over
     ``feather`` grid cells so the seams are smooth. The skin colours stay the base's (a nose
-    from B, not B's complexion).
+    from B, not B's complexion). ``cancel`` : see ``GridMorph``.
     """
     if not parts:
         raise FaceError("parts is empty: give at least one {part name: source actor}")
@@ -416,7 +434,7 @@ def compose_grid(base, parts: dict, feather: float = 2.0, planes: int = 64, m: i
     for part, source in parts.items():
         key = id(source)
         if key not in morphs:
-            morphs[key] = GridMorph(base, source, planes=planes, m=m)
+            morphs[key] = GridMorph(base, source, planes=planes, m=m, cancel=cancel)
         morph = morphs[key]
         if result is None:
             result = morph._v.copy()

@@ -19,9 +19,11 @@ from scipy.sparse import csgraph
 
 from .. import _validate as v
 from ..actor import Actor, derived
-from ..errors import FaceError
+from ..errors import FaceError, stop_if_cancelled
 from ..regions import Region
 from .planes import Plane
+
+CANCEL_BATCH = 6   # parallel planes sliced together between two checks of ``cancel``
 
 
 @dataclass(frozen=True)
@@ -348,7 +350,7 @@ def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tupl
     return ordered, ring
 
 
-def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]:
+def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> list[Profile]:
     """One Profile per plane (design step 1).
 
     actor : Actor;  planes : list of Plane;  start : (3,) point or vertex index, the designer's
@@ -357,6 +359,7 @@ def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]
     open; closer, it is closed. None: closed exactly when the cut is one closed loop.
     region : Region or region name: slice only the triangles inside it (e.g. "skin", without
     the eyeballs).
+    cancel : None, or a callable checked once a plane; True stops with ``Cancelled``.
     """
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
@@ -376,11 +379,20 @@ def profiles(actor, planes, start, threshold=None, region=None) -> list[Profile]
     extent = float(np.linalg.norm(np.ptp(actor.points, axis=0)))
     normals = np.array([pl.normal for pl in planes])
     if len(planes) > 1 and np.allclose(normals, normals[0], atol=1e-12):
-        all_pieces = parallel_pieces(actor, planes, region)
+        # all planes at once; in batches when the caller may cancel, so that it is asked often
+        batch = len(planes) if cancel is None else CANCEL_BATCH
+        all_pieces = []
+        for first in range(0, len(planes), batch):
+            stop_if_cancelled(cancel, "slicing the profiles")
+            all_pieces += parallel_pieces(actor, planes[first:first + batch], region)
     else:
-        all_pieces = [plane_pieces(actor, pl, region) for pl in planes]
+        all_pieces = []
+        for pl in planes:
+            stop_if_cancelled(cancel, "slicing the profiles")
+            all_pieces.append(plane_pieces(actor, pl, region))
     result = []
     for k, (plane, pieces) in enumerate(zip(planes, all_pieces)):
+        stop_if_cancelled(cancel, "slicing the profiles")
         if not pieces:
             raise FaceError(f"plane {k} (origin {np.round(plane.origin, 3).tolist()}, normal "
                             f"{np.round(plane.normal, 3).tolist()}) misses the face")

@@ -45,18 +45,22 @@ def test_dense_morph_in_the_workspace_is_full_resolution(morphing):
     assert not panel.grid_check.isEnabled() and not panel.lines_check.isEnabled()
 
 
-def test_cancel_stops_a_dense_prepare(window, qtbot):
+@pytest.mark.parametrize("method", ["dense", "grid"])
+def test_cancel_stops_preparing_the_morph(window, qtbot, method):
+    """Cancel in the progress dialog reaches the morph in its thread (both methods check the job's
+    flag between their steps): the job ends as cancelled, no morph is kept, the panel can
+    prepare again."""
     window.set_workspace("morph")
     panel = window.morph_panel
     panel.a_combo.setCurrentText("ada")
     panel.b_combo.setCurrentText("bruno")
+    panel.method.setCurrentText(method)
     panel.prepare()
+    job = panel.job
     qtbot.mouseClick(panel.progress.findChild(QtWidgets.QPushButton), QtCore.Qt.LeftButton)   # Cancel
-    # the registration checks the flag between its steps (the landmark detection of each face is
-    # the longest step, about a second on a quiet machine)
-    qtbot.waitUntil(lambda: panel.job is not None and panel.job.isFinished(), timeout=60000)
-    QtCore.QCoreApplication.processEvents()
+    assert job.is_cancelled() and job.wait_delivered()
     assert panel.morph is None and panel.status.text() == "cancelled" and panel.prepare_button.isEnabled()
+    assert panel.progress is None and job not in window.document.jobs.running
 
 
 def test_morph_slider_shows_morph_at_t(morphing):

@@ -192,3 +192,26 @@ def test_real_pairs_fit_and_stay_clean(pair):
     for t in (0.25, 0.5, 0.75, 1.0):
         q = quality(a, morph.points_at(t))
         assert q["flipped"] <= 0.0005 and q["new_degenerate"] == 0 and q["stretch"] <= 4.0, (t, q, height)
+
+
+def test_the_grid_morph_checks_cancel_often_and_stops(ada, bruno):
+    """The grid set-up asks ``cancel`` once a plane and between stages: never 0.5 s apart on the
+    built-ins (once their edge tables are cached: building those is one vectorised step), and a
+    True stops it with Cancelled; the progress reaches 1 when it runs through."""
+    import time
+
+    asked, fractions = [], []
+
+    def cancel():
+        asked.append(time.perf_counter())
+        return False
+
+    fc.Morph(ada, bruno, method="grid", planes=24, m=40)   # the faces' edge tables, computed once per actor
+    fc.Morph(ada, bruno, method="grid", planes=24, m=40, progress=fractions.append, cancel=cancel)
+    assert len(asked) > 2 * 24 and np.diff(asked).max() < 0.5
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0 and fractions == sorted(fractions)
+    with pytest.raises(Cancelled, match="cancelled"):
+        fc.Morph(ada, bruno, method="grid", planes=24, m=40, cancel=lambda: len(asked) > 0 and asked.pop() > 0)
+    calls = []
+    with pytest.raises(Cancelled):
+        fc.compose_grid(ada, {"nose": bruno}, planes=24, m=40, cancel=lambda: calls.append(1) or len(calls) > 5)
