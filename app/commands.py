@@ -62,6 +62,20 @@ class AddActorCommand(QUndoCommand):
             self.document.set_current(self.previous)
 
 
+class SetMorphRecordCommand(QUndoCommand):
+    """Replace the project's morph set-up (``Morph.record()``, kept in ``project.extras["morph"]``)."""
+
+    def __init__(self, document, before, after, text: str):
+        super().__init__(text)
+        self.document, self.before, self.after = document, before, after
+
+    def redo(self):
+        self.document.put_morph_record(self.after)
+
+    def undo(self):
+        self.document.put_morph_record(self.before)
+
+
 class SetScriptCommand(QUndoCommand):
     """Replace one of the project's scripts (kept as JSON in ``project.extras["scripts"]``)."""
 

@@ -26,6 +26,7 @@ class CompareView:
     def set_compare(self, on: bool) -> None:
         if on and self.view is None:
             self.view = QtViewport(self.window)
+            self.view.set_background(*self.viewport.background)
             self.splitter.addWidget(self.view)
             self.view.plotter.renderer.camera = self.viewport.plotter.renderer.camera
             self.viewport.plotter.iren.interactor.AddObserver(

@@ -101,21 +101,25 @@ def keyboard_reference(parent) -> None:
     QtWidgets.QMessageBox.information(parent, "Keyboard reference", KEYS)
 
 
-def preferences(parent) -> str | None:
-    """The viewport background chosen ("dark" or "light"), or None when cancelled."""
+def preferences(parent, background: str = "dark") -> str | None:
+    """The viewport background chosen ("dark" or "light"; ``background`` is shown first), or
+    None when cancelled."""
     dialog = QtWidgets.QDialog(parent)
     dialog.setWindowTitle("Preferences")
     form = QtWidgets.QFormLayout(dialog)
-    background = QtWidgets.QComboBox()
-    background.addItems(["Dark", "Light"])
-    form.addRow("Viewport background:", background)
+    choice = QtWidgets.QComboBox()
+    choice.setObjectName("backgroundCombo")
+    for name in BACKGROUNDS:
+        choice.addItem(name.capitalize(), name)
+    choice.setCurrentIndex(max(0, choice.findData(background)))
+    form.addRow("Viewport background:", choice)
     buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
     form.addRow(buttons)
     buttons.accepted.connect(dialog.accept)
     buttons.rejected.connect(dialog.reject)
     if dialog.exec() != QtWidgets.QDialog.Accepted:
         return None
-    return "dark" if background.currentIndex() == 0 else "light"
+    return choice.currentData()
 
 
 # video export -----------------------------------------------------------------------------------

@@ -5,7 +5,6 @@ commands (``app.commands``) and emits signals. Every edit calls facecore.
 """
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 
 from PySide6 import QtCore
@@ -15,8 +14,6 @@ import facecore as fc
 
 from . import commands
 from .background import JobRunner
-
-log = logging.getLogger(__name__)
 
 
 class FaceDocument(QtCore.QObject):
@@ -30,6 +27,7 @@ class FaceDocument(QtCore.QObject):
     path_changed = QtCore.Signal(object)        # Path or None
     dirty_changed = QtCore.Signal(bool)
     script_changed = QtCore.Signal(str)         # a script of the project changed (its name)
+    project_changed = QtCore.Signal()           # another project was opened or started
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -110,6 +108,7 @@ class FaceDocument(QtCore.QObject):
         self.set_current(next(iter(project.actors), None))
         for name in ("main", *project.extras.get("scripts", {})):
             self.script_changed.emit(name)   # the timeline shows the new project's script
+        self.project_changed.emit()
 
     # the edited actor ------------------------------------------------------------------------
     @property
@@ -208,6 +207,25 @@ class FaceDocument(QtCore.QObject):
             scripts[name] = data
         self.project.extras["scripts"] = scripts
         self.script_changed.emit(name)
+
+    # the morph set-up -------------------------------------------------------------------------
+    @property
+    def morph_record(self) -> dict | None:
+        """The project's morph set-up: ``Morph.record()`` of the last morph prepared (the two
+        actors, the grid options, band borders and start points), or None."""
+        return self.project.extras.get("morph")
+
+    def set_morph_record(self, record: dict | None, text: str = "Prepare the morph") -> None:
+        """Keep ``record`` as the project's morph set-up (undoable; nothing when unchanged)."""
+        if record != self.morph_record:
+            self.undo_stack.push(commands.SetMorphRecordCommand(self, self.morph_record, record, text))
+
+    def put_morph_record(self, record: dict | None) -> None:
+        """Store the morph set-up ``record`` (None removes it); for undo commands."""
+        if record is None:
+            self.project.extras.pop("morph", None)
+        else:
+            self.project.extras["morph"] = record
 
     def save_expression(self, name: str, values: dict) -> None:
         """Add or replace one of the actor's own expressions (undoable)."""

@@ -494,11 +494,21 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.statusBar().showMessage(message, 6000)
 
     def preferences_dialog(self) -> None:
-        background = dialogs.preferences(self)
+        background = dialogs.preferences(self, self.background)
         if background is not None:
-            bottom, top = dialogs.BACKGROUNDS[background]
-            self.viewport.plotter.set_background(bottom, top=top)
+            self.set_background(background)
             settings().setValue("background", background)
+
+    def set_background(self, name: str) -> None:
+        """The viewports' background: a key of ``dialogs.BACKGROUNDS`` ("dark", "light")."""
+        if name not in dialogs.BACKGROUNDS:
+            raise fc.FaceError(f"no background {name!r}; the backgrounds are {', '.join(dialogs.BACKGROUNDS)}")
+        self.background = name
+        for view in (self.viewport, self.compare.view):
+            if view is not None:
+                view.set_background(*dialogs.BACKGROUNDS[name])
+                if view.isVisible():
+                    view.plotter.render()
 
     # settings ------------------------------------------------------------------------------------
     def _restore_settings(self) -> None:
@@ -511,6 +521,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         state = s.value("windowState")
         if state is not None:
             self.restoreState(state)
+        background = s.value("background", "dark")
+        self.set_background(background if background in dialogs.BACKGROUNDS else "dark")
 
     def _save_settings(self) -> None:
         s = settings()

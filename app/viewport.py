@@ -41,7 +41,7 @@ class QtViewport(QtWidgets.QWidget):
         layout = QtWidgets.QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         self.plotter = QtInteractor(self)
-        self.plotter.set_background("#30343b", top="#596273")
+        self.set_background("#30343b", "#596273")
         layout.addWidget(self.plotter.interactor)
         self.actor: fc.Actor | None = None
         self.mesh: pv.PolyData | None = None
@@ -135,6 +135,11 @@ class QtViewport(QtWidgets.QWidget):
         self.plotter.render()
 
     # display options ---------------------------------------------------------------------------
+    def set_background(self, bottom: str, top: str) -> None:
+        """A vertical gradient behind the face, ``bottom`` to ``top`` (colour names or #rrggbb)."""
+        self.background = (bottom, top)
+        self.plotter.set_background(bottom, top=top)
+
     def set_camera(self, preset: str) -> None:
         """A preset of ``facecore.cameras.CAMERAS`` (the video's table too); "reset": the front."""
         if preset == "reset" or preset not in CAMERAS:

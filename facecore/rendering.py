@@ -46,7 +46,6 @@ class FrameRenderer:
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
         rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
-        self._actors = []
         for k, view in enumerate(views):
             self.plotter.subplot(0, k)
             mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
@@ -59,7 +58,6 @@ class FrameRenderer:
             self.plotter.add_mesh(mesh, color=(0.16, 0.05, 0.05), culling="front", ambient=0.2, diffuse=0.5,
                                   specular=0.0)
             vtk_actor.prop.interpolation = "gouraud"
-            self._actors.append(vtk_actor)
             self.meshes.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices

@@ -175,6 +175,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.add_button.clicked.connect(self.add_inbetween)
         self.compose_button.clicked.connect(self.compose)
         document.actors_changed.connect(self.refresh)
+        document.project_changed.connect(self._on_project_changed)
         self.refresh()
 
     # actors --------------------------------------------------------------------------------
@@ -213,6 +214,34 @@ class QtMorphPanel(QtWidgets.QWidget):
             options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                            method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
                            start_a=starts[0], start_b=starts[1])
+        self._run_preparation(a, b, lambda cancelled: fc.Morph(a, b, **options, cancel=cancelled), wait)
+
+    def restore(self, record: dict, wait: bool = False) -> None:
+        """Show a saved morph set-up (``Morph.record()``: actors, grid options, band borders,
+        start points) in the fields and prepare its morph (``Morph.from_record``)."""
+        project = self.document.project
+        try:
+            a, b = project.actors[record["a"]], project.actors[record["b"]]
+        except (KeyError, TypeError):
+            self.error.emit(f"the project's morph set-up names actors it does not have: {record!r}")
+            return
+        self.a_combo.setCurrentText(a.name)
+        self.b_combo.setCurrentText(b.name)
+        self.planes.setValue(int(record.get("planes", self.planes.value())))
+        self.points.setValue(int(record.get("m", self.points.value())))
+        self.spacing.setCurrentText(record.get("spacing", self.spacing.currentText()))
+        self.method.setCurrentText(record.get("method", self.method.currentText()))
+        for name, key in ((a.name, "levels_a"), (b.name, "levels_b")):
+            if key in record:
+                self.levels[name] = np.asarray(record[key], dtype=float)
+        for field, key in ((self.start_a, "start_a"), (self.start_b, "start_b")):
+            if key in record:   # repr: the exact floats, so Prepare again gives the same morph
+                field.setText(",".join(repr(float(x)) for x in record[key]))
+        self._load_band_spins()
+        self._run_preparation(a, b, lambda cancelled: fc.Morph.from_record(project, record, cancel=cancelled), wait)
+
+    def _run_preparation(self, a: fc.Actor, b: fc.Actor, make_morph, wait: bool) -> None:
+        """Run ``make_morph(cancelled)`` in the background under a cancellable progress dialog."""
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)
         self.progress.setWindowModality(QtCore.Qt.WindowModal)
@@ -220,8 +249,9 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.progress.canceled.connect(self._cancel)
         self.status.setText("preparing…")
         self.prepare_button.setEnabled(False)
+
         def work(cancelled):   # the grid error too: it costs most of a second at 100k vertices
-            morph = fc.Morph(a, b, **options, cancel=cancelled)   # both methods check it between steps
+            morph = make_morph(cancelled)   # both methods check it between their steps
             if not isinstance(morph, fc.GridMorph):
                 return morph, None
             return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph.sliced[0])
@@ -229,6 +259,19 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.job = self.document.jobs.start(work, self._prepared, self._failed, self._close_progress)
         if wait:
             self.job.wait_delivered()
+
+    def _on_project_changed(self) -> None:
+        """Another project: its morph set-up, if it saved one, comes back; else nothing is prepared."""
+        if self.job is not None:
+            self.job.cancel()
+        self.morph = None
+        self.levels = {}
+        self._set_ready(False)
+        self.status.setText("not prepared")
+        self.show_strip.emit(None)
+        record = self.document.morph_record
+        if record is not None:
+            self.restore(record)
 
     def _cancel(self) -> None:
         """The progress dialog's Cancel: the morph stops at its next check (well within a second)."""
@@ -248,6 +291,8 @@ class QtMorphPanel(QtWidgets.QWidget):
         self._close_progress()
         self.prepare_button.setEnabled(True)
         self.morph = morph
+        self.document.set_morph_record(morph.record(), f"Prepare the morph of {morph.actor_a.name} and "
+                                                       f"{morph.actor_b.name}")
         self.grid_error = grid_error
         if grid_error is None:
             c = morph.correspondence

@@ -8,7 +8,6 @@ so its exactly coincident corners are merged into one vertex each.
 from __future__ import annotations
 
 import io
-import logging
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +16,6 @@ from ..actor import Actor
 from ..errors import FaceError
 from . import obj_ply, vtk_formats
 from .atomic import atomic_write
-
-log = logging.getLogger(__name__)
 
 READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf", ".vtk", ".vtp")
 WRITE_FORMATS = (".obj", ".ply", ".glb")

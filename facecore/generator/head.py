@@ -463,7 +463,6 @@ def generate_face(**conformation) -> Actor:
     alpha, theta = shape.disk_to_angles(q)
     tris = _outward(skin, tris, np.array([0.0, 0.0, 0.0]))
     colours, masks = _skin_colours(shape, skin, alpha, theta)
-    # nostrils: darken the underside of the nose base
     parts_points, parts_faces, parts_colours = [skin], [tris], [colours]
     offset = len(skin)
     eyeballs = {}
@@ -485,12 +484,12 @@ def generate_face(**conformation) -> Actor:
     regions = _regions(shape, points, len(skin), masks, eyeballs, landmarks)
     actor = Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
     # fully rigged for animation: the rig's soft regions replace the hard colour regions of the
-    # same names (jaw, lips, brows, cheeks); the eyeballs are exact already
+    # same names (lips, brows); the eyeballs are exact already
     rigged = auto_rig(actor.replace(regions={k: r for k, r in regions.items() if k not in _RIG_REPLACES}))
     return rigged.replace(basic_parameters={**rigged.basic_parameters, **c.animation_maxima()})
 
 
-_RIG_REPLACES = ("jaw", "upper_lip", "lower_lip", "right_brow", "left_brow", "right_cheek", "left_cheek")
+_RIG_REPLACES = ("upper_lip", "lower_lip", "right_brow", "left_brow")
 
 
 def _exactly_symmetric(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -574,16 +573,7 @@ def _regions(shape: HeadShape, points, n_skin, masks, eyeballs, landmarks) -> di
     front = skin & (z > 0)
     nose = front & (np.abs(x) < 0.55 * c.nose_width) & (y < shape.y_nasion + 4) & (y > shape.y_nose - 3)
     regions["nose"] = Region.from_mask(nose, {"method": "region", "name": "nose"})
-    # the jaw: everything below the mouth line on the face and chin, softly fading up the cheeks
-    line = shape.mouth_line(200)
-    y_line = np.interp(x, line[:, 0], line[:, 1])
-    hinge = points[landmarks["jaw_left"], 1]
-    weight = smooth_between(y_line + 2.0, y_line - 8.0, y) * (skin & (z > -0.05 * c.head_depth) & (y > shape.y_chin - 30))
-    weight *= 1.0 - smooth_between(0.42 * c.head_width, 0.52 * c.head_width, np.abs(x)) * smooth_between(y_line, hinge, y)
-    regions["jaw"] = Region.from_weights(weight)
-    for side, tag in ((-1.0, "right"), (1.0, "left")):
-        cheek = front & (side * x > 22) & (side * x < 62) & (y < -8) & (y > shape.y_mouth - 5)
-        regions[f"{tag}_cheek"] = Region.from_mask(cheek, {"method": "region", "name": f"{tag}_cheek"})
+    # the jaw and the cheeks are the rig's (auto_rig builds them from the landmarks)
     chin = front & (np.abs(x) < 22) & (y < shape.y_mouth - 12) & (y > shape.y_chin - 8)
     regions["chin"] = Region.from_mask(chin, {"method": "region", "name": "chin"})
     forehead = front & (y > shape.y_brow + 6) & (np.abs(x) < 50) & ~padded(masks["hair"])

@@ -279,15 +279,16 @@ class GridMorph:
                 "start_a": self.starts[0].tolist(), "start_b": self.starts[1].tolist()}
 
     @classmethod
-    def from_record(cls, project, record: dict) -> "GridMorph":
-        """The Morph a project's record describes (see ``record``)."""
+    def from_record(cls, project, record: dict, **options) -> "GridMorph":
+        """The Morph a project's record describes (see ``record``); ``options``: ``progress``,
+        ``cancel``."""
         try:
             a, b = project.actors[record["a"]], project.actors[record["b"]]
             params = {k: record[k] for k in ("planes", "m", "spacing", "region", "method", "levels_a", "levels_b",
                                              "start_a", "start_b") if k in record}
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
-        return cls(a, b, **params)
+        return cls(a, b, **params, **options)
 
     def _grid_regions(self) -> dict:
         n, m = self.grid_a.shape

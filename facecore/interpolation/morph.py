@@ -180,16 +180,18 @@ class Morph:
         return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params}
 
     @classmethod
-    def from_record(cls, project, record: dict):
-        """The Morph a project's record describes (see ``record``; grid records give a GridMorph)."""
+    def from_record(cls, project, record: dict, **options):
+        """The Morph a project's record describes (see ``record``; grid records give a GridMorph);
+        ``options``: ``progress``, ``cancel``."""
         method = record.get("method", "grid") if isinstance(record, dict) else None
         if method in GridMorph.METHODS or method == "grids":
-            return GridMorph.from_record(project, {**record, "method": "grid" if method == "grids" else method})
+            return GridMorph.from_record(project, {**record, "method": "grid" if method == "grids" else method},
+                                         **options)
         try:
             a, b = project.actors[record["a"]], project.actors[record["b"]]
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
-        return cls(a, b, topology=record.get("topology", "a"))
+        return cls(a, b, topology=record.get("topology", "a"), **options)
 
 
 def _averaging(actor: Actor):

@@ -10,6 +10,14 @@ if not os.environ.get("DISPLAY") and os.environ.get("QT_QPA_PLATFORM") != "offsc
     pytest.skip("the viewport needs a display: run under xvfb-run (make test does)", allow_module_level=True)
 
 
+def pytest_collection_modifyitems(config, items):
+    """Every test here drives the window: marked ``gui``, so ``pytest -m "not gui"`` leaves them out."""
+    here = os.path.dirname(__file__)
+    for item in items:
+        if str(item.path).startswith(here + os.sep):
+            item.add_marker(pytest.mark.gui)
+
+
 @pytest.fixture(autouse=True)
 def isolated_settings(tmp_path, monkeypatch):
     monkeypatch.setenv("HUMANFACTORY_SETTINGS", str(tmp_path / "settings.ini"))

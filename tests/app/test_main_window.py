@@ -338,3 +338,30 @@ def test_scaling_plane_widget_and_fields_stay_in_sync(window):
     np.testing.assert_array_equal(window.document.actor.points, expected)
     panel.kind.setCurrentIndex(0)
     assert window.viewport.plane_widget is None
+
+
+def test_the_background_preference_is_read_at_start(qtbot, monkeypatch):
+    """The Preferences dialog saves the background; the next window starts with it."""
+    from app import dialogs
+    from app.mainwindow import QtMainWindow
+    from app.recent import settings
+
+    settings().setValue("background", "light")
+    window = QtMainWindow()
+    try:
+        window.new_project()
+        window.show()
+        qtbot.waitExposed(window)
+        assert window.background == "light" and window.viewport.background == dialogs.BACKGROUNDS["light"]
+        window.compare.action.setChecked(True)
+        assert window.compare.view.background == dialogs.BACKGROUNDS["light"]
+        monkeypatch.setattr(dialogs, "preferences", lambda parent, current: "dark")
+        window.preferences_dialog()
+        assert settings().value("background") == "dark"
+        assert window.viewport.background == window.compare.view.background == dialogs.BACKGROUNDS["dark"]
+        image = window.viewport.plotter.screenshot(return_img=True)
+        assert image[2, image.shape[1] // 2].max() < 128          # the top of a dark gradient
+    finally:
+        window.compare.action.setChecked(False)
+        window.document.undo_stack.setClean()
+        window.close()

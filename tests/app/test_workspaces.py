@@ -362,6 +362,31 @@ def test_start_points_reach_the_morph(morphing_grid):
     assert "cannot read anchor 'no_such_mark'" in morphing.last_error
 
 
+def test_the_morph_set_up_is_saved_with_the_project(morphing, tmp_path):
+    """Band borders and start points are part of the project: saved with it (Morph.record) and,
+    on open, shown again and prepared (Morph.from_record) without the project turning dirty."""
+    panel, document = morphing.morph_panel, morphing.document
+    levels = panel.band_levels().copy()
+    viewport = morphing.viewport
+    viewport.band_moved.emit(4, float(levels[4] + 3.0))
+    panel.start_b.setText("0,0,-200")
+    panel.planes.setValue(40)
+    panel.prepare(wait=True)
+    record = document.morph_record
+    assert record == panel.morph.record() and record["planes"] == 40
+    assert record["levels_a"][4] == pytest.approx(levels[4] + 3.0) and record["start_b"] == [0, 0, -200]
+    path = tmp_path / "morph.hfp"
+    assert morphing.save_to(path)
+    morphing.new_project()
+    assert panel.morph is None and document.morph_record is None
+    morphing.open_file(path, wait=True)
+    assert panel.job is not None and panel.job.wait_delivered()
+    assert panel.morph is not None and panel.morph.record() == record
+    assert panel.planes.value() == 40 and panel.start_b.text() == "0.0,0.0,-200.0"
+    assert panel.band_spins[4].value() == pytest.approx(levels[4] + 3.0, abs=0.01)
+    assert document.undo_stack.isClean() and document.undo_stack.count() == 0
+
+
 def test_compose_parts_taken_from_other_actors(morphing):
     panel, document = morphing.morph_panel, morphing.document
     rows = [panel.parts.item(r, 0).text() for r in range(panel.parts.rowCount())]
