@@ -21,6 +21,7 @@ def show_demo(window, workspace: str) -> None:
         panel.a_combo.setCurrentText(actors[0])
         panel.b_combo.setCurrentText(actors[1])
         panel.prepare(wait=True)
+        window.document.undo_stack.setClean()   # the prepared set-up is a step; the demo starts unmodified
         panel.slider.setValue(50)
         panel.strip_check.setChecked(True)
     elif workspace == "animate" and actors:

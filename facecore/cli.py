@@ -310,7 +310,7 @@ def _script_arg(project: Project, spec: str | None):
 
 def _render_args(parser) -> None:
     parser.add_argument("-o", "--output", required=True, help="out.mp4, out.gif or frames.png (a PNG sequence)")
-    parser.add_argument("--fps", type=float, default=25.0)
+    parser.add_argument("--fps", type=float, default=25.0, help="frames per second of the video (default 25)")
     parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT of each view")
     parser.add_argument("--views", default="front", help="comma-separated camera presets: front, three-quarter, "
                         "profile (the actor's left side), left, right")
@@ -430,6 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="facecore", description="Human Factory's face model from the command line.")
     parser.add_argument("--verbose", action="store_true", help="log progress")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser.subcommands = sub.choices   # {name: its parser}, filled in below (the tests read it)
 
     info = sub.add_parser("info", help="vertices, faces, bounds, landmarks and regions of FILE")
     info.add_argument("file", help="mesh, .hfp project or builtin:NAME")
@@ -481,7 +482,8 @@ def build_parser() -> argparse.ArgumentParser:
     grid.add_argument("--planes", type=int, default=60, help="number of parallel planes (default 60)")
     grid.add_argument("--points", type=int, default=120, help="points per profile (default 120)")
     grid.add_argument("--direction", default="0,1,0", help="the planes' normal x,y,z (default 0,1,0)")
-    grid.add_argument("--spacing", choices=list(SPACINGS), default="normalized")
+    grid.add_argument("--spacing", choices=list(SPACINGS), default="normalized",
+                      help="how the points are spread along each profile (default normalized)")
     grid.add_argument("-o", "--output", required=True, help="the grid surface (OBJ, PLY or GLB)")
     grid.set_defaults(run=cmd_grid)
 
@@ -542,7 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     gltf.add_argument("file")
     gltf.add_argument("--actor", help="which actor of a project")
     gltf.add_argument("--script", help="a script (file or project script) to export as a weights animation")
-    gltf.add_argument("--fps", type=float, default=25.0)
+    gltf.add_argument("--fps", type=float, default=25.0, help="samples per second of the animation (default 25)")
     gltf.add_argument("--point-cache", help="also write the script's exact frames: out.pc2 or a folder for OBJs")
     gltf.add_argument("-o", "--output", required=True, help="out.glb")
     gltf.set_defaults(run=cmd_export_gltf)

@@ -1,3 +1,4 @@
+import re
 import subprocess
 import sys
 
@@ -5,7 +6,7 @@ import numpy as np
 import pytest
 
 import facecore as fc
-from facecore.cli import main
+from facecore.cli import build_parser, main
 
 
 def run(capsys, *argv):
@@ -84,10 +85,30 @@ def test_bad_input_is_one_line_and_status_2(capsys, tmp_path, monkeypatch, argv,
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
 
 
-def test_every_subcommand_has_help():
-    for sub in ("info", "select", "transform", "generate", "build-builtins"):
-        result = subprocess.run([sys.executable, "-m", "facecore", sub, "--help"], capture_output=True, text=True)
-        assert result.returncode == 0 and "usage: facecore" in result.stdout
+SUBCOMMANDS = sorted(build_parser().subcommands)
+
+
+def test_the_command_lists_every_subcommand_with_its_help():
+    assert len(SUBCOMMANDS) >= 12
+    result = subprocess.run([sys.executable, "-m", "facecore", "--help"], capture_output=True, text=True)
+    assert result.returncode == 0
+    for sub in SUBCOMMANDS:   # the name, then its help text (on the same line or the next)
+        assert re.search(rf"^\s+{re.escape(sub)}\s+\w", result.stdout, re.M), sub
+
+
+@pytest.mark.parametrize("sub", SUBCOMMANDS)
+def test_every_subcommand_has_help(capsys, sub):
+    with pytest.raises(SystemExit) as done:
+        main([sub, "--help"])
+    out = capsys.readouterr().out
+    assert done.value.code == 0 and out.startswith(f"usage: facecore {sub}")
+    usage = build_parser().subcommands[sub].format_usage()
+    options = [word.strip("[]") for word in usage.split() if word.strip("[]").startswith("--")]
+    lines = out.splitlines()
+    for option in options:   # every option has a help text: after it on its line, or on the next
+        k = next(i for i, line in enumerate(lines) if line.lstrip().startswith(option))
+        explained = re.search(r"\S\s{2,}\S", lines[k].lstrip()) or lines[k + 1].startswith(" " * 20)
+        assert explained, f"{sub} {option} has no help"
 
 
 def test_argparse_errors_are_one_line():
@@ -97,6 +118,7 @@ def test_argparse_errors_are_one_line():
 
 
 def test_rig_animate_say_and_export(capsys, tmp_path):
+    pytest.importorskip("pyvista")   # animate and say render (an optional extra)
     code, out, _ = run(capsys, "rig", "builtin:ada")
     assert code == 0 and out.strip() == "ada: fully rigged"
     fc.save_actor(fc.builtin_actor("bruno"), tmp_path / "b.obj")

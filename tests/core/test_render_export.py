@@ -64,6 +64,7 @@ def test_point_cache_is_exact(ada, tmp_path):
 
 
 def test_render_video_gif_and_png_sequence(ada, tmp_path):
+    pytest.importorskip("pyvista")   # rendering is an optional extra
     import imageio_ffmpeg
 
     script = short_script()
@@ -94,6 +95,7 @@ def test_render_video_gif_and_png_sequence(ada, tmp_path):
 
 
 def test_render_inbetween_strip(ada, bruno, tmp_path):
+    pytest.importorskip("pyvista")
     from PIL import Image
 
     from facecore.rendering import render_strip

@@ -67,23 +67,46 @@ def test_vertices_on_the_plane_give_one_point_each():
     assert not profile.closed
 
 
-def test_a_hole_splits_the_profile_into_ordered_pieces():
-    dome = hemisphere(hole=((5.0, 0.0), 1.5))
-    profile = profiles(dome, [Plane((0, 0, 5), (0, 0, 1))], [-20, 0, 5])[0]
-    assert len(profile.pieces) == 1 or len(profile.pieces) == 2
-    cut = profiles(dome, [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
-    full = profiles(hemisphere(), [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
-    assert cut.length < full.length
+def test_holes_split_the_profile_into_ordered_pieces():
+    """Two holes on the circle z = 8.5 (at +y and -y) leave two arcs. The profile is open (less
+    than 0.85 of a turn is left), so it runs from its end nearest the start point A (at 180°):
+    the end just past the -y hole, through A's side, across the +y hole, round the far side to
+    the other end; the angle falls all the way (one direction) and each gap is at a hole."""
+    dome = hemisphere()
+    r = np.sqrt(100 - 8.5 ** 2)
+    centres = dome.points[dome.faces].mean(axis=1)[:, :2]
+    keep = (np.linalg.norm(centres - [0, r], axis=1) > 1.5) & (np.linalg.norm(centres - [0, -r], axis=1) > 1.5)
+    holed = fc.Actor(dome.points, dome.faces[keep])
+    profile = profiles(holed, [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
+    assert len(profile.pieces) == 2 and not profile.closed
+
+    def degrees(points):
+        return np.degrees(np.arctan2(points[..., 1], points[..., 0])) % 360
+
+    first, second = profile.pieces
+    assert 250 < degrees(first[0]) < 270 and 270 < degrees(second[-1]) < 290   # the ends, either side of -y
+    assert 90 < degrees(first[-1]) < 120 and 60 < degrees(second[0]) < 90      # the gap, either side of +y
+    turning = np.diff(np.unwrap(np.radians(degrees(profile.points))))
+    assert np.all(turning < 0)                                                  # one way round
+    full = profiles(dome, [Plane((0, 0, 8.5), (0, 0, 1))], [-20, 0, 8.5])[0]
+    assert profile.length + profile.gap_length < full.length
 
 
 def test_arc_length_spacing_is_exact_on_polylines():
-    # a flat L-shaped strip: the cut is a polyline of known length
-    grid = generate_grid(hemisphere(), [Plane((0, 0, 6), (0, 0, 1))], 9, [-20, 0, 6], spacing="normalized")
-    pts = grid.points[0]
-    gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    profile = profiles(hemisphere(), [Plane((0, 0, 6), (0, 0, 1))], [-20, 0, 6])[0]
-    assert gaps.sum() <= profile.length + 1e-9
-    np.testing.assert_allclose(pts[0], pts[-1], atol=1e-9)  # a closed profile comes back to its start
+    """An L-shaped wall (4 mm along x, then 3 mm along y, 2 mm high) cut at half height: the cut
+    is the L, 7 mm long, and 8 points in equal arc-length steps are the L's whole millimetres,
+    the corner among them."""
+    path = np.array([[0, 0], [1, 0], [2, 0], [3, 0], [4, 0], [4, 1], [4, 2], [4, 3]], dtype=float)
+    n = len(path)
+    points = np.vstack([np.c_[path, np.zeros(n)], np.c_[path, np.full(n, 2.0)]])   # bottom row, top row
+    k = np.arange(n - 1)
+    faces = np.vstack([np.c_[k, k + 1, k + n + 1], np.c_[k, k + n + 1, k + n]])
+    wall = fc.Actor(points, faces, name="L")
+    plane = Plane((0, 0, 1), (0, 0, 1))
+    profile = profiles(wall, [plane], [-1, 0, 1])[0]
+    assert not profile.closed and profile.length == pytest.approx(7.0, abs=1e-12)
+    grid = generate_grid(wall, [plane], 8, [-1, 0, 1], spacing="normalized")
+    np.testing.assert_allclose(grid.points[0], np.c_[path, np.ones(n)], atol=1e-12)
 
 
 def test_paper_spacing_repeats_the_last_point_of_short_profiles(ada):
