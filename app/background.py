@@ -73,26 +73,30 @@ class Job(QtCore.QThread):
 class _Receiver(QtCore.QObject):
     """Lives on the GUI thread so that the queued signals call back there."""
 
-    def __init__(self, job: Job, on_done, on_error, on_cancelled):
+    def __init__(self, job: Job, on_done, on_error, on_cancelled, release):
         super().__init__()
-        self.job = job
+        self.job, self.release = job, release
         self.on_done, self.on_error, self.on_cancelled = on_done, on_error, on_cancelled
+
+    def _deliver(self, callback, *args):
+        self.job.delivered = True
+        try:
+            if callback is not None:
+                callback(*args)
+        finally:
+            self.release(self.job)
 
     @QtCore.Slot(object)
     def done(self, result):
-        self.job.delivered = True
-        self.on_done(result)
+        self._deliver(self.on_done, result)
 
     @QtCore.Slot(str)
     def error(self, message):
-        self.job.delivered = True
-        self.on_error(message)
+        self._deliver(self.on_error, message)
 
     @QtCore.Slot()
     def cancelled(self):
-        self.job.delivered = True
-        if self.on_cancelled is not None:
-            self.on_cancelled()
+        self._deliver(self.on_cancelled)
 
 
 class JobRunner(QtCore.QObject):
@@ -106,14 +110,18 @@ class JobRunner(QtCore.QObject):
         """Run ``work(cancelled)`` off the GUI thread; then ``on_done(result)``,
         ``on_error(message)`` or ``on_cancelled()`` on the GUI thread."""
         job = Job(work)
-        self.running.add(job)
-        job.finished.connect(lambda: self.running.discard(job))
-        job.receiver = _Receiver(job, on_done, on_error, on_cancelled)
+        self.running.add(job)   # kept until its result is delivered (see _release)
+        job.receiver = _Receiver(job, on_done, on_error, on_cancelled, self._release)
         job.succeeded.connect(job.receiver.done, QtCore.Qt.QueuedConnection)
         job.failed.connect(job.receiver.error, QtCore.Qt.QueuedConnection)
         job.was_cancelled.connect(job.receiver.cancelled, QtCore.Qt.QueuedConnection)
         job.start()
         return job
+
+    def _release(self, job: Job) -> None:
+        # the result is out, so the thread is at its very end: join it before letting it go
+        job.wait()
+        self.running.discard(job)
 
     def shutdown(self, timeout_ms: int = 30_000) -> None:
         """Cancel every running job and wait for their threads (the window closes)."""
