@@ -101,25 +101,29 @@ def keyboard_reference(parent) -> None:
     QtWidgets.QMessageBox.information(parent, "Keyboard reference", KEYS)
 
 
+def _ask(parent, title: str, rows) -> bool:
+    """A modal form of ``rows`` [(label, widget)] with OK and Cancel: True when accepted."""
+    dialog = QtWidgets.QDialog(parent)
+    dialog.setWindowTitle(title)
+    form = QtWidgets.QFormLayout(dialog)
+    for label, widget in rows:
+        form.addRow(label, widget)
+    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+    form.addRow(buttons)
+    buttons.accepted.connect(dialog.accept)
+    buttons.rejected.connect(dialog.reject)
+    return dialog.exec() == QtWidgets.QDialog.Accepted
+
+
 def preferences(parent, background: str = "dark") -> str | None:
     """The viewport background chosen ("dark" or "light"; ``background`` is shown first), or
     None when cancelled."""
-    dialog = QtWidgets.QDialog(parent)
-    dialog.setWindowTitle("Preferences")
-    form = QtWidgets.QFormLayout(dialog)
     choice = QtWidgets.QComboBox()
     choice.setObjectName("backgroundCombo")
     for name in BACKGROUNDS:
         choice.addItem(name.capitalize(), name)
     choice.setCurrentIndex(max(0, choice.findData(background)))
-    form.addRow("Viewport background:", choice)
-    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
-    form.addRow(buttons)
-    buttons.accepted.connect(dialog.accept)
-    buttons.rejected.connect(dialog.reject)
-    if dialog.exec() != QtWidgets.QDialog.Accepted:
-        return None
-    return choice.currentData()
+    return choice.currentData() if _ask(parent, "Preferences", [("Viewport background:", choice)]) else None
 
 
 # video export -----------------------------------------------------------------------------------
@@ -136,9 +140,6 @@ class VideoOptions:
 
 def video_options(parent, duration: float) -> VideoOptions | None:
     """Ask for the size, views and range of a script ``duration`` s long, then the file."""
-    dialog = QtWidgets.QDialog(parent)
-    dialog.setWindowTitle("Export video")
-    form = QtWidgets.QFormLayout(dialog)
     width, height = QtWidgets.QSpinBox(), QtWidgets.QSpinBox()
     for spin, value in ((width, 480), (height, 560)):
         spin.setRange(16, 4096)
@@ -148,16 +149,8 @@ def video_options(parent, duration: float) -> VideoOptions | None:
     for spin, value in ((start, 0.0), (end, duration)):
         spin.setRange(0.0, max(duration, 0.0))
         spin.setValue(value)
-    form.addRow("Width:", width)
-    form.addRow("Height:", height)
-    form.addRow("Views:", views)
-    form.addRow("From (s):", start)
-    form.addRow("To (s):", end)
-    buttons = QtWidgets.QDialogButtonBox(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
-    form.addRow(buttons)
-    buttons.accepted.connect(dialog.accept)
-    buttons.rejected.connect(dialog.reject)
-    if dialog.exec() != QtWidgets.QDialog.Accepted:
+    if not _ask(parent, "Export video", [("Width:", width), ("Height:", height), ("Views:", views),
+                                         ("From (s):", start), ("To (s):", end)]):
         return None
     path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export video", "script.mp4",
                                                     "MP4 (*.mp4);;GIF (*.gif);;PNG sequence (*.png)")
