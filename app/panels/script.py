@@ -6,7 +6,6 @@ editing (``keys``), speech (``speech``) and the dialogs (``app.dialogs``) live i
 modules."""
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
 from PySide6 import QtCore, QtGui, QtWidgets
@@ -15,7 +14,6 @@ import facecore as fc
 
 from .. import dialogs
 from ..audio import QtSoundPlayer
-from ..background import run_in_background
 from ..partner import PartnerBlend
 from ..playback import PlaybackClock
 from ..timeline import QtCurveView, QtTimeline
@@ -310,12 +308,10 @@ class QtScriptPanel(QtWidgets.QWidget):
         ``wait`` blocks until done (scripts and tests)."""
         sound = self.script().sounds[index]
         progress, bridge = dialogs.task_progress(self, f"Lip sync of {sound.name}…", "lipSyncProgress")
-        cancelled = threading.Event()
-        progress.canceled.connect(cancelled.set)
 
-        def work():
+        def work(cancelled):
             return fc.speech_from_audio(sound, transcript or None, start=sound.start, progress=bridge.moved.emit,
-                                        cancel=cancelled.is_set)
+                                        cancel=cancelled)
 
         def done(keys):
             progress.close()
@@ -328,10 +324,11 @@ class QtScriptPanel(QtWidgets.QWidget):
             self.lip_sync_job = None
             self.error.emit(message)
 
-        self.lip_sync_job = run_in_background(work, done, failed)
-        self.lip_sync_job.progress_dialog = progress
+        job = self.lip_sync_job = self.document.jobs.start(work, done, failed, lambda: failed("lip sync was cancelled"))
+        progress.canceled.connect(job.cancel)
+        job.progress_dialog = progress
         if wait:
-            self.lip_sync_job.wait()
+            job.wait_delivered()
 
     # export -----------------------------------------------------------------------------------
     def export_video(self, path, size=(480, 560), views=("front",), start=0.0, end=None) -> Path | None:

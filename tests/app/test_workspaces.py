@@ -362,9 +362,10 @@ def test_start_points_reach_the_morph(morphing_grid):
     assert "cannot read anchor 'no_such_mark'" in morphing.last_error
 
 
-def test_the_morph_set_up_is_saved_with_the_project(morphing, tmp_path):
+def test_the_morph_set_up_is_saved_with_the_project(morphing_grid, tmp_path):
     """Band borders and start points are part of the project: saved with it (Morph.record) and,
     on open, shown again and prepared (Morph.from_record) without the project turning dirty."""
+    morphing = morphing_grid
     panel, document = morphing.morph_panel, morphing.document
     levels = panel.band_levels().copy()
     viewport = morphing.viewport
