@@ -36,6 +36,8 @@ from ..actor import Actor, derived
 from ..errors import FaceError
 from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
 
+LID_POINTS = 9   # points per detected lid contour (landmarks {side}_{upper,lower}_lid_{0..8}, outer to inner)
+
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
 AMA_PROCEDURES = MappingProxyType({
     "VERTICAL_JAW": _UNIT, "CLOSE_UPPER_LIP": _UNIT, "CLOSE_LOWER_LIP": _UNIT, "COMPRESSED_LIP": _UNIT,
@@ -239,8 +241,23 @@ class CompiledRig:
             u = (p[idx, 0] - mid) / half
             return np.sqrt(np.clip(1 - u * u, 0.0, 1.0))
 
-        upper = up_r.weights * profile(up_r.indices) * gap
-        lower = lo_r.weights * profile(lo_r.indices) * gap
+        contour = [(marks.get(f"{tag}_upper_lid_{k}"), marks.get(f"{tag}_lower_lid_{k}")) for k in range(LID_POINTS)]
+        if all(a is not None and b is not None for a, b in contour):
+            # the opening measured between the detected lid contours, interpolated along the
+            # eye: each lid vertex turns by the gap at its own place, so the lids meet all along
+            ups, lows = (p[[c[j] for c in contour]] for j in (0, 1))
+            xs = 0.5 * (ups[:, 0] + lows[:, 0])
+            order = np.argsort(xs)
+            gaps = np.clip(phi(ups) - phi(lows), 0.0, None)[order]
+
+            def gap_at(idx):
+                return np.interp(p[idx, 0], xs[order], gaps, left=0.0, right=0.0)
+
+            upper = up_r.weights * gap_at(up_r.indices)
+            lower = lo_r.weights * gap_at(lo_r.indices)
+        else:
+            upper = up_r.weights * profile(up_r.indices) * gap
+            lower = lo_r.weights * profile(lo_r.indices) * gap
         return {"upper": (up_r.indices, 0.75 * upper, up_r.weights, _flat(up_r.indices)),
                 "lower": (lo_r.indices, 0.25 * lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre}
 

@@ -36,7 +36,7 @@ from scipy.sparse import csgraph
 from ..actor import Actor
 from ..easing import smooth_between
 from ..errors import FaceError
-from ..landmarks import estimate_landmarks
+from ..landmarks import detected_landmarks, estimate_landmarks
 from ..regions import Region
 from ..selection import falloff_weights
 from ..topology import actor_components, actor_edge_graph
@@ -173,7 +173,9 @@ def auto_rig(actor: Actor, keep: bool = True) -> Actor:
     default) what the actor already has is kept; ``keep=False`` rebuilds every rig region."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-    marks = {**estimate_rig_landmarks(actor), **dict(actor.landmarks)}
+    # the detected face's points where the actor has none of its own, the geometric guesses
+    # only for what detection does not give (or when no face is found)
+    marks = {**estimate_rig_landmarks(actor), **(detected_landmarks(actor) or {}), **dict(actor.landmarks)}
     landmarked = actor.replace(landmarks=marks)
     built = rig_regions(landmarked)
     regions = dict(actor.regions)

@@ -210,6 +210,12 @@ class FaceLandmarks:
             "forehead": 10,
         }
         marks = {name: int(v[index]) for name, index in names.items()}
+        # the lid contours, outer to inner corner: the rig closes each lid vertex by the
+        # opening measured between these at its place along the eye
+        for side in ("right", "left"):
+            for part in ("upper", "lower"):
+                for k, index in enumerate(GROUPS[f"{side}_{part}_lid"]):
+                    marks[f"{side}_{part}_lid_{k}"] = int(v[index])
         if actor is not None:
             if actor.n_vertices != self.n_vertices:
                 raise FaceError(f"the landmarks were detected on {self.n_vertices} vertices, "
