@@ -289,6 +289,44 @@ def _nearer(actor: Actor, a: int, b: int, limit: float) -> tuple[np.ndarray, np.
     return d[0], d[1]
 
 
+def _lid_parts(p: np.ndarray, labels: np.ndarray, skin: np.ndarray, loose: np.ndarray, w_upper: np.ndarray,
+               w_lower: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
+    """(V,) upper and lower lid weights for the separate small parts that sit on a lid (the
+    eyelashes of ICT and of most game heads): a loose part (not skin, not an eyeball) smaller
+    than ``size``, touching the skin, whose vertices nearly all lie nearest to one lid's skin,
+    moves rigidly with that lid's margin (the largest lid weight under it). p (V, 3), labels
+    (V,) parts, skin and loose (V,) bool."""
+    from scipy.spatial import cKDTree
+
+    out = np.zeros((2, len(p)))
+    others = np.flatnonzero(loose)
+    if not len(others) or not ((w_upper > 0) | (w_lower > 0)).any():
+        return out[0], out[1]
+    dist, near = cKDTree(p[skin]).query(p[others])
+    skin_idx = np.flatnonzero(skin)[near]
+    part = labels[others]
+    n_parts = int(labels.max()) + 1
+    count = np.bincount(part, minlength=n_parts)
+    closest = np.full(n_parts, np.inf)
+    np.minimum.at(closest, part, dist)
+    lo, hi = np.full((n_parts, 3), np.inf), np.full((n_parts, 3), -np.inf)
+    np.minimum.at(lo, part, p[others])
+    np.maximum.at(hi, part, p[others])
+    small = (count > 0) & ((hi - lo).max(axis=1) < size) & (closest < 0.01 * size)
+    # the part's roots (its vertices on the skin) say which lid it grows from
+    root = dist < 0.03 * size
+    roots = np.bincount(part, weights=root, minlength=n_parts)
+    on = [np.bincount(part, weights=root & (w[skin_idx] > 0.2), minlength=n_parts) for w in (w_upper, w_lower)]
+    for row, w in enumerate((w_upper, w_lower)):
+        strongest = np.zeros(n_parts)
+        np.maximum.at(strongest, part[root], w[skin_idx[root]])
+        # most roots on this lid, few on the other (a lash strip reaches the corners; the ring
+        # of an eye-occlusion mesh sits on both lids and stays)
+        fits = small & (roots > 0) & (on[row] >= 0.6 * roots) & (on[1 - row] <= 0.25 * roots)
+        out[row, others] = np.where(fits[part], strongest[part], 0.0)
+    return out[0], out[1]
+
+
 def rig_regions(actor: Actor) -> dict:
     """The rig regions built from the actor's rig landmarks (see the module docstring)."""
     p = actor.points
@@ -375,8 +413,11 @@ def rig_regions(actor: Actor) -> dict:
         h = 0.09 * s
         upper_lid = near_eye & (d_u < d_l) & (y > e_line - 0.03 * s)
         lower_lid = near_eye & (d_l < d_u) & (y < e_line + 0.03 * s)
-        soft(f"{tag}_upper_eyelid", upper_lid * lid_across * (1 - smooth_between(0.0, h, y - up_margin)))
-        soft(f"{tag}_lower_eyelid", lower_lid * lid_across * (1 - smooth_between(0.0, 0.6 * h, lo_margin - y)))
+        w_upper = upper_lid * lid_across * (1 - smooth_between(0.0, h, y - up_margin))
+        w_lower = lower_lid * lid_across * (1 - smooth_between(0.0, 0.6 * h, lo_margin - y))
+        lashes = _lid_parts(p, labels, skin, ~skin & not_eyes, w_upper, w_lower, 0.35 * s)
+        soft(f"{tag}_upper_eyelid", np.maximum(w_upper, lashes[0]))
+        soft(f"{tag}_lower_eyelid", np.maximum(w_lower, lashes[1]))
         e_y = 0.5 * (inner[1] + outer[1])
         brow = np.array([P[f"{tag}_brow_{k}"] for k in ("inner", "middle", "outer")]) if f"{tag}_brow_middle" in P \
             else np.array([[e_mid - side * e_half, e_y + 0.14 * s, 0], [e_mid, e_y + 0.15 * s, 0],

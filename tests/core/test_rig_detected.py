@@ -44,6 +44,18 @@ def test_a_blink_closes_ict_eyes_between_its_own_lid_vertices():
         points = getattr(blinked, "points", blinked)
         closed = np.linalg.norm(points[upper] - points[lower])
         assert closed <= 0.15 * opened, (side, closed, opened)
+        # the eyelashes (separate parts) follow the lids as ICT's artist moves them
+        labels = actor_components(raw)
+        artist = np.linalg.norm(fc.load_actor(shared_face(f"ict-facekit/{shape}")).points - raw.points, axis=1)
+        # (the parts the artist's blink carries nearly whole: the lash strips, not the ring
+        # of the eye-occlusion mesh of which only the top moves)
+        carried = np.bincount(labels, weights=artist > 0.3 * artist.max()) >= 0.8 * np.bincount(labels)
+        carried[np.bincount(labels).argmax()] = False
+        lashes = np.flatnonzero(carried[labels] & (artist > 0.3 * artist.max()))
+        assert len(lashes) > 200
+        ours = np.linalg.norm(points[lashes] - actor.points[lashes], axis=1)
+        scale = opened / np.linalg.norm(raw.points[upper] - raw.points[lower])   # ICT's cm -> mm
+        assert np.median(ours / (scale * artist[lashes])) > 0.5
         # the other eye stays open
         other = "left" if side == "RIGHT" else "right"
         a, b = actor.landmarks[f"{other}_upper_eyelid"], actor.landmarks[f"{other}_lower_eyelid"]
