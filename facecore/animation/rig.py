@@ -12,6 +12,10 @@ Rig landmarks (vertex numbers)
     mouth_right, mouth_left        mouth corners
     upper_lip, lower_lip           mid points of the lip margins (on the midline)
     nose_tip, chin                 (from ``estimate_landmarks`` when absent)
+    {side}_{upper,lower}_lid_{k}   the detected lid contours (k = 0..8, outer to inner corner):
+                                   the blink closes the opening between them
+    inner_{upper,lower}_lip_{k}    the detected inner lip contours (k = 0..10, right to left):
+                                   the lips part midway between them
 
 Rig regions (soft: weight 1 moves fully, less moves less)
     jaw                            turns with VERTICAL_JAW
@@ -42,6 +46,7 @@ from ..selection import falloff_weights
 from ..topology import actor_components, actor_edge_graph
 
 SIDES = (("right", -1.0), ("left", 1.0))
+INNER_LIP_POINTS = 11   # points per detected inner lip contour (landmarks inner_{upper,lower}_lip_{0..10})
 
 RIG_LANDMARKS = ("jaw_right", "jaw_left", "right_eye_inner", "right_eye_outer", "left_eye_inner",
                  "left_eye_outer", "right_upper_eyelid", "right_lower_eyelid", "left_upper_eyelid",
@@ -354,6 +359,15 @@ def rig_regions(actor: Actor) -> dict:
     y_corner = np.interp(x, [cr[0], cl[0]], [cr[1], cl[1]])
     across = np.sqrt(np.clip(1 - u * u, 0, 1))
     y_line = y_corner + (y_mid - 0.5 * (cr[1] + cl[1])) * across
+    inner = [(marks.get(f"inner_upper_lip_{k}"), marks.get(f"inner_lower_lip_{k}")) for k in range(INNER_LIP_POINTS)]
+    if all(a is not None and b is not None for a, b in inner):
+        # the split between the lips: midway between the detected inner lip contours, along
+        # the mouth (the corners' line beyond them)
+        ups, lows = (p[[c[j] for c in inner]] for j in (0, 1))
+        xs, ys = 0.5 * (ups[:, 0] + lows[:, 0]), 0.5 * (ups[:, 1] + lows[:, 1])
+        order = np.argsort(xs)
+        inside = (x > xs.min()) & (x < xs.max())
+        y_line = np.where(inside, np.interp(x, xs[order], ys[order]), y_line)
     front = skin & (z > P["nose_tip"][2] - 0.45 * s)
     d_up, d_low = _nearer(actor, marks["upper_lip"], marks["lower_lip"], 0.6 * s)
     upper_side = (d_up < d_low) | (np.isinf(d_low) & (y >= y_line))

@@ -216,6 +216,10 @@ class FaceLandmarks:
             for part in ("upper", "lower"):
                 for k, index in enumerate(GROUPS[f"{side}_{part}_lid"]):
                     marks[f"{side}_{part}_lid_{k}"] = int(v[index])
+        # the inner lip contours, right to left corner: the rig splits the lips between them
+        for part in ("upper", "lower"):
+            for k, index in enumerate(GROUPS[f"inner_{part}_lip"]):
+                marks[f"inner_{part}_lip_{k}"] = int(v[index])
         if actor is not None:
             if actor.n_vertices != self.n_vertices:
                 raise FaceError(f"the landmarks were detected on {self.n_vertices} vertices, "

@@ -32,9 +32,18 @@ def _ict_lid_margin(neutral: fc.Actor, blink: fc.Actor) -> tuple[int, int]:
     return int(uppers[k]), int(lowers[j[k]])
 
 
-def test_a_blink_closes_ict_eyes_between_its_own_lid_vertices():
-    raw = fc.load_actor(shared_face(ICT))
-    actor = fc.auto_rig(fc.load_actor(shared_face(ICT), normalize=True))
+@pytest.fixture(scope="module")
+def raw():
+    return fc.load_actor(shared_face(ICT))
+
+
+@pytest.fixture(scope="module")
+def rigged():
+    return fc.auto_rig(fc.load_actor(shared_face(ICT), normalize=True))
+
+
+def test_a_blink_closes_ict_eyes_between_its_own_lid_vertices(raw, rigged):
+    actor = rigged
     assert actor.n_vertices == raw.n_vertices   # normalising keeps the numbering
     for side, shape in (("LEFT", "eyeBlink_L.obj"), ("RIGHT", "eyeBlink_R.obj")):
         upper, lower = _ict_lid_margin(raw, fc.load_actor(shared_face(f"ict-facekit/{shape}")))
@@ -62,13 +71,34 @@ def test_a_blink_closes_ict_eyes_between_its_own_lid_vertices():
         assert np.allclose(points[[a, b]], actor.points[[a, b]])
 
 
-def test_the_rig_takes_its_lid_contours_from_detection():
-    actor = fc.auto_rig(fc.load_actor(shared_face(ICT), normalize=True))
+def test_the_rig_takes_its_lid_contours_from_detection(rigged):
+    actor = rigged
     found = fc.detect_landmarks(actor)
     for side in ("right", "left"):
         for part in ("upper", "lower"):
             contour = found.vertices[found.groups[f"{side}_{part}_lid"]]
             assert [actor.landmarks[f"{side}_{part}_lid_{k}"] for k in range(len(contour))] == contour.tolist()
+
+
+def test_the_lips_part_where_icts_jaw_opens_them(raw, rigged):
+    """ICT's artist jawOpen shape: near the mouth, what it carries down is lower lip in our
+    rig, what it leaves is upper lip."""
+    labels = actor_components(raw)
+    skin = labels == np.bincount(labels).argmax()
+    artist = np.linalg.norm(fc.load_actor(shared_face("ict-facekit/jawOpen.obj")).points - raw.points, axis=1)
+    p, marks = rigged.points, rigged.landmarks
+    right, left = p[marks["mouth_right"]], p[marks["mouth_left"]]
+    near = skin & (np.linalg.norm(p - 0.5 * (right + left), axis=1) < 0.4 * np.linalg.norm(left - right))
+    weight = {}
+    for name in ("upper_lip", "lower_lip"):
+        weight[name] = np.zeros(len(p))
+        weight[name][rigged.regions[name].indices] = rigged.regions[name].weights
+    opened, stayed = near & (artist > 0.6 * artist.max()), near & (artist < 0.1 * artist.max())
+    assert opened.sum() > 100 and stayed.sum() > 100
+    assert np.mean(weight["lower_lip"][opened] > weight["upper_lip"][opened]) > 0.97
+    assert np.mean(weight["upper_lip"][stayed] > weight["lower_lip"][stayed]) > 0.97
+    assert [marks[f"inner_upper_lip_{k}"] for k in range(11)] == \
+        fc.detect_landmarks(rigged).vertices[fc.face.GROUPS["inner_upper_lip"]].tolist()
 
 
 FACES = ["ict-facekit/generic_neutral_mesh.obj", "lee-perry-smith-head/LeePerrySmith.glb",
