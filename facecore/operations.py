@@ -89,6 +89,9 @@ class Operation:
     def label(self) -> str:
         """Human-readable name, e.g. for an undo menu: 'Guided translation (120 vertices)'."""
         text = self.transform.replace("_", " ").capitalize()
+        said = (self.region.source or {}).get("label") if isinstance(self.region.source, Mapping) else None
+        if said:   # an operation that says what it did (normalize_face: the unit, the turn)
+            return f"{text}: {said}"
         return f"{text} ({len(self.region)} vertices{', symmetric' if self.symmetric else ''})"
 
 

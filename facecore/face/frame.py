@@ -30,6 +30,7 @@ log = logging.getLogger(__name__)
 UNITS = {"mm": 1.0, "cm": 10.0, "dm": 100.0, "m": 1000.0, "inch": 25.4}
 ADULT_INTEROCULAR_MM = 90.0  # outer eye corners (exocanthion to exocanthion), adult mean
 HUMAN_INTEROCULAR_MM = (65.0, 125.0)  # outside this no unit gives a human face: say so
+SCALED = "scaled"  # the "unit" of a file with none of human size: scaled to an average face
 EYE_DEPTH = 0.72  # z of the eye corners' mid point over the interocular distance (built-ins)
 
 
@@ -38,7 +39,8 @@ class Similarity:
     """p -> scale * rotation @ p + translation, and what it was found from.
 
     rotation : (3, 3) proper rotation;  scale : float > 0 (the unit's millimetres);
-    translation : (3,) millimetres;  unit : the file's unit ("mm", "cm", "dm", "m", "inch");
+    translation : (3,) millimetres;  unit : the file's unit ("mm", "cm", "dm", "m", "inch", or
+    "scaled" when none gives a human size and the face was sized to an average one);
     view : the axis view the face was found looking in ("+Z", "-Y", ...).
     """
 
@@ -87,21 +89,29 @@ class Similarity:
                 turn = f"turned {angle:.0f}° about {'-' if axis[main] < 0 else ''}{'XYZ'[main]}"
             else:
                 turn = f"turned {angle:.1f}° about ({axis[0]:.2f}, {axis[1]:.2f}, {axis[2]:.2f})"
-        unit = "mm" if self.unit == "mm" else f"{self.unit} -> mm"
+        if self.unit == SCALED:
+            unit = f"none of human size, scaled to an average face ({self.scale:.4g} mm per unit)"
+        else:
+            unit = "mm" if self.unit == "mm" else f"{self.unit} -> mm"
         return f"face found looking {self.view}; unit: {unit}; {turn}"
 
 
 def detect_unit(interocular: float) -> tuple[str, float]:
     """The unit (name, mm per unit) of ``UNITS`` that makes an interocular distance (outer eye
-    corners, in the file's unit) nearest an adult's 90 mm, on a log scale. Logs a warning
-    when even the best leaves the face outside the human range (65-125 mm)."""
+    corners, in the file's unit) nearest an adult's 90 mm, on a log scale. When even the best
+    leaves the face outside the human range (65-125 mm) the file has no real unit (Lee
+    Perry-Smith's eyes are 1.69 units apart): it is ``("scaled", 90 / interocular)``, sized to
+    an average face, with a logged warning that says so."""
     if not np.isfinite(interocular) or interocular <= 0:
         raise FaceError(f"the interocular distance must be positive, got {interocular}")
     name = min(UNITS, key=lambda u: abs(np.log(interocular * UNITS[u] / ADULT_INTEROCULAR_MM)))
     size = interocular * UNITS[name]
     if not HUMAN_INTEROCULAR_MM[0] <= size <= HUMAN_INTEROCULAR_MM[1]:
-        log.warning("no unit gives this face a human size: its eyes are %.3g units apart; taking %s "
-                    "(%.0f mm between the outer eye corners)", interocular, name, size)
+        scale = ADULT_INTEROCULAR_MM / interocular
+        log.warning("no unit gives this face a human size: its eyes are %.3g units apart (%s would make "
+                    "them %.0f mm); scaled to an average face (%.0f mm between the outer eye corners, "
+                    "%.4g mm per unit)", interocular, name, size, ADULT_INTEROCULAR_MM, scale)
+        return SCALED, scale
     return name, UNITS[name]
 
 
@@ -160,7 +170,8 @@ def normalize_face(actor: Actor, unit: str | None = None, snap_degrees: float = 
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     found = detect_landmarks(actor) if landmarks is None else landmarks
     sim = face_similarity(found, unit, snap_degrees)
-    moved = apply_transform(actor, "similarity", Region.full(actor.n_vertices), rotation=sim.rotation_vector,
+    everything = Region.full(actor.n_vertices).with_source({"method": "all", "label": sim.describe()})
+    moved = apply_transform(actor, "similarity", everything, rotation=sim.rotation_vector,
                             scale=sim.scale, translation=sim.translation)
     marks = {**found.rig_landmarks(actor), **moved.landmarks}
     result = moved.evolve(landmarks=marks)

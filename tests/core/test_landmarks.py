@@ -119,6 +119,17 @@ def test_the_unit_is_found_from_the_eyes(ict, factor, unit):
     assert found.interocular() == pytest.approx(10.0 * fc.detect_landmarks(ict).interocular(), rel=1e-6)
 
 
+def test_a_file_without_a_human_unit_is_scaled_to_an_average_face(caplog):
+    # Lee Perry-Smith's eyes are 1.69 units apart: dm would make a 1.9x life-size head
+    assert detect_unit(1.69) == ("scaled", pytest.approx(90.0 / 1.69))
+    assert "scaled to an average face" in caplog.text
+    lee = fc.load_actor(shared_face("lee-perry-smith-head/LeePerrySmith.glb"))
+    moved, similarity = normalize_face(lee)
+    assert similarity.unit == "scaled" and "scaled to an average face" in similarity.describe()
+    assert fc.detect_landmarks(moved).interocular() == pytest.approx(90.0, rel=1e-6)
+    assert "scaled to an average face" in moved.history[-1].label
+
+
 def test_detect_unit_picks_the_nearest_human_size():
     assert detect_unit(92.0) == ("mm", 1.0)
     assert detect_unit(9.2) == ("cm", 10.0)
