@@ -1,0 +1,27 @@
+"""Face-proportionate default sizes and the actor's length unit (the editor's fields)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import facecore as fc
+from facecore.units import face_length, interocular, length_unit
+from tests.facehelpers import shared_face
+
+
+def test_default_sizes_follow_the_face_and_its_unit():
+    ada = fc.builtin_actor("ada")                      # a built-in: millimetres
+    assert length_unit(ada) == "mm"
+    in_cm = ada.with_points(ada.points / 10.0)
+    assert length_unit(in_cm) == "cm"
+    assert face_length(in_cm, 12.0) == pytest.approx(face_length(ada, 12.0) / 10.0)
+    assert face_length(ada, 12.0) == pytest.approx(12.0 * interocular(ada)[0] / 90.0)
+    assert 9.0 < face_length(ada, 12.0) < 15.0         # an adult face: about 12 mm
+
+
+def test_the_default_brush_no_longer_takes_icts_whole_head():
+    ict = fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"))   # centimetres, no landmarks
+    assert length_unit(ict) == "cm"
+    tip = int(np.argmax(ict.points[:, 2]))
+    brush = fc.select_sphere(ict, ict.points[tip], face_length(ict, 12.0))
+    assert 0 < len(brush) < 0.05 * ict.n_vertices
