@@ -9,10 +9,12 @@ import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
+from facecore.units import face_length, length_unit
 
 from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 MODES = ("replace", "add", "remove")
+BRUSH_MM = 12.0   # the default brush radius on an average face
 
 
 def combine(current: fc.Region | None, region: fc.Region, mode: str) -> fc.Region:
@@ -210,6 +212,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         self._refresh_region_names()
         if actor is None:
             return
+        self._fit_lengths(actor)
         lo, hi = actor.bounds()
         centre, half = (lo + hi) / 2, (hi - lo) / 4
         with signals_blocked(*self.box_spins):
@@ -218,6 +221,22 @@ class QtSelectionPanel(QtWidgets.QWidget):
                 self.box_spins[2 * axis + 1].setValue(centre[axis] + half[axis])
         if self.tabs.currentIndex() == 1:
             self.box_widget_requested.emit(self.box_bounds())
+
+    def _fit_lengths(self, actor) -> None:
+        """Lengths in the actor's unit, and the brush's default proportionate to its face (12 mm
+        on an average face): a face in cm does not get a 12 cm brush."""
+        unit = f" {length_unit(actor)}"
+        radius = face_length(actor, BRUSH_MM)
+        decimals = int(np.clip(2 - np.floor(np.log10(radius)), 1, 6))
+        for spin in self.box_spins:
+            spin.setSuffix(unit)
+            spin.setDecimals(decimals)
+        with signals_blocked(self.brush_radius):
+            self.brush_radius.setDecimals(decimals)
+            self.brush_radius.setRange(radius / 200.0, radius * 100.0)
+            self.brush_radius.setSingleStep(radius / 12.0)
+            self.brush_radius.setValue(radius)
+            self.brush_radius.setSuffix(unit)
 
     def _refresh_region_names(self) -> None:
         actor = self.document.actor
