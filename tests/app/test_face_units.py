@@ -1,7 +1,6 @@
 """The editor's lengths follow the face: an imported mesh in centimetres gets cm fields and a
 brush proportionate to its face (the real ICT FaceKit mesh)."""
 import numpy as np
-import pytest
 
 from tests.app.test_main_window import click_vertex, select_tab
 from tests.facehelpers import shared_face
