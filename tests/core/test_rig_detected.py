@@ -116,7 +116,8 @@ def test_rig_succeeds_on_every_shared_face(relative, tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
     (rigged,) = fc.load_project(out).actors.values()
     # every landmark and soft region is there; only a mesh without eyeballs lacks those
-    problems = [p for p in fc.validate_rig(rigged) if "basic parameter" not in p and "eyeball' is missing" not in p]
+    problems = [str(p) for p in fc.validate_rig(rigged)
+                if p.kind != "basic_parameter" and not (p.kind == "region" and p.name.endswith("_eyeball"))]
     assert problems == [], problems
     for name in ("jaw", "upper_lip", "lower_lip", "right_upper_eyelid", "left_lower_eyelid", "right_brow"):
         assert len(rigged.regions[name]) > 0, name
