@@ -1,15 +1,34 @@
-"""The built-in actors: faces made by the project's own generator, stored in resources/."""
+"""The built-in actors: real people first (the ICT-FaceKit head, two people from its face space,
+the Lee Perry-Smith scan), then the generator's stylised ada and bruno.
+
+Everything is read from resources/ (``build_builtins`` writes it):
+
+- ``actors/ict.hfp``: ICT's neutral head with its parts as regions, colours, rig and own
+  expressions (no targets: the 57 expression shapes come from ``resources/ict/`` and are shared
+  by every ICT actor, see ``facecore.ict``);
+- ICT people (``ICT_PEOPLE``): the same head at fixed face-space weights, with their own skin
+  and iris colours; their points are computed on loading;
+- ``actors/lee.hfp``: the Lee Perry-Smith scan (CC BY 3.0, ``actors/LeePerrySmith_License.txt``);
+- ``actors/ada.hfp``, ``actors/bruno.hfp``: ``generate_face(**PRESETS[name])``.
+"""
 from __future__ import annotations
 
+import functools
+import logging
 from pathlib import Path
 
+import numpy as np
+
+from . import ict
 from .actor import Actor
 from .errors import FaceError
 from .files.project import Project, load_project, save_project
 from .generator import generate_face
 from .resources import resources_folder
 
-# conformation of each built-in actor; resources/actors/<name>.hfp is generate_face(**these)
+log = logging.getLogger(__name__)
+
+# conformation of each generated built-in actor; resources/actors/<name>.hfp is generate_face(**these)
 PRESETS: dict[str, dict] = {
     "ada": dict(
         name="ada", vertices=8000, head_width=146.0, head_height=222.0, head_depth=188.0,
@@ -31,25 +50,187 @@ PRESETS: dict[str, dict] = {
     ),
 }
 
+# ICT people: face-space weights {mode: weight in sigma} and colours (skin, lips, iris)
+ICT_PEOPLE: dict[str, dict] = {
+    "ict": dict(weights={}, skin=None, lips=None, iris=None),
+    "nora": dict(weights={0: -1.6, 1: 1.2, 2: -0.8, 3: 0.9, 5: -0.7, 8: 0.8},
+                 skin=(0.92, 0.75, 0.65), lips=(0.80, 0.45, 0.47), iris=(0.35, 0.50, 0.30)),
+    "omar": dict(weights={0: 1.8, 1: -1.0, 2: 1.2, 4: 1.0, 6: -0.9, 7: 0.7},
+                 skin=(0.62, 0.43, 0.32), lips=(0.52, 0.30, 0.28), iris=(0.25, 0.15, 0.08)),
+}
+SCANS = ("lee",)
+
 
 def builtin_actors() -> list[str]:
-    """Names of the built-in actors."""
-    return list(PRESETS)
+    """Names of the built-in actors: the real people first."""
+    return [*ICT_PEOPLE, *SCANS, *PRESETS]
 
 
 def builtin_actor(name: str) -> Actor:
-    """A built-in actor, read from resources/actors/<name>.hfp."""
-    if name not in PRESETS:
-        raise FaceError(f"no built-in actor {name!r}; the built-in actors are {', '.join(PRESETS)}")
+    """A built-in actor (see the module docstring)."""
+    if name in ICT_PEOPLE:
+        return _ict_person(name)
+    if name not in PRESETS and name not in SCANS:
+        raise FaceError(f"no built-in actor {name!r}; the built-in actors are {', '.join(builtin_actors())}")
+    return _stored(name)
+
+
+def _stored(name: str) -> Actor:
     path = resources_folder() / "actors" / f"{name}.hfp"
     if not path.exists():
         raise FaceError(f"built-in actor file {path} is missing: run 'python -m facecore build-builtins'")
     return load_project(path).actors[name]
 
 
-def build_builtins(folder: Path | None = None) -> list[Path]:
-    """Generate every built-in actor into resources/actors/ (what ships in the repository)."""
+@functools.lru_cache(maxsize=1)
+def _ict_base() -> Actor:
+    """The neutral ICT head with its targets (actors are immutable: safe to share)."""
+    base = _stored("ict")
+    return base._copy(targets=ict.ict_targets())
+
+
+def _ict_person(name: str) -> Actor:
+    base = _ict_base()
+    person = ICT_PEOPLE[name]
+    if not person["weights"]:
+        return base
+    from .facespace import FaceSpace
+
+    space = FaceSpace()
+    weights = np.zeros(space.n_modes)
+    for mode, w in person["weights"].items():
+        weights[mode] = w
+    colors = np.array(base.colors)
+    skin, lips, iris = (np.asarray(person[k]) for k in ("skin", "lips", "iris"))
+    face = np.zeros(ict.N_VERTICES, dtype=bool)
+    for part in ("face", "head_and_neck"):
+        a, b = ict.PARTS[part]
+        face[a:b] = True
+    lip = ict.lip_weights(base.points)[:, None]
+    colors[face] = (skin * (1 - lip) + lips * lip)[face]
+    for side in ("left", "right"):
+        a, b = ict.PARTS[f"{side}_iris"]
+        base_iris = np.asarray(ict.PART_COLORS[f"{side}_iris"])
+        colors[a:b] = np.clip(colors[a:b] / base_iris * iris, 0, 1)   # keeps the ring and the pupil
+    # the target arrays are shared, frozen and already checked: no copies
+    return base._copy(name=name, points=_frozen(space.points(weights)), colors=_frozen(colors))
+
+
+def _frozen(array) -> np.ndarray:
+    array = np.array(array, dtype=np.float64)
+    array.setflags(write=False)
+    return array
+
+
+# building resources/ -----------------------------------------------------------------------
+def build_ict_actor(source: dict) -> Actor:
+    """The neutral ICT actor (no targets) from ``ict.read_ict_source``'s dict: parts as regions,
+    colours, landmarks (Multi-PIE ones where the rig wants them), the automatic rig, basic
+    parameters measured on its shapes, and its own expressions on the targets."""
+    from .animation.rig import auto_rig
+
+    points = ict.tucked_eye_shells(ict.symmetrised(source["neutral"]))
+    colors = ict.part_colors(points)
+    lm = ict.landmark_vertex
+    face_rows = np.arange(*ict.PARTS["face"])
+
+    def nearest(*ks):   # the face vertex nearest the mean of some landmarks
+        target = points[[lm(k) for k in ks]].mean(axis=0)
+        return int(face_rows[np.argmin(((points[face_rows] - target) ** 2).sum(axis=1))])
+
+    marks = {
+        "nose_tip": lm(30), "chin": lm(8), "nasion": lm(27),
+        "mouth_right": lm(48), "mouth_left": lm(54), "upper_lip": lm(62), "lower_lip": lm(66),
+        "right_eye_outer": lm(36), "right_eye_inner": lm(39), "left_eye_inner": lm(42), "left_eye_outer": lm(45),
+        "right_upper_eyelid": nearest(37, 38), "right_lower_eyelid": nearest(40, 41),
+        "left_upper_eyelid": nearest(43, 44), "left_lower_eyelid": nearest(46, 47),
+        "right_brow_outer": lm(17), "right_brow_middle": lm(19), "right_brow_inner": lm(21),
+        "left_brow_inner": lm(22), "left_brow_middle": lm(24), "left_brow_outer": lm(26),
+    }
+    regions = ict.part_regions()
+    regions["lips"] = _region_from_weights(ict.lip_weights(points), "lips")
+    faces = ict.lashes_facing_forward(points, source["faces"])
+    actor = Actor(points, faces, colors, landmarks=marks, regions=regions, name="ict")
+    rigged = auto_rig(actor)
+    return rigged.replace(basic_parameters={**rigged.basic_parameters, **ict.ict_basic_parameters()},
+                          expressions=ict.ict_expressions())
+
+
+def _region_from_weights(weights: np.ndarray, name: str):
+    from .regions import Region
+
+    return Region.from_weights(np.where(weights > 1e-3, weights, 0.0), {"method": "ict_lips", "name": name})
+
+
+def build_lee_actor(glb_path: Path) -> Actor:
+    """The Lee Perry-Smith scan in the project frame: millimetres (scaled so that the face
+    measures 120 mm from nasion to menton, an adult's), x = 0 on the symmetry plane, y = 0 at
+    eye level, rigged automatically."""
+    from .animation.rig import auto_rig, face_scale
+    from .files.meshes import load_actor
+    from .landmarks import estimate_landmarks, key_levels
+
+    raw = load_actor(glb_path, name="lee")
+    p = np.array(raw.points)
+    p[:, 0] -= 0.5 * (p[:, 0].min() + p[:, 0].max())   # the scan is centred on its symmetry plane
+    first = raw.with_points(p)
+    scale = 120.0 / face_scale(first)
+    p = p * scale
+    scaled = raw.with_points(p)
+    levels = key_levels(scaled)
+    p[:, 1] -= levels["eye"]
+    placed = raw.with_points(p)
+    marks = estimate_landmarks(placed)
+    # the scan's mouth is closed (no cut between the lips): the lip margins are the midline
+    # vertices just above and below the mouth line
+    mouth = p[marks["mouth"]]
+    front = np.flatnonzero((np.abs(p[:, 0]) < 1.5) & (p[:, 2] > mouth[2] - 8.0) & (np.abs(p[:, 1] - mouth[1]) < 6.0))
+    above, below = front[p[front, 1] > mouth[1] + 0.5], front[p[front, 1] < mouth[1] - 0.5]
+    marks["upper_lip"] = int(above[np.argmin(p[above, 1])])
+    marks["lower_lip"] = int(below[np.argmax(p[below, 1])])
+    marks.pop("mouth")
+    lee = auto_rig(Actor(p, raw.faces, name="lee", landmarks=marks))
+    return lee.replace(colors=_scan_colors(lee))
+
+
+def _scan_colors(actor: Actor) -> np.ndarray:
+    """(V, 3) skin with redder lips: a lens between the mouth corners, taller in the middle
+    (about 6 mm above the mouth line and 8 mm below at the centre), softened over 1.5 mm."""
+    p, m = actor.points, actor.landmarks
+    right, left = p[m["mouth_right"]], p[m["mouth_left"]]
+    mid_x, half = 0.5 * (right[0] + left[0]), 0.5 * abs(left[0] - right[0]) * 0.95
+    y_line = 0.5 * (p[m["upper_lip"], 1] + p[m["lower_lip"], 1])
+    u = (p[:, 0] - mid_x) / half
+    lens = np.sqrt(np.clip(1 - u * u, 0, 1))
+    dy = p[:, 1] - y_line
+    height = np.where(dy > 0, 6.0, 8.0) * lens + 0.8
+    r = np.abs(dy) / height
+    front = p[:, 2] > p[m["upper_lip"], 2] - 15.0
+    w = (1 - np.clip((r - 0.8) / 0.35, 0, 1)) * (np.abs(u) < 1.05) * front
+    w = w[:, None] * 0.8
+    skin = np.asarray((0.85, 0.66, 0.55))
+    return skin * (1 - w) + np.asarray(ict.LIP_COLOR) * w
+
+
+def build_builtins(folder: Path | None = None, ict_source: Path | None = None, lee_source: Path | None = None) -> list[Path]:
+    """Write every built-in actor into resources/actors/ (what ships in the repository):
+    the generated ones always; ICT (and resources/ict/) and Lee when their source folders are
+    given (ICT-FaceKit's folder, the Lee Perry-Smith GLB)."""
     folder = Path(folder) if folder else resources_folder() / "actors"
     folder.mkdir(parents=True, exist_ok=True)
-    return [save_project(Project([generate_face(**preset)]), folder / f"{name}.hfp")
-            for name, preset in PRESETS.items()]
+    written = [save_project(Project([generate_face(**preset)]), folder / f"{name}.hfp")
+               for name, preset in PRESETS.items()]
+    if ict_source is not None:
+        source = ict.read_ict_source(ict_source)
+        written += ict.pack_ict(source, folder.parent / "ict")
+        written.append(save_project(Project([build_ict_actor(source)]), folder / "ict.hfp"))
+        _ict_base.cache_clear()
+    if lee_source is not None:
+        lee_source = Path(lee_source)
+        glb = lee_source if lee_source.suffix == ".glb" else lee_source / "LeePerrySmith.glb"
+        written.append(save_project(Project([build_lee_actor(glb)]), folder / "lee.hfp"))
+        licence = glb.parent / "LeePerrySmith_License.txt"
+        if licence.exists():
+            (folder / "LeePerrySmith_License.txt").write_text(licence.read_text())
+            written.append(folder / "LeePerrySmith_License.txt")
+    return written

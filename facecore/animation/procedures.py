@@ -11,7 +11,9 @@ the jaw first; then the lips, whose closing is measured on the opened jaw (CLOSE
 closes whatever gap the jaw left); then the mouth corners, lids, eyes and brows; the head
 rotations last, carrying everything with them. A parameter the actor has as a shape target
 (``actor.targets``) is that target, scaled by the value, in the same place of the order;
-any other target is a parameter of its own (range 0..1) applied after the brows.
+an actor with ICT/ARKit-named targets (``jawOpen``, ``eyeBlink_L``, ...) has its procedures
+drive them by ``arkit.PROCEDURE_TARGETS`` (the basic parameters still scale them); any other
+target is a parameter of its own (range 0..1) applied after the brows.
 
 Signs, in the actor's frame (+X the actor's left, +Y up, +Z forward): VERTICAL_JAW opens;
 *_EYELID 1 closes, -1 opens wide; MOVE_*_EYE_VERTICAL 1 looks up; MOVE_*_EYE_HORIZONTAL 1
@@ -34,6 +36,7 @@ from .. import _validate as v
 from .._rows import add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
 from ..errors import FaceError
+from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
 
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
@@ -304,13 +307,22 @@ class CompiledRig:
                 group = self.early if name in self.early.column else self.late
                 (early if group is self.early else late)[group.column[name]] = amount * basics[entry[2]]
 
-        def target(name, amount) -> bool:
-            if name not in targets:
-                return False
+        def add_target(name, amount):
             if amount:
                 rows, delta = targets[name]
                 out[rows] += amount * delta
-            return True
+
+        def target(name, amount) -> bool:
+            """Apply the procedure as its target(s); False when it keeps (also) its geometric form."""
+            if name in targets:
+                add_target(name, amount)
+                return True
+            weights = target_weights(name, amount, targets, basics, values)
+            if weights is None:
+                return False
+            for shape, weight in weights:
+                add_target(shape, weight)
+            return name not in ALSO_GEOMETRIC
 
         jaw = value("VERTICAL_JAW", 0.0)
         if not target("VERTICAL_JAW", jaw) and jaw and self.jaw is not None:
