@@ -50,13 +50,13 @@ PRESETS: dict[str, dict] = {
     ),
 }
 
-# ICT people: face-space weights {mode: weight in sigma} and colours (skin, lips, iris)
+# ICT people: face-space weights {mode: weight in sigma} and colours (skin, lips, iris, brows)
 ICT_PEOPLE: dict[str, dict] = {
-    "ict": dict(weights={}, skin=None, lips=None, iris=None),
-    "nora": dict(weights={0: -1.6, 1: 1.2, 2: -0.8, 3: 0.9, 5: -0.7, 8: 0.8},
-                 skin=(0.92, 0.75, 0.65), lips=(0.80, 0.45, 0.47), iris=(0.35, 0.50, 0.30)),
-    "omar": dict(weights={0: 1.8, 1: -1.0, 2: 1.2, 4: 1.0, 6: -0.9, 7: 0.7},
-                 skin=(0.62, 0.43, 0.32), lips=(0.52, 0.30, 0.28), iris=(0.25, 0.15, 0.08)),
+    "ict": dict(weights={}),
+    "nora": dict(weights={0: -1.8, 1: 1.4, 2: -1.0, 3: 1.1, 5: -0.9, 8: 1.0},
+                 skin=(0.92, 0.75, 0.65), lips=(0.80, 0.45, 0.47), iris=(0.35, 0.50, 0.30), brows=(0.45, 0.30, 0.18)),
+    "omar": dict(weights={0: 2.0, 1: -1.2, 2: 1.4, 4: 1.2, 6: -1.0, 7: 0.9},
+                 skin=(0.62, 0.43, 0.32), lips=(0.60, 0.32, 0.30), iris=(0.25, 0.15, 0.08), brows=(0.10, 0.07, 0.05)),
 }
 SCANS = ("lee",)
 
@@ -100,20 +100,10 @@ def _ict_person(name: str) -> Actor:
     weights = np.zeros(space.n_modes)
     for mode, w in person["weights"].items():
         weights[mode] = w
-    colors = np.array(base.colors)
-    skin, lips, iris = (np.asarray(person[k]) for k in ("skin", "lips", "iris"))
-    face = np.zeros(ict.N_VERTICES, dtype=bool)
-    for part in ("face", "head_and_neck"):
-        a, b = ict.PARTS[part]
-        face[a:b] = True
-    lip = ict.lip_weights(base.points)[:, None]
-    colors[face] = (skin * (1 - lip) + lips * lip)[face]
-    for side in ("left", "right"):
-        a, b = ict.PARTS[f"{side}_iris"]
-        base_iris = np.asarray(ict.PART_COLORS[f"{side}_iris"])
-        colors[a:b] = np.clip(colors[a:b] / base_iris * iris, 0, 1)   # keeps the ring and the pupil
+    points = space.points(weights)
+    colors = ict.part_colors(points, **{k: person[k] for k in ("skin", "lips", "iris", "brows")})
     # the target arrays are shared, frozen and already checked: no copies
-    return base._copy(name=name, points=_frozen(space.points(weights)), colors=_frozen(colors))
+    return base._copy(name=name, points=_frozen(points), colors=_frozen(colors))
 
 
 def _frozen(array) -> np.ndarray:

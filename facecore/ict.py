@@ -157,14 +157,21 @@ def lip_weights(points: np.ndarray) -> np.ndarray:
     return w
 
 
-def part_colors(points: np.ndarray) -> np.ndarray:
-    """(V, 3) believable vertex colours of ICT's parts (points in the project frame)."""
+def part_colors(points: np.ndarray, skin=None, lips=None, iris=None, brows=None) -> np.ndarray:
+    """(V, 3) believable vertex colours of ICT's parts (points (V, 3) in the project frame);
+    ``skin``, ``lips``, ``iris``, ``brows``: RGB in [0, 1] instead of the defaults."""
+    base = dict(PART_COLORS)
+    if skin is not None:
+        skin = np.asarray(skin, dtype=float)
+        base["face"], base["head_and_neck"] = tuple(skin), tuple(skin * 0.98)
+    if iris is not None:
+        base["left_iris"] = base["right_iris"] = tuple(iris)
     colors = np.empty((N_VERTICES, 3))
     for name, (a, b) in PARTS.items():
-        if name in PART_COLORS:    # the eyeballs are painted by their sclera and iris parts
-            colors[a:b] = PART_COLORS[name]
-    lips = lip_weights(points)[:, None]
-    colors = colors * (1 - lips) + np.asarray(LIP_COLOR) * lips
+        if name in base:    # the eyeballs are painted by their sclera and iris parts
+            colors[a:b] = base[name]
+    lip = lip_weights(points)[:, None]
+    colors = colors * (1 - lip) + np.asarray(LIP_COLOR if lips is None else lips) * lip
     for side in ("left", "right"):
         a, b = PARTS[f"{side}_eyeball"]
         ball = points[a:b]
@@ -179,8 +186,7 @@ def part_colors(points: np.ndarray) -> np.ndarray:
         # iris: a darker limbal ring outside, lighter towards the pupil; the pupil dark
         iris = ahead & (radial < IRIS_RADIUS_MM)
         ring = _smooth(IRIS_RADIUS_MM - 1.2, IRIS_RADIUS_MM, radial)[:, None]
-        base = np.asarray(PART_COLORS[f"{side}_iris"])
-        iris_rgb = base * (1.15 - 0.55 * ring)
+        iris_rgb = np.asarray(base[f"{side}_iris"]) * (1.15 - 0.55 * ring)
         pupil = (1 - _smooth(PUPIL_RADIUS_MM - 0.3, PUPIL_RADIUS_MM + 0.3, radial))[:, None]
         iris_rgb = iris_rgb * (1 - pupil) + np.asarray(PUPIL_COLOR) * pupil
         colors[a:b] = np.where(iris[:, None], iris_rgb, PART_COLORS[f"{side}_sclera"])
@@ -194,10 +200,10 @@ def part_colors(points: np.ndarray) -> np.ndarray:
         la, lb = PARTS[f"{side}_eyelashes"]
         d, nearest = skin.query(points[la:lb])
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
-        fade = (np.where(lower, 0.85, 0.55) * _smooth(0.3, 3.0, d))[:, None]   # lower lashes are sparse
+        fade = (np.where(lower, 0.7, 0.35) * _smooth(0.3, 3.0, d))[:, None]   # lower lashes are sparse
         colors[la:lb] = np.asarray(PART_COLORS[f"{side}_eyelashes"]) * (1 - fade) + colors[a + nearest] * fade
-    brows = brow_weights(points)[:, None]
-    colors = colors * (1 - brows) + np.asarray(BROW_COLOR) * brows
+    brow = brow_weights(points)[:, None]
+    colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
     return np.clip(colors, 0.0, 1.0)
 
 
@@ -365,7 +371,7 @@ EXPRESSIONS = {
     "AI": {"jawOpen": 0.5, **_both("mouthStretch", 0.2), **_both("mouthUpperUp", 0.15), **_both("mouthLowerDown", 0.25)},
     "E": {"jawOpen": 0.2, **_both("mouthStretch", 0.45), **_both("mouthSmile", 0.2), **_both("mouthUpperUp", 0.25),
           **_both("mouthLowerDown", 0.3)},
-    "O": {"jawOpen": 0.35, "mouthFunnel": 0.75, "mouthPucker": 0.35, **_both("mouthLowerDown", 0.1)},
+    "O": {"jawOpen": 0.3, "mouthFunnel": 0.9, "mouthPucker": 0.5},
     "U": {"jawOpen": 0.1, "mouthPucker": 0.9, "mouthFunnel": 0.4},
     "etc": {"jawOpen": 0.2, **_both("mouthStretch", 0.25), **_both("mouthUpperUp", 0.1), **_both("mouthLowerDown", 0.2)},
     "FV": {"jawOpen": 0.08, "mouthRollLower": 0.6, **_both("mouthUpperUp", 0.3), "mouthShrugUpper": 0.2},
