@@ -30,10 +30,12 @@ from .animation import (
     speech_track,
     validate_rig,
 )
+from .animation.arkit import ARKIT_BLENDSHAPES
 from .animation.export import export_gltf, export_point_cache
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
 from .face import FaceLandmarks, Similarity, crop_head, detect_landmarks, head_region, normalize_face
+from .facespace import FaceSpace
 from .files.meshes import load_actor, save_actor
 from .files.project import SUFFIX as PROJECT_SUFFIX
 from .files.project import Project, load_project, save_project
@@ -92,6 +94,7 @@ def render(subject, script, path, **options):
 
 
 __all__ = [
+    "ARKIT_BLENDSHAPES", "FaceSpace",
     "AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "Expression", "Key", "Player", "RIG_LANDMARKS", "RIG_REGIONS",
     "Script", "Sound", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_from_audio", "speech_track",

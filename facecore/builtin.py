@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from . import ict
-from .actor import Actor
+from .actor import Actor, frozen
 from .errors import FaceError
 from .files.project import Project, load_project, save_project
 from .generator import generate_face
@@ -86,7 +86,7 @@ def _stored(name: str) -> Actor:
 def _ict_base() -> Actor:
     """The neutral ICT head with its targets (actors are immutable: safe to share)."""
     base = _stored("ict")
-    return base._copy(targets=ict.ict_targets())
+    return base.evolve(targets=ict.ict_targets())
 
 
 def _ict_person(name: str) -> Actor:
@@ -94,22 +94,14 @@ def _ict_person(name: str) -> Actor:
     person = ICT_PEOPLE[name]
     if not person["weights"]:
         return base
-    from .facespace import FaceSpace
-
-    space = FaceSpace()
-    weights = np.zeros(space.n_modes)
+    modes = ict.identity_modes()
+    weights = np.zeros(len(modes))
     for mode, w in person["weights"].items():
         weights[mode] = w
-    points = space.points(weights)
-    colors = ict.part_colors(points, **{k: person[k] for k in ("skin", "lips", "iris", "brows")})
+    points = frozen(ict.identity_points(base.points, weights))
+    colors = frozen(ict.part_colors(points, **{k: person[k] for k in ("skin", "lips", "iris", "brows")}))
     # the target arrays are shared, frozen and already checked: no copies
-    return base._copy(name=name, points=_frozen(points), colors=_frozen(colors))
-
-
-def _frozen(array) -> np.ndarray:
-    array = np.array(array, dtype=np.float64)
-    array.setflags(write=False)
-    return array
+    return base.evolve(name=name, points=points, colors=colors)
 
 
 # building resources/ -----------------------------------------------------------------------
@@ -119,21 +111,16 @@ def build_ict_actor(source: dict) -> Actor:
     parameters measured on its shapes, and its own expressions on the targets."""
     from .animation.rig import auto_rig
 
-    points = ict.tucked_eye_shells(ict.symmetrised(source["neutral"]))
+    points = ict.symmetrised(ict.tucked_eye_shells(source["neutral"]))
     colors = ict.part_colors(points)
     lm = ict.landmark_vertex
-    face_rows = np.arange(*ict.PARTS["face"])
-
-    def nearest(*ks):   # the face vertex nearest the mean of some landmarks
-        target = points[[lm(k) for k in ks]].mean(axis=0)
-        return int(face_rows[np.argmin(((points[face_rows] - target) ** 2).sum(axis=1))])
-
     marks = {
         "nose_tip": lm(30), "chin": lm(8), "nasion": lm(27),
         "mouth_right": lm(48), "mouth_left": lm(54), "upper_lip": lm(62), "lower_lip": lm(66),
         "right_eye_outer": lm(36), "right_eye_inner": lm(39), "left_eye_inner": lm(42), "left_eye_outer": lm(45),
-        "right_upper_eyelid": nearest(37, 38), "right_lower_eyelid": nearest(40, 41),
-        "left_upper_eyelid": nearest(43, 44), "left_lower_eyelid": nearest(46, 47),
+        # lid margins: Multi-PIE 37 / 41 and their mirror partners 44 / 46 (vertices of the margins)
+        "right_upper_eyelid": lm(37), "right_lower_eyelid": lm(41),
+        "left_upper_eyelid": lm(44), "left_lower_eyelid": lm(46),
         "right_brow_outer": lm(17), "right_brow_middle": lm(19), "right_brow_inner": lm(21),
         "left_brow_inner": lm(22), "left_brow_middle": lm(24), "left_brow_outer": lm(26),
     }
@@ -162,7 +149,7 @@ def build_lee_actor(glb_path: Path) -> Actor:
 
     raw = load_actor(glb_path, name="lee")
     p = np.array(raw.points)
-    p[:, 0] -= 0.5 * (p[:, 0].min() + p[:, 0].max())   # the scan is centred on its symmetry plane
+    p[:, 0] -= _mirror_offset(p)
     first = raw.with_points(p)
     scale = 120.0 / face_scale(first)
     p = p * scale
@@ -181,6 +168,20 @@ def build_lee_actor(glb_path: Path) -> Actor:
     marks.pop("mouth")
     lee = auto_rig(Actor(p, raw.faces, name="lee", landmarks=marks))
     return lee.replace(colors=_scan_colors(lee))
+
+
+def _mirror_offset(points: np.ndarray, rounds: int = 8) -> float:
+    """x of the plane x = c about which the points are most nearly mirror-symmetric (each round
+    pairs every point with its nearest mirrored neighbour and moves c to their mean midpoint)."""
+    from scipy.spatial import cKDTree
+
+    c = 0.5 * (points[:, 0].min() + points[:, 0].max())
+    tree = cKDTree(points)
+    for _ in range(rounds):
+        mirrored = points * (-1.0, 1.0, 1.0) + (2 * c, 0.0, 0.0)
+        _, k = tree.query(mirrored)
+        c = float(np.median(0.5 * (points[:, 0] + points[k, 0])))
+    return c
 
 
 def _scan_colors(actor: Actor) -> np.ndarray:

@@ -7,28 +7,13 @@ and its expression targets (offsets) stay valid on every one of them.
 """
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from . import _validate as v
-from .actor import Actor
+from . import ict
+from .actor import Actor, frozen
+from .builtin import builtin_actor
 from .errors import FaceError
-
-
-@functools.lru_cache(maxsize=1)
-def _mode_matrix() -> np.ndarray:
-    """(M, 3V) float32 of the shipped identity modes (converted once from float16)."""
-    from .ict import identity_modes
-
-    modes = identity_modes()
-    return np.ascontiguousarray(modes.reshape(len(modes), -1), dtype=np.float32)
-
-
-@functools.lru_cache(maxsize=1)
-def _gram() -> np.ndarray:
-    a = _mode_matrix().astype(np.float64)
-    return a @ a.T
 
 
 class FaceSpace:
@@ -41,48 +26,37 @@ class FaceSpace:
     """
 
     def __init__(self):
-        from .builtin import _ict_base
-
-        from .ict import identity_modes
-
-        self.mean = _ict_base()
-        self.n_modes = identity_modes().shape[0]
+        self.mean = builtin_actor("ict")
+        self.n_modes = ict.identity_modes().shape[0]
 
     def _weights(self, weights) -> np.ndarray:
         w = np.asarray(weights, dtype=np.float64)
         if w.ndim != 1 or len(w) > self.n_modes:
-            raise FaceError(f"weights must be a 1D array of at most {self.n_modes} values (one per mode), got shape {w.shape}")
+            raise FaceError(f"weights must be a 1D array of at most {self.n_modes} values (one per mode), "
+                            f"got shape {w.shape}")
         if not np.isfinite(w).all():
             raise FaceError("weights must be finite numbers")
         return np.pad(w, (0, self.n_modes - len(w)))
 
     def points(self, weights) -> np.ndarray:
         """(V, 3) mm: the face at ``weights`` (M,) or fewer (the rest 0), in standard deviations."""
-        w = self._weights(weights)
-        used = np.flatnonzero(w)
-        if len(used) <= 8:   # a few modes (the named people, one slider): read only those
-            from .ict import identity_modes
-
-            modes = identity_modes()
-            offset = np.tensordot(w[used], modes[used].astype(np.float64), axes=1)
-        else:
-            offset = (w.astype(np.float32) @ _mode_matrix()).reshape(-1, 3)
-        return self.mean.points + offset
+        return ict.identity_points(self.mean.points, self._weights(weights))
 
     def at(self, weights, name: str = "face") -> Actor:
         """The actor at ``weights`` (see ``points``): the mean's mesh, parts, rig and targets."""
-        pts = self.points(weights)
-        pts.setflags(write=False)
-        return self.mean._copy(points=pts, name=name, history=(), base_points=None)
+        return self.mean.evolve(points=frozen(self.points(weights)), name=name, history=(), base_points=None)
 
     def sample(self, seed: int, sigma: float = 1.0, name: str | None = None) -> Actor:
         """A random face: w_i ~ N(0, sigma^2), reproducible from ``seed``."""
+        return self.at(self.sample_weights(seed, sigma), name or f"face{int(seed)}")
+
+    def sample_weights(self, seed: int, sigma: float = 1.0) -> np.ndarray:
+        """(M,) the weights of ``sample(seed, sigma)``."""
         seed = int(v.number(seed, "seed"))
         sigma = v.number(sigma, "sigma")
         if sigma < 0:
             raise FaceError(f"sigma must be >= 0, got {sigma:g}")
-        w = np.random.default_rng(seed).standard_normal(self.n_modes) * sigma
-        return self.at(w, name or f"face{seed}")
+        return np.random.default_rng(seed).standard_normal(self.n_modes) * sigma
 
     def _same_mesh(self, actor: Actor, what: str) -> None:
         if not isinstance(actor, Actor):
@@ -95,9 +69,7 @@ class FaceSpace:
         """(M,) the weights whose face is closest to ``actor``'s points (least squares over every
         vertex, in the actor's frame). ICT's mesh only (else FaceError)."""
         self._same_mesh(actor, "fitting")
-        offset = (np.asarray(actor.points) - self.mean.points).reshape(-1)
-        b = _mode_matrix().astype(np.float64) @ offset
-        return np.linalg.solve(_gram(), b)
+        return ict.identity_fit(self.mean.points, actor.points)
 
     def caricature(self, actor: Actor, k: float, name: str | None = None) -> Actor:
         """The actor exaggerated ``k`` times away from the mean face: mean + k (face - mean)
@@ -105,5 +77,4 @@ class FaceSpace:
         self._same_mesh(actor, "a caricature")
         k = v.number(k, "k")
         pts = self.mean.points + k * (np.asarray(actor.points) - self.mean.points)
-        pts.setflags(write=False)
-        return actor._copy(points=pts, name=name or f"{actor.name}x{k:g}", history=(), base_points=None)
+        return actor.evolve(points=frozen(pts), name=name or f"{actor.name}x{k:g}", history=(), base_points=None)

@@ -71,7 +71,7 @@ PART_COLORS = {
     "left_eye_occlusion": (0.80, 0.60, 0.55), "right_eye_occlusion": (0.80, 0.60, 0.55),
     "left_eyelashes": (0.16, 0.11, 0.09), "right_eyelashes": (0.16, 0.11, 0.09),
 }
-LIP_COLOR = (0.74, 0.42, 0.42)
+LIP_COLOR = (0.72, 0.36, 0.38)
 BROW_COLOR = (0.30, 0.21, 0.15)
 PUPIL_COLOR = (0.04, 0.04, 0.05)
 PUPIL_RADIUS_MM = 1.9
@@ -283,6 +283,39 @@ def identity_modes() -> np.ndarray:
     return np.load(path, mmap_mode="r")
 
 
+@functools.lru_cache(maxsize=1)
+def _mode_matrix() -> np.ndarray:
+    """(M, 3V) float32 of the shipped identity modes (converted once from float16)."""
+    modes = identity_modes()
+    return np.ascontiguousarray(modes.reshape(len(modes), -1), dtype=np.float32)
+
+
+def identity_points(neutral: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """(V, 3) mm: ``neutral`` (V, 3) + sum_i weights_i * mode_i, weights (M,) in standard
+    deviations."""
+    w = np.asarray(weights, dtype=np.float64)
+    used = np.flatnonzero(w)
+    if len(used) <= 8:   # a few modes (the named people, one slider): read only those
+        offset = np.tensordot(w[used], identity_modes()[used].astype(np.float64), axes=1)
+    else:
+        offset = (w.astype(np.float32) @ _mode_matrix()).reshape(-1, 3)
+    return np.asarray(neutral, dtype=np.float64) + offset
+
+
+def identity_fit(neutral: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(M,) least-squares weights of ``points`` (V, 3) over the modes, around ``neutral``."""
+    a = _mode_matrix()
+    gram = _gram()
+    b = a.astype(np.float64) @ (np.asarray(points, dtype=np.float64) - neutral).reshape(-1)
+    return np.linalg.solve(gram, b)
+
+
+@functools.lru_cache(maxsize=1)
+def _gram() -> np.ndarray:
+    a = _mode_matrix().astype(np.float64)
+    return a @ a.T
+
+
 # packing from ICT-FaceKit ------------------------------------------------------------------
 def read_ict_source(folder) -> dict:
     """Read ICT-FaceKit's files (``ict_facekit_shapes.npz``, ``generic_neutral_mesh.obj``,
@@ -325,6 +358,8 @@ def pack_ict(source: dict, folder: Path | None = None, n_modes: int = N_MODES_SH
         "Please cite Li, Bladin, Zhao et al., \"Learning Formation of Physically-Based Face Attributes\", CVPR 2020.\n")
     ict_targets.cache_clear()
     identity_modes.cache_clear()
+    _mode_matrix.cache_clear()
+    _gram.cache_clear()
     return [folder / "ict.npz", folder / "identity_modes.npy", folder / "LICENSE"]
 
 

@@ -13,7 +13,7 @@ REQUIRED_LANDMARKS = {
 
 
 def test_builtins_are_two_distinct_faces(ada, bruno):
-    assert fc.builtin_actors() == ["ada", "bruno"]
+    assert fc.builtin_actors()[-2:] == ["ada", "bruno"]
     assert 7000 < ada.n_vertices < 11000 and 17000 < bruno.n_vertices < 24000
     height = lambda a: np.ptp(a.points[:, 1])
     assert abs(height(ada) - height(bruno)) > 5
@@ -96,5 +96,5 @@ def test_bad_conformation(kwargs, message):
 
 
 def test_unknown_builtin():
-    with pytest.raises(fc.FaceError, match="built-in actors are ada, bruno"):
+    with pytest.raises(fc.FaceError, match="built-in actors are ict, nora, omar, lee, ada, bruno"):
         fc.builtin_actor("carol")

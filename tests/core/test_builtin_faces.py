@@ -1,0 +1,247 @@
+"""The realistic built-ins: ICT-FaceKit's head, its people and face space, the Lee Perry-Smith scan."""
+import time
+
+import numpy as np
+import pytest
+
+import facecore as fc
+from facecore import builtin, ict
+from facecore.animation.arkit import PROCEDURE_TARGETS
+from facecore.selection import rgb_to_hsv
+
+from facehelpers import shared_face
+
+
+@pytest.fixture(scope="module")
+def ict_actor():
+    return fc.builtin_actor("ict")
+
+
+@pytest.fixture(scope="module")
+def space():
+    return fc.FaceSpace()
+
+
+def test_the_list_opens_on_real_people():
+    assert fc.builtin_actors() == ["ict", "nora", "omar", "lee", "ada", "bruno"]
+
+
+def _clear_caches():
+    builtin._ict_base.cache_clear()
+    ict.ict_targets.cache_clear()
+    ict.identity_modes.cache_clear()
+    ict._mode_matrix.cache_clear()
+
+
+@pytest.mark.parametrize("name", ["ict", "nora", "lee", "ada"])
+def test_each_builtin_loads_in_under_half_a_second(name):
+    best = np.inf
+    for _ in range(2):     # the best of two, from cold caches (the machine is shared)
+        _clear_caches()
+        start = time.perf_counter()
+        fc.builtin_actor(name)
+        best = min(best, time.perf_counter() - start)
+    assert best < 0.5, f"{name} took {best:.2f} s"
+
+
+def test_ict_is_in_the_project_frame(ict_actor):
+    a = ict_actor
+    p = a.points
+    for side, sign in (("left", 1), ("right", -1)):
+        sclera = p[a.regions[f"{side}_sclera"].indices]
+        centre = ict._sphere_centre(sclera)
+        assert abs(centre[1]) < 0.5                   # eye level at y = 0
+        assert sign * centre[0] > 25                  # the actor's left is +X
+        assert 14 < np.linalg.norm(sclera - centre, axis=1).mean() < 18   # ICT's 3 cm eyeballs, in mm
+    nose = p[a.landmarks["nose_tip"]]
+    assert nose[0] == 0 and nose[2] > p[a.regions["face"].indices, 2].max() - 1   # looks +Z, on x = 0
+    assert 200 < np.ptp(p[:, 1]) < 400
+    pupils = p[a.landmarks["left_pupil"]] - p[a.landmarks["right_pupil"]]
+    assert 55 < pupils[0] < 70                         # an adult's interpupillary distance
+    mirror = fc.symmetry_map(a)
+    np.testing.assert_array_equal(a.points[mirror] * [-1, 1, 1], a.points)
+
+
+def test_ict_parts_are_the_documented_ranges(ict_actor):
+    counts = {"face": 9409, "head_and_neck": 1839, "mouth_socket": 2046, "gums_and_tongue": 2977, "teeth": 4412,
+              "left_eyeball": 1570, "right_eyeball": 1570, "left_sclera": 770, "left_iris": 800,
+              "left_lacrimal_fluid": 204, "left_eye_occlusion": 152, "left_eyelashes": 684, "right_eyelashes": 684}
+    for name, n in counts.items():
+        assert len(ict_actor.regions[name]) == n, name
+    parts = [r for n, r in ict_actor.regions.items() if n in ict.PARTS and not n.endswith(("sclera", "iris"))]
+    assert sum(len(r) for r in parts) == ict_actor.n_vertices   # the parts tile the mesh
+
+
+def test_ict_colours_are_believable(ict_actor):
+    a = ict_actor
+    c, hsv = a.colors, rgb_to_hsv(a.colors)
+    region = lambda name: a.regions[name].indices
+    lips = a.regions["lips"].indices[a.regions["lips"].weights > 0.9]
+    skin = np.setdiff1d(region("face"), a.regions["lips"].indices)
+    assert 200 < len(lips) < 2000
+    assert np.median(hsv[lips, 1]) > np.median(hsv[skin, 1]) + 0.1    # lips redder than the skin
+    assert np.median(c[lips, 0] - c[lips, 1]) > np.median(c[skin, 0] - c[skin, 1])
+    assert c[region("left_sclera")].mean(axis=0).min() > 0.6          # the sclera is mostly white
+    iris = c[region("left_eyeball")]
+    assert (iris.sum(axis=1) < 0.3).sum() > 5                          # a dark pupil
+    blue = iris[(iris[:, 2] > iris[:, 0] + 0.1)]
+    assert len(blue) > 20                                              # a coloured iris
+    assert c[region("teeth")].mean(axis=0).min() > 0.8                 # off-white teeth
+    gums = c[region("gums_and_tongue")].mean(axis=0)
+    assert gums[0] > gums[1] + 0.2                                     # pink gums and tongue
+    lashes = c[region("left_eyelashes")]
+    assert np.percentile(lashes.sum(axis=1), 20) < 0.8                 # dark lashes at their roots
+
+
+def test_people_are_visibly_different_builds(ict_actor):
+    nora, omar = fc.builtin_actor("nora"), fc.builtin_actor("omar")
+    np.testing.assert_array_equal(nora.faces, ict_actor.faces)
+    assert set(nora.targets) == set(ict_actor.targets) and nora.targets["jawOpen"] is ict_actor.targets["jawOpen"]
+    width = lambda a: np.ptp(a.points[a.regions["face"].indices, 0])
+    height = lambda a: np.ptp(a.points[a.regions["face"].indices, 1])
+    ratio = lambda a: width(a) / height(a)
+    assert abs(ratio(nora) - ratio(omar)) > 0.03
+    assert np.abs(nora.points - omar.points).max() > 10
+    assert np.linalg.norm(nora.colors[0] - omar.colors[0]) > 0.2         # skin tones differ
+
+
+def test_lee_is_a_millimetre_scan_in_the_frame():
+    lee = fc.builtin_actor("lee")
+    assert lee.n_vertices == 9279
+    tip, chin = lee.points[lee.landmarks["nose_tip"]], lee.points[lee.landmarks["chin"]]
+    assert 2.2 * np.linalg.norm(tip - chin) == pytest.approx(120.0, rel=0.05)
+    assert abs(tip[0]) < 3 and tip[1] < 0
+    assert fc.validate_rig(lee) == [m for m in fc.validate_rig(lee) if "eyeball" in m]   # only the eyes lack
+
+
+def test_ict_targets_are_its_57_shapes_in_millimetres(ict_actor):
+    assert len(ict_actor.targets) == 57 and "jawOpen" in ict_actor.targets and "cheekRaiser_R" in ict_actor.targets
+    data = np.load(shared_face("ict-facekit/ict_facekit_shapes.npz"))
+    for name in ("jawOpen", "eyeBlink_L", "mouthSmile_R"):
+        idx = data[f"expr/{name}/indices"]
+        np.testing.assert_allclose(ict_actor.targets[name][idx], data[f"expr/{name}/deltas"] * 10, atol=0.02)
+
+
+def _displacement_and_artist(actor, procedure, sign):
+    positive, negative, scale = PROCEDURE_TARGETS[procedure]
+    values = {procedure: sign * 1.0}
+    artist = sum(f * np.asarray(actor.targets[t]) for t, f in (positive if sign > 0 else negative))
+    if scale == "VERTICAL_JAW":
+        values["VERTICAL_JAW"] = 1.0
+        artist = artist + actor.targets["jawOpen"]
+    moved = fc.apply_parameters(actor, values) - actor.points
+    keep = np.ones(actor.n_vertices, dtype=bool)
+    if "_EYE_" in procedure:   # the eyeball turns geometrically as well (ICT's shapes move the lids only)
+        for side in ("left", "right"):
+            keep[actor.regions[f"{side}_eyeball"].indices] = False
+    return moved[keep], artist[keep]
+
+
+@pytest.mark.parametrize("procedure, sign", [(p, s) for p, (pos, neg, _) in PROCEDURE_TARGETS.items()
+                                             for s, chosen in ((1, pos), (-1, neg)) if chosen])
+def test_procedures_drive_the_artist_shapes(ict_actor, procedure, sign):
+    moved, artist = _displacement_and_artist(ict_actor, procedure, sign)
+    r = np.corrcoef(moved.ravel(), artist.ravel())[0, 1]
+    assert r >= 0.95
+    # at the actor's own basic parameters a procedure at 1 is the artist's shape at 1
+    assert np.linalg.norm(moved) == pytest.approx(np.linalg.norm(artist), rel=0.01)
+
+
+def test_basic_parameters_still_scale(ict_actor):
+    a = ict_actor
+    ball = a.regions["left_eyeball"].indices
+    turn = lambda actor: fc.apply_parameters(actor, {"MOVE_LEFT_EYE_VERTICAL": 1.0})
+    wide = a.with_basic_parameters(V_MAX=2 * a.basic_parameters["V_MAX"])
+    lid = a.targets["eyeLookUp_L"]
+    rows = np.flatnonzero(np.abs(lid).max(axis=1) > 0)
+    np.testing.assert_allclose((turn(wide) - a.points)[rows], 2 * lid[rows], atol=1e-9)   # the lids follow twice as far
+    iris = a.regions["left_iris"].indices
+    rise = lambda actor: turn(actor)[iris, 1].mean() - a.points[iris, 1].mean()
+    assert rise(wide) > 1.7 * rise(a) > 0                                               # the eye turns further up
+    assert np.abs(turn(a)[ball] - a.points[ball]).max() > 1
+
+
+def test_blink_closes_the_eye(ict_actor):
+    """The landmark issue's criterion: LEFT/RIGHT_EYELID = 1 leaves at most 0.15 of the opening,
+    measured between ICT's upper and lower lid vertices."""
+    a = ict_actor
+    closed = fc.apply_parameters(a, {"LEFT_EYELID": 1.0, "RIGHT_EYELID": 1.0})
+    for side in ("left", "right"):
+        up, lo = a.landmarks[f"{side}_upper_eyelid"], a.landmarks[f"{side}_lower_eyelid"]
+        opening = np.linalg.norm(a.points[up] - a.points[lo])
+        assert opening > 6
+        assert np.linalg.norm(closed[up] - closed[lo]) <= 0.15 * opening
+        lashes = a.regions[f"{side}_eyelashes"].indices
+        assert np.abs(closed[lashes] - a.points[lashes]).max() > 5        # the lashes follow the lids
+
+
+def test_expression_library_is_built_on_the_targets(ict_actor):
+    library = fc.expression_library(ict_actor)
+    o = dict(library["O"].parameters)
+    assert {"mouthFunnel", "jawOpen"} <= set(o)
+    points = fc.apply_parameters(ict_actor, o)
+    p = lambda pts, k: pts[ict.landmark_vertex(k)]
+    width = np.linalg.norm(p(points, 64) - p(points, 60))     # inner lip corners
+    height = np.linalg.norm(p(points, 62) - p(points, 66))    # inner lip midpoints
+    assert 0.6 < height / width < 1.6                         # O is round
+    for name in ("AI", "E", "O", "laugh", "surprise"):
+        pts = fc.apply_parameters(ict_actor, dict(library[name].parameters), clamp=True)
+        assert np.linalg.norm(p(pts, 62) - p(pts, 66)) > 3    # the open phonemes part the lips
+
+
+def _clearances(a: fc.Actor) -> dict:
+    """Clearances in mm (> 0: apart) of the parts that must not cross: the inner lip margins
+    (Multi-PIE 61-63 above 67-65, +1 mm: closed lips touch and press a little at rest), the
+    teeth behind the lips' margins, the upper lid margins above the lower ones (-3 mm: an open
+    eye), the lids' skin outside the eyeball (+0.6 mm: the lids rest on it)."""
+    p = a.points
+    lm = lambda k: p[ict.landmark_vertex(k)]
+    out = {"lips": min(lm(u)[1] - lm(l)[1] for u, l in ((61, 67), (62, 66), (63, 65))) + 1.0,
+           "teeth": min(lm(62)[2], lm(66)[2]) - p[a.regions["teeth"].indices, 2].max() - 0.5}
+    lids, skin = [], []
+    for upper, lower, side in (((37, 38), (41, 40), "right"), ((43, 44), (47, 46), "left")):
+        lids += [lm(u)[1] - lm(l)[1] - 3.0 for u, l in zip(upper, lower)]
+        sclera = p[a.regions[f"{side}_sclera"].indices]
+        centre = ict._sphere_centre(sclera)
+        radius = np.linalg.norm(sclera - centre, axis=1).min()
+        face = p[a.regions["face"].indices]
+        near = face[np.linalg.norm(face - centre, axis=1) < radius + 4]
+        skin.append(np.linalg.norm(near - centre, axis=1).min() - radius + 0.6)
+    out["lids"], out["lid_skin"] = min(lids), min(skin)
+    return out
+
+
+def test_twenty_random_faces_never_cross(space):
+    assert all(c > 0 for c in _clearances(space.mean).values())
+    worst = {}
+    for seed in range(20):
+        for k, clearance in _clearances(space.sample(seed)).items():
+            worst[k] = min(worst.get(k, np.inf), clearance)
+    assert all(c > 0 for c in worst.values()), worst
+
+
+def test_face_space_round_trips(space, ict_actor):
+    w = np.zeros(space.n_modes)
+    w[:5] = [1.0, -0.5, 0.3, 2.0, -1.0]
+    face = space.at(w, "test")
+    np.testing.assert_allclose(space.fit(face), w, atol=1e-3)
+    np.testing.assert_array_equal(space.mean.points, ict_actor.points)
+    np.testing.assert_allclose(space.fit(space.mean), 0, atol=1e-6)
+    a, b = space.sample(3), space.sample(3)
+    np.testing.assert_array_equal(a.points, b.points)
+    assert not np.array_equal(space.sample(4).points, a.points)
+    np.testing.assert_allclose(space.fit(space.sample(5, sigma=0)), 0, atol=1e-6)
+    twice = space.caricature(face, 2.0)
+    np.testing.assert_allclose(space.fit(twice), 2 * w, atol=2e-3)
+    np.testing.assert_allclose(space.caricature(face, 0.0).points, ict_actor.points, atol=1e-9)
+    opened = fc.apply_parameters(face, {"VERTICAL_JAW": 1.0}) - face.points   # targets are offsets
+    np.testing.assert_allclose(opened, fc.apply_parameters(ict_actor, {"VERTICAL_JAW": 1.0}) - ict_actor.points)
+
+
+def test_face_space_refuses_other_meshes(space):
+    with pytest.raises(fc.FaceError, match="needs the dense correspondence"):
+        space.fit(fc.builtin_actor("ada"))
+    with pytest.raises(fc.FaceError, match="weights must be a 1D array"):
+        space.at(np.zeros(space.n_modes + 1))
+    with pytest.raises(fc.FaceError, match="sigma must be"):
+        space.sample(1, sigma=-1)
