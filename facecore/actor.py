@@ -10,6 +10,7 @@ import numpy as np
 from . import _validate as v
 from .errors import FaceError
 from .regions import Region
+from .targets import SparseTargets
 
 DEFAULT_SKIN = (0.87, 0.72, 0.62)
 
@@ -59,7 +60,8 @@ class Actor:
     basic_parameters : mapping name -> float, the actor's own animation maxima in physical
         units (``V_MAX`` degrees, ``LIP_MAX`` mm, ...; see ``facecore.animation.BASIC_PARAMETERS``)
     targets : mapping name -> (V, 3) float64 read-only displacement of a shape target
-        (a blendshape: target points minus ``points``), for target-defined parameters
+        (a blendshape: target points minus ``points``), for target-defined parameters; given as
+        a ``SparseTargets`` it is kept as it is (only the moved rows stored)
     expressions : mapping name -> {parameter: value}, the actor's own expressions (they
         extend or replace the default library's)
     """
@@ -110,6 +112,10 @@ class Actor:
                 raise FaceError(f"basic parameter names must be non-empty strings, got {key!r}")
             basics[key] = v.number(value, f"basic parameter {key!r}")
         shapes = {}
+        if isinstance(targets, SparseTargets):   # validated when made, immutable: shared as it is
+            if targets.n_vertices != n:
+                raise FaceError(f"targets are over {targets.n_vertices} vertices, the mesh has {n}")
+            shapes, targets = targets, None
         for key, delta in dict(targets or {}).items():
             if not isinstance(key, str) or not key:
                 raise FaceError(f"target names must be non-empty strings, got {key!r}")
@@ -145,7 +151,7 @@ class Actor:
         setter(self, "history", history)
         setter(self, "_base", base)
         setter(self, "basic_parameters", MappingProxyType(basics))
-        setter(self, "targets", MappingProxyType(shapes))
+        setter(self, "targets", shapes if isinstance(shapes, SparseTargets) else MappingProxyType(shapes))
         setter(self, "expressions", MappingProxyType(own))
 
     def __setattr__(self, name, value):

@@ -89,6 +89,16 @@ def _ict_base() -> Actor:
     return base.evolve(targets=ict.ict_targets())
 
 
+@functools.lru_cache(maxsize=1)
+def _ict_paint() -> dict:
+    """The neutral's paint layers (``ict.paint_layers``), stored by ``build_builtins``."""
+    path = ict.ict_folder() / "paint.npz"
+    if path.exists():
+        with np.load(path) as data:
+            return {k: data[k] for k in data.files}
+    return ict.paint_layers(_ict_base().points)
+
+
 def _ict_person(name: str) -> Actor:
     base = _ict_base()
     person = ICT_PEOPLE[name]
@@ -99,7 +109,7 @@ def _ict_person(name: str) -> Actor:
     for mode, w in person["weights"].items():
         weights[mode] = w
     points = frozen(ict.identity_points(base.points, weights))
-    colors = frozen(ict.part_colors(points, **{k: person[k] for k in ("skin", "lips", "iris", "brows")}))
+    colors = frozen(ict.part_colors(layers=_ict_paint(), **{k: person[k] for k in ("skin", "lips", "iris", "brows")}))
     # the target arrays are shared, frozen and already checked: no copies
     return base.evolve(name=name, points=points, colors=colors)
 
@@ -124,6 +134,9 @@ def build_ict_actor(source: dict) -> Actor:
         "right_brow_outer": lm(17), "right_brow_middle": lm(19), "right_brow_inner": lm(21),
         "left_brow_inner": lm(22), "left_brow_middle": lm(24), "left_brow_outer": lm(26),
     }
+    for side in ("left", "right"):   # the pupil: the front-most vertex of the eyeball
+        a, b = ict.PARTS[f"{side}_eyeball"]
+        marks[f"{side}_pupil"] = int(a + np.argmax(points[a:b, 2]))
     regions = ict.part_regions()
     regions["lips"] = _region_from_weights(ict.lip_weights(points), "lips")
     faces = ict.lashes_facing_forward(points, source["faces"])
@@ -214,8 +227,12 @@ def build_builtins(folder: Path | None = None, ict_source: Path | None = None, l
     if ict_source is not None:
         source = ict.read_ict_source(ict_source)
         written += ict.pack_ict(source, folder.parent / "ict")
-        written.append(save_project(Project([build_ict_actor(source)]), folder / "ict.hfp"))
+        neutral = build_ict_actor(source)
+        written.append(save_project(Project([neutral]), folder / "ict.hfp"))
+        np.savez_compressed(folder.parent / "ict" / "paint.npz", **ict.paint_layers(neutral.points))
+        written.append(folder.parent / "ict" / "paint.npz")
         _ict_base.cache_clear()
+        _ict_paint.cache_clear()
     if lee_source is not None:
         lee_source = Path(lee_source)
         glb = lee_source if lee_source.suffix == ".glb" else lee_source / "LeePerrySmith.glb"

@@ -31,6 +31,7 @@ import numpy as np
 from .errors import FaceError
 from .regions import Region
 from .resources import resources_folder
+from .targets import SparseTargets
 
 EYE_LEVEL_CM = 3.6158    # ICT's eyeball centres (sphere fit of the eyeball parts) are at this y
 MM_PER_CM = 10.0
@@ -157,21 +158,14 @@ def lip_weights(points: np.ndarray) -> np.ndarray:
     return w
 
 
-def part_colors(points: np.ndarray, skin=None, lips=None, iris=None, brows=None) -> np.ndarray:
-    """(V, 3) believable vertex colours of ICT's parts (points (V, 3) in the project frame);
-    ``skin``, ``lips``, ``iris``, ``brows``: RGB in [0, 1] instead of the defaults."""
-    base = dict(PART_COLORS)
-    if skin is not None:
-        skin = np.asarray(skin, dtype=float)
-        base["face"], base["head_and_neck"] = tuple(skin), tuple(skin * 0.98)
-    if iris is not None:
-        base["left_iris"] = base["right_iris"] = tuple(iris)
-    colors = np.empty((N_VERTICES, 3))
-    for name, (a, b) in PARTS.items():
-        if name in base:    # the eyeballs are painted by their sclera and iris parts
-            colors[a:b] = base[name]
-    lip = lip_weights(points)[:, None]
-    colors = colors * (1 - lip) + np.asarray(LIP_COLOR if lips is None else lips) * lip
+def paint_layers(points: np.ndarray) -> dict:
+    """Where each paint goes on ICT's mesh (points (V, 3) in the project frame): lip and brow
+    weights (V,), per eye the iris mask, limbal ring and pupil weights over the eyeball's
+    vertices, per lash the fade towards its tip and the skin vertex it fades into. The same
+    vertices are lips, iris, ... on every face of the space, so the neutral's layers serve all."""
+    from scipy.spatial import cKDTree
+
+    layers = {"lips": lip_weights(points), "brows": brow_weights(points)}
     for side in ("left", "right"):
         a, b = PARTS[f"{side}_eyeball"]
         ball = points[a:b]
@@ -182,27 +176,52 @@ def part_colors(points: np.ndarray, skin=None, lips=None, iris=None, brows=None)
         axis = (front - centre) / np.linalg.norm(front - centre)
         rel = ball - centre
         radial = np.linalg.norm(rel - (rel @ axis)[:, None] * axis, axis=1)
-        ahead = rel @ axis > 0
-        # iris: a darker limbal ring outside, lighter towards the pupil; the pupil dark
-        iris = ahead & (radial < IRIS_RADIUS_MM)
-        ring = _smooth(IRIS_RADIUS_MM - 1.2, IRIS_RADIUS_MM, radial)[:, None]
-        iris_rgb = np.asarray(base[f"{side}_iris"]) * (1.15 - 0.55 * ring)
-        pupil = (1 - _smooth(PUPIL_RADIUS_MM - 0.3, PUPIL_RADIUS_MM + 0.3, radial))[:, None]
-        iris_rgb = iris_rgb * (1 - pupil) + np.asarray(PUPIL_COLOR) * pupil
-        colors[a:b] = np.where(iris[:, None], iris_rgb, PART_COLORS[f"{side}_sclera"])
-    # lashes: dark at the roots, fading into the skin towards the tips (vertex colours cannot be
-    # ICT's alpha-textured cards; a solid dark card reads as a thick band of eyeliner)
-    from scipy.spatial import cKDTree
-
+        layers[f"{side}_iris"] = (rel @ axis > 0) & (radial < IRIS_RADIUS_MM)
+        layers[f"{side}_ring"] = _smooth(IRIS_RADIUS_MM - 1.2, IRIS_RADIUS_MM, radial)
+        layers[f"{side}_pupil"] = 1 - _smooth(PUPIL_RADIUS_MM - 0.3, PUPIL_RADIUS_MM + 0.3, radial)
     a, b = PARTS["face"]
     skin = cKDTree(points[a:b])
     for side in ("left", "right"):
         la, lb = PARTS[f"{side}_eyelashes"]
         d, nearest = skin.query(points[la:lb])
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
-        fade = (np.where(lower, 0.7, 0.35) * _smooth(0.3, 3.0, d))[:, None]   # lower lashes are sparse
-        colors[la:lb] = np.asarray(PART_COLORS[f"{side}_eyelashes"]) * (1 - fade) + colors[a + nearest] * fade
-    brow = brow_weights(points)[:, None]
+        layers[f"{side}_lash_fade"] = np.where(lower, 0.7, 0.35) * _smooth(0.3, 3.0, d)   # lower lashes are sparse
+        layers[f"{side}_lash_skin"] = a + nearest
+    return layers
+
+
+def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=None, brows=None,
+                layers: dict | None = None) -> np.ndarray:
+    """(V, 3) believable vertex colours of ICT's parts (points (V, 3) in the project frame, or
+    their ``paint_layers``); ``skin``, ``lips``, ``iris``, ``brows``: RGB in [0, 1] instead of
+    the defaults."""
+    layers = paint_layers(points) if layers is None else layers
+    base = dict(PART_COLORS)
+    if skin is not None:
+        skin = np.asarray(skin, dtype=float)
+        base["face"], base["head_and_neck"] = tuple(skin), tuple(skin * 0.98)
+    if iris is not None:
+        base["left_iris"] = base["right_iris"] = tuple(iris)
+    colors = np.empty((N_VERTICES, 3))
+    for name, (a, b) in PARTS.items():
+        if name in base:    # the eyeballs are painted by their sclera and iris parts
+            colors[a:b] = base[name]
+    lip = layers["lips"][:, None]
+    colors = colors * (1 - lip) + np.asarray(LIP_COLOR if lips is None else lips) * lip
+    for side in ("left", "right"):
+        a, b = PARTS[f"{side}_eyeball"]
+        # iris: a darker limbal ring outside, lighter towards the pupil; the pupil dark
+        iris_rgb = np.asarray(base[f"{side}_iris"]) * (1.15 - 0.55 * layers[f"{side}_ring"][:, None])
+        pupil = layers[f"{side}_pupil"][:, None]
+        iris_rgb = iris_rgb * (1 - pupil) + np.asarray(PUPIL_COLOR) * pupil
+        colors[a:b] = np.where(layers[f"{side}_iris"][:, None], iris_rgb, PART_COLORS[f"{side}_sclera"])
+    # lashes: dark at the roots, fading into the skin towards the tips (vertex colours cannot be
+    # ICT's alpha-textured cards; a solid dark card reads as a thick band of eyeliner)
+    for side in ("left", "right"):
+        la, lb = PARTS[f"{side}_eyelashes"]
+        fade = layers[f"{side}_lash_fade"][:, None]
+        colors[la:lb] = np.asarray(PART_COLORS[f"{side}_eyelashes"]) * (1 - fade) + colors[layers[f"{side}_lash_skin"]] * fade
+    brow = layers["brows"][:, None]
     colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
     return np.clip(colors, 0.0, 1.0)
 
@@ -256,21 +275,18 @@ def ict_folder() -> Path:
 
 
 @functools.lru_cache(maxsize=1)
-def ict_targets() -> dict:
-    """{ICT expression name: (V, 3) float64 read-only offsets in mm}, shared by every ICT actor
-    (expression offsets are the same on every identity, as in ICT's own ``deform_mesh``)."""
+def ict_targets() -> SparseTargets:
+    """{ICT expression name: (V, 3) float64 read-only offsets in mm}, sparse, shared by every
+    ICT actor (expression offsets are the same on every identity, as in ICT's ``deform_mesh``)."""
     path = ict_folder() / "ict.npz"
     if not path.exists():
         raise FaceError(f"ICT data {path} is missing: run 'python -m facecore build-builtins --ict FOLDER'")
     with np.load(path) as data:
         names = [str(n) for n in data["expression_names"]]
-        counts, indices, deltas = data["counts"], data["indices"], data["deltas"]
-    # one (T, V, 3) block: np.zeros maps fresh zero pages, one scatter fills the moved rows
-    dense = np.zeros((len(names), N_VERTICES, 3))
-    rows = np.repeat(np.arange(len(names)) * N_VERTICES, counts) + indices
-    dense.reshape(-1, 3)[rows] = deltas
-    dense.setflags(write=False)
-    return {name: dense[k] for k, name in enumerate(names)}
+        counts, indices, deltas = data["counts"], data["indices"], data["deltas"].astype(np.float64)
+    ends = np.cumsum(counts)
+    return SparseTargets(N_VERTICES, {name: (indices[end - count:end], deltas[end - count:end])
+                                      for name, count, end in zip(names, counts, ends)})
 
 
 @functools.lru_cache(maxsize=1)
@@ -363,22 +379,16 @@ def pack_ict(source: dict, folder: Path | None = None, n_modes: int = N_MODES_SH
     return [folder / "ict.npz", folder / "identity_modes.npy", folder / "LICENSE"]
 
 
-def symmetric_pairs(points: np.ndarray, tolerance: float = 0.5) -> np.ndarray | None:
-    """(V,) the mirror partner of every vertex (x -> -x), or None when the mesh is not
-    mirror-symmetric within ``tolerance`` mm."""
+def symmetrised(points: np.ndarray) -> np.ndarray:
+    """(V, 3) the mesh made mirror-symmetric: each vertex averaged with the mirror image of its
+    nearest mirrored neighbour, when that pairing is one-to-one (ICT's neutral is symmetric to
+    0.3 mm; after this ``fc.symmetry_map``, which also weighs the edge neighbours, finds the
+    exact mirror image for all but 86 vertices of the lips and eye shells, within 0.3 mm)."""
     from scipy.spatial import cKDTree
 
-    d, partner = cKDTree(points).query(points * (-1.0, 1.0, 1.0))
-    if d.max() > tolerance or not np.array_equal(partner[partner], np.arange(len(points))):
-        return None
-    return partner
-
-
-def symmetrised(points: np.ndarray) -> np.ndarray:
-    """(V, 3) the mesh made exactly mirror-symmetric (each vertex averaged with its mirrored
-    partner); ICT's neutral is symmetric to 0.3 mm."""
-    partner = symmetric_pairs(points)
-    if partner is None:
+    points = np.asarray(points, dtype=np.float64)
+    _, partner = cKDTree(points).query(points * (-1.0, 1.0, 1.0))
+    if not np.array_equal(partner[partner], np.arange(len(points))):
         return points
     return 0.5 * (points + points[partner] * (-1.0, 1.0, 1.0))
 

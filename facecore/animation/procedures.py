@@ -36,6 +36,7 @@ from .. import _validate as v
 from .._rows import add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
 from ..errors import FaceError
+from ..targets import SparseTargets
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
 
@@ -197,7 +198,10 @@ class CompiledRig:
         chin = p[marks["chin"]] if "chin" in marks else p[np.argmin(p[:, 1])]
         base = self.hinge if self.hinge is not None else chin
         self.pivot = np.array([base[0], chin[1] - 0.1 * self.scale, base[2] - 0.2 * self.scale])
-        self.targets = {name: self._sparse(delta) for name, delta in actor.targets.items()}
+        if isinstance(actor.targets, SparseTargets):
+            self.targets = {name: actor.targets.sparse(name) for name in actor.targets}
+        else:
+            self.targets = {name: self._sparse(delta) for name, delta in actor.targets.items()}
         # a frame sums the translations before the lids (lips, mouth, corners, cheeks) in one
         # sparse product, and the brows (after the lids and eyes) in another
         closing = [((name, j), idx, _along_axis(0.5 * sign * weights, j))

@@ -5,12 +5,13 @@ A project file is a zip archive:
 - ``project.json``: human-readable metadata (format name, schema version, actors, their
   landmarks, region selections, edit history, basic parameters and own expressions);
 - ``arrays/<key>.npy``: every array (points, faces, colours, region indices and weights,
-  shape targets);
+  shape targets as the rows they move and their offsets);
 - ``blobs/<sha256>``: every ``bytes`` value in the extras (a script's sound files), stored as
   they are and referred to from the JSON as ``{"$bytes": "blobs/<sha256>"}``.
 
-Schema 2 added basic parameters, shape targets and expressions; schema 3 the blobs. Files of
-schemas 1 and 2 still load.
+Schema 2 added basic parameters, shape targets and expressions; schema 3 the blobs; schema 4
+stores the targets sparse (the rows a target moves and their offsets). Files of schemas 1 to 3
+still load.
 
 The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
 (truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
@@ -29,10 +30,11 @@ from ..actor import Actor
 from ..errors import FaceError
 from ..operations import Operation
 from ..regions import Region
+from ..targets import SparseTargets
 from .atomic import atomic_write
 
 FORMAT = "human-factory-project"
-VERSION = 3
+VERSION = 4
 SUFFIX = ".hfp"
 _BYTES = "$bytes"
 _DIGEST_TAG = b"HF-SHA256:"
@@ -127,9 +129,11 @@ def _actor_json(actor: Actor, arrays: dict, key: str) -> dict:
     entry["basic_parameters"] = dict(actor.basic_parameters)
     entry["expressions"] = {name: dict(values) for name, values in actor.expressions.items()}
     entry["targets"] = {}
-    for i, (name, delta) in enumerate(actor.targets.items()):
-        arrays[f"{key}.target{i}"] = delta
-        entry["targets"][name] = f"{key}.target{i}"
+    sparse = SparseTargets.from_dense(actor.targets, actor.n_vertices)
+    for i, name in enumerate(sparse):
+        rows, deltas = sparse.sparse(name)
+        arrays[f"{key}.target{i}.rows"], arrays[f"{key}.target{i}.deltas"] = rows, deltas
+        entry["targets"][name] = {"rows": f"{key}.target{i}.rows", "deltas": f"{key}.target{i}.deltas"}
     return entry
 
 
@@ -243,19 +247,28 @@ def _region_from(entry: dict, array) -> Region:
     return Region(array(entry["indices"]), entry["n_vertices"], weights, entry["source"])
 
 
+def _targets_from(entry: dict, array, n: int):
+    """Schema 3 keeps targets sparse {name: {rows, deltas}}; schema 2 dense {name: key}."""
+    stored = entry.get("targets", {})
+    if stored and all(isinstance(key, dict) for key in stored.values()):
+        return SparseTargets(n, {name: (array(k["rows"]), array(k["deltas"])) for name, k in stored.items()})
+    return {name: array(key) for name, key in stored.items()}
+
+
 def _actor_from(entry: dict, array) -> Actor:
     history = [
         Operation(op["transform"], op["params"], _region_from(op["region"], array), op["symmetric"],
                   op["anchor_points"])
         for op in entry["history"]
     ]
+    points = array(entry["points"])
     return Actor(
-        array(entry["points"]), array(entry["faces"]), array(entry["colors"]),
+        points, array(entry["faces"]), array(entry["colors"]),
         landmarks=entry["landmarks"],
         regions={name: _region_from(r, array) for name, r in entry["regions"].items()},
         name=entry["name"], history=history,
         base_points=array(entry["base_points"]) if "base_points" in entry else None,
         basic_parameters=entry.get("basic_parameters"),
-        targets={name: array(key) for name, key in entry.get("targets", {}).items()},
+        targets=_targets_from(entry, array, len(points)),
         expressions=entry.get("expressions"),
     )
