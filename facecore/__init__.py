@@ -32,6 +32,7 @@ from .animation import (
 )
 from .animation.arkit import ARKIT_BLENDSHAPES
 from .animation.export import export_gltf, export_point_cache
+from .animation.livelink import import_arkit, read_live_link_csv
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
 from .face import FaceLandmarks, Similarity, crop_head, detect_landmarks, head_region, normalize_face
@@ -94,7 +95,7 @@ def render(subject, script, path, **options):
 
 
 __all__ = [
-    "ARKIT_BLENDSHAPES", "FaceSpace",
+    "ARKIT_BLENDSHAPES", "FaceSpace", "import_arkit", "read_live_link_csv",
     "AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "Expression", "Key", "Player", "RIG_LANDMARKS", "RIG_REGIONS",
     "Script", "Sound", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_from_audio", "speech_track",

@@ -26,7 +26,10 @@ from .animation import (
     speech_track,
     validate_rig,
 )
+from .animation.arkit import has_arkit_targets
 from .animation.export import export_gltf, export_point_cache
+from .animation.livelink import TRACK, import_arkit
+from .animation.script import script_to_json
 from .builtin import build_builtins, builtin_actor, builtin_actors
 from .errors import FaceError
 from .files.meshes import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
@@ -421,8 +424,22 @@ def cmd_normalize(args) -> int:
 
 
 def cmd_build_builtins(args) -> int:
-    for path in build_builtins(args.folder):
+    for path in build_builtins(args.folder, ict_source=args.ict, lee_source=args.lee):
         print(path)
+    return 0
+
+
+def cmd_import_arkit(args) -> int:
+    spec = args.actor
+    if spec in builtin_actors():
+        spec = f"builtin:{spec}"
+    project, actor = open_source(spec, args.actor_name)
+    script = import_arkit(args.capture, actor, fps=args.fps)
+    keys = script.tracks[TRACK]
+    out = Project([actor], {"scripts": {args.name: script_to_json(script)}})
+    save_project(out, args.output)
+    print(f"{args.output}: {len(keys)} frames, {script.duration:.2f} s on {actor.name} "
+          f"({'its ARKit targets' if has_arkit_targets(actor.targets) else 'the AMA procedures'})")
     return 0
 
 
@@ -568,8 +585,20 @@ def build_parser() -> argparse.ArgumentParser:
     normalize.add_argument("-o", "--output", required=True, help="a mesh, or a .hfp that keeps the step in its history")
     normalize.set_defaults(run=cmd_normalize)
 
-    builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp")
+    builtins = sub.add_parser("build-builtins", help="regenerate resources/actors/*.hfp (and resources/ict/)")
     builtins.add_argument("--folder", help="where to write (default: resources/actors)")
+    builtins.add_argument("--ict", help="ICT-FaceKit's folder (ict_facekit_shapes.npz, generic_neutral_mesh.obj, "
+                                        "LICENSE): also build ict and resources/ict/")
+    builtins.add_argument("--lee", help="the Lee Perry-Smith GLB or its folder: also build lee")
+
+    arkit = sub.add_parser("import-arkit", help="a Live Link Face CSV as a script on an actor, saved in a project")
+    arkit.add_argument("capture", help="the CSV (Timecode, BlendShapeCount, the 52 ARKit curves, head and eyes)")
+    arkit.add_argument("--actor", required=True, help="a built-in name (ict), builtin:NAME, a mesh or a project")
+    arkit.add_argument("--actor-name", help="which actor of a project")
+    arkit.add_argument("--fps", type=float, default=60.0, help="the capture's frame rate (timecode frames)")
+    arkit.add_argument("--name", default="capture", help="the script's name in the project")
+    arkit.add_argument("-o", "--output", required=True, help="out.hfp")
+    arkit.set_defaults(run=cmd_import_arkit)
     builtins.set_defaults(run=cmd_build_builtins)
     return parser
 

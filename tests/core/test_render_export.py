@@ -34,15 +34,17 @@ def test_glb_has_named_targets_and_the_script_animation(ada, tmp_path):
     blob = gltf.binary_blob()
     view = gltf.bufferViews[gltf.accessors[mesh.primitives[0].attributes.POSITION].bufferView]
     positions = np.frombuffer(blob[view.byteOffset:view.byteOffset + view.byteLength], dtype=np.float32)
-    np.testing.assert_array_equal(positions.reshape(-1, 3), ada.points.astype(np.float32))
+    np.testing.assert_array_equal(positions.reshape(-1, 3), (ada.points * 0.001).astype(np.float32))   # metres
     k = names.index("expr:smile")
     view = gltf.bufferViews[gltf.accessors[mesh.primitives[0].targets[k]["POSITION"]].bufferView]
     smile = np.frombuffer(blob[view.byteOffset:view.byteOffset + view.byteLength], dtype=np.float32).reshape(-1, 3)
-    np.testing.assert_allclose(smile, morph_targets(ada)["expr:smile"], atol=1e-4)
+    np.testing.assert_allclose(smile, morph_targets(ada)["expr:smile"] * 0.001, atol=1e-7)
+    assert [m.name for m in gltf.materials] == ["skin", "right_eyeball", "left_eyeball"]
     import trimesh
 
     scene = trimesh.load(path, process=False)
-    assert len(next(iter(scene.geometry.values())).vertices) == ada.n_vertices
+    assert sum(len(geometry.faces) for geometry in scene.geometry.values()) == len(ada.faces)
+    assert np.ptp(scene.bounds, axis=0).max() < 0.5                                   # a head in metres
     with pytest.raises(fc.FaceError, match="writes .glb files"):
         fc.export_gltf(ada, tmp_path / "ada.gltf")
 
