@@ -14,6 +14,7 @@ from . import ict
 from .actor import Actor, frozen
 from .builtin import builtin_actor
 from .errors import FaceError
+from .interpolation.correspondence import Correspondence, correspond, same_mesh
 
 
 class FaceSpace:
@@ -58,23 +59,38 @@ class FaceSpace:
             raise FaceError(f"sigma must be >= 0, got {sigma:g}")
         return np.random.default_rng(seed).standard_normal(self.n_modes) * sigma
 
-    def _same_mesh(self, actor: Actor, what: str) -> None:
+    def _check(self, actor: Actor) -> bool:
+        """Whether ``actor`` has ICT's mesh."""
         if not isinstance(actor, Actor):
             raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-        if actor.n_vertices != self.mean.n_vertices or not np.array_equal(actor.faces, self.mean.faces):
-            raise FaceError(f"{what} of {actor.name!r} ({actor.n_vertices} vertices, not ICT's mesh) needs the dense "
-                            "correspondence to ICT's mesh, which this version does not have: use a face of ICT's mesh")
+        return same_mesh(actor, self.mean)
 
-    def fit(self, actor: Actor) -> np.ndarray:
-        """(M,) the weights whose face is closest to ``actor``'s points (least squares over every
-        vertex, in the actor's frame). ICT's mesh only (else FaceError)."""
-        self._same_mesh(actor, "fitting")
-        return ict.identity_fit(self.mean.points, actor.points)
+    def fit(self, actor: Actor, correspondence: Correspondence | None = None) -> np.ndarray:
+        """(M,) the weights whose face is closest to ``actor`` (least squares, in the actor's frame):
+        over every vertex on ICT's mesh; on another mesh over the skin of ICT's face and head that
+        the dense correspondence of ICT's mean onto the actor covers (``correspondence``, else
+        computed: seconds)."""
+        if self._check(actor):
+            return ict.identity_fit(self.mean.points, actor.points)
+        corr = correspondence if correspondence is not None else correspond(self.mean, actor)
+        if len(corr.points_on_b) != self.mean.n_vertices:
+            raise FaceError("correspondence must map ICT's mesh onto the actor (correspond(space.mean, actor))")
+        skin = np.zeros(self.mean.n_vertices, dtype=bool)
+        for part in ("face", "head_and_neck"):
+            skin[self.mean.regions[part].indices] = True
+        rows = np.flatnonzero(skin & corr.covered)
+        if len(rows) < 100:
+            raise FaceError(f"the correspondence onto {actor.name!r} covers only {len(rows)} skin vertices of ICT's face")
+        return ict.identity_fit(self.mean.points, corr.points_on_b, rows)
 
-    def caricature(self, actor: Actor, k: float, name: str | None = None) -> Actor:
+    def caricature(self, actor: Actor, k: float, name: str | None = None,
+                   correspondence: Correspondence | None = None) -> Actor:
         """The actor exaggerated ``k`` times away from the mean face: mean + k (face - mean)
-        (k = 1 the face itself, 0 the mean, < 0 the anti-face). ICT's mesh only."""
-        self._same_mesh(actor, "a caricature")
+        (k = 1 the face itself, 0 the mean, < 0 the anti-face). On another mesh, ICT's face at
+        k times the actor's fitted weights."""
         k = v.number(k, "k")
+        name = name or f"{actor.name}x{k:g}"
+        if not self._check(actor):
+            return self.at(k * self.fit(actor, correspondence), name)
         pts = self.mean.points + k * (np.asarray(actor.points) - self.mean.points)
-        return actor.evolve(points=frozen(pts), name=name or f"{actor.name}x{k:g}", history=(), base_points=None)
+        return actor.evolve(points=frozen(pts), name=name, history=(), base_points=None)

@@ -36,6 +36,7 @@ from .targets import SparseTargets
 EYE_LEVEL_CM = 3.6158    # ICT's eyeball centres (sphere fit of the eyeball parts) are at this y
 MM_PER_CM = 10.0
 N_MODES_SHIPPED = 60
+FIT_NOISE_MM = 2.0
 
 # name -> [start, stop) vertex range, from ICT-FaceKit's README (same commit as the data)
 PARTS = {
@@ -318,12 +319,18 @@ def identity_points(neutral: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return np.asarray(neutral, dtype=np.float64) + offset
 
 
-def identity_fit(neutral: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(M,) least-squares weights of ``points`` (V, 3) over the modes, around ``neutral``."""
-    a = _mode_matrix()
-    gram = _gram()
-    b = a.astype(np.float64) @ (np.asarray(points, dtype=np.float64) - neutral).reshape(-1)
-    return np.linalg.solve(gram, b)
+def identity_fit(neutral: np.ndarray, points: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    """(M,) least-squares weights of ``points`` (V, 3) over the modes, around ``neutral``; over the
+    vertices ``rows`` (K,) only when given."""
+    offset = np.asarray(points, dtype=np.float64) - neutral
+    if rows is None:
+        a, gram = _mode_matrix(), _gram()
+        return np.linalg.solve(gram, a.astype(np.float64) @ offset.reshape(-1))
+    # a part of the face, matched by a registration: ridge, as a N(0, 1) prior on the weights
+    # against FIT_NOISE_MM of matching noise (plain least squares reaches 20 sigma on Lee)
+    a = identity_modes()[:, rows].astype(np.float64).reshape(len(identity_modes()), -1)
+    gram = a @ a.T + FIT_NOISE_MM ** 2 * np.eye(len(a))
+    return np.linalg.solve(gram, a @ offset[rows].reshape(-1))
 
 
 @functools.lru_cache(maxsize=1)

@@ -241,9 +241,29 @@ def test_face_space_round_trips(space, ict_actor):
     np.testing.assert_allclose(opened, fc.apply_parameters(ict_actor, {"VERTICAL_JAW": 1.0}) - ict_actor.points)
 
 
-def test_face_space_refuses_other_meshes(space):
-    with pytest.raises(fc.FaceError, match="needs the dense correspondence"):
-        space.fit(fc.builtin_actor("ada"))
+def test_face_space_fits_other_meshes_through_a_correspondence(space):
+    """A face of the space with its vertices renumbered is another mesh; its correspondence
+    (made here by hand: where each ICT vertex went) gives back the weights."""
+    from facecore.interpolation.correspondence import Correspondence
+
+    w = np.zeros(space.n_modes)
+    w[:4] = [1.5, -1.0, 0.5, 0.8]
+    face = space.at(w)
+    order = np.random.default_rng(0).permutation(face.n_vertices)
+    inverse = np.argsort(order)
+    other = fc.Actor(face.points[order], inverse[face.faces], name="renumbered")
+    v = face.n_vertices
+    corr = Correspondence(face.points, np.zeros(v, int), np.ones((v, 3)) / 3, face.points, np.zeros(v),
+                          np.ones(v, bool))
+    np.testing.assert_allclose(space.fit(other, corr), w, atol=0.05)
+    twice = space.caricature(other, 2.0, name="x", correspondence=corr)
+    np.testing.assert_allclose(space.fit(twice), 2 * space.fit(other, corr), atol=1e-3)   # on ICT's mesh
+
+
+def test_face_space_refuses_bad_input(space):
+    with pytest.raises(fc.FaceError, match="must map ICT's mesh"):
+        from facecore.interpolation.correspondence import Correspondence
+        space.fit(fc.builtin_actor("ada"), Correspondence(*[np.zeros((3, 3))] * 5, np.ones(3, bool)))
     with pytest.raises(fc.FaceError, match="weights must be a 1D array"):
         space.at(np.zeros(space.n_modes + 1))
     with pytest.raises(fc.FaceError, match="sigma must be"):
