@@ -94,7 +94,8 @@ def error_box(parent, title: str, message: str) -> QtWidgets.QMessageBox:
 def about(parent) -> None:
     QtWidgets.QMessageBox.about(parent, "About Human Factory",
                                 f"<h3>Human Factory {fc.__version__}</h3><p>Design, transform and animate "
-                                "3D human faces, after Magnenat-Thalmann, Minh, de Angelis and Thalmann.</p>")
+                                "3D human faces, after Magnenat-Thalmann, Minh, de Angelis and Thalmann.</p>"
+                                + fc.builtin.CREDITS_HTML)
 
 
 def keyboard_reference(parent) -> None:

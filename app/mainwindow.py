@@ -15,6 +15,7 @@ from .compare import CompareView
 from .document import FaceDocument
 from .panels.actors import QtActorList
 from .panels.expressions import QtExpressionsPanel
+from .panels.facespace import QtFaceSpacePanel
 from .panels.parameters import QtParametersPanel
 from .panels.script import QtScriptPanel
 from .panels.morph import QtMorphPanel
@@ -29,7 +30,7 @@ log = logging.getLogger(__name__)
 
 WORKSPACES = {
     "sculpt": ("Actors", "Regions", "Select", "Transform", "History"),
-    "morph": ("Actors", "Morph", "History"),
+    "morph": ("Actors", "Morph", "Face space", "History"),
     "animate": ("Actors", "Parameters", "Expressions", "Timeline", "History"),
 }
 
@@ -77,6 +78,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._dock("Parameters", self.parameters_panel, QtCore.Qt.RightDockWidgetArea)
         self._dock("Expressions", self.expressions_panel, QtCore.Qt.LeftDockWidgetArea)
         self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
+        self.face_space_panel = QtFaceSpacePanel(self.document)
+        self._dock("Face space", self.face_space_panel, QtCore.Qt.RightDockWidgetArea)
+        self.tabifyDockWidget(self.docks["Morph"], self.docks["Face space"])
         self.docks["Morph"].setMinimumWidth(390)
         self.docks["Parameters"].setMinimumWidth(390)
         self.strip_view = QtStripView()
@@ -183,6 +187,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._action(file, "Save &As…", self.save_as_dialog, Key("Ctrl+Shift+S"), name="actionSaveAs")
         file.addSeparator()
         self._action(file, "&Import mesh…", self.import_dialog, Key("Ctrl+I"), name="actionImport")
+        self._action(file, "Import &animation…", self.import_animation_dialog, name="actionImportAnimation")
         self._action(file, "&Export mesh…", self.export_dialog, Key("Ctrl+E"), name="actionExport")
         self._action(file, "Import &audio…", lambda: self.script_panel.import_audio_dialog(), name="actionImportAudio")
         self._action(file, "Screens&hot…", self.screenshot_dialog, Key("F12"), name="actionScreenshot")
@@ -239,6 +244,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             panel.tool_requested.connect(v.set_tool)
             panel.error.connect(self.show_status_error)
         self.regions_panel.error.connect(self.show_status_error)
+        self.face_space_panel.error.connect(self.show_status_error)
         v.vertex_picked.connect(self.selection_panel.on_vertex_picked)
         v.point_picked.connect(self.selection_panel.on_point_picked)
         v.rectangle_selected.connect(self.selection_panel.on_rectangle)
@@ -406,6 +412,29 @@ class QtMainWindow(QtWidgets.QMainWindow):
         path = Path(path)
         self._start(f"Importing {path.name}…", lambda: fc.load_actor(path), self.document.add_actor,
                     f"Cannot import {path.name}", wait)
+
+    def import_animation_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import animation (Live Link Face CSV)",
+                                                        str(self.recent.last_folder()), "Live Link Face CSV (*.csv)")
+        if path:
+            self.import_animation(path)
+
+    def import_animation(self, path) -> bool:
+        """A Live Link Face capture as the main script on the current actor (one undo step)."""
+        path = Path(path)
+        actor = self.document.actor
+        try:
+            if actor is None:
+                raise fc.FaceError("there is no actor to animate")
+            script = fc.import_arkit(path, actor)
+        except fc.FaceError as exc:
+            self.show_error(f"Cannot import {path.name}", str(exc))
+            return False
+        self.document.set_script(script, f"Import animation {path.name}")
+        self.set_workspace("animate")
+        self.statusBar().showMessage(f"{path.name}: {len(next(iter(script.tracks.values())))} frames, "
+                                     f"{script.duration:.1f} s", 5000)
+        return True
 
     def save(self) -> bool:
         if self.document.path is None:

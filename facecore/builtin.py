@@ -28,6 +28,15 @@ from .resources import resources_folder
 
 log = logging.getLogger(__name__)
 
+# what the built-ins owe (README and Help > About show it)
+CREDITS_HTML = (
+    "<p><b>ict</b>, <b>nora</b>, <b>omar</b>: the ICT-FaceKit face model, Copyright (c) 2020 USC Institute for "
+    "Creative Technologies, MIT licence (resources/ict/LICENSE); Li, Bladin, Zhao et al., <i>Learning Formation of "
+    "Physically-Based Face Attributes</i>, CVPR 2020.</p>"
+    "<p><b>lee</b>: \"Infinite, 3D Head Scan\" by Lee Perry-Smith (Infinite-Realities, www.ir-ltd.net), licensed "
+    "under a Creative Commons Attribution 3.0 Unported License; based on a work at www.triplegangers.com. "
+    "Rescaled to millimetres, recentred and rigged here (resources/actors/LeePerrySmith_License.txt).</p>")
+
 # conformation of each generated built-in actor; resources/actors/<name>.hfp is generate_face(**these)
 PRESETS: dict[str, dict] = {
     "ada": dict(

@@ -29,8 +29,12 @@ def window(qtbot, monkeypatch):
 
     from app.mainwindow import QtMainWindow
 
+    import facecore as fc
+
     win = QtMainWindow()  # closed below, not by qtbot: its close may ask about unsaved changes
-    win.new_project()
+    # the generated faces: small meshes keep the GUI tests fast (software OpenGL renders ICT's
+    # 26,719 vertices twice as slowly); test_starts_on_the_builtin_actors opens the real ones
+    win.document.new_project([fc.builtin_actor("ada"), fc.builtin_actor("bruno")])
     win.show()
     qtbot.waitExposed(win)
     yield win

@@ -11,10 +11,11 @@ def select_tab(window, name):
 
 
 def test_starts_on_the_builtin_actors(window):
+    window.new_project()                          # what File > New and the editor's start open
     assert list(window.document.project.actors) == fc.builtin_actors()
-    assert window.actor_list.list.count() == 2
+    assert window.actor_list.list.count() == 6 and window.document.current == "ict"
     np.testing.assert_array_equal(window.viewport.mesh.points, window.document.actor.points)
-    assert "9416 vertices" in window.vertex_label.text()
+    assert "26719 vertices" in window.vertex_label.text()
 
 
 def test_switching_actor_shows_its_mesh(window, qtbot):
