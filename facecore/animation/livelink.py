@@ -12,7 +12,8 @@ their real times and the linear inbetweening bridges the gap; repeated or backwa
 An actor with ARKit targets (ICT's, named ``eyeBlink_L`` or ``eyeBlinkLeft``) plays the curves
 directly; any other actor gets them through ``arkit.ARKIT_TO_AMA``. The head rotations become
 HEAD_TURN / HEAD_NOD / HEAD_ROLL (yaw to the actor's left, pitch down and roll to the left
-positive, each divided by the actor's TURN_MAX / NOD_MAX / ROLL_MAX).
+positive, each divided by the actor's TURN_MAX / NOD_MAX / ROLL_MAX). The eyes' own yaw / pitch
+columns are not read: the eyeLook* curves carry the gaze.
 """
 from __future__ import annotations
 
