@@ -284,10 +284,16 @@ def ict_targets() -> SparseTargets:
         raise FaceError(f"ICT data {path} is missing: run 'python -m facecore build-builtins --ict FOLDER'")
     with np.load(path) as data:
         names = [str(n) for n in data["expression_names"]]
-        counts, indices, deltas = data["counts"], data["indices"], data["deltas"].astype(np.float64)
-    ends = np.cumsum(counts)
-    return SparseTargets(N_VERTICES, {name: (indices[end - count:end], deltas[end - count:end])
-                                      for name, count, end in zip(names, counts, ends)})
+
+    def load() -> dict:   # on first use (see SparseTargets)
+        with np.load(path) as data:
+            counts, indices = data["counts"], data["indices"]
+            deltas = data["deltas"].astype(np.float32)   # float16 on disk; float32 to apply
+        ends = np.cumsum(counts)
+        return {name: (indices[end - count:end], deltas[end - count:end])
+                for name, count, end in zip(names, counts, ends)}
+
+    return SparseTargets(N_VERTICES, load, names)
 
 
 @functools.lru_cache(maxsize=1)
