@@ -1,9 +1,11 @@
 """facecore: the headless model of Human Factory.
 
 Actors (face meshes), region selection, local transformations, edit history and project
-files, the parametric head generator and the built-in actors; shape interpolation (grids,
-morphs, composition); facial animation (AMA parameters, expressions, scripts, speech,
-inbetween actors, lip sync from recorded voice, export). Rendering (``fc.render``) loads VTK only when called. No Qt, no VTK: scriptable
+files, the parametric head generator and the built-in actors (ICT-FaceKit's head, its face
+space ``fc.FaceSpace``, the Lee Perry-Smith scan); shape interpolation (grids, morphs,
+composition); facial animation (AMA parameters, expressions, scripts, speech, inbetween
+actors, lip sync from recorded voice, ARKit captures, export). Rendering (``fc.render``) loads
+VTK only when called. No Qt, no VTK: scriptable
 and testable anywhere. ``import facecore as fc``.
 """
 from .actor import Actor
