@@ -114,7 +114,7 @@ def test_lee_is_a_millimetre_scan_in_the_frame():
     tip, chin = lee.points[lee.landmarks["nose_tip"]], lee.points[lee.landmarks["chin"]]
     assert 2.2 * np.linalg.norm(tip - chin) == pytest.approx(120.0, rel=0.05)
     assert abs(tip[0]) < 3 and tip[1] < 0
-    assert fc.validate_rig(lee) == [m for m in fc.validate_rig(lee) if "eyeball" in m]   # only the eyes lack
+    assert {p.name for p in fc.validate_rig(lee)} <= {"left_eyeball", "right_eyeball"}   # only the eyes lack
 
 
 def test_ict_targets_are_its_57_shapes_in_millimetres(ict_actor):
