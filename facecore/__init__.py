@@ -1,9 +1,11 @@
 """facecore: the headless model of Human Factory.
 
 Actors (face meshes), region selection, local transformations, edit history and project
-files, the parametric head generator and the built-in actors; shape interpolation (grids,
-morphs, composition); facial animation (AMA parameters, expressions, scripts, speech,
-inbetween actors, lip sync from recorded voice, export). Rendering (``fc.render``) loads VTK only when called. No Qt, no VTK: scriptable
+files, the parametric head generator and the built-in actors (ICT-FaceKit's head, its face
+space ``fc.FaceSpace``, the Lee Perry-Smith scan); shape interpolation (grids, morphs,
+composition); facial animation (AMA parameters, expressions, scripts, speech, inbetween
+actors, lip sync from recorded voice, ARKit captures, export). Rendering (``fc.render``) loads
+VTK only when called. No Qt, no VTK: scriptable
 and testable anywhere. ``import facecore as fc``.
 """
 from .actor import Actor
@@ -30,10 +32,13 @@ from .animation import (
     speech_track,
     validate_rig,
 )
+from .animation.arkit import ARKIT_BLENDSHAPES
 from .animation.export import export_gltf, export_point_cache
+from .animation.livelink import import_arkit, read_live_link_csv
 from .builtin import builtin_actor, builtin_actors
 from .errors import FaceError
 from .face import FaceLandmarks, Similarity, crop_head, detect_landmarks, head_region, normalize_face
+from .facespace import FaceSpace
 from .files.meshes import load_actor, save_actor
 from .files.project import SUFFIX as PROJECT_SUFFIX
 from .files.project import Project, load_project, save_project
@@ -92,6 +97,7 @@ def render(subject, script, path, **options):
 
 
 __all__ = [
+    "ARKIT_BLENDSHAPES", "FaceSpace", "import_arkit", "read_live_link_csv",
     "AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "Expression", "Key", "Player", "RIG_LANDMARKS", "RIG_REGIONS",
     "Script", "Sound", "apply_parameters", "auto_rig", "basic_parameters", "export_gltf", "export_point_cache",
     "expression_library", "inbetween_actor", "inbetween_script", "render", "render_frame", "speech_from_audio", "speech_track",
