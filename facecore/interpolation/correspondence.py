@@ -340,7 +340,9 @@ def _landmark_pairs(a: Actor, b: Actor) -> tuple[np.ndarray, np.ndarray, np.ndar
     they are all there is when the detector does not read a face.
     """
     untrusted = np.zeros(a.n_vertices, dtype=bool)
-    shared = [k for k in a.landmarks if k in b.landmarks]
+    # the numbered contour points auto_rig records (right_upper_lid_3, ...) are the detector's,
+    # which gives them again below; only single named landmarks are a designer's word
+    shared = [k for k in a.landmarks if k in b.landmarks and not k.rsplit("_", 1)[-1].isdigit()]
     named = (a.points[[a.landmarks[k] for k in shared]].reshape(-1, 3),
              b.points[[b.landmarks[k] for k in shared]].reshape(-1, 3), untrusted)
     try:
