@@ -163,17 +163,15 @@ def _short(reason):
 # Each pair against the bounds. Those still short of them say by how much (measured), so
 # the test turns red the day they are met and the mark can go.
 REAL_PAIRS = [
-    pytest.param(("ict", "lee"), marks=_short(
-        "at t = 1: 0.056 % of the triangles flipped (bound 0.05 %) and edges up to 4.1 times their length, "
-        "round the lids (ICT's open lids kept over Lee's closed ones) and in the ears")),
+    pytest.param(("ict", "lee")),   # 0.015 % flipped at t = 1, edges up to 2.2 times their length
     pytest.param(("ict_face", "mediapipe"), marks=_short(
-        "ICT's fine face folds on MediaPipe's 898 coarse triangles: 0.065 % flipped at t = 0.5, 1.8 % at t = 1")),
+        "ICT's fine face folds on MediaPipe's 898 coarse triangles: 0.065 % flipped at t = 0.5, 1.9 % at t = 1")),
     pytest.param(("makehuman_head", "ict"), marks=_short(
-        "MakeHuman's eye-socket tunnels turn inside out as its lids go to ICT's: 1.3 % flipped at t = 0.75, "
-        "4.5 % at t = 1")),
+        "MakeHuman's eye-socket tunnels turn inside out as its lids go to ICT's: 1.6 % flipped at t = 0.75, "
+        "4.2 % at t = 1")),
     pytest.param(("ada", "ict"), marks=_short(
         "ada's stylised ears and neck stretch onto ICT's: edges up to 5.7 times longer at t = 0.5 (11 at t = 1), "
-        "0.53 % flipped at t = 1")),
+        "1.2 % flipped at t = 1")),
 ]
 
 
