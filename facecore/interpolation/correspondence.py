@@ -48,7 +48,8 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
             ("the mouth", "inner_upper_lip", "inner_lower_lip", 0.35))
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
-RELAX_PASSES, RELAX_RINGS = 4, 3   # folded patches (and 3 rings round them) let go of their matches
+RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) let go of their matches
+RELAX_STIFFEN = 1.5                 # ... and stiffen by this much each pass
 
 
 @dataclass(frozen=True)
@@ -434,9 +435,12 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             done += 1
             step(0.05 + 0.9 * done / total)
     # folds come from bad matches in pockets (lid rims over closed eyes, nostrils, ear folds):
-    # let the patches around folded triangles go of their matches and follow their neighbours
+    # the patches round folded triangles let go of their matches and stiffen a little more each
+    # pass, until they take the shape of their surroundings (a sudden stiff patch would fold at
+    # its rim instead)
     reference = _triangle_normals(start[idx], faces)
     ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
+    stiff = np.full(n, stiffness)
     for _ in range(RELAX_PASSES):
         folded = (_triangle_normals(x, faces) * reference).sum(axis=1) <= 0
         if not folded.any():
@@ -446,9 +450,11 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         for _ in range(RELAX_RINGS):
             loose = ring @ loose
         ok &= loose == 0
-        w = sparse.diags(ok.astype(np.float64))
-        system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
-        rhs = (stiffness ** 2) * (ltl @ x0) + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+        stiff[loose > 0] *= RELAX_STIFFEN
+        smooth = lap.T @ sparse.diags(stiff ** 2) @ lap
+        system = smooth + sparse.diags(ok.astype(np.float64)) + (LANDMARK_WEIGHT ** 2) * rtr
+        rhs = smooth @ x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+        step.check()
         x = conjugate_gradients(system.tocsr(), rhs, x)
         step(0.95)
     out = warped.copy()

@@ -163,15 +163,13 @@ def _short(reason):
 # Each pair against the bounds. Those still short of them say by how much (measured), so
 # the test turns red the day they are met and the mark can go.
 REAL_PAIRS = [
-    pytest.param(("ict", "lee")),   # 0.015 % flipped at t = 1, edges up to 2.2 times their length
+    pytest.param(("ict", "lee")),   # none flipped, edges up to 2.2 times their length
     pytest.param(("ict_face", "mediapipe"), marks=_short(
-        "ICT's fine face folds on MediaPipe's 898 coarse triangles: 0.065 % flipped at t = 0.5, 1.9 % at t = 1")),
-    pytest.param(("makehuman_head", "ict"), marks=_short(
-        "MakeHuman's eye-socket tunnels turn inside out as its lids go to ICT's: 1.6 % flipped at t = 0.75, "
-        "4.2 % at t = 1")),
+        "ICT's fine face folds on MediaPipe's 898 coarse triangles: 0.13 % flipped at t = 0.75, 0.69 % at t = 1")),
+    pytest.param(("makehuman_head", "ict")),   # 0.011 % flipped at t = 1, edges up to 3.6 times
     pytest.param(("ada", "ict"), marks=_short(
-        "ada's stylised ears and neck stretch onto ICT's: edges up to 5.7 times longer at t = 0.5 (11 at t = 1), "
-        "1.2 % flipped at t = 1")),
+        "ada's stylised ears and neck stretch onto ICT's: edges up to 4.7 times longer at t = 1, "
+        "0.071 % flipped at t = 0.75, 0.26 % at t = 1")),
 ]
 
 
