@@ -164,6 +164,7 @@ class Actor:
 
     @property
     def n_vertices(self) -> int:
+        """The number of vertices V."""
         return len(self.points)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:

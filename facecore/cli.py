@@ -71,6 +71,7 @@ def open_source(spec: str, actor_name: str | None = None) -> tuple[Project, Acto
 
 
 def parse_vector(text: str, name: str) -> list[float]:
+    """A comma-separated vector ``'x,y,z'`` as floats; FaceError naming the ``--flag`` otherwise."""
     parts = text.split(",")
     try:
         values = [float(p) for p in parts]
@@ -83,6 +84,7 @@ def parse_vector(text: str, name: str) -> list[float]:
 
 # selection flags shared by select and transform ----------------------------------------------
 def add_selection_flags(parser: argparse.ArgumentParser) -> None:
+    """Add the region flags (--vertices, --box, --circle, ..., --combine) to ``parser``."""
     group = parser.add_argument_group("region (the selections are combined left to right with --combine)")
     group.add_argument("--vertices", metavar="SPEC", action="append", help="vertex numbers, e.g. '0-9,15'")
     group.add_argument("--box", nargs=6, type=float, action="append",
@@ -105,6 +107,7 @@ def add_selection_flags(parser: argparse.ArgumentParser) -> None:
 
 
 def region_from_flags(args, actor: Actor) -> Region:
+    """The region the selection flags describe on ``actor``, combined left to right."""
     regions: list[Region] = []
     for spec in args.vertices or []:
         regions.append(sel.select_vertices(actor, spec))
@@ -133,6 +136,7 @@ def region_from_flags(args, actor: Actor) -> Region:
 
 # commands ---------------------------------------------------------------------------------------
 def cmd_info(args) -> int:
+    """``facecore info``: print each actor's size, bounds, landmarks, regions and edit history."""
     project, _ = open_source(args.file)
     for actor in project.actors.values():
         lo, hi = actor.bounds()
@@ -162,6 +166,7 @@ def _replace_actor(project: Project, old: Actor, new: Actor) -> Project:
 
 
 def cmd_select(args) -> int:
+    """``facecore select``: print the vertex numbers of a region, and save it if asked."""
     project, actor = open_source(args.file, args.actor)
     region = region_from_flags(args, actor)
     print(f"{len(region)} of {actor.n_vertices} vertices")
@@ -179,6 +184,7 @@ def cmd_select(args) -> int:
 
 
 def cmd_transform(args) -> int:
+    """``facecore transform``: apply one local transformation to a region and save."""
     project, actor = open_source(args.file, args.actor)
     region = region_from_flags(args, actor)
     params = {}
@@ -201,6 +207,7 @@ def cmd_transform(args) -> int:
 
 
 def cmd_generate(args) -> int:
+    """``facecore generate``: build a head from conformation parameters (mm) and save it."""
     params = {}
     for f in dataclasses.fields(Conformation):
         value = getattr(args, f.name)
@@ -213,6 +220,7 @@ def cmd_generate(args) -> int:
 
 
 def cmd_grid(args) -> int:
+    """``facecore grid``: cut the face into profiles, print the grid's size and error, save it as a mesh."""
     _, actor = open_source(args.file, args.actor)
     region = "skin" if "skin" in actor.regions else None
     lo, hi = actor.bounds()
@@ -237,6 +245,7 @@ def _strip(text: str) -> list[float]:
 
 
 def cmd_morph(args) -> int:
+    """``facecore morph``: the inbetween of two faces at t, saved."""
     _, a = open_source(args.a)
     _, b = open_source(args.b)
     logging.getLogger(__name__).info("preparing the morph of %s and %s", a.name, b.name)
@@ -256,6 +265,7 @@ def cmd_morph(args) -> int:
 
 
 def cmd_compose(args) -> int:
+    """``facecore compose``: a face made of parts of several faces, saved."""
     _, base = open_source(args.base)
     parts = {}
     for spec in args.part:
@@ -273,6 +283,7 @@ def cmd_compose(args) -> int:
 
 
 def cmd_rig(args) -> int:
+    """``facecore rig``: report what the actor's rig lacks; with --output, save it auto-rigged."""
     project, actor = open_source(args.file, args.actor)
     problems = validate_rig(actor)
     for problem in problems:
@@ -331,12 +342,14 @@ def _render(args, actor: Actor, script) -> None:
 
 
 def cmd_animate(args) -> int:
+    """``facecore animate``: render a project's script to a video."""
     project, actor = open_source(args.project, args.actor)
     _render(args, actor, _script_arg(project, args.script))
     return 0
 
 
 def cmd_say(args) -> int:
+    """``facecore say``: lip-sync a text or a recording and render it."""
     _, actor = open_source(args.actor)
     sounds = ()
     if args.audio:
@@ -358,6 +371,7 @@ def cmd_say(args) -> int:
 
 
 def cmd_export_gltf(args) -> int:
+    """``facecore export-gltf``: write the actor (and its script as morph targets) as glTF."""
     project, actor = open_source(args.file, args.actor)
     script = _script_arg(project, args.script) if (args.script or args.point_cache) else None
     if script is None and isinstance(project.extras, dict) and len(project.extras.get("scripts", {})) == 1:
@@ -369,6 +383,7 @@ def cmd_export_gltf(args) -> int:
 
 
 def cmd_landmarks(args) -> int:
+    """``facecore landmarks``: detect the face's landmarks and print or save them."""
     import json
 
     from .face import detect_landmarks
@@ -403,6 +418,7 @@ def cmd_landmarks(args) -> int:
 
 
 def cmd_normalize(args) -> int:
+    """``facecore normalize``: bring the face into the standard frame, in millimetres."""
     from .face import crop_head, normalize_face
 
     project, actor = open_source(args.file, args.actor)
@@ -424,12 +440,14 @@ def cmd_normalize(args) -> int:
 
 
 def cmd_build_builtins(args) -> int:
+    """``facecore build-builtins``: regenerate the built-in faces into a folder."""
     for path in build_builtins(args.folder, ict_source=args.ict, lee_source=args.lee):
         print(path)
     return 0
 
 
 def cmd_import_arkit(args) -> int:
+    """``facecore import-arkit``: turn an ARKit capture (CSV) into a script for an actor."""
     spec = args.actor
     if spec in builtin_actors():
         spec = f"builtin:{spec}"
@@ -444,6 +462,7 @@ def cmd_import_arkit(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``facecore`` argument parser, one subcommand per ``cmd_*`` function."""
     parser = _Parser(prog="facecore", description="Human Factory's face model from the command line.")
     parser.add_argument("--verbose", action="store_true", help="log progress")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -604,6 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line; returns the exit status (FaceError: its message and status 2)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")

@@ -272,6 +272,7 @@ def _sphere_centre(points: np.ndarray) -> np.ndarray:
 
 # the shipped data --------------------------------------------------------------------------
 def ict_folder() -> Path:
+    """The folder of ICT's shipped resources (targets, vertex ranges)."""
     return resources_folder() / "ict"
 
 
@@ -407,6 +408,7 @@ def symmetrised(points: np.ndarray) -> np.ndarray:
 
 
 def load_vertex_indices(folder) -> dict:
+    """{part: [first, last]} ICT's vertex ranges per part, from ``folder``/vertex_indices.json."""
     return json.loads((Path(folder) / "vertex_indices.json").read_text())
 
 

@@ -105,6 +105,7 @@ class Region:
 
     @classmethod
     def full(cls, n_vertices: int) -> "Region":
+        """Every vertex of a mesh of ``n_vertices``, at weight 1."""
         return cls(np.arange(n_vertices), n_vertices, None, {"method": "all"})
 
     @property
@@ -129,9 +130,11 @@ class Region:
         return out
 
     def with_source(self, source: dict | None) -> "Region":
+        """The same vertices and weights, recorded as made by ``source`` (a selection record)."""
         return Region(self.indices, self.n_vertices, self.weights, source)
 
     def with_weights(self, weights) -> "Region":
+        """The same vertices with other weights (K,) in 0..1 (None: all 1)."""
         return Region(self.indices, self.n_vertices, weights, self.source)
 
     # algebra ------------------------------------------------------------------------

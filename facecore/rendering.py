@@ -79,6 +79,7 @@ class FrameRenderer:
             camera.position = tuple(np.asarray(camera.position) + shift)
 
     def set_colors(self, colors: np.ndarray) -> None:
+        """Set the mesh's vertex colours, (V, 3) floats in 0..1."""
         for mesh in self.meshes:
             mesh.point_data["rgb"][:] = (np.asarray(colors) * 255).astype(np.uint8)
             mesh.GetPointData().GetArray("rgb").Modified()
@@ -101,6 +102,7 @@ class FrameRenderer:
         return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
 
     def close(self) -> None:
+        """Close the offscreen window and free its render context."""
         self.plotter.close()
 
     def __enter__(self):

@@ -47,6 +47,7 @@ class Expression:
         return {k: x * intensity for k, x in self.parameters.items()}
 
     def renamed(self, name: str) -> "Expression":
+        """The same expression (parameters and kind) under another name."""
         return Expression(name, self.parameters, self.kind)
 
     @classmethod

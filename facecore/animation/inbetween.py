@@ -40,6 +40,8 @@ class ActorBlend:
         self._cache: dict[float, Actor] = {}
 
     def at(self, l: float) -> Actor:
+        """The inbetween actor at ``l`` (0 = A1, 1 = A2, -0.5..1.5 for caricatures), rigged, with
+        its basic parameters and expressions interpolated; cached to 1e-4 steps of l."""
         l = round(v.number(l, "l", -0.5, 1.5), 4)   # 1e-4 steps: a keyed l reuses its actors
         if l not in self._cache:
             if len(self._cache) > 64:
@@ -107,10 +109,12 @@ class BlendedScript:
 
     @property
     def duration(self) -> float:
+        """Seconds: the longer of the two scripts, or the last key of the l track."""
         extra = max((k.time for k in self._l_keys), default=0.0) if self._l_keys else 0.0
         return max(self.s1.duration, self.s2.duration, extra)
 
     def evaluate(self, time: float, ranges: Mapping | None = None, library: Mapping | None = None) -> dict:
+        """{parameter: value} at ``time`` (s): S1's and S2's values interpolated at l(time)."""
         a = self.s1.evaluate(time, ranges, library)
         b = self.s2.evaluate(time, ranges, library)
         a.pop("l", None)

@@ -69,6 +69,7 @@ class Key:
 
     @property
     def values(self) -> Mapping:
+        """The key's parameter values {name: value} (read-only mapping)."""
         return self._values
 
     @property
@@ -93,6 +94,7 @@ class Key:
         return {k: x * self.intensity for k, x in base.items()}
 
     def with_changes(self, **changes) -> "Key":
+        """A copy of the key with the given fields (time, value, interpolation, ...) replaced."""
         fields_ = {f: getattr(self, f) for f in ("time", "value", "interpolation", "tension", "continuity",
                                                  "bias", "label", "intensity")}
         fields_.update(changes)

@@ -56,6 +56,7 @@ class Phone:
 
     @property
     def is_silence(self) -> bool:
+        """Whether the phone is a pause (phoneme SIL)."""
         return self.phoneme == "SIL"
 
 

@@ -36,6 +36,7 @@ class Player:
 
     @property
     def duration(self) -> float:
+        """Seconds the script lasts."""
         return self.script.duration
 
     def _library(self, actor: Actor) -> dict:
@@ -61,6 +62,7 @@ class Player:
         return self.blend.at(l)
 
     def points_at(self, time: float) -> np.ndarray:
+        """(V, 3) the actor's points at ``time`` (s)."""
         return self.points_and_colors(time)[0]
 
     def points_and_colors(self, time: float):

@@ -316,6 +316,10 @@ class CompiledRig:
 
     # applying ---------------------------------------------------------------------------
     def apply(self, values: dict, basics: dict) -> np.ndarray:
+        """(V, 3) float64 points of the rig at ``values`` {parameter: value} (the facial
+        parameters, mostly 0..1), with ``basics`` {name: mm or degrees} scaling each procedure:
+        the rest points plus the procedures' displacements, the early ones before the jaw and
+        lid rotations and the late ones after."""
         out = np.array(self.rest, dtype=np.float64, copy=True)
         value = values.get
         targets = self.targets

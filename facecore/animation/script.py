@@ -94,6 +94,7 @@ class Script:
                 and self.sounds == other.sounds)
 
     def expressions_used(self) -> set:
+        """The names of the expressions the script's keys refer to."""
         return {k.value for keys in self.tracks.values() for k in keys if isinstance(k.value, str)}
 
     def with_track(self, name: str, keys, mode: str | None = None) -> "Script":
@@ -197,6 +198,8 @@ class Script:
 
     # text form ------------------------------------------------------------------------------
     def to_text(self) -> str:
+        """The script as text (format ``script N`` / ``track NAME MODE`` / one key a line), which
+        ``Script.from_text`` reads back exactly."""
         lines = [f"script {TEXT_VERSION}"]
         for name, keys in self.tracks.items():
             lines.append(f"track {name} {self.modes[name]}")

@@ -54,11 +54,13 @@ class Sound:
 
     @property
     def duration(self) -> float:
+        """Seconds of sound."""
         samples, rate = self.samples()
         return len(samples) / rate
 
     @property
     def end(self) -> float:
+        """Seconds from the script's start to the sound's end."""
         return self.start + self.duration
 
     def __repr__(self):

@@ -213,6 +213,8 @@ def load_project(path) -> Project:
 
 
 def project_from_bytes(data: bytes, path="project") -> Project:
+    """The Project stored in ``data`` (the bytes of a .hfp file); ``path`` names it in errors.
+    Checks the checksum at its end before reading anything."""
     if not data.startswith(b"PK"):
         _fail(path, "it is not a Human Factory project (not a zip archive)")
     tail = data[-_DIGEST_LENGTH:]

@@ -11,6 +11,8 @@ from ..errors import FaceError
 
 @dataclass(frozen=True)
 class Conformation:
+    """The parameters of a generated head: lengths in millimetres, shape factors where 1.0 is
+    an average face, colours as RGB in 0..1, the animation maxima in degrees."""
     head_width: float = 152.0       # ear to ear at the temples
     head_height: float = 228.0      # chin to crown
     head_depth: float = 194.0       # brow to back of the head
@@ -66,6 +68,7 @@ class Conformation:
                     raise FaceError(f"{f.name} must lie in [{low}, {high}], got {value}")
 
     def as_dict(self) -> dict:
+        """{field: value} of every parameter."""
         return asdict(self)
 
     def animation_maxima(self) -> dict:

@@ -100,6 +100,8 @@ class HeadShape:
         return self._alpha_of_rho(np.clip(rho, 0.0, 1.0)), np.arctan2(q[:, 0], q[:, 1])
 
     def angles_to_disk(self, alpha, theta) -> np.ndarray:
+        """(N, 2) points of the parameter disk for angles ``alpha`` (N,) from the crown and
+        ``theta`` (N,) round the head, in radians."""
         rho = self._rho_of_alpha(np.clip(alpha, 1e-3, ALPHA_MAX))
         return np.stack([rho * np.sin(theta), rho * np.cos(theta)], axis=1)
 

@@ -47,6 +47,7 @@ class Grid:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(n, m): profiles by points per profile."""
         return self.points.shape[:2]
 
     def with_points(self, points) -> "Grid":

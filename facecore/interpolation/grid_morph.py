@@ -332,6 +332,7 @@ class GridMorph:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(n, m) of the morph's grids: profiles by points per profile."""
         return self.grid_a.shape
 
     def t_field(self, t: float, weights: dict | None = None, feather: float = 2.0) -> np.ndarray:

@@ -28,6 +28,7 @@ class SurfaceIndex:
 
     @classmethod
     def build(cls, points, faces) -> "SurfaceIndex":
+        """The index of the triangles ``faces`` (F, 3) on ``points`` (V, 3); FaceError if empty."""
         points = np.asarray(points, dtype=np.float64)
         faces = np.asarray(faces, dtype=np.int64)
         if not len(faces):
