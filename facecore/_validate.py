@@ -84,6 +84,14 @@ def number(value, name: str, low: float | None = None, high: float | None = None
     return result
 
 
+def whole_number(value, name: str, low: int = 0, why: str = "") -> int:
+    """Return ``value`` as an int >= ``low`` (bools and floats refused); ``why`` is added to the
+    error, e.g. " (two per band)"."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)) or value < low:
+        raise FaceError(f"{name} must be a whole number >= {low}{why}, got {_show(value)}")
+    return int(value)
+
+
 def vertex_index(value, n_vertices: int, name: str) -> int:
     """Return ``value`` as a vertex index in [0, n_vertices)."""
     if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):

@@ -35,7 +35,7 @@ from .errors import FaceError
 from .files.meshes import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
 from .files.project import SUFFIX, Project, load_project, save_project
 from .generator import Conformation, generate_face
-from .interpolation.grid import SPACINGS, generate_grid, grid_error
+from .interpolation.grid import SPACINGS, default_start, generate_grid, grid_error
 from .interpolation.grid_morph import compose_grid
 from .interpolation.morph import Morph, compose
 from .interpolation.planes import parallel_planes
@@ -223,8 +223,7 @@ def cmd_grid(args) -> int:
     """``facecore grid``: cut the face into profiles, print the grid's size and error, save it as a mesh."""
     _, actor = open_source(args.file, args.actor)
     region = "skin" if "skin" in actor.regions else None
-    lo, hi = actor.bounds()
-    start = [lo[0], 0.5 * (lo[1] + hi[1]), lo[2]]
+    start = default_start(actor)
     planes = parallel_planes(actor, parse_vector(args.direction, "--direction"), args.planes)
     grid = generate_grid(actor, planes, args.points, start, spacing=args.spacing, region=region)
     error = grid_error(actor, grid, region=region)

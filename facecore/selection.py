@@ -344,9 +344,7 @@ def _region(actor: Actor, region) -> Region:
 
 
 def _steps(steps) -> int:
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-        raise FaceError(f"steps must be a whole number >= 0, got {steps!r}")
-    return int(steps)
+    return v.whole_number(steps, "steps", 0)
 
 
 def grow_region(actor, region, steps: int = 1) -> Region:

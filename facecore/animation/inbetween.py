@@ -18,7 +18,7 @@ from ..actor import Actor
 from ..errors import FaceError
 from ..interpolation.morph import Morph
 from ..regions import Region
-from .expression import expression_library, interpolate_values
+from .expression import clamp, expression_library, interpolate_values
 from .keys import Key, evaluate_track
 from .procedures import basic_parameters
 from .rig import RIG_REGIONS, auto_rig
@@ -120,9 +120,7 @@ class BlendedScript:
         a.pop("l", None)
         b.pop("l", None)
         values = interpolate_values(a, b, self.l_at(time))
-        for parameter, (lo, hi) in dict(ranges or {}).items():
-            if parameter in values:
-                values[parameter] = min(max(values[parameter], lo), hi)
+        values = clamp(values, ranges or {})
         if self._l_keys is not None:
             values["l"] = self.l_at(time)
         return values

@@ -26,6 +26,7 @@ import numpy as np
 from ..actor import Actor
 from ..errors import FaceError
 from .arkit import ARKIT_BLENDSHAPES, arkit_to_parameters
+from .expression import clamp
 from .keys import Key
 from .procedures import basic_parameters, parameter_ranges
 from .script import Script
@@ -114,11 +115,8 @@ def capture_script(actor: Actor, times: np.ndarray, curves: dict, head: np.ndarr
             values["HEAD_TURN"] = yaw / basics["TURN_MAX"]
             values["HEAD_NOD"] = pitch / basics["NOD_MAX"]
             values["HEAD_ROLL"] = roll / basics["ROLL_MAX"]
-        clean = {}
-        for name, x in values.items():
-            lo, hi = ranges[name]
-            if abs(x) > threshold:
-                clean[name] = round(float(min(max(x, lo), hi)), 5)
+        clean = {name: round(float(x), 5) for name, x in clamp(values, ranges).items()
+                 if abs(values[name]) > threshold}
         keys.append(Key(float(t), clean, "linear"))
     return Script({TRACK: keys})
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 from typing import Mapping
 
 from ..errors import FaceError
+from .expression import clamp
 from .keys import INTERPOLATIONS, Key, evaluate_track
 from .sound import Sound
 
@@ -84,10 +85,7 @@ class Script:
                     result[parameter] = value
                 else:
                     result[parameter] += value
-        for parameter, (lo, hi) in dict(ranges or {}).items():
-            if parameter in result:
-                result[parameter] = min(max(result[parameter], lo), hi)
-        return result
+        return clamp(result, ranges or {})
 
     def __eq__(self, other):
         return (isinstance(other, Script) and self.tracks == other.tracks and self.modes == other.modes

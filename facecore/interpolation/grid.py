@@ -148,6 +148,13 @@ def _resample_all(cuts: list[Profile], targets: np.ndarray, span_holes: bool = F
     return points.reshape(n, m, 3), piece_at.reshape(n, m), sources.reshape(n, m, 4), weights.reshape(n, m, 4)
 
 
+def default_start(actor) -> np.ndarray:
+    """(3,) where the profiles start when none is given: behind the actor's right side, at mid
+    height (the rings begin there, away from the face)."""
+    lo, hi = actor.bounds()
+    return np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])
+
+
 def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None,
                   cancel=None) -> Grid:
     """Slice ``actor`` by ``planes`` and resample every profile into ``m`` points.
@@ -161,8 +168,7 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     Returns a Grid of shape (len(planes), m); colours and named regions of the actor are
     carried over barycentrically. See ``profiles`` for start, threshold, region and cancel.
     """
-    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 2:
-        raise FaceError(f"m must be a whole number >= 2, got {m!r}")
+    m = v.whole_number(m, "m", 2)
     if spacing not in SPACINGS:
         raise FaceError(f"spacing must be one of {', '.join(SPACINGS)}, got {spacing!r}")
     cuts = profiles(actor, planes, start, threshold, region, cancel)

@@ -18,7 +18,7 @@ from ..landmarks import estimate_landmarks, key_levels
 from ..regions import Region
 from ..selection import resolve_anchor, select_connected
 from .bands import BANDS, band_levels, band_planes, checked_levels
-from .grid import Grid, generate_grid
+from .grid import Grid, default_start, generate_grid
 
 CARICATURE_LIMIT = 0.5  # t may go this far beyond [0, 1] (exaggeration, "caricature")
 
@@ -31,10 +31,7 @@ def correspondence(count_a: int, count_b: int) -> np.ndarray:
     design's formula; the same rule serves columns with m). Returns the 0-based (count_a,)
     int64 array f - 1. count_a must be >= count_b >= 1.
     """
-    for name, value in (("count_a", count_a), ("count_b", count_b)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise FaceError(f"{name} must be a whole number >= 1, got {value!r}")
-    count_a, count_b = int(count_a), int(count_b)
+    count_a, count_b = v.whole_number(count_a, "count_a", 1), v.whole_number(count_b, "count_b", 1)
     if count_a < count_b:
         raise FaceError(f"count_a must be the bigger count: got count_a={count_a} < count_b={count_b}")
     if count_a == 1:
@@ -102,8 +99,7 @@ class GridMorph:
         for name, actor in (("actor_a", actor_a), ("actor_b", actor_b)):
             if not isinstance(actor, Actor):
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
-        if isinstance(planes, bool) or not isinstance(planes, (int, np.integer)) or planes < 14:
-            raise FaceError(f"planes must be a whole number >= 14 (two per band), got {planes!r}")
+        planes = v.whole_number(planes, "planes", 14, " (two per band)")
         if method not in self.METHODS:
             raise FaceError(f"method must be one of {', '.join(self.METHODS)}, got {method!r}")
         if method == "nricp" and spacing == "spanning":
@@ -136,10 +132,6 @@ class GridMorph:
                 keep = hits if keep is None else keep & hits
                 planes.append(cut)
             return [[pl for pl, ok in zip(cut, keep) if ok] for cut in planes], rows[keep]
-
-        def default_start(actor):
-            lo, hi = actor.bounds()
-            return np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])  # behind the actor's right: rings start there
 
         starts = [v.vertex_or_point(resolve_anchor(face, given, name), face.points, name) if given is not None
                   else default_start(face) for face, given, name in ((actor_a, start_a, "start_a"),

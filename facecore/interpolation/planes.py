@@ -7,7 +7,6 @@ import numpy as np
 
 from .. import _validate as v
 from ..actor import Actor
-from ..errors import FaceError
 
 
 @dataclass(frozen=True)
@@ -41,8 +40,7 @@ def parallel_planes(actor, direction, n: int) -> list[Plane]:
     points = _points_of(actor)
     normal = v.vector3(direction, "direction", nonzero=True)
     normal = normal / np.linalg.norm(normal)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise FaceError(f"n must be a whole number >= 1, got {n!r}")
+    n = v.whole_number(n, "n", 1)
     s = points @ normal
     offsets = np.linspace(s.min(), s.max(), int(n) + 2)[1:-1]
     return [Plane(tuple(o * normal), tuple(normal)) for o in offsets]
@@ -56,8 +54,7 @@ def radial_planes(actor, axis_point, axis_direction, n: int, angle_range=(0.0, 1
     point = v.vector3(axis_point, "axis_point")
     axis = v.vector3(axis_direction, "axis_direction", nonzero=True)
     axis = axis / np.linalg.norm(axis)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise FaceError(f"n must be a whole number >= 1, got {n!r}")
+    n = v.whole_number(n, "n", 1)
     lo, hi = v.ordered_interval(angle_range, "angle_range")
     seed = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     u = seed - (seed @ axis) * axis
