@@ -38,9 +38,7 @@ from ..actor import Actor, derived
 from ..errors import FaceError
 from ..targets import SparseTargets
 from .arkit import ALSO_GEOMETRIC, target_weights
-from .rig import SIDES, default_basic_parameters, face_scale, sphere_centre
-
-LID_POINTS = 9   # points per detected lid contour (landmarks {side}_{upper,lower}_lid_{0..8}, outer to inner)
+from .rig import SIDES, default_basic_parameters, face_scale, lid_margins, sphere_centre
 
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
 AMA_PROCEDURES = MappingProxyType({
@@ -248,25 +246,83 @@ class CompiledRig:
             u = (p[idx, 0] - mid) / half
             return np.sqrt(np.clip(1 - u * u, 0.0, 1.0))
 
-        contour = [(marks.get(f"{tag}_upper_lid_{k}"), marks.get(f"{tag}_lower_lid_{k}")) for k in range(LID_POINTS)]
-        if all(a is not None and b is not None for a, b in contour):
-            # the opening measured between the detected lid contours, interpolated along the
-            # eye: each lid vertex turns by the gap at its own place, so the lids meet all along
-            ups, lows = (p[[c[j] for c in contour]] for j in (0, 1))
-            xs = 0.5 * (ups[:, 0] + lows[:, 0])
-            order = np.argsort(xs)
-            gaps = np.clip(phi(ups) - phi(lows), 0.0, None)[order]
+        margins = lid_margins(actor, tag)
+        if margins is not None:
+            # the opening between the lid margins at each lid vertex's own x (the lids turn
+            # about the x axis, so a vertex keeps its x), each margin interpolated on its own:
+            # the k-th upper and k-th lower contour points are not above one another (the
+            # upper lid's arc is higher and narrower), and the margins between the detector's
+            # points curve (pairing its points, or joining them straight, left the blink open)
+            def along(idx):  # the margin's angle and distance from the turning axis, by x
+                q = p[idx[np.argsort(p[idx, 0], kind="stable")]]
+                return q[:, 0], phi(q), np.hypot(q[:, 1] - centre[1], q[:, 2] - centre[2])
 
-            def gap_at(idx):
-                return np.interp(p[idx, 0], xs[order], gaps, left=0.0, right=0.0)
+            (xu, fu, ru), (xl, fl, rl) = along(margins[0]), along(margins[1])
+            lo_x, hi_x = sorted((inner[0], outer[0]))
 
-            upper = up_r.weights * gap_at(up_r.indices)
-            lower = lo_r.weights * gap_at(lo_r.indices)
+            def opening(idx):  # (angle, upper less lower distance from the axis) at each x
+                x = p[idx, 0]
+                inside = (x > lo_x) & (x < hi_x)
+                angle = np.where(inside, np.clip(np.interp(x, xu, fu) - np.interp(x, xl, fl), 0.0, None), 0.0)
+                return angle, np.where(inside, np.interp(x, xu, ru) - np.interp(x, xl, rl), 0.0)
+
+            (g_up, d_up), (g_lo, d_lo) = opening(up_r.indices), opening(lo_r.indices)
+            upper, lower = up_r.weights * g_up, lo_r.weights * g_lo
+            # the margins meet in depth too, the upper lid coming 3/4 of the way as in angle
+            # (turning alone left the thicker upper lid a step in front, and a slit between)
+            ball = self.regions.get(f"{tag}_eyeball")
+            lift = self._lid_lift(p, None if ball is None else p[ball.indices], centre,
+                                  (up_r.indices, 0.75 * upper, -0.75 * up_r.weights * d_up),
+                                  (lo_r.indices, -0.25 * lower, 0.25 * lo_r.weights * d_lo))
         else:
             upper = up_r.weights * profile(up_r.indices) * gap
             lower = lo_r.weights * profile(lo_r.indices) * gap
+            lift = None
         return {"upper": (up_r.indices, 0.75 * upper, up_r.weights, _flat(up_r.indices)),
-                "lower": (lo_r.indices, 0.25 * lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre}
+                "lower": (lo_r.indices, 0.25 * lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre,
+                "lift": lift}
+
+    @staticmethod
+    def _lid_lift(p: np.ndarray, ball: np.ndarray | None, centre: np.ndarray, *lids) -> tuple | None:
+        """(rows (K,), stretch (K,), flat) or None: how much further from the turning axis (a
+        fraction of their distance from it; x and the lid's angle kept) the lid vertices go
+        at *_EYELID = 1.
+
+        p (V, 3); ball (B, 3) the eyeball's points or None; centre (3,); lids: per lid
+        (indices (K,), signed closing angles (K,) radians, change of distance from the axis
+        (K,) mm). On top of the given change, a vertex that a full blink would leave inside
+        the eyeball ends just outside it: a lid turns about the eye's centre and keeps its
+        distance from it, and near the corners the lid skin at rest is tucked a little behind
+        the eyeball's surface, which then showed through the shut eye. The surface is read in
+        each vertex's final direction (the nearest directions of the eyeball's points), so a
+        cornea's bulge counts."""
+        from scipy.spatial import cKDTree
+
+        if ball is not None:
+            rel = ball - centre
+            reach = np.linalg.norm(rel, axis=1)
+            tree = cKDTree(rel / np.maximum(reach, 1e-12)[:, None])
+        rows, stretch = [], []
+        for idx, angles, change in lids:
+            moving = (angles != 0) | (change != 0)
+            idx, angles, change = idx[moving], angles[moving], change[moving]
+            final = _turn_rows(p[idx], centre, np.array([1.0, 0.0, 0.0]), angles).T - centre
+            rho = np.hypot(final[:, 1], final[:, 2])
+            goal = np.maximum(rho + change, 0.0)
+            if ball is not None:
+                r = np.hypot(final[:, 0], goal)
+                _, near = tree.query(np.c_[final[:, 0], final[:, 1:] * (goal / np.maximum(rho, 1e-12))[:, None]]
+                                     / np.maximum(r, 1e-12)[:, None], k=min(4, len(ball)))
+                surface = reach[near].max(axis=-1) if np.ndim(near) > 1 else reach[near]
+                # a lid's skin is never nearer the eye than 2 % of its radius (0.25 mm on an adult)
+                floor = surface + 0.02 * np.median(reach)
+                goal = np.where(r < floor, np.sqrt(np.maximum(floor ** 2 - final[:, 0] ** 2, 0.0)), goal)
+            k = goal / np.maximum(rho, 1e-12) - 1.0
+            keep = np.abs(k) > 1e-12
+            rows.append(idx[keep])
+            stretch.append(k[keep])
+        rows, stretch = np.concatenate(rows), np.concatenate(stretch)
+        return (rows, stretch, _flat(rows)) if len(rows) else None
 
     def _fields(self, actor: Actor) -> dict:
         """Unit displacement fields (K, 3) of the translation procedures, to be scaled by the
@@ -384,6 +440,12 @@ class CompiledRig:
                 idx, closing, weights, flat = lids[part]
                 angles = amount * closing if amount > 0 else amount * weights * open_wide * (1.0 if part == "upper" else 0.4)
                 _rotate_rows(out, idx, lids["centre"], x_axis, sign * angles, flat)
+            if amount > 0 and lids["lift"] is not None:   # the margins meet, over the eyeball
+                rows, stretch, flat = lids["lift"]
+                c = lids["centre"]
+                moved = np.take(out, rows, axis=0)
+                moved[:, 1:] += (moved[:, 1:] - c[1:]) * (amount * stretch)[:, None]
+                out.reshape(-1)[flat] = moved.ravel()
         for tag, _ in SIDES:
             h_name, v_name = f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL"
             h, vv = value(h_name, 0.0), value(v_name, 0.0)

@@ -294,6 +294,73 @@ def _nearer(actor: Actor, a: int, b: int, limit: float) -> tuple[np.ndarray, np.
     return d[0], d[1]
 
 
+LID_POINTS = 9   # points per detected lid contour (landmarks {side}_{upper,lower}_lid_{0..8}, outer to inner)
+
+
+def mesh_path(actor: Actor, stops, limit: float = np.inf) -> np.ndarray:
+    """(K,) vertices of the shortest mesh path through the vertex numbers ``stops`` in turn
+    (each stop once; consecutive equal stops are one); a leg longer than ``limit`` (the
+    actor's unit) is the straight jump between its stops. Dijkstra from every stop at once;
+    each leg is read back from its predecessors, a walk over the leg's few vertices."""
+    stops = [int(s) for k, s in enumerate(stops) if k == 0 or int(s) != int(stops[k - 1])]
+    if len(stops) < 2:
+        return np.asarray(stops, dtype=np.int64)
+    _, pred = csgraph.dijkstra(actor_edge_graph(actor), indices=stops[:-1], limit=limit,
+                               return_predecessors=True)
+    path = [stops[0]]
+    for leg, (a, b) in enumerate(zip(stops[:-1], stops[1:])):
+        back, v = [], b
+        while v != a and v >= 0:   # -9999: b unreachable from a, the leg is the jump a -> b
+            back.append(v)
+            v = pred[leg, v]
+        path += back[::-1] if v == a else [b]
+    return np.asarray(path, dtype=np.int64)
+
+
+def lid_margins(actor: Actor, tag: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """(upper, lower) vertex paths of one eye's lid margins, outer to inner corner, or None
+    when the actor lacks the detected lid contours. Each margin is the mesh path from the
+    rig's outer eye corner through the detected contour points to its inner corner: the
+    detector's 9 points are too few to interpolate a margin's curve between, and its own
+    corner points may sit a vertex or two in along one lid (where that lid's margin still
+    opens); the rig corners are the designer's, and both lids meet there."""
+    marks = actor.landmarks
+    names = [f"{tag}_eye_outer", f"{tag}_eye_inner"] + [f"{tag}_{part}_lid_{k}" for part in ("upper", "lower")
+                                                        for k in range(LID_POINTS)]
+    if any(n not in marks for n in names):
+        return None
+    outer, inner = marks[f"{tag}_eye_outer"], marks[f"{tag}_eye_inner"]
+    x = actor.points[:, 0]
+    lo, hi = sorted((x[outer], x[inner]))
+    # a leg joins neighbouring contour points (a few mm); the limit keeps Dijkstra local
+    reach = 0.25 * face_scale(actor)
+    # along the surface, a point of one lid's margin is nearer that lid's mid point than
+    # the other's (the eye is a cut between them)
+    d_up, d_low = _nearer(actor, marks[f"{tag}_upper_eyelid"], marks[f"{tag}_lower_eyelid"], reach)
+    out = []
+    for part, own, other in (("upper", d_up, d_low), ("lower", d_low, d_up)):
+        # the detector's points beyond the rig's corners (on the caruncle, or past the outer
+        # corner) would send the path out and back, and a point it put on the other lid
+        # (near a corner, where the lids are close) across the eye: they are left out
+        stops = np.array([marks[f"{tag}_{part}_lid_{k}"] for k in range(1, LID_POINTS - 1)])
+        stops = stops[(x[stops] > lo) & (x[stops] < hi) & (own[stops] < other[stops])]
+        out.append(mesh_path(actor, [outer, *stops, inner], reach))
+    return out[0], out[1]
+
+
+def _nearer_paths(actor: Actor, a: np.ndarray, b: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """(V,) geodesic distances from the nearest of the vertices a (K,) and of b (L,), inf
+    beyond ``limit``; the vertices in both (the eye corners) are left out of both."""
+    graph = actor_edge_graph(actor)
+    shared = np.intersect1d(a, b)
+    a, b = np.setdiff1d(a, shared), np.setdiff1d(b, shared)
+    if not len(a) or not len(b):
+        inf = np.full(actor.n_vertices, np.inf)
+        return inf, inf.copy()
+    return (csgraph.dijkstra(graph, indices=a, limit=limit, min_only=True),
+            csgraph.dijkstra(graph, indices=b, limit=limit, min_only=True))
+
+
 def _lid_parts(p: np.ndarray, labels: np.ndarray, skin: np.ndarray, loose: np.ndarray, w_upper: np.ndarray,
                w_lower: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
     """(V,) upper and lower lid weights for the separate small parts that sit on a lid (the
@@ -419,7 +486,13 @@ def rig_regions(actor: Actor) -> dict:
         ue = (x - e_mid) / e_half
         e_line = np.interp(x, sorted([inner[0], outer[0]]),
                            [inner[1], outer[1]] if inner[0] < outer[0] else [outer[1], inner[1]])
-        d_u, d_l = _nearer(actor, marks[f"{tag}_upper_eyelid"], marks[f"{tag}_lower_eyelid"], 0.4 * s)
+        margins = lid_margins(actor, tag)
+        if margins is None:
+            d_u, d_l = _nearer(actor, marks[f"{tag}_upper_eyelid"], marks[f"{tag}_lower_eyelid"], 0.4 * s)
+        else:
+            # nearer one lid's whole margin than the other's: near the corners the two mid
+            # points are about as far, and the lower margin's end went with the upper lid
+            d_u, d_l = _nearer_paths(actor, *margins, 0.4 * s)
         near_eye = skin & not_eyes & (np.abs(ue) < 1.5) & (z > min(inner[2], outer[2]) - 0.12 * s)
         lid_across = 1 - smooth_between(1.0, 1.5, np.abs(ue))
         up_margin = e_line + (P[f"{tag}_upper_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))

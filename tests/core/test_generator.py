@@ -19,9 +19,6 @@ def test_builtins_are_two_distinct_faces(ada, bruno):
     assert abs(height(ada) - height(bruno)) > 5
 
 
-@pytest.mark.xfail(strict=True, reason="auto_rig now records the detected lid and inner-lip contours, so the "
-                   "generator makes ada and bruno with 58 more landmarks than the stored files; regenerating "
-                   "them changes ada's blink (test_parameters::test_eyelids_close_and_open_wide): to reconcile")
 @pytest.mark.parametrize("name", list(PRESETS))
 def test_resources_are_what_the_generator_makes(name):
     stored = fc.builtin_actor(name)

@@ -97,6 +97,47 @@ def test_eyelids_close_and_open_wide(ada):
         assert np.linalg.norm(shut[lid] - centre, axis=1).min() >= radius * 0.97
 
 
+def _eye_opening_margins(actor, side):
+    """(upper, lower) vertices of the skin's edge around one eye (the generator cuts the eye
+    open: the lid margins are the border of the skin there), split by the corners' line."""
+    from facecore.topology import actor_components
+
+    p, f = actor.points, actor.faces
+    skin = actor_components(actor) == actor_components(actor)[actor.landmarks["nose_tip"]]
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    pairs, uses = np.unique(e, axis=0, return_counts=True)
+    border = np.unique(pairs[uses == 1])
+    centre, radius = sphere_centre(p[actor.regions[f"{side}_eyeball"].indices])
+    near = border[skin[border] & (np.linalg.norm(p[border] - centre, axis=1) < 1.6 * radius)
+                  & (p[border, 2] > centre[2])]
+    a, b = p[actor.landmarks[f"{side}_eye_inner"]], p[actor.landmarks[f"{side}_eye_outer"]]
+    line = a[1] + (p[near, 0] - a[0]) * (b[1] - a[1]) / (b[0] - a[0])
+    corner = np.isin(near, [actor.landmarks[f"{side}_eye_inner"], actor.landmarks[f"{side}_eye_outer"]])
+    return near[(p[near, 1] > line) & ~corner], near[(p[near, 1] < line) & ~corner]
+
+
+@pytest.mark.parametrize("name", ["ada", "bruno"])
+def test_a_blink_shuts_the_whole_eye_over_the_eyeball(name):
+    """Along the whole opening (not only between the two mid points) the upper lid's margin
+    comes down onto the lower one's, in depth too, and no lid vertex that moves goes inside
+    the eyeball (where the two margins meet it would show through)."""
+    actor = fc.builtin_actor(name)
+    for side in ("left", "right"):
+        upper, lower = _eye_opening_margins(actor, side)
+        assert len(upper) > 15 and len(lower) > 15
+        shut = fc.apply_parameters(actor, {f"{side.upper()}_EYELID": 1.0})
+        apart = lambda pts: np.min(np.linalg.norm(pts[upper][:, None] - pts[lower][None], axis=2), axis=1)
+        opening = apart(actor.points).max()
+        assert opening > 10                                   # mm: an open eye
+        assert apart(shut).max() < 0.01 * opening             # every upper margin vertex on the lower margin
+        centre, radius = sphere_centre(actor.points[actor.regions[f"{side}_eyeball"].indices])
+        moved = np.flatnonzero(np.linalg.norm(shut - actor.points, axis=1) > 1e-9)
+        skin_moved = np.setdiff1d(moved, actor.regions[f"{side}_eyeball"].indices)
+        assert np.linalg.norm(shut[skin_moved] - centre, axis=1).min() > radius
+        half = fc.apply_parameters(actor, {f"{side.upper()}_EYELID": 0.5})
+        assert 0.3 * opening < apart(half).max() < 0.7 * opening   # half way is half shut
+
+
 def test_head_turn_moves_the_head_and_not_the_neck_base(ada):
     turned = fc.apply_parameters(ada, {"HEAD_TURN": 1.0})
     tip = ada.landmarks["nose_tip"]

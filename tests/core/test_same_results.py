@@ -107,6 +107,9 @@ def with_targets(actor):
 @pytest.mark.parametrize("which", ["ada", "bruno", "ada with targets", "bruno edited basics"])
 def test_apply_parameters_as_before(which):
     actor = fc.builtin_actor(which.split()[0])
+    # the reference predates the detected lid contours (the blink closing between them, the
+    # lids meeting over the eyeball): without them both take the same lid profile
+    actor = actor.replace(landmarks={k: i for k, i in actor.landmarks.items() if "_lid_" not in k})
     if "targets" in which:
         actor = with_targets(actor)
     if "basics" in which:
