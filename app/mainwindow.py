@@ -22,6 +22,7 @@ from .panels.morph import QtMorphPanel
 from .panels.regions import QtRegionsPanel
 from .panels.selection import QtSelectionPanel
 from .panels.transform import QtTransformPanel
+from .panels.shapes import QtExpressionShapesPanel
 from .recent import RecentFiles, settings
 from .stripview import QtStripView
 from .viewport import QtViewport
@@ -30,7 +31,7 @@ log = logging.getLogger(__name__)
 
 WORKSPACES = {
     "sculpt": ("Actors", "Regions", "Select", "Transform", "History"),
-    "morph": ("Actors", "Morph", "Face space", "History"),
+    "morph": ("Actors", "Morph", "Face space", "Expression shapes", "History"),
     "animate": ("Actors", "Parameters", "Expressions", "Timeline", "History"),
 }
 
@@ -81,6 +82,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.face_space_panel = QtFaceSpacePanel(self.document)
         self._dock("Face space", self.face_space_panel, QtCore.Qt.RightDockWidgetArea)
         self.tabifyDockWidget(self.docks["Morph"], self.docks["Face space"])
+        self.expression_shapes_panel = QtExpressionShapesPanel(self.document)
+        self._dock("Expression shapes", self.expression_shapes_panel, QtCore.Qt.RightDockWidgetArea)
+        self.tabifyDockWidget(self.docks["Face space"], self.docks["Expression shapes"])
         self.docks["Morph"].setMinimumWidth(390)
         self.docks["Parameters"].setMinimumWidth(390)
         self.strip_view = QtStripView()
@@ -245,6 +249,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             panel.error.connect(self.show_status_error)
         self.regions_panel.error.connect(self.show_status_error)
         self.face_space_panel.error.connect(self.show_status_error)
+        self.expression_shapes_panel.error.connect(self.show_status_error)
         v.vertex_picked.connect(self.selection_panel.on_vertex_picked)
         v.point_picked.connect(self.selection_panel.on_point_picked)
         v.rectangle_selected.connect(self.selection_panel.on_rectangle)
