@@ -46,6 +46,8 @@ class FrameRenderer:
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
         rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
+        cards = _card_faces(actor)
+        self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
         for k, view in enumerate(views):
             self.plotter.subplot(0, k)
             mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
@@ -54,14 +56,30 @@ class FrameRenderer:
             mesh.point_data["rgb"] = rgb
             vtk_actor = self.plotter.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.15, specular_power=12,
                                               culling="back")
-            # the same surface seen from inside (the mouth cavity when the jaw opens) is dark
-            self.plotter.add_mesh(mesh, color=(0.16, 0.05, 0.05), culling="front", ambient=0.2, diffuse=0.5,
+            # the same surface seen from inside (the mouth cavity when the jaw opens) is dark;
+            # thin cards (eyelashes) are seen from both sides in their own colour: their backs
+            # drawn dark made a heavy black band along the lids
+            inside = mesh if not cards.any() else self._part(pv, mesh, ~cards)
+            self.plotter.add_mesh(inside, color=(0.16, 0.05, 0.05), culling="front", ambient=0.2, diffuse=0.5,
                                   specular=0.0)
+            if cards.any():
+                backs = self._part(pv, mesh, cards)
+                backs.point_data["rgb"] = rgb
+                self.plotter.add_mesh(backs, scalars="rgb", rgb=True, specular=0.0, culling="front")
             vtk_actor.prop.interpolation = "gouraud"
             self.meshes.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices
         self._normal_arrays = [mesh.point_data["Normals"] for mesh in self.meshes]
+
+    def _part(self, pv, mesh, keep: np.ndarray):
+        """A PolyData of the mesh's points and its faces where ``keep`` (F,) bool, with the
+        mesh's normals; its points follow the mesh in ``frame``."""
+        part = pv.PolyData.from_regular_faces(np.array(mesh.points), self._faces[keep])
+        part.point_data["Normals"] = np.array(mesh.point_data["Normals"])
+        part.point_data.active_normals_name = "Normals"
+        self._sides.append(part)
+        return part
 
     def _place_camera(self, view: str, zoom: float = 1.3) -> None:
         self.plotter.camera_position = camera_position(view, (0.0, 0.0, 0.0), 1.0)   # the direction; reset fits
@@ -97,6 +115,11 @@ class FrameRenderer:
                     array[:] = normals
                 mesh.GetPoints().Modified()
                 mesh.GetPointData().GetNormals().Modified()
+            for part in self._sides:
+                part.points[:] = points
+                part.point_data["Normals"][:] = normals
+                part.GetPoints().Modified()
+                part.GetPointData().GetNormals().Modified()
         self.plotter.render()
         return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
 
@@ -108,6 +131,16 @@ class FrameRenderer:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _card_faces(actor: Actor) -> np.ndarray:
+    """(F,) bool: the faces of the actor's thin cards, all three corners in a region named
+    ``*eyelashes`` (ICT's lash strips), which are seen from both sides."""
+    inside = np.zeros(actor.n_vertices, dtype=bool)
+    for name, region in actor.regions.items():
+        if name.endswith("eyelashes"):
+            inside[region.indices] = True
+    return inside[np.asarray(actor.faces)].all(axis=1)
 
 
 def _size(size) -> tuple[int, int]:

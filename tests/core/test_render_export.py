@@ -112,3 +112,20 @@ def test_render_inbetween_strip(ada, bruno, tmp_path):
     for k in range(4):
         tile = pixels[:100, 80 * k:80 * (k + 1)]
         assert np.abs(tile - tile[0, 0]).sum(axis=2).max() > 100
+
+
+def test_lash_cards_are_drawn_from_both_sides():
+    """ICT's lash strips are thin cards: their faces (all corners in an *eyelashes region), and
+    only those, are drawn from behind in their own colour, not the dark of the mouth's inside."""
+    from facecore import ict
+    from facecore.rendering import _card_faces
+
+    actor = fc.builtin_actor("ict")
+    cards = _card_faces(actor)
+    lashes = np.zeros(actor.n_vertices, dtype=bool)
+    for side in ("left", "right"):
+        a, b = ict.PARTS[f"{side}_eyelashes"]
+        lashes[a:b] = True
+    np.testing.assert_array_equal(cards, lashes[actor.faces].all(axis=1))
+    assert 500 < cards.sum() < 0.1 * len(actor.faces)
+    assert not _card_faces(fc.builtin_actor("ada")).any()
