@@ -7,15 +7,7 @@ from PySide6.QtTest import QTest
 
 import facecore as fc
 from app.panels.shapes import GROUPS, shape_group
-
-
-def handle_centre(slider):
-    from PySide6 import QtWidgets
-
-    option = QtWidgets.QStyleOptionSlider()
-    slider.initStyleOption(option)
-    rect = slider.style().subControlRect(QtWidgets.QStyle.CC_Slider, option, QtWidgets.QStyle.SC_SliderHandle, slider)
-    return rect.center()
+from tests.app.sliders import drag_handle
 
 
 def test_groups_by_the_part_of_the_face():
@@ -44,12 +36,7 @@ def test_expression_shapes_sliders_search_reset_and_undo(window, qtbot, tmp_path
     # drag eyeBlink_L to the right: a live preview, then one undo step on release
     slider = panel.sliders["eyeBlink_L"]
     qtbot.waitUntil(lambda: slider.isVisible())
-    start = handle_centre(slider)
-    previews = []
-    window.document.preview_changed.connect(previews.append)
-    QTest.mousePress(slider, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, start)
-    QTest.mouseMove(slider, start + QtCore.QPoint(60, 0))
-    QTest.mouseRelease(slider, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, start + QtCore.QPoint(60, 0))
+    previews = drag_handle(window.document, slider, 60)
     weight = slider.value() / 100
     assert 0.1 < weight <= 1 and stack.count() == 1
     assert any(p is not None for p in previews) and previews[-1] is None

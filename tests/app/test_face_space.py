@@ -2,18 +2,11 @@
 import os
 
 import numpy as np
-from PySide6 import QtCore, QtWidgets
-from PySide6.QtTest import QTest
+from PySide6 import QtCore
 
 import facecore as fc
 from facecore import ict
-
-
-def handle_centre(slider: QtWidgets.QSlider) -> QtCore.QPoint:
-    option = QtWidgets.QStyleOptionSlider()
-    slider.initStyleOption(option)
-    rect = slider.style().subControlRect(QtWidgets.QStyle.CC_Slider, option, QtWidgets.QStyle.SC_SliderHandle, slider)
-    return rect.center()
+from tests.app.sliders import drag_handle
 
 
 def test_face_space_sliders_random_face_and_reset(window, qtbot, tmp_path):
@@ -28,12 +21,7 @@ def test_face_space_sliders_random_face_and_reset(window, qtbot, tmp_path):
     assert all(abs(s.value()) <= 1 for s in panel.sliders)            # the mean face: every mode near 0
     # drag mode 1 to the right: a live preview, then one undo step on release
     slider = panel.sliders[0]
-    start = handle_centre(slider)
-    previews = []
-    window.document.preview_changed.connect(previews.append)
-    QTest.mousePress(slider, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, start)
-    QTest.mouseMove(slider, start + QtCore.QPoint(40, 0))
-    QTest.mouseRelease(slider, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, start + QtCore.QPoint(40, 0))
+    previews = drag_handle(window.document, slider, 40)
     sigma = slider.value() / 10
     assert sigma > 0.3 and stack.count() == 1
     assert any(p is not None for p in previews) and previews[-1] is None
