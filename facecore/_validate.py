@@ -17,12 +17,26 @@ def _show(value, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def real_array(value, name: str, what: str) -> np.ndarray:
+    """``value`` as a float64 array; complex numbers are refused (casting drops their imaginary part)."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(isinstance(x, complex) for x in raw.flat)):
+            raise FaceError(f"{name} must hold real numbers, got complex values")
+        if raw.dtype.kind not in "biufO":
+            raise TypeError(f"dtype {raw.dtype}")
+        return raw.astype(np.float64, copy=False)
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, FaceError):
+            raise
+        raise FaceError(f"{name} must be {what}, got {_show(value)}") from None
+
+
 def points_array(points, name: str = "points") -> np.ndarray:
     """Return ``points`` as a (V, 3) float64 array (no copy when it already is one)."""
-    try:
-        array = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise FaceError(f"{name} must be a (V, 3) array of numbers, got {_show(points)}") from exc
+    array = real_array(points, name, "a (V, 3) array of numbers")
     if array.ndim != 2 or array.shape[1] != 3:
         raise FaceError(f"{name} must have shape (V, 3), got shape {array.shape}")
     return array
@@ -35,6 +49,14 @@ def finite_points(points, name: str = "points") -> np.ndarray:
         bad = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
         raise FaceError(f"{name} has a non-finite coordinate at vertex {bad}: {array[bad].tolist()}")
     return array
+
+
+def finite_result(values: np.ndarray, what: str) -> np.ndarray:
+    """``values`` unchanged when all finite; else FaceError: an operation's result must never
+    hold inf or NaN (such an actor could be saved and then never loaded again)."""
+    if not np.isfinite(values).all():
+        raise FaceError(f"{what} gives non-finite coordinates (inf or NaN): its parameters are too large")
+    return values
 
 
 def faces_array(faces, n_vertices: int, name: str = "faces") -> np.ndarray:
@@ -61,10 +83,7 @@ def faces_array(faces, n_vertices: int, name: str = "faces") -> np.ndarray:
 
 def vector3(value, name: str, nonzero: bool = False) -> np.ndarray:
     """Return a finite 3-vector; with ``nonzero`` its length must be positive."""
-    try:
-        array = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise FaceError(f"{name} must be a 3D vector, got {_show(value)}") from exc
+    array = real_array(value, name, "a 3D vector").reshape(-1)
     if array.shape != (3,) or not np.isfinite(array).all():
         raise FaceError(f"{name} must be a finite 3D vector, got {_show(value)}")
     if nonzero and not np.linalg.norm(array) > 0:
@@ -84,11 +103,13 @@ def number(value, name: str, low: float | None = None, high: float | None = None
     return result
 
 
-def whole_number(value, name: str, low: int = 0, why: str = "") -> int:
-    """Return ``value`` as an int >= ``low`` (bools and floats refused); ``why`` is added to the
-    error, e.g. " (two per band)"."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)) or value < low:
-        raise FaceError(f"{name} must be a whole number >= {low}{why}, got {_show(value)}")
+def whole_number(value, name: str, low: int = 0, high: int | None = None, why: str = "") -> int:
+    """Return ``value`` as an int in [low, high] (no upper bound when None; bools and floats
+    refused); ``why`` is added to the error, e.g. " (two per band at least)"."""
+    bad = isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer))
+    if bad or value < low or (high is not None and value > high):
+        span = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise FaceError(f"{name} must be a whole number {span}{why}, got {_show(value)}")
     return int(value)
 
 

@@ -33,7 +33,9 @@ from .animation.script import script_to_json
 from .builtin import build_builtins, builtin_actor, builtin_actors
 from .errors import FaceError
 from .files.meshes import READ_FORMATS, WRITE_FORMATS, load_actor, save_actor
+from .files.names import safe_stem
 from .files.project import SUFFIX, Project, load_project, save_project
+from .files.reading import read_text_file
 from .generator import Conformation, generate_face
 from .interpolation.grid import SPACINGS, default_start, generate_grid, grid_error
 from .interpolation.grid_morph import compose_grid
@@ -243,6 +245,18 @@ def _strip(text: str) -> list[float]:
     return values
 
 
+def _output_folder(text: str) -> Path:
+    """The folder -o names, made when missing; a file of that name is an error, not overwritten."""
+    folder = Path(text)
+    if folder.exists() and not folder.is_dir():
+        raise FaceError(f"-o {text}: a file of that name exists; --strip writes one file per t into a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise FaceError(f"cannot make folder {text}: {exc.strerror or exc}") from None
+    return folder
+
+
 def cmd_morph(args) -> int:
     """``facecore morph``: the inbetween of two faces at t, saved."""
     _, a = open_source(args.a)
@@ -253,10 +267,10 @@ def cmd_morph(args) -> int:
     else:
         morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing, method=args.method)
     if args.strip:
-        folder = Path(args.output)
-        folder.mkdir(parents=True, exist_ok=True)
+        folder = _output_folder(args.output)
         for t in _strip(args.strip):
-            path = save_actor(morph.at(t), folder / f"{a.name}-{b.name}-{round(100 * t):03d}.ply")
+            # actor names are the user's text: safe_stem keeps them inside the folder
+            path = save_actor(morph.at(t), folder / f"{safe_stem(a.name)}-{safe_stem(b.name)}-{round(100 * t):03d}.ply")
             print(path)
     else:
         save_actor(morph.at(args.t), args.output)
@@ -307,10 +321,7 @@ def _script_arg(project: Project, spec: str | None):
     """--script FILE (plain text), or the project's script of that name, or its only one."""
     stored = project.extras.get("scripts", {}) if isinstance(project.extras, dict) else {}
     if spec and Path(spec).exists():
-        try:
-            return Script.from_text(Path(spec).read_text())
-        except OSError as exc:
-            raise FaceError(f"cannot read script {spec}: {exc.strerror or exc}") from None
+        return Script.from_text(read_text_file(spec, "script"))
     if spec:
         if spec not in stored:
             raise FaceError(f"no script file or project script {spec!r} (the project has: "
@@ -621,6 +632,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _error(message: str) -> int:
+    # one line, whatever the message holds
+    print("facecore: error: " + " ".join(message.split()), file=sys.stderr)
+    return 2
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (FaceError: its message and status 2)."""
     parser = build_parser()
@@ -629,8 +646,12 @@ def main(argv=None) -> int:
     try:
         return args.run(args)
     except FaceError as exc:
-        print(f"facecore: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(str(exc))
+    except OSError as exc:   # an output that cannot be written, named by the OS
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _error(f"{where}{exc.strerror or exc}")
+    except MemoryError:
+        return _error("out of memory: the input is too large for this machine")
     except KeyboardInterrupt:
         print("facecore: interrupted", file=sys.stderr)
         return 130

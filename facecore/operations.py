@@ -129,6 +129,9 @@ def transform_points(points: np.ndarray, op: Operation, mirror: np.ndarray | Non
     in_both[mirrored_region.indices] = overlap[mirrored_region.indices]
     out = result + (result_m - points)
     out[in_both] = 0.5 * (result[in_both] + result_m[in_both])
+    # each half was finite; their sum may not be (only the moved rows can change)
+    v.finite_result(out[op.region.indices], f"symmetric {op.transform}")
+    v.finite_result(out[mirrored_region.indices], f"symmetric {op.transform}")
     return out
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from .actor import Actor
 from .cameras import CAMERAS, camera_position
 from .errors import FaceError
+from .files.atomic import resolve_target
 from .topology import face_incidence, vertex_normals
 
 FORMATS = (".mp4", ".gif", ".png")
@@ -253,24 +254,27 @@ def _write_mp4(path: Path, frames, renderer: FrameRenderer, fps: float, sounds=(
     import imageio_ffmpeg
 
     w, h = renderer.plotter.window_size
-    tmp = path.with_name(f".{path.name}.part.mp4")
-    writer = imageio_ffmpeg.write_frames(str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-                                         macro_block_size=2, quality=7, ffmpeg_log_level="error")
-    writer.send(None)
-    n = 0
+    target = resolve_target(path)   # a symlinked output is written through, as projects are
+    tmp = target.with_name(f".{target.name}.part.mp4")
     try:
-        for image in frames:
-            writer.send(np.ascontiguousarray(image))
-            n += 1
-    finally:
-        writer.close()
-    if sounds and n:
+        writer = imageio_ffmpeg.write_frames(str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+                                             macro_block_size=2, quality=7, ffmpeg_log_level="error")
+        writer.send(None)
+        n = 0
         try:
+            for image in frames:
+                writer.send(np.ascontiguousarray(image))
+                n += 1
+        finally:
+            writer.close()
+        if sounds and n:
             _mux_sound(tmp, sounds, start, n / fps)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-    tmp.replace(path)   # atomic: a half-written video never takes the file's name
+        tmp.replace(target)   # atomic: a half-written video never takes the file's name
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)   # a failed or cancelled render leaves nothing behind
+        if isinstance(exc, (OSError, RuntimeError)):
+            raise FaceError(f"cannot write video {path.name}: {exc}") from None
+        raise
 
 
 def _mux_sound(video: Path, sounds, start: float, duration: float, rate: int = 48000) -> None:
@@ -301,9 +305,16 @@ def _write_gif(path: Path, frames: list, fps: float) -> None:
     if not frames:
         raise FaceError("no frame was rendered")
     images = [Image.fromarray(f) for f in frames]
-    tmp = path.with_name(f".{path.name}.part.gif")
-    images[0].save(tmp, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
-    tmp.replace(path)
+    target = resolve_target(path)
+    tmp = target.with_name(f".{target.name}.part.gif")
+    try:
+        images[0].save(tmp, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+        tmp.replace(target)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise FaceError(f"cannot write {path.name}: {exc.strerror or exc}") from None
+        raise
 
 
 def _write_pngs(path: Path, frames) -> Path:

@@ -95,6 +95,8 @@ def parse_vertex_spec(spec, n_vertices: int) -> np.ndarray:
             hi = int(match.group(2)) if match.group(2) is not None else lo
             if hi < lo:
                 raise FaceError(f"vertex spec {spec!r}: range {lo}-{hi} runs backwards")
+            if hi >= n_vertices:   # before np.arange: "0-99999999999" must not allocate 800 GB
+                raise FaceError(f"vertex {max(lo, n_vertices)} does not exist: the mesh has {n_vertices} vertices (0-{n_vertices - 1})")
             chunks.append(np.arange(lo, hi + 1))
         indices = np.concatenate(chunks)
     else:
@@ -355,7 +357,10 @@ def grow_region(actor, region, steps: int = 1) -> Region:
     dense = region.dense()
     for _ in range(steps):
         neighbour_max = adj.multiply(dense[None, :]).max(axis=1).toarray().ravel()
-        dense = np.maximum(dense, neighbour_max)
+        grown = np.maximum(dense, neighbour_max)
+        if np.array_equal(grown, dense):   # the whole connected part is reached: more steps change nothing
+            break
+        dense = grown
     source = None if region.source is None else {"method": "grow", "steps": steps, "operands": [region.source]}
     return Region.from_weights(dense, source)
 
@@ -368,7 +373,10 @@ def shrink_region(actor, region, steps: int = 1) -> Region:
     inside = region.mask()
     for _ in range(steps):
         outside_neighbours = adj @ (~inside).astype(np.int64)
-        inside = inside & (outside_neighbours == 0)
+        shrunk = inside & (outside_neighbours == 0)
+        if np.array_equal(shrunk, inside):
+            break
+        inside = shrunk
     dense = np.where(inside, region.dense(), 0.0)
     source = None if region.source is None else {"method": "shrink", "steps": steps, "operands": [region.source]}
     return Region.from_weights(dense, source)

@@ -9,6 +9,8 @@ an index is read from the input points.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from . import _rows as rows
@@ -255,6 +257,27 @@ def similarity(points, region: Region, rotation, scale: float, translation) -> n
 
     return _rewrite(pts, region, move)
 
+
+def _finite_checked(function):
+    """Run a transform with numpy's overflow and invalid-operation flags raising: from finite
+    points a non-finite result can only come through one of them, so the check costs no pass
+    over the result; an actor never gets inf or NaN coordinates (v.finite_result's promise)."""
+    @functools.wraps(function)
+    def checked(*args, **kwargs):
+        try:
+            with np.errstate(over="raise", invalid="raise"):
+                return function(*args, **kwargs)
+        except FloatingPointError:
+            raise FaceError(f"{function.__name__} gives non-finite coordinates (inf or NaN): "
+                            "its parameters are too large") from None
+    return checked
+
+
+percentage_to_vertex = _finite_checked(percentage_to_vertex)
+guided_translation = _finite_checked(guided_translation)
+scale_to_plane = _finite_checked(scale_to_plane)
+variable_translation = _finite_checked(variable_translation)
+similarity = _finite_checked(similarity)
 
 TRANSFORMS = {
     "percentage_to_vertex": percentage_to_vertex,

@@ -76,14 +76,23 @@ class Player:
         return points, colors
 
 
+MAX_FRAMES = 1_000_000   # 11 hours at 25 fps
+
+
 def frame_times(start: float, end: float, fps: float) -> np.ndarray:
     """(N,) the times of the frames from ``start`` to ``end`` (both included when on a frame)."""
     fps = float(fps)
     if not 1 <= fps <= 240:
         raise FaceError(f"fps must lie in [1, 240], got {fps}")
+    if not (np.isfinite(start) and np.isfinite(end)):
+        raise FaceError(f"the time range must be finite, got {start} to {end}")
     if end < start:
         raise FaceError(f"end ({end}) is before start ({start})")
-    return start + np.arange(int(np.floor((end - start) * fps + 1e-9)) + 1) / fps
+    count = int(np.floor((end - start) * fps + 1e-9)) + 1
+    if count > MAX_FRAMES:
+        raise FaceError(f"{end - start:g} s at {fps:g} fps is {count} frames, more than the limit of {MAX_FRAMES} "
+                        f"({MAX_FRAMES / fps / 3600:.1f} hours): is a key time wrong?")
+    return start + np.arange(count) / fps
 
 
 def render_frame(actor: Actor, script, time: float, partner=None) -> np.ndarray:

@@ -172,15 +172,29 @@ def validate_rig(actor: Actor) -> list[RigProblem]:
 
 
 # the automatic first rig -------------------------------------------------------------------
+MIN_RIG_VERTICES = 20
+
+
 def auto_rig(actor: Actor, keep: bool = True) -> Actor:
     """The actor with a first rig made from its geometry: landmarks estimated where absent,
     rig regions built from the landmarks, default basic parameters. With ``keep`` (the
     default) what the actor already has is kept; ``keep=False`` rebuilds every rig region."""
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-    # the detected face's points where the actor has none of its own, the geometric guesses
-    # only for what detection does not give (or when no face is found)
-    marks = {**estimate_rig_landmarks(actor), **(detected_landmarks(actor) or {}), **dict(actor.landmarks)}
+    if actor.n_vertices < MIN_RIG_VERTICES or len(actor.faces) < MIN_RIG_VERTICES:
+        raise FaceError(f"actor {actor.name!r} has {actor.n_vertices} vertices and {len(actor.faces)} triangles: "
+                        f"too few to find a face on (an automatic rig needs at least {MIN_RIG_VERTICES} of each)")
+    try:
+        # the detected face's points where the actor has none of its own, the geometric guesses
+        # only for what detection does not give (or when no face is found)
+        marks = {**estimate_rig_landmarks(actor), **(detected_landmarks(actor) or {}), **dict(actor.landmarks)}
+    except FaceError:
+        raise
+    except (ValueError, IndexError) as exc:   # degenerate geometry: empty candidate sets, zero sizes
+        raise FaceError(f"cannot rig actor {actor.name!r}: its mesh is degenerate or not a face "
+                        f"({type(exc).__name__}: {exc})") from None
+    if not face_scale(actor.replace(landmarks=marks)) > 0:
+        raise FaceError(f"cannot rig actor {actor.name!r}: its nose tip and chin coincide (a degenerate mesh)")
     landmarked = actor.replace(landmarks=marks)
     built = rig_regions(landmarked)
     regions = dict(actor.regions)
@@ -244,7 +258,7 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
     mouth = p[marks["mouth"]] if "mouth" in marks else p[marks.get("upper_lip", marks["chin"])]
     labels = actor_components(actor)
     face = np.flatnonzero(labels == labels[marks["nose_tip"]])
-    front = face[p[face, 2] > tip[2] - 0.45 * s]
+    front = face[p[face, 2] >= tip[2] - 0.45 * s]   # >=: never empty, the tip itself is in it
     out = dict(marks)
     y_eye = float(tip[1] + 0.3 * s)
     for tag, side in SIDES:

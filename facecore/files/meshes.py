@@ -16,6 +16,7 @@ from ..actor import Actor
 from ..errors import FaceError
 from . import obj_ply, vtk_formats
 from .atomic import atomic_write
+from .reading import read_regular_file
 
 READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf", ".vtk", ".vtp")
 WRITE_FORMATS = (".obj", ".ply", ".glb")
@@ -36,8 +37,9 @@ def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
         (``fc.normalize_face``: the step is the actor's first history operation, so
         ``fc.replay(actor, 0)`` gives the file's points back); FaceError when no face is found.
 
-    Raises FaceError for a missing or unreadable file, an empty mesh, non-finite
-    coordinates or faces that reference missing vertices.
+    Raises FaceError for a missing, unreadable, non-regular or too large file (see
+    ``reading.MAX_FILE_BYTES``), an empty mesh, non-finite coordinates or faces that reference
+    missing vertices.
     """
     actor = _load(path, name)
     if not normalize:
@@ -48,12 +50,9 @@ def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
 
 
 def _load(path, name: str | None) -> Actor:
-    path = Path(path)
+    path = as_path(path)
     suffix = _suffix(path, READ_FORMATS, "read")
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise FaceError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    data = read_regular_file(path)
     try:
         if suffix == ".obj":
             points, colors, faces = obj_ply.read_obj(data)
@@ -65,6 +64,10 @@ def _load(path, name: str | None) -> Actor:
             points, colors, faces = _read_with_trimesh(data, suffix)
     except FaceError as exc:
         raise FaceError(f"cannot read {path.name}: {exc}") from None
+    except MemoryError:
+        raise FaceError(f"cannot read {path.name}: the mesh does not fit in memory") from None
+    except RecursionError:
+        raise FaceError(f"cannot read {path.name}: the file is nested too deeply") from None
     except Exception as exc:  # trimesh/numpy raise many types on malformed files
         raise FaceError(f"cannot read {path.name}: not a valid {suffix[1:].upper()} mesh ({exc})") from None
     if len(points) == 0:
@@ -111,7 +114,7 @@ def save_actor(actor: Actor, path) -> Path:
     """
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
-    path = Path(path)
+    path = as_path(path)
     suffix = _suffix(path, WRITE_FORMATS, "write")
     if suffix == ".obj":
         data = obj_ply.write_obj(actor.points, actor.faces, actor.colors, actor.name)

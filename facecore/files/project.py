@@ -21,7 +21,9 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import struct
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +33,15 @@ from ..errors import FaceError
 from ..operations import Operation
 from ..regions import Region
 from ..targets import SparseTargets
-from .atomic import atomic_write
+from .archive import (
+    MAX_JSON_DEPTH,
+    MAX_MEMBERS,
+    ArchiveError,
+    ProjectArchive,
+    json_depth,
+)
+from .atomic import atomic_write, clean_stale_temporaries
+from .reading import read_regular_file
 
 FORMAT = "human-factory-project"
 VERSION = 4
@@ -52,6 +62,8 @@ class Project:
         self.actors: dict[str, Actor] = {}
         for actor in actors:
             self.add(actor)
+        if extras is not None and not isinstance(extras, dict):
+            raise FaceError(f"extras must be a dict of JSON-able sections, got {type(extras).__name__}")
         self.extras = dict(extras or {})
 
     def add(self, actor: Actor, name: str | None = None) -> Actor:
@@ -151,10 +163,10 @@ def _pack(value, blobs: dict):
     return value
 
 
-def _unpack(value, archive: zipfile.ZipFile):
+def _unpack(value, archive: ProjectArchive):
     if isinstance(value, dict):
         if set(value) == {_BYTES} and isinstance(value[_BYTES], str):
-            data = archive.read(value[_BYTES])
+            data = archive.raw(value[_BYTES])   # bounded like every member
             if "blobs/" + hashlib.sha256(data).hexdigest() != value[_BYTES]:
                 raise ValueError(f"{value[_BYTES]} does not hold the bytes it names")
             return data
@@ -162,6 +174,26 @@ def _unpack(value, archive: zipfile.ZipFile):
     if isinstance(value, list):
         return [_unpack(x, archive) for x in value]
     return value
+
+
+def _json_value(value):
+    """json.dumps's fallback: numpy scalars and small arrays become plain numbers and lists."""
+    if isinstance(value, np.generic) and value.dtype.kind in "biuf":
+        return value.item()
+    if isinstance(value, np.ndarray) and value.dtype.kind in "biuf" and value.size <= 10_000:
+        return value.tolist()
+    raise TypeError(f"a {type(value).__module__}.{type(value).__name__} is not JSON data")
+
+
+def _json_text(meta: dict) -> str:
+    try:
+        text = json.dumps(meta, indent=1, default=_json_value)
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise FaceError(f"cannot save the project: its extras hold something that is not JSON data ({exc})") from None
+    depth = json_depth(text.encode())
+    if depth > MAX_JSON_DEPTH:   # it would save, and then never load
+        raise FaceError(f"cannot save the project: its data nests {depth} levels deep (the limit is {MAX_JSON_DEPTH})")
+    return text
 
 
 def project_bytes(project: Project) -> bytes:
@@ -178,7 +210,7 @@ def project_bytes(project: Project) -> bytes:
     }
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
-        archive.writestr("project.json", json.dumps(meta, indent=1))
+        archive.writestr("project.json", _json_text(meta))
         for key, array in arrays.items():
             payload = io.BytesIO()
             np.save(payload, np.ascontiguousarray(array), allow_pickle=False)
@@ -203,18 +235,34 @@ def _fail(path, why: str):
 
 
 def load_project(path) -> Project:
-    """Read a project file; a damaged, truncated, newer or non-project file raises FaceError."""
+    """Read a project file; a damaged, truncated, newer, hostile or non-project file raises
+    FaceError naming the file and the reason (see ``archive`` for the limits)."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise FaceError(f"cannot open project {path.name}: {exc.strerror or exc}") from None
+    data = read_regular_file(path, "project")
+    clean_stale_temporaries(path)   # what a save killed mid-write left beside it
     return project_from_bytes(data, path)
+
+
+def _check_directory(data: bytes, path) -> None:
+    """The zip's end record, read before the zip module builds one object per member."""
+    end = data[-_DIGEST_LENGTH - 22:-_DIGEST_LENGTH]
+    if len(end) != 22 or not end.startswith(b"PK\x05\x06"):
+        _fail(path, "the file is damaged (no zip directory before the checksum)")
+    _, _, _, _, count, size, offset, comment = struct.unpack("<4s4H2LH", end)
+    if comment != _DIGEST_LENGTH:
+        _fail(path, "the file is damaged (the zip comment is not the checksum)")
+    if count == 0xFFFF or offset == 0xFFFFFFFF or size == 0xFFFFFFFF:
+        _fail(path, "it is a zip64 archive; projects are plain zip archives")
+    if count > MAX_MEMBERS or offset + size > len(data):
+        _fail(path, f"the zip directory declares {count} members in {size} bytes, which the file cannot hold")
 
 
 def project_from_bytes(data: bytes, path="project") -> Project:
     """The Project stored in ``data`` (the bytes of a .hfp file); ``path`` names it in errors.
-    Checks the checksum at its end before reading anything."""
+    Checks the checksum at its end and the zip directory before reading anything."""
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise FaceError(f"project data must be bytes, got {type(data).__name__}")
+    data = bytes(data)
     if not data.startswith(b"PK"):
         _fail(path, "it is not a Human Factory project (not a zip archive)")
     tail = data[-_DIGEST_LENGTH:]
@@ -222,55 +270,114 @@ def project_from_bytes(data: bytes, path="project") -> Project:
         _fail(path, "the file is truncated or damaged (no checksum at its end)")
     if hashlib.sha256(data[:-_DIGEST_LENGTH]).hexdigest().encode() != tail[len(_DIGEST_TAG):]:
         _fail(path, "the file is damaged (checksum mismatch)")
+    _check_directory(data, path)
     try:
-        with zipfile.ZipFile(io.BytesIO(data)) as archive:
-            meta = json.loads(archive.read("project.json"))
-            if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-                _fail(path, "it is not a Human Factory project")
-            version = meta.get("version")
-            if not isinstance(version, int) or version < 1:
-                _fail(path, f"unknown schema version {version!r}")
-            if version > VERSION:
-                _fail(path, f"it was written by a newer Human Factory (schema {version}; this one reads up to {VERSION})")
-
-            def array(key: str) -> np.ndarray:
-                return np.load(io.BytesIO(archive.read(f"arrays/{key}.npy")), allow_pickle=False)
-
-            actors = [_actor_from(entry, array) for entry in meta["actors"]]
-            return Project(actors, _unpack(meta.get("extras") or {}, archive))
-    except FaceError:
-        raise
-    except (zipfile.BadZipFile, KeyError, ValueError, TypeError, OSError, EOFError) as exc:
+        archive = ProjectArchive(data)
+        meta = archive.json("project.json")
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            _fail(path, "it is not a Human Factory project")
+        version = meta.get("version")
+        if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+            _fail(path, f"unknown schema version {version!r}")
+        if version > VERSION:
+            _fail(path, f"it was written by a newer Human Factory (schema {version}; this one reads up to {VERSION})")
+        actors = meta.get("actors")
+        if not isinstance(actors, list):
+            _fail(path, "its 'actors' is not a list")
+        extras = meta.get("extras") or {}
+        _check_extras(extras, path)
+        extras = _unpack(extras, archive)
+        reader = _Reader(archive)
+        return Project([_actor_from(_mapping(entry, f"actor {i}"), reader) for i, entry in enumerate(actors)], extras)
+    except FaceError as exc:
+        if str(exc).startswith("cannot open project"):
+            raise
+        _fail(path, str(exc))
+    except ArchiveError as exc:
+        _fail(path, str(exc))
+    except MemoryError:
+        _fail(path, "it does not fit in memory")
+    except RecursionError:
+        _fail(path, "it is nested too deeply")
+    except (KeyError, IndexError, ValueError, TypeError, AttributeError, OverflowError, RuntimeError,
+            NotImplementedError, OSError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
         _fail(path, f"the file is damaged ({type(exc).__name__}: {exc})")
 
 
-def _region_from(entry: dict, array) -> Region:
-    weights = array(entry["weights"]) if "weights" in entry else None
-    return Region(array(entry["indices"]), entry["n_vertices"], weights, entry["source"])
+def _check_extras(extras, path) -> None:
+    """The shape of the sections other subsystems read (their contents they check themselves)."""
+    if not isinstance(extras, dict):
+        _fail(path, f"its 'extras' must be a mapping, got {type(extras).__name__}")
+    scripts = extras.get("scripts", {})
+    if not isinstance(scripts, dict) or not all(isinstance(k, str) and isinstance(x, dict) for k, x in scripts.items()):
+        _fail(path, "its 'extras.scripts' must map script names to scripts")
 
 
-def _targets_from(entry: dict, array, n: int):
-    """Schema 3 keeps targets sparse {name: {rows, deltas}}; schema 2 dense {name: key}."""
-    stored = entry.get("targets", {})
+def _mapping(entry, what: str) -> dict:
+    if not isinstance(entry, dict):
+        raise FaceError(f"{what} must be a mapping, got {type(entry).__name__}")
+    return entry
+
+
+class _Reader:
+    """Arrays of the archive by key, checked for the role they play."""
+
+    def __init__(self, archive: ProjectArchive):
+        self.archive = archive
+
+    def _get(self, key, columns, kinds) -> np.ndarray:
+        if not isinstance(key, str):
+            raise FaceError(f"an array reference must be a string, got {type(key).__name__}")
+        return self.archive.array(f"arrays/{key}.npy", columns, kinds)
+
+    def points(self, key) -> np.ndarray:
+        return self._get(key, 3, "fiu")
+
+    def faces(self, key) -> np.ndarray:
+        return self._get(key, 3, "iu")
+
+    def indices(self, key) -> np.ndarray:
+        return self._get(key, None, "iu")
+
+    def weights(self, key) -> np.ndarray:
+        return self._get(key, None, "f")
+
+    def deltas(self, key) -> np.ndarray:
+        return self._get(key, 3, "f")
+
+
+def _region_from(entry, reader: _Reader) -> Region:
+    entry = _mapping(entry, "a region")
+    weights = reader.weights(entry["weights"]) if "weights" in entry else None
+    n_vertices = entry["n_vertices"]
+    if isinstance(n_vertices, bool) or not isinstance(n_vertices, int):
+        raise FaceError(f"a region's n_vertices must be a whole number, got {n_vertices!r}")
+    return Region(reader.indices(entry["indices"]), n_vertices, weights, entry.get("source"))
+
+
+def _targets_from(entry: dict, reader: "_Reader", n: int):
+    """Schema 4 keeps targets sparse {name: {rows, deltas}}; schema 2 and 3 dense {name: key}."""
+    stored = _mapping(entry.get("targets", {}), "targets")
     if stored and all(isinstance(key, dict) for key in stored.values()):
-        return SparseTargets(n, {name: (array(k["rows"]), array(k["deltas"])) for name, k in stored.items()})
-    return {name: array(key) for name, key in stored.items()}
+        return SparseTargets(n, {name: (reader.indices(k.get("rows")), reader.deltas(k.get("deltas")))
+                                 for name, k in stored.items()})
+    return {name: reader.points(key) for name, key in stored.items()}
 
 
-def _actor_from(entry: dict, array) -> Actor:
+def _actor_from(entry: dict, reader: _Reader) -> Actor:
     history = [
-        Operation(op["transform"], op["params"], _region_from(op["region"], array), op["symmetric"],
-                  op["anchor_points"])
-        for op in entry["history"]
+        Operation(op["transform"], _mapping(op["params"], "an edit's params"), _region_from(op["region"], reader),
+                  op["symmetric"], _mapping(op.get("anchor_points", {}), "an edit's anchor points"))
+        for op in (_mapping(x, "an edit") for x in entry["history"])
     ]
-    points = array(entry["points"])
+    points = reader.points(entry["points"])
     return Actor(
-        points, array(entry["faces"]), array(entry["colors"]),
-        landmarks=entry["landmarks"],
-        regions={name: _region_from(r, array) for name, r in entry["regions"].items()},
+        points, reader.faces(entry["faces"]), reader.points(entry["colors"]),
+        landmarks=_mapping(entry["landmarks"], "landmarks"),
+        regions={name: _region_from(r, reader) for name, r in _mapping(entry["regions"], "regions").items()},
         name=entry["name"], history=history,
-        base_points=array(entry["base_points"]) if "base_points" in entry else None,
-        basic_parameters=entry.get("basic_parameters"),
-        targets=_targets_from(entry, array, len(points)),
-        expressions=entry.get("expressions"),
+        base_points=reader.points(entry["base_points"]) if "base_points" in entry else None,
+        basic_parameters=_mapping(entry.get("basic_parameters") or {}, "basic_parameters"),
+        targets=_targets_from(entry, reader, len(points)),
+        expressions=_mapping(entry.get("expressions") or {}, "expressions"),
     )

@@ -19,6 +19,7 @@ from ..regions import Region
 from ..selection import resolve_anchor, select_connected
 from .bands import BANDS, band_levels, band_planes, checked_levels
 from .grid import Grid, default_start, generate_grid
+from .planes import MAX_PLANES
 
 CARICATURE_LIMIT = 0.5  # t may go this far beyond [0, 1] (exaggeration, "caricature")
 
@@ -99,7 +100,7 @@ class GridMorph:
         for name, actor in (("actor_a", actor_a), ("actor_b", actor_b)):
             if not isinstance(actor, Actor):
                 raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
-        planes = v.whole_number(planes, "planes", 14, " (two per band)")
+        planes = v.whole_number(planes, "planes", 14, MAX_PLANES, " (two per band at least)")
         if method not in self.METHODS:
             raise FaceError(f"method must be one of {', '.join(self.METHODS)}, got {method!r}")
         if method == "nricp" and spacing == "spanning":
@@ -374,6 +375,7 @@ class GridMorph:
                                            for p in self._parts.values()])
             faces, landmarks, regions = self._with_parts(len(points))
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
+        v.finite_result(points, f"the morph at t = {t}")
         return Actor.from_frozen(frozen(points), faces, frozen(colors), landmarks=landmarks, regions=regions,
                                  name=label)
 
@@ -443,4 +445,5 @@ def compose_grid(base, parts: dict, feather: float = 2.0, planes: int = 64, m: i
         points = np.vstack([points] + [p["v"] for p in first._parts.values()])
         colours = np.vstack([colours] + [p["colors_a"] for p in first._parts.values()])
         faces, landmarks, regions = first._with_parts(len(points))
+    v.finite_result(points, "the composition")
     return Actor.from_frozen(frozen(points), faces, frozen(colours), landmarks=landmarks, regions=regions, name=name)

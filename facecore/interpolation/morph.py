@@ -159,6 +159,7 @@ class Morph:
             colors += start
             colors.setflags(write=False)
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
+        v.finite_result(points, f"the morph at t = {t}")   # one pass: huge coordinates times a caricature t
         return self._mesh.evolve(points=points, colors=colors, name=label, history=(), base_points=None)
 
     def correspondence_error(self) -> np.ndarray:
@@ -225,6 +226,7 @@ def compose(base: Actor, parts: dict, feather: float = 2.0, **options) -> Actor:
         weight = morph.t_field(0.0, {part: 1.0}, feather)
         points += weight[:, None] * (placed - base.points)
     name = f"{base.name} + " + ", ".join(f"{p} of {s.name}" for p, s in parts.items())
+    v.finite_result(points, "the composition")
     return base.evolve(points=frozen(points), name=name, history=(), base_points=None)
 
 
