@@ -262,13 +262,14 @@ def cmd_morph(args) -> int:
     _, a = open_source(args.a)
     _, b = open_source(args.b)
     logging.getLogger(__name__).info("preparing the morph of %s and %s", a.name, b.name)
+    strip = _strip(args.strip) if args.strip else None
+    folder = _output_folder(args.output) if strip else None   # before the work, not after
     if args.method == "dense":
         morph = Morph(a, b)
     else:
         morph = Morph(a, b, planes=args.planes, m=args.points, spacing=args.spacing, method=args.method)
-    if args.strip:
-        folder = _output_folder(args.output)
-        for t in _strip(args.strip):
+    if strip:
+        for t in strip:
             # actor names are the user's text: safe_stem keeps them inside the folder
             path = save_actor(morph.at(t), folder / f"{safe_stem(a.name)}-{safe_stem(b.name)}-{round(100 * t):03d}.ply")
             print(path)

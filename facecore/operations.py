@@ -39,14 +39,14 @@ def _is_index(value) -> bool:
     return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, bool)
 
 
-def _json_value(kind: str, value):
+def _json_value(kind: str, value, name: str):
     if value is None:
         return None
     if kind == "scalar":
-        return float(value)
+        return v.number(value, name)
     if kind == "anchor" and _is_index(value):
         return int(value)
-    return np.asarray(value, dtype=float).reshape(-1).tolist()
+    return v.real_array(value, name, "a vertex index or a point x, y, z").reshape(-1).tolist()
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ class Operation:
             raise FaceError(f"{self.transform} needs parameter {sorted(missing)[0]!r}")
         if not isinstance(self.region, Region):
             raise FaceError(f"region must be a Region, got {type(self.region).__name__}")
-        clean = {name: _json_value(kinds[name], params[name]) for name in kinds}
+        clean = {name: _json_value(kinds[name], params[name], name) for name in kinds}
         object.__setattr__(self, "params", MappingProxyType(clean))
         object.__setattr__(self, "symmetric", bool(self.symmetric))
         object.__setattr__(self, "anchor_points", MappingProxyType(dict(self.anchor_points)))
@@ -127,8 +127,9 @@ def transform_points(points: np.ndarray, op: Operation, mirror: np.ndarray | Non
     overlap[op.region.indices] = True
     in_both = np.zeros(len(points), dtype=bool)
     in_both[mirrored_region.indices] = overlap[mirrored_region.indices]
-    out = result + (result_m - points)
-    out[in_both] = 0.5 * (result[in_both] + result_m[in_both])
+    with np.errstate(over="ignore", invalid="ignore"):   # checked just below
+        out = result + (result_m - points)
+        out[in_both] = 0.5 * (result[in_both] + result_m[in_both])
     # each half was finite; their sum may not be (only the moved rows can change)
     v.finite_result(out[op.region.indices], f"symmetric {op.transform}")
     v.finite_result(out[mirrored_region.indices], f"symmetric {op.transform}")

@@ -332,13 +332,13 @@ def script_from_json(data) -> Script:
                                 k.get("interpolation", "linear"), k.get("tension", 0.0), k.get("continuity", 0.0),
                                 k.get("bias", 0.0), k.get("label"), k.get("intensity", 1.0)) for k in entry["keys"]]
             modes[name] = entry.get("mode", "add")
-        except (KeyError, TypeError) as exc:
-            raise FaceError(f"script track {entry.get('name', '?') if isinstance(entry, dict) else entry!r} "
-                            f"is malformed ({exc})") from None
+        except (KeyError, TypeError, AttributeError, ValueError) as exc:   # FaceError too: name the track
+            what = entry.get("name", "?") if isinstance(entry, dict) else entry
+            raise FaceError(f"script track {what!r} is malformed ({exc})") from None
     sounds = []
     for entry in data.get("sounds", []):
         try:
             sounds.append(Sound(entry["data"], entry.get("start", 0.0), entry.get("name", "sound")))
-        except (KeyError, TypeError) as exc:
+        except (KeyError, TypeError, AttributeError, ValueError) as exc:
             raise FaceError(f"a sound of the script is malformed ({exc})") from None
     return Script(tracks, modes, sounds)

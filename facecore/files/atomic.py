@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 from ..errors import FaceError
+from .reading import as_path
 
 STALE_SECONDS = 24 * 3600   # no write takes a day: older temporaries are removed whatever their PID
 
@@ -106,7 +107,9 @@ def atomic_write(path, data: bytes) -> Path:
     A crash or a kill at any moment leaves either the old file or the new one, never a mix.
     Raises FaceError naming the file when the folder is missing, read-only or full.
     """
-    path = Path(path)
+    path = as_path(path)
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise FaceError(f"cannot save {path}: the data must be bytes, got {type(data).__name__}")
     target = resolve_target(path)
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():

@@ -16,7 +16,7 @@ from ..actor import Actor
 from ..errors import FaceError
 from . import obj_ply, vtk_formats
 from .atomic import atomic_write
-from .reading import read_regular_file
+from .reading import as_path, read_regular_file
 
 READ_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf", ".vtk", ".vtp")
 WRITE_FORMATS = (".obj", ".ply", ".glb")

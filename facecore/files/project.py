@@ -41,7 +41,7 @@ from .archive import (
     json_depth,
 )
 from .atomic import atomic_write, clean_stale_temporaries
-from .reading import read_regular_file
+from .reading import as_path, read_regular_file
 
 FORMAT = "human-factory-project"
 VERSION = 4
@@ -226,7 +226,7 @@ def project_bytes(project: Project) -> bytes:
 
 def save_project(project: Project, path) -> Path:
     """Write the project atomically: a crash during save leaves the previous file intact."""
-    return atomic_write(Path(path), project_bytes(project))
+    return atomic_write(as_path(path), project_bytes(project))
 
 
 # reading ----------------------------------------------------------------------------------
@@ -237,7 +237,7 @@ def _fail(path, why: str):
 def load_project(path) -> Project:
     """Read a project file; a damaged, truncated, newer, hostile or non-project file raises
     FaceError naming the file and the reason (see ``archive`` for the limits)."""
-    path = Path(path)
+    path = as_path(path)
     data = read_regular_file(path, "project")
     clean_stale_temporaries(path)   # what a save killed mid-write left beside it
     return project_from_bytes(data, path)

@@ -25,13 +25,24 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
+def as_path(value, what: str = "path") -> Path:
+    """``value`` (str or os.PathLike) as a Path; anything else raises FaceError."""
+    try:
+        path = Path(value)
+    except TypeError:
+        raise FaceError(f"{what} must be a file path (str or Path), got {type(value).__name__}") from None
+    if "\0" in str(path):
+        raise FaceError(f"{what} must not contain a NUL character, got {str(path)!r}")
+    return path
+
+
 def read_regular_file(path, what: str = "", limit: int | None = None) -> bytes:
     """The bytes of ``path``, a regular file (symlinks to one are fine) of at most ``limit`` bytes.
 
     what : how messages call the file ("project", "script", or "" for just its name);
     limit : bytes, default MAX_FILE_BYTES. Raises FaceError naming the file and the reason.
     """
-    path = Path(path)
+    path = as_path(path)
     limit = MAX_FILE_BYTES if limit is None else int(limit)
     what = f"{what} " if what else ""
     try:
@@ -46,7 +57,17 @@ def read_regular_file(path, what: str = "", limit: int | None = None) -> bytes:
         with os.fdopen(fd, "rb") as handle:
             if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
                 raise FaceError(f"cannot read {what}{path.name}: it is not a regular file")
-            data = handle.read(limit + 1)
+            # read what stat promised (read(limit) would allocate the whole limit at once),
+            # then go on in chunks in case the file grew since
+            parts = [handle.read(info.st_size + 1)]
+            total = len(parts[0])
+            while total > info.st_size and total <= limit:
+                chunk = handle.read(min(1 << 20, limit + 1 - total))
+                if not chunk:
+                    break
+                parts.append(chunk)
+                total += len(chunk)
+            data = parts[0] if len(parts) == 1 else b"".join(parts)
     except OSError as exc:
         raise FaceError(f"cannot read {what}{path.name}: {exc.strerror or exc}") from None
     if len(data) > limit:

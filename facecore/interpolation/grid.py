@@ -155,6 +155,9 @@ def default_start(actor) -> np.ndarray:
     return np.array([lo[0], 0.5 * (lo[1] + hi[1]), lo[2]])
 
 
+MAX_PROFILE_POINTS = 2000   # points per profile; with MAX_PLANES a grid stays under 50 MB
+
+
 def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "paper", region=None,
                   cancel=None) -> Grid:
     """Slice ``actor`` by ``planes`` and resample every profile into ``m`` points.
@@ -168,7 +171,7 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     Returns a Grid of shape (len(planes), m); colours and named regions of the actor are
     carried over barycentrically. See ``profiles`` for start, threshold, region and cancel.
     """
-    m = v.whole_number(m, "m", 2)
+    m = v.whole_number(m, "m", 2, MAX_PROFILE_POINTS)
     if spacing not in SPACINGS:
         raise FaceError(f"spacing must be one of {', '.join(SPACINGS)}, got {spacing!r}")
     cuts = profiles(actor, planes, start, threshold, region, cancel)

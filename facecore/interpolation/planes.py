@@ -34,13 +34,16 @@ def _points_of(actor) -> np.ndarray:
     return v.points_array(actor, "actor")
 
 
+MAX_PLANES = 1000   # a grid row per plane: beyond this a grid only costs memory
+
+
 def parallel_planes(actor, direction, n: int) -> list[Plane]:
     """``n`` evenly spaced planes normal to ``direction`` across the actor's extent, the two
     extremes excluded (they would touch a single vertex)."""
     points = _points_of(actor)
     normal = v.vector3(direction, "direction", nonzero=True)
     normal = normal / np.linalg.norm(normal)
-    n = v.whole_number(n, "n", 1)
+    n = v.whole_number(n, "n", 1, MAX_PLANES)
     s = points @ normal
     offsets = np.linspace(s.min(), s.max(), int(n) + 2)[1:-1]
     return [Plane(tuple(o * normal), tuple(normal)) for o in offsets]
@@ -54,7 +57,7 @@ def radial_planes(actor, axis_point, axis_direction, n: int, angle_range=(0.0, 1
     point = v.vector3(axis_point, "axis_point")
     axis = v.vector3(axis_direction, "axis_direction", nonzero=True)
     axis = axis / np.linalg.norm(axis)
-    n = v.whole_number(n, "n", 1)
+    n = v.whole_number(n, "n", 1, MAX_PLANES)
     lo, hi = v.ordered_interval(angle_range, "angle_range")
     seed = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
     u = seed - (seed @ axis) * axis

@@ -129,3 +129,15 @@ def test_lash_cards_are_drawn_from_both_sides():
     np.testing.assert_array_equal(cards, lashes[actor.faces].all(axis=1))
     assert 500 < cards.sum() < 0.1 * len(actor.faces)
     assert not _card_faces(fc.builtin_actor("ada")).any()
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".gif"])
+def test_a_failed_render_leaves_nothing_behind(ada, tmp_path, suffix):
+    """The progress callback (the app's dialog, a user's script) fails at the third frame."""
+    def fail(done, total):
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        fc.render(ada, short_script(), tmp_path / f"x{suffix}", fps=10, size=(64, 64), progress=fail)
+    assert list(tmp_path.iterdir()) == []   # neither the video nor its .part file
