@@ -36,6 +36,10 @@ def main(argv=None) -> int:
     window = QtMainWindow()
     window.new_project()
     window.show()
+    if not args.screenshot:
+        from .autosave import offer_recovery
+
+        offer_recovery(window)   # after a crash: the autosaved work, with when it was saved
     if args.file:
         window.open_file(args.file, wait=bool(args.screenshot))
     if args.workspace != "sculpt":

@@ -16,6 +16,17 @@ from . import commands
 from .background import JobRunner
 
 
+def validate_project(project: fc.Project, name: str = "the project") -> fc.Project:
+    """Check what the editor reads from a project beyond what facecore's loader checks (its
+    scripts), so that nothing fails after the project is installed; raises FaceError."""
+    for key, data in project.extras.get("scripts", {}).items():
+        try:
+            fc.animation.script_from_json(data)
+        except fc.FaceError as exc:
+            raise fc.FaceError(f"cannot open {name}: its script {key!r} is damaged: {exc}") from None
+    return project
+
+
 class FaceDocument(QtCore.QObject):
     """The open project, its undo stack and the editing state shared by every panel."""
 
@@ -52,10 +63,11 @@ class FaceDocument(QtCore.QObject):
     def read(path) -> tuple[fc.Project, Path | None]:
         """Read a project or a mesh file without touching any document (safe in a worker thread):
         (the project, its path), the path None for a mesh, which becomes an unsaved project of one
-        actor. Raises FaceError."""
+        actor. Everything the editor will read is validated here, so that ``set_project`` never
+        installs a project that fails later. Raises FaceError naming the file."""
         path = Path(path)
         if path.suffix.lower() == fc.PROJECT_SUFFIX:
-            return fc.load_project(path), path
+            return validate_project(fc.load_project(path), path.name), path
         return fc.Project([fc.load_actor(path)]), None
 
     def open(self, path) -> None:
@@ -63,13 +75,16 @@ class FaceDocument(QtCore.QObject):
         self.set_project(*self.read(path))
 
     def save(self, path=None) -> Path:
-        """Save atomically; raises FaceError."""
+        """Save atomically; raises FaceError naming the file (the open project is untouched)."""
         target = Path(path) if path is not None else self.path
         if target is None:
             raise fc.FaceError("the project has no file yet: use Save As")
         if target.suffix.lower() != fc.PROJECT_SUFFIX:
             target = target.with_suffix(fc.PROJECT_SUFFIX)
-        fc.save_project(self.project, target)
+        try:
+            fc.save_project(self.project, target)
+        except OSError as exc:   # facecore maps its own; this is the last line for anything else
+            raise fc.FaceError(f"cannot save {target.name}: {exc.strerror or exc}") from None
         self.path = target
         self.undo_stack.setClean()
         self.path_changed.emit(target)

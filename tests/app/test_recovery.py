@@ -1,0 +1,166 @@
+"""Autosave and crash recovery, and bad files met through File > Open, Import and Save."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import facecore as fc
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True)
+def recovery_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "recovery"
+    monkeypatch.setenv("HUMANFACTORY_RECOVERY", str(folder))
+    return folder
+
+
+def _edit(document) -> None:
+    """The edits the killed editor makes: a transform on the chin and a new region."""
+    chin = fc.select_region(document.actor, "chin")
+    document.set_selection(chin)
+    document.commit("guided_translation", False, {"a": (0.0, 0.0, 0.0), "b": (0.0, 0.0, 4.0), "percent": 1.0})
+    document.add_region("recovered chin", chin)
+
+
+CHILD = textwrap.dedent("""
+    import sys
+    from PySide6 import QtCore, QtWidgets
+    sys.path.insert(0, {tests!r})
+    from test_recovery import _edit
+    import app.__main__ as entry
+
+    qapp = QtWidgets.QApplication(sys.argv[:1])
+
+    def edit():
+        window = next(w for w in QtWidgets.QApplication.topLevelWidgets() if w.objectName() == "mainWindow")
+        _edit(window.document)
+        print("edited", flush=True)
+
+    QtCore.QTimer.singleShot(500, edit)
+    sys.exit(entry.main([]))
+""")
+
+
+def test_killed_editor_is_recovered_on_the_next_start(recovery_folder, tmp_path, window, monkeypatch):
+    """The editor is killed (SIGKILL) after editing; the next start offers the autosave, with
+    its time, and recovering it brings the edits back as unsaved work."""
+    from app.autosave import offer_recovery
+
+    settings = tmp_path / "child-settings.ini"
+    settings.write_text("[General]\nautosave_minutes=0.01\n")   # every 0.6 s
+    env = {**os.environ, "HUMANFACTORY_SETTINGS": str(settings), "HUMANFACTORY_RECOVERY": str(recovery_folder),
+           "PYTHONPATH": str(ROOT)}
+    child = subprocess.Popen([sys.executable, "-c", CHILD.format(tests=str(Path(__file__).parent))], cwd=ROOT, env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "edited", child.stderr.read()
+        autosaved = recovery_folder / f"autosave-{child.pid}.hfp"
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            try:
+                if "recovered chin" in fc.load_project(autosaved).actors["ada"].regions:
+                    break
+            except fc.FaceError:
+                pass   # not written yet
+            time.sleep(0.2)
+        else:
+            pytest.fail("the editor never autosaved its edits")
+    finally:
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+    assert autosaved.exists()   # the kill left it
+
+    offered = []
+    recovered = offer_recovery(window, ask=lambda parent, recovery: offered.append(recovery.describe()) or True)
+    assert recovered is not None and "an unsaved project, autosaved at" in offered[0]
+    actor = window.document.actor
+    expected = fc.builtin_actor("ada")
+    expected = fc.apply_transform(expected, "guided_translation", fc.select_region(expected, "chin"),
+                                  a=(0.0, 0.0, 0.0), b=(0.0, 0.0, 4.0), percent=1.0)
+    np.testing.assert_array_equal(actor.points, expected.points)
+    assert "recovered chin" in actor.regions and "recovery" not in window.document.project.extras
+    assert not window.document.undo_stack.isClean() and "*" in window.windowTitle()   # unsaved work
+    assert not autosaved.exists()   # offered once
+    assert offer_recovery(window, ask=lambda *a: pytest.fail("offered twice")) is None
+
+
+def test_autosave_writes_off_the_gui_thread_and_a_clean_exit_removes_it(qtbot, recovery_folder, monkeypatch):
+    from PySide6 import QtWidgets
+
+    from app.autosave import recoverable
+    from app.mainwindow import QtMainWindow
+
+    win = QtMainWindow()
+    win.new_project()
+    win.show()
+    qtbot.waitExposed(win)
+    autosave = win.autosave
+    assert autosave.path.parent == recovery_folder
+    autosave.autosave_now()                     # clean: nothing to write
+    assert not autosave.path.exists()
+    _edit(win.document)
+    with qtbot.waitSignal(autosave.saved, timeout=30_000):
+        autosave.autosave_now()
+        assert autosave._job is not None and autosave._job.isRunning() or autosave.path.exists()
+    saved = fc.load_project(autosave.path)
+    assert "recovered chin" in saved.actors["ada"].regions and saved.extras["recovery"]["source"] is None
+    assert recoverable() == []                  # this editor is alive: not a crash
+    monkeypatch.setattr(win, "ask_save_changes", lambda: QtWidgets.QMessageBox.Discard)
+    assert win.close()
+    assert not autosave.path.exists()           # a clean exit removes it
+    win.deleteLater()
+
+
+def test_autosave_interval_comes_from_the_preferences(window):
+    assert window.autosave.minutes == 2.0 and window.autosave.timer.interval() == 120_000
+    window.autosave.set_interval(0)
+    assert not window.autosave.timer.isActive()
+
+
+# bad files through the File menu --------------------------------------------------------------
+@pytest.fixture
+def bad_files(tmp_path):
+    os.mkfifo(tmp_path / "pipe.hfp")
+    (tmp_path / "zero.obj").symlink_to("/dev/zero")
+    (tmp_path / "text.hfp").write_text("not a project")
+    ada = fc.builtin_actor("ada")
+    fc.save_project(fc.Project([ada], {"scripts": {"main": {"version": 1, "tracks": [{"name": "x", "keys": 7}]}}}),
+                    tmp_path / "bad-script.hfp")
+    (tmp_path / "broken.obj").write_bytes(b"v 0 0 0\nf 1 2 3\n")
+    return tmp_path
+
+
+@pytest.mark.parametrize("name, reason", [("pipe.hfp", "named pipe"), ("zero.obj", "character device"),
+                                          ("text.hfp", "not a zip archive"), ("bad-script.hfp", "script 'main'"),
+                                          ("broken.obj", "references vertex"), ("missing.hfp", "No such file")])
+def test_open_failures_show_the_file_and_the_reason(window, bad_files, name, reason):
+    before = window.document.project
+    window.open_file(bad_files / name, wait=True)
+    assert name in window.last_error and reason in window.last_error
+    assert window.document.project is before and list(before.actors) == ["ada", "bruno"]
+
+
+@pytest.mark.parametrize("name, reason", [("zero.obj", "character device"), ("broken.obj", "references vertex")])
+def test_import_failures_show_the_file_and_the_reason(window, bad_files, name, reason):
+    window.import_file(bad_files / name, wait=True)
+    assert name in window.last_error and reason in window.last_error
+    assert list(window.document.project.actors) == ["ada", "bruno"]
+
+
+def test_save_failure_shows_the_file_and_keeps_the_project(window, tmp_path):
+    _edit(window.document)
+    before = window.document.actor
+    assert not window.save_to("/proc/self/faces.hfp")
+    assert "faces.hfp" in window.last_error
+    assert window.document.actor is before and not window.document.undo_stack.isClean()
+    assert window.document.path is None
