@@ -24,13 +24,21 @@ from PySide6 import QtCore
 
 import facecore as fc
 
-from .background import run_in_background
-
 log = logging.getLogger(__name__)
 
 DEFAULT_MINUTES = 2.0
 RECOVERY_KEY = "recovery"
 _NAME = re.compile(r"^autosave-(\d+)\.hfp$")
+
+
+def autosave_minutes() -> float:
+    """The autosave interval of the Preferences (minutes; 0 = off)."""
+    from .recent import settings
+
+    try:
+        return max(0.0, float(settings().value("autosave_minutes", DEFAULT_MINUTES)))
+    except (TypeError, ValueError):
+        return DEFAULT_MINUTES
 
 
 def recovery_folder() -> Path:
@@ -150,7 +158,7 @@ class QtAutosave(QtCore.QObject):
         marker = self._changes
         project, path = snapshot(self.document), self.path
 
-        def write():
+        def write(cancelled):   # a recovery file is small and written whole: not cancellable
             path.parent.mkdir(parents=True, exist_ok=True)
             return fc.save_project(project, path)
 
@@ -164,7 +172,10 @@ class QtAutosave(QtCore.QObject):
             log.warning("autosave failed: %s", message)
             self.failed.emit(message)
 
-        self._job = run_in_background(write, done, failed)
+        def cancelled():
+            self._job = None
+
+        self._job = self.document.jobs.start(write, done, failed, cancelled)
 
     def wait(self) -> None:
         """Block until a running autosave is written (exit, tests)."""

@@ -9,6 +9,7 @@ from pathlib import Path
 from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
+from facecore.files.names import safe_stem
 
 MESH_FILTER = "Meshes (*.obj *.ply *.stl *.off *.glb *.gltf)"
 PROJECT_FILTER = "Human Factory projects (*.hfp)"
@@ -57,7 +58,8 @@ def save_project_path(parent, folder: Path) -> Path | None:
 
 
 def export_mesh_path(parent, folder: Path, name: str) -> Path | None:
-    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export mesh", str(folder / f"{name}.ply"),
+    # the actor's name is the user's text: as a file name it must stay in the folder
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export mesh", str(folder / f"{safe_stem(name)}.ply"),
                                                     "PLY (*.ply);;OBJ (*.obj);;glTF binary (*.glb)")
     return _chosen(path)
 
@@ -69,7 +71,8 @@ def screenshot_path(parent, folder: Path) -> Path | None:
 
 
 def gltf_path(parent, name: str) -> Path | None:
-    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export glTF", f"{name}.glb", "glTF binary (*.glb)")
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export glTF", f"{safe_stem(name)}.glb",
+                                                    "glTF binary (*.glb)")
     return _chosen(path)
 
 
@@ -116,15 +119,33 @@ def _ask(parent, title: str, rows) -> bool:
     return dialog.exec() == QtWidgets.QDialog.Accepted
 
 
-def preferences(parent, background: str = "dark") -> str | None:
-    """The viewport background chosen ("dark" or "light"; ``background`` is shown first), or
-    None when cancelled."""
+@dataclass(frozen=True)
+class Preferences:
+    """What the Preferences dialog sets: the viewport background and the autosave interval."""
+
+    background: str          # a key of BACKGROUNDS ("dark", "light")
+    autosave_minutes: float  # 0 = no autosave
+
+
+def preferences(parent, current: Preferences) -> Preferences | None:
+    """The preferences chosen, starting from ``current``, or None when cancelled."""
     choice = QtWidgets.QComboBox()
     choice.setObjectName("backgroundCombo")
     for name in BACKGROUNDS:
         choice.addItem(name.capitalize(), name)
-    choice.setCurrentIndex(max(0, choice.findData(background)))
-    return choice.currentData() if _ask(parent, "Preferences", [("Viewport background:", choice)]) else None
+    choice.setCurrentIndex(max(0, choice.findData(current.background)))
+    autosave = QtWidgets.QDoubleSpinBox()
+    autosave.setObjectName("autosaveMinutes")
+    autosave.setRange(0.0, 120.0)
+    autosave.setDecimals(1)
+    autosave.setSuffix(" min")
+    autosave.setSpecialValueText("off")
+    autosave.setValue(current.autosave_minutes)
+    autosave.setToolTip("Save the open project to a recovery file this often, for after a crash")
+    rows = [("Viewport background:", choice), ("Autosave every:", autosave)]
+    if not _ask(parent, "Preferences", rows):
+        return None
+    return Preferences(choice.currentData(), autosave.value())
 
 
 # video export -----------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 import facecore as fc
 
 from . import dialogs
+from .autosave import QtAutosave, autosave_minutes
 from .compare import CompareView
 from .document import FaceDocument
 from .panels.actors import QtActorList
@@ -43,6 +44,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.setWindowTitle("Human Factory")
         self.setDockOptions(QtWidgets.QMainWindow.AnimatedDocks | QtWidgets.QMainWindow.AllowTabbedDocks)
         self.document = FaceDocument(self)
+        self.autosave = QtAutosave(self.document, autosave_minutes(), self)
         self.viewport = QtViewport(self)
         self.splitter = QtWidgets.QSplitter()
         self.splitter.addWidget(self.viewport)
@@ -528,10 +530,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.statusBar().showMessage(message, 6000)
 
     def preferences_dialog(self) -> None:
-        background = dialogs.preferences(self, self.background)
-        if background is not None:
-            self.set_background(background)
-            settings().setValue("background", background)
+        current = dialogs.Preferences(self.background, self.autosave.minutes)
+        chosen = dialogs.preferences(self, current)
+        if chosen is not None:
+            self.set_background(chosen.background)
+            settings().setValue("background", chosen.background)
+            self.autosave.set_interval(chosen.autosave_minutes)
+            settings().setValue("autosave_minutes", chosen.autosave_minutes)
 
     def set_background(self, name: str) -> None:
         """The viewports' background: a key of ``dialogs.BACKGROUNDS`` ("dark", "light")."""
@@ -573,4 +578,5 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.document.jobs.shutdown()
         self.compare.close()
         self.viewport.close()
+        self.autosave.discard()   # a clean exit: nothing to recover
         event.accept()

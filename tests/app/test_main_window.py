@@ -356,7 +356,7 @@ def test_the_background_preference_is_read_at_start(qtbot, monkeypatch):
         assert window.background == "light" and window.viewport.background == dialogs.BACKGROUNDS["light"]
         window.compare.action.setChecked(True)
         assert window.compare.view.background == dialogs.BACKGROUNDS["light"]
-        monkeypatch.setattr(dialogs, "preferences", lambda parent, current: "dark")
+        monkeypatch.setattr(dialogs, "preferences", lambda parent, current: dialogs.Preferences("dark", 2.0))
         window.preferences_dialog()
         assert settings().value("background") == "dark"
         assert window.viewport.background == window.compare.view.background == dialogs.BACKGROUNDS["dark"]

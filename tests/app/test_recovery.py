@@ -95,7 +95,7 @@ def test_killed_editor_is_recovered_on_the_next_start(recovery_folder, tmp_path,
 
 
 def test_autosave_writes_off_the_gui_thread_and_a_clean_exit_removes_it(qtbot, recovery_folder, monkeypatch):
-    from PySide6 import QtWidgets
+    from PySide6 import QtCore, QtWidgets
 
     from app.autosave import recoverable
     from app.mainwindow import QtMainWindow
@@ -105,13 +105,25 @@ def test_autosave_writes_off_the_gui_thread_and_a_clean_exit_removes_it(qtbot, r
     win.show()
     qtbot.waitExposed(win)
     autosave = win.autosave
+    assert autosave.minutes == 2.0 and autosave.timer.interval() == 120_000   # the default
     assert autosave.path.parent == recovery_folder
+
+    def set_interval_in_the_dialog():   # Edit > Preferences, driven like a user
+        dialog = QtWidgets.QApplication.activeModalWidget()
+        dialog.findChild(QtWidgets.QDoubleSpinBox, "autosaveMinutes").setValue(0.5)
+        buttons = dialog.findChild(QtWidgets.QDialogButtonBox)
+        qtbot.mouseClick(buttons.button(QtWidgets.QDialogButtonBox.Ok), QtCore.Qt.LeftButton)
+
+    QtCore.QTimer.singleShot(200, set_interval_in_the_dialog)
+    win.preferences_dialog()
+    assert autosave.minutes == 0.5 and autosave.timer.interval() == 30_000 and autosave.timer.isActive()
+
     autosave.autosave_now()                     # clean: nothing to write
     assert not autosave.path.exists()
     _edit(win.document)
     with qtbot.waitSignal(autosave.saved, timeout=30_000):
         autosave.autosave_now()
-        assert autosave._job is not None and autosave._job.isRunning() or autosave.path.exists()
+        assert autosave._job is not None         # writing in a background thread
     saved = fc.load_project(autosave.path)
     assert "recovered chin" in saved.actors["ada"].regions and saved.extras["recovery"]["source"] is None
     assert recoverable() == []                  # this editor is alive: not a crash
@@ -121,15 +133,8 @@ def test_autosave_writes_off_the_gui_thread_and_a_clean_exit_removes_it(qtbot, r
     win.deleteLater()
 
 
-def test_autosave_interval_comes_from_the_preferences(window):
-    assert window.autosave.minutes == 2.0 and window.autosave.timer.interval() == 120_000
-    window.autosave.set_interval(0)
-    assert not window.autosave.timer.isActive()
-
-
 # bad files through the File menu --------------------------------------------------------------
-@pytest.fixture
-def bad_files(tmp_path):
+def test_bad_files_through_open_import_and_save_show_the_file_and_the_reason(window, tmp_path):
     os.mkfifo(tmp_path / "pipe.hfp")
     (tmp_path / "zero.obj").symlink_to("/dev/zero")
     (tmp_path / "text.hfp").write_text("not a project")
@@ -137,30 +142,22 @@ def bad_files(tmp_path):
     fc.save_project(fc.Project([ada], {"scripts": {"main": {"version": 1, "tracks": [{"name": "x", "keys": 7}]}}}),
                     tmp_path / "bad-script.hfp")
     (tmp_path / "broken.obj").write_bytes(b"v 0 0 0\nf 1 2 3\n")
-    return tmp_path
-
-
-@pytest.mark.parametrize("name, reason", [("pipe.hfp", "named pipe"), ("zero.obj", "character device"),
-                                          ("text.hfp", "not a zip archive"), ("bad-script.hfp", "script 'main'"),
-                                          ("broken.obj", "references vertex"), ("missing.hfp", "No such file")])
-def test_open_failures_show_the_file_and_the_reason(window, bad_files, name, reason):
     before = window.document.project
-    window.open_file(bad_files / name, wait=True)
-    assert name in window.last_error and reason in window.last_error
-    assert window.document.project is before and list(before.actors) == ["ada", "bruno"]
-
-
-@pytest.mark.parametrize("name, reason", [("zero.obj", "character device"), ("broken.obj", "references vertex")])
-def test_import_failures_show_the_file_and_the_reason(window, bad_files, name, reason):
-    window.import_file(bad_files / name, wait=True)
-    assert name in window.last_error and reason in window.last_error
-    assert list(window.document.project.actors) == ["ada", "bruno"]
-
-
-def test_save_failure_shows_the_file_and_keeps_the_project(window, tmp_path):
+    opened = [("pipe.hfp", "named pipe"), ("zero.obj", "character device"), ("text.hfp", "not a zip archive"),
+              ("bad-script.hfp", "script 'main'"), ("broken.obj", "references vertex"), ("missing.hfp", "No such file")]
+    for name, reason in opened:
+        window.last_error = None
+        window.open_file(tmp_path / name, wait=True)
+        assert name in window.last_error and reason in window.last_error, window.last_error
+        assert window.document.project is before and list(before.actors) == ["ada", "bruno"]
+    for name, reason in [("zero.obj", "character device"), ("broken.obj", "references vertex")]:
+        window.last_error = None
+        window.import_file(tmp_path / name, wait=True)
+        assert name in window.last_error and reason in window.last_error, window.last_error
+        assert list(window.document.project.actors) == ["ada", "bruno"]
     _edit(window.document)
-    before = window.document.actor
+    edited = window.document.actor
     assert not window.save_to("/proc/self/faces.hfp")
     assert "faces.hfp" in window.last_error
-    assert window.document.actor is before and not window.document.undo_stack.isClean()
-    assert window.document.path is None
+    assert window.document.actor is edited and not window.document.undo_stack.isClean()
+    assert window.document.path is None and window.document.project is before

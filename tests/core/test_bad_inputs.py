@@ -346,7 +346,7 @@ API_CASES = {
         {"version": 1, "tracks": [{"name": "e", "keys": [{"time": "soon", "expression": "smile"}]}]}),
     "script-json-tracks-dict": lambda d: fc.animation.script_from_json({"version": 1, "tracks": {}}),
     "grid-planes-huge": lambda d: fc.parallel_planes(_ada(), (0, 1, 0), 10**9),
-    "morph-planes-huge": lambda d: fc.Morph(_ada(), _ada(), planes=10**8),
+    "morph-planes-huge": lambda d: fc.Morph(_ada(), _ada(), method="grid", planes=10**8),
 }
 
 
@@ -379,9 +379,10 @@ CLI_CASES = {
                                        "--point-cache", d / "x.pc2", "-o", d / "x.glb"],
     "morph-strip-onto-file": lambda d: ["morph", "builtin:ada", "builtin:bruno", "--planes", "20", "--points", "30",
                                         "--strip", "0.5", "-o", d / "a-file"],
-    "morph-planes-huge": lambda d: ["morph", "builtin:ada", "builtin:bruno", "--planes", "100000000", "-o", d / "m.ply"],
+    "morph-planes-huge": lambda d: ["morph", "builtin:ada", "builtin:bruno", "--method", "grid", "--planes",
+                                    "100000000", "-o", d / "m.ply"],
     "grid-points-huge": lambda d: ["grid", "builtin:ada", "--points", "1000000000", "-o", d / "g.ply"],
-    "compose-points-huge": lambda d: ["compose", "builtin:ada", "--part", "nose=builtin:bruno", "--points",
+    "compose-points-huge": lambda d: ["compose", "builtin:ada", "--part", "nose=builtin:bruno", "--method", "grid", "--points",
                                       "100000000", "-o", d / "c.ply"],
     "generate-vertices-huge": lambda d: ["generate", "--vertices", "1000000000", "-o", d / "g.ply"],
     "size-absurd": lambda d: ["animate", "builtin:ada", "--script", d / "long-script.txt", "--size", "x", "-o",

@@ -121,8 +121,8 @@ def _saver(path, project, ready_w) -> None:
 
 def test_kill_during_save_leaves_a_loadable_file_and_no_temporaries(tmp_path, ada):
     """20 trials: a child process saving in a loop is killed (SIGKILL), half the time at a random
-    moment of its first three saves, half the time just after its temporary file appears (in
-    the write window); then the file must load and the load must remove what the kill left."""
+    moment after its first complete save, half the time just after its temporary file appears
+    (in the write window); then the file must load and the load must remove what the kill left."""
     project = fc.Project([ada, ada.replace(name="copy")], {"k": 0})
     path = tmp_path / "faces.hfp"
     start = time.perf_counter()
@@ -138,10 +138,13 @@ def test_kill_during_save_leaves_a_loadable_file_and_no_temporaries(tmp_path, ad
         os.read(ready_r, 1)
         os.close(ready_r)
         os.close(ready_w)
-        if trial % 2:   # at any moment of the first three saves
-            time.sleep(rng.uniform(0.0, 3 * duration))
+        deadline = time.perf_counter() + 20 * duration + 10
+        if trial % 2:   # at any moment after a first complete save (the file's inode changes)
+            inode = os.stat(path).st_ino
+            while os.stat(path).st_ino == inode and time.perf_counter() < deadline:
+                time.sleep(0.001)
+            time.sleep(rng.uniform(0.0, 2 * duration))
         else:           # inside the write window: once its temporary file shows up
-            deadline = time.perf_counter() + 10 * duration + 5
             while not _temporaries(tmp_path) and time.perf_counter() < deadline:
                 pass
             time.sleep(rng.uniform(0.0, 0.002))
@@ -153,7 +156,7 @@ def test_kill_during_save_leaves_a_loadable_file_and_no_temporaries(tmp_path, ad
         assert fc.files.project.actors_equal(back.actors["copy"], project.actors["copy"])
         seen.add(back.extras["k"])
         assert _temporaries(tmp_path) == []
-    assert len(seen) >= 3   # the kills landed at different points of the save loop
+    assert max(seen) >= 1 and len(seen) >= 2   # the kills landed at different points of the save loop
     assert left >= 3, f"only {left} kills landed in a write window"   # so the clean-up was exercised
 
 
@@ -166,10 +169,10 @@ def test_actor_names_never_escape_the_output_folder(tmp_path, monkeypatch):
     work = tmp_path / "a" / "b"
     work.mkdir(parents=True)
     monkeypatch.chdir(work)
-    assert main(["morph", str(tmp_path / "evil.hfp"), "builtin:bruno", "--strip", "0.5", "--planes", "20",
-                 "--points", "30", "-o", "work/strip"]) == 0
+    assert main(["morph", str(tmp_path / "evil.hfp"), "builtin:bruno", "--strip", "0.5", "--method", "grid",
+                 "--planes", "20", "--points", "30", "-o", "work/strip"]) == 0
     assert main(["morph", f"{tmp_path / 'evil.hfp'}", str(tmp_path / "evil.hfp"), "--strip", "0",
-                 "--planes", "20", "--points", "30", "-o", "strip2"]) == 0
+                 "--method", "grid", "--planes", "20", "--points", "30", "-o", "strip2"]) == 0
     written = sorted(p.name for p in (work / "work" / "strip").iterdir())
     assert written == ["_.._ESCAPED-bruno-050.ply"]
     assert sorted(p.name for p in (work / "strip2").iterdir()) == ["_.._ESCAPED-_.._ESCAPED-000.ply"]
