@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._validate import real_array
 from .errors import FaceError
 
 # The fuzzy-set rules over weights in [0, 1] (the table in the module docstring); the operators,
@@ -63,7 +64,7 @@ class Region:
         if weights is None:
             w = np.ones(idx.shape, dtype=np.float64)
         else:
-            w = np.asarray(weights, dtype=np.float64)
+            w = real_array(weights, "weights", "an array of numbers in (0, 1]")
             if w.shape != idx.shape:
                 raise FaceError(f"weights must have the shape of indices {idx.shape}, got {w.shape}")
             if not np.all((w > 0) & (w <= 1)):

@@ -15,6 +15,11 @@ still load.
 
 The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
 (truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
+
+A forger can compute the checksum too, so loading trusts nothing else: the zip's end record,
+then every member (``archive.ProjectArchive``: methods, encryption, declared sizes, ``.npy``
+headers, JSON depth) is checked against the limits before it is read, and every exception a
+damaged file can cause becomes a FaceError naming the file.
 """
 from __future__ import annotations
 

@@ -322,6 +322,7 @@ API_CASES = {
                                                    b=(1j, 0, 0), percent=1.0),
     "complex-factor": lambda d: fc.apply_transform(_ada(), "scale_to_plane", "chin", origin="chin",
                                                    normal=(0, 0, 1), factor=2j),
+    "complex-region-weights": lambda d: fc.Region([0, 1], 3, np.array([0.5 + 1j, 1.0])),
     "rig-one-triangle": lambda d: fc.auto_rig(fc.Actor([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])),
     "rig-degenerate": lambda d: fc.auto_rig(fc.Actor(np.zeros((30, 3)), [[i, i + 1, i + 2] for i in range(28)])),
     "rig-non-manifold": lambda d: fc.auto_rig(fc.Actor(np.random.default_rng(0).normal(size=(40, 3)),
