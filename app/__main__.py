@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     window = QtMainWindow()
     window.new_project()
     window.show()
-    if not args.screenshot:
+    if not args.screenshot and not args.file:   # a file to open wins; the offer waits for the next start
         from .autosave import offer_recovery
 
         offer_recovery(window)   # after a crash: the autosaved work, with when it was saved
