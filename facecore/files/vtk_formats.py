@@ -305,6 +305,9 @@ def read_vtp(data: bytes):
     return np.concatenate(all_points), colors, np.concatenate(all_faces)
 
 
+MAX_DECODED_BYTES = 1 << 30   # what one VTP array may decompress into
+
+
 def _decode_block(raw: bytes, header: str, compressed: bool) -> bytes:
     """The bytes of one binary array after its header (zlib blocks joined when compressed)."""
     size = np.dtype(header).itemsize
@@ -314,9 +317,14 @@ def _decode_block(raw: bytes, header: str, compressed: bool) -> bytes:
     n_blocks = int(np.frombuffer(raw[:size], dtype=header)[0])
     compressed_sizes = np.frombuffer(raw[size * 3:size * (3 + n_blocks)], dtype=header).astype(np.int64)
     pos = size * (3 + n_blocks)
-    out = []
+    out, budget = [], MAX_DECODED_BYTES
     for length in compressed_sizes:  # one step per zlib block, a handful per array
-        out.append(zlib.decompress(raw[pos:pos + length]))
+        # bounded: a zlib bomb in a VTP block must not expand beyond the limit
+        block = zlib.decompressobj().decompress(raw[pos:pos + length], budget + 1)
+        budget -= len(block)
+        if budget < 0:
+            raise FaceError(f"a compressed array expands beyond {MAX_DECODED_BYTES} bytes")
+        out.append(block)
         pos += length
     return b"".join(out)
 

@@ -256,6 +256,12 @@ def files(tmp_path_factory):
         "garbage.glb": b"glTF" + bytes(40),
         "garbage.off": b"OFF\n3 1 0\n0 0\n",
         "mesh.xyz": b"0 0 0\n",
+        "huge-points.vtk": b"# vtk DataFile Version 3.0\nx\nBINARY\nDATASET POLYDATA\nPOINTS 100000000000 float\n"
+                           + bytes(64),
+        "garbage.vtp": b"<VTKFile type='PolyData'><PolyData><Piece NumberOfPoints='1e99'>",
+        "laughs.vtp": b'<?xml version="1.0"?><!DOCTYPE l [<!ENTITY a "aaaaaaaaaa">'
+                      + b"".join(b'<!ENTITY %c "%s">' % (98 + i, b"&%c;" % (97 + i) * 10) for i in range(9))
+                      + b"]><VTKFile>&j;</VTKFile>",
         "binary-script.txt": bytes(range(256)) * 4,
         "one-triangle.obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
         "long-script.txt": b"script 1\ntrack emotion\n0 rest\n1000000000 smile\n",
@@ -271,7 +277,8 @@ def files(tmp_path_factory):
 
 MESH_CASES = ["fifo.obj", "zero.obj", "folder.obj", "dangling.obj", "binary.obj", "face-out-of-range.obj", "nan.obj",
               "two-vertex-face.obj", "no-faces.obj", "empty.obj", "huge-index.obj", "huge-count.ply", "truncated.ply",
-              "garbage.stl", "garbage.glb", "garbage.off", "mesh.xyz", "missing.obj"]
+              "garbage.stl", "garbage.glb", "garbage.off", "mesh.xyz", "missing.obj", "huge-points.vtk", "garbage.vtp",
+              "laughs.vtp"]
 
 
 @pytest.mark.parametrize("name", MESH_CASES)
