@@ -336,6 +336,8 @@ def script_from_json(data) -> Script:
             what = entry.get("name", "?") if isinstance(entry, dict) else entry
             raise FaceError(f"script track {what!r} is malformed ({exc})") from None
     sounds = []
+    if not isinstance(data.get("sounds", []), list):
+        raise FaceError("a script's sounds must be a list")
     for entry in data.get("sounds", []):
         try:
             sounds.append(Sound(entry["data"], entry.get("start", 0.0), entry.get("name", "sound")))
