@@ -25,6 +25,7 @@ import numpy as np
 
 from ..actor import Actor
 from ..errors import FaceError
+from ..files.reading import read_text_file
 from .arkit import ARKIT_BLENDSHAPES, arkit_to_parameters
 from .expression import clamp
 from .keys import Key
@@ -32,6 +33,7 @@ from .procedures import basic_parameters, parameter_ranges
 from .script import Script
 
 HEAD_COLUMNS = ("HeadYaw", "HeadPitch", "HeadRoll")
+MAX_CSV_BYTES = 64 << 20   # about 40 minutes of a 60 fps capture; parsed rows take ~5x the text
 TRACK = "capture"
 
 
@@ -58,17 +60,23 @@ def read_live_link_csv(source, fps: float = 60.0) -> tuple[np.ndarray, dict, np.
     curves : {ARKit name: (N,) float weights in [0, 1]} for the ARKit columns present
     head : (N, 3) float radians (yaw, pitch, roll), or None without head columns
     """
-    if fps <= 0:
-        raise FaceError(f"fps must be > 0, got {fps:g}")
+    if isinstance(fps, bool) or not isinstance(fps, (int, float, np.integer, np.floating)) or not 0 < fps < 1e6:
+        raise FaceError(f"fps must be a number > 0, got {fps!r}")
     if isinstance(source, (str, Path)) and "\n" not in str(source):
-        path = Path(source)
+        # a regular file of bounded size, UTF-8 (a FIFO or /dev/zero would hang or fill memory)
+        text = read_text_file(source, "Live Link CSV", MAX_CSV_BYTES)
         try:
-            text = path.read_text()
-        except OSError as exc:
-            raise FaceError(f"cannot read {path}: {exc.strerror or exc}") from None
-    else:
-        text = str(source)
-    rows = list(csv.reader(io.StringIO(text)))
+            return _parse(text, fps)
+        except FaceError as exc:
+            raise FaceError(f"cannot read Live Link CSV {Path(source).name}: {exc}") from None
+    return _parse(str(source), fps)
+
+
+def _parse(text: str, fps: float):
+    try:
+        rows = list(csv.reader(io.StringIO(text)))
+    except csv.Error as exc:   # NUL bytes, a field over csv's size limit
+        raise FaceError(f"not a readable Live Link Face CSV: {exc}") from None
     if not rows or not rows[0] or rows[0][0].strip() != "Timecode":
         raise FaceError("not a Live Link Face CSV: the first column must be 'Timecode'")
     header = [h.strip() for h in rows[0]]
@@ -86,7 +94,12 @@ def read_live_link_csv(source, fps: float = 60.0) -> tuple[np.ndarray, dict, np.
         values = np.array([[float(r[i]) if r[i].strip() else 0.0 for i in range(1, len(header))] for r in body])
     except ValueError as exc:
         raise FaceError(f"the CSV has a value that is not a number ({exc})") from None
+    if not np.isfinite(values).all():
+        row = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0]) + 2
+        raise FaceError(f"CSV line {row} has a value that is not finite (inf or nan)")
     times = np.array([_seconds(r[0], fps) for r in body])
+    if not np.isfinite(times).all():
+        raise FaceError(f"CSV line {int(np.flatnonzero(~np.isfinite(times))[0]) + 2} has a timecode that is not finite")
     times = times + 86400.0 * np.cumsum(np.r_[0, np.diff(times) < -43200])   # past midnight
     keep = times > np.r_[-np.inf, np.maximum.accumulate(times)[:-1]]   # later than every row before
     times, values = times[keep] - times[keep][0], values[keep]

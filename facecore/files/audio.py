@@ -10,25 +10,21 @@ from __future__ import annotations
 import io
 import subprocess
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import FaceError
+from .reading import read_regular_file
 
+MAX_AUDIO_BYTES = 256 << 20   # about 25 minutes of 44.1 kHz stereo WAV, hours of MP3
 # ffmpeg decodes to this rate when libsndfile cannot read a file
 _FFMPEG_RATE = 44100
 
 
 def read_audio_bytes(path) -> bytes:
-    """The bytes of the audio file at ``path``; a missing file raises FaceError."""
-    path = Path(path)
-    if not path.is_file():
-        raise FaceError(f"audio file {path} does not exist" if not path.exists() else f"{path} is not a file")
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        raise FaceError(f"cannot read audio file {path.name}: {exc.strerror or exc}") from None
+    """The bytes of the audio file at ``path``: a regular file of at most ``MAX_AUDIO_BYTES``;
+    a missing, non-regular or larger file raises FaceError."""
+    return read_regular_file(path, "audio file", MAX_AUDIO_BYTES)
 
 
 def decode_audio(data: bytes, name: str = "audio") -> tuple[np.ndarray, int]:

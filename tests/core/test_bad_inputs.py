@@ -236,6 +236,9 @@ def files(tmp_path_factory):
     (d / "zero.obj").symlink_to("/dev/zero")
     (d / "zero.hfp").symlink_to("/dev/zero")
     (d / "zero.txt").symlink_to("/dev/zero")
+    os.mkfifo(d / "fifo.csv")
+    (d / "zero.csv").symlink_to("/dev/zero")
+    os.mkfifo(d / "fifo.wav")
     (d / "folder.obj").mkdir()
     (d / "folder.hfp").mkdir()
     (d / "dangling.obj").symlink_to(d / "nowhere.obj")
@@ -265,6 +268,16 @@ def files(tmp_path_factory):
         "binary-script.txt": bytes(range(256)) * 4,
         "one-triangle.obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
         "long-script.txt": b"script 1\ntrack emotion\n0 rest\n1000000000 smile\n",
+        # a glTF whose buffer is another file on the machine: loaded from bytes, nothing is resolved
+        "external.gltf": json.dumps({"asset": {"version": "2.0"}, "buffers": [{"uri": "/etc/passwd", "byteLength": 9}],
+                                     "bufferViews": [{"buffer": 0, "byteLength": 9}],
+                                     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+                                     "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                                     "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}).encode(),
+        "binary.csv": bytes(range(256)) * 4,
+        "nul.csv": b"Timecode,BlendShapeCount,JawOpen\n00:00:00:00.000,1,0\x00.5\n",
+        "nan.csv": b"Timecode,BlendShapeCount,JawOpen\n00:00:00:00.000,1,0.5\n00:00:00:01.000,1,nan\n",
+        "inf-time.csv": b"Timecode,BlendShapeCount,JawOpen\ninf,1,0.5\n",
     }
     for name, data in meshes.items():
         (d / name).write_bytes(data)
@@ -278,7 +291,7 @@ def files(tmp_path_factory):
 MESH_CASES = ["fifo.obj", "zero.obj", "folder.obj", "dangling.obj", "binary.obj", "face-out-of-range.obj", "nan.obj",
               "two-vertex-face.obj", "no-faces.obj", "empty.obj", "huge-index.obj", "huge-count.ply", "truncated.ply",
               "garbage.stl", "garbage.glb", "garbage.off", "mesh.xyz", "missing.obj", "huge-points.vtk", "garbage.vtp",
-              "laughs.vtp"]
+              "laughs.vtp", "external.gltf"]
 
 
 @pytest.mark.parametrize("name", MESH_CASES)
@@ -354,6 +367,14 @@ API_CASES = {
         {"version": 1, "tracks": [{"name": "e", "keys": [{"time": "soon", "expression": "smile"}]}]}),
     "script-json-tracks-dict": lambda d: fc.animation.script_from_json({"version": 1, "tracks": {}}),
     "grid-planes-huge": lambda d: fc.parallel_planes(_ada(), (0, 1, 0), 10**9),
+    "arkit-fifo": lambda d: fc.read_live_link_csv(d / "fifo.csv"),
+    "arkit-dev-zero": lambda d: fc.read_live_link_csv(d / "zero.csv"),
+    "arkit-binary": lambda d: fc.read_live_link_csv(d / "binary.csv"),
+    "arkit-nul-byte": lambda d: fc.read_live_link_csv(d / "nul.csv"),
+    "arkit-nan-value": lambda d: fc.read_live_link_csv(d / "nan.csv"),
+    "arkit-inf-timecode": lambda d: fc.read_live_link_csv(d / "inf-time.csv"),
+    "arkit-fps-nan": lambda d: fc.read_live_link_csv(d / "nan.csv", fps=float("nan")),
+    "sound-fifo": lambda d: fc.Sound.from_file(d / "fifo.wav"),
     "morph-planes-huge": lambda d: fc.Morph(_ada(), _ada(), method="grid", planes=10**8),
 }
 
@@ -393,6 +414,8 @@ CLI_CASES = {
     "compose-points-huge": lambda d: ["compose", "builtin:ada", "--part", "nose=builtin:bruno", "--method", "grid", "--points",
                                       "100000000", "-o", d / "c.ply"],
     "generate-vertices-huge": lambda d: ["generate", "--vertices", "1000000000", "-o", d / "g.ply"],
+    "import-arkit-fifo": lambda d: ["import-arkit", d / "fifo.csv", "--actor", "builtin:ada", "-o", d / "capture.hfp"],
+    "import-arkit-binary": lambda d: ["import-arkit", d / "binary.csv", "--actor", "builtin:ada", "-o", d / "capture.hfp"],
     "size-absurd": lambda d: ["animate", "builtin:ada", "--script", d / "long-script.txt", "--size", "x", "-o",
                               d / "x.mp4"],
 }
