@@ -8,13 +8,14 @@ file it came from.
 from __future__ import annotations
 
 import io
+import os
 import subprocess
 from fractions import Fraction
 
 import numpy as np
 
 from ..errors import FaceError
-from .reading import read_regular_file
+from .reading import as_path, read_regular_file
 
 MAX_AUDIO_BYTES = 256 << 20   # about 25 minutes of 44.1 kHz stereo WAV, hours of MP3
 # ffmpeg decodes to this rate when libsndfile cannot read a file
@@ -24,6 +25,9 @@ _FFMPEG_RATE = 44100
 def read_audio_bytes(path) -> bytes:
     """The bytes of the audio file at ``path``: a regular file of at most ``MAX_AUDIO_BYTES``;
     a missing, non-regular or larger file raises FaceError."""
+    path = as_path(path, "audio file")
+    if not os.path.lexists(path):
+        raise FaceError(f"audio file {path} does not exist")
     return read_regular_file(path, "audio file", MAX_AUDIO_BYTES)
 
 
