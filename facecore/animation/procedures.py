@@ -253,33 +253,57 @@ class CompiledRig:
             # the k-th upper and k-th lower contour points are not above one another (the
             # upper lid's arc is higher and narrower), and the margins between the detector's
             # points curve (pairing its points, or joining them straight, left the blink open)
+            lo_x, hi_x = sorted((inner[0], outer[0]))
+
             def along(idx):  # the margin's angle and distance from the turning axis, by x
+                # (its vertices between the corners: a path that went round a corner, out and
+                # back, read as a fold of the margin there, and moved Lee's corners by 2 mm)
+                idx = idx[(p[idx, 0] >= lo_x) & (p[idx, 0] <= hi_x)]
                 q = p[idx[np.argsort(p[idx, 0], kind="stable")]]
                 return q[:, 0], phi(q), np.hypot(q[:, 1] - centre[1], q[:, 2] - centre[2])
 
             (xu, fu, ru), (xl, fl, rl) = along(margins[0]), along(margins[1])
-            lo_x, hi_x = sorted((inner[0], outer[0]))
 
-            def opening(idx):  # (angle, upper less lower distance from the axis) at each x
+            def opening(idx, share):
+                """(closing angle, fraction of the opening closed, upper less lower distance
+                from the axis) of the vertices idx of the lid that closes ``share`` of the
+                opening (upper 3/4, lower 1/4)."""
                 x = p[idx, 0]
                 inside = (x > lo_x) & (x < hi_x)
-                angle = np.where(inside, np.clip(np.interp(x, xu, fu) - np.interp(x, xl, fl), 0.0, None), 0.0)
-                return angle, np.where(inside, np.interp(x, xu, ru) - np.interp(x, xl, rl), 0.0)
+                top, bottom = np.interp(x, xu, fu), np.interp(x, xl, fl)
+                angle = np.where(inside, np.clip(top - bottom, 0.0, None), 0.0)
+                # a vertex between the margins (skin across the opening: a scan whose eye is
+                # a closed crease, as Lee's) goes to where the margins meet, no further: its
+                # lid's full turn carried it past the other lid's, folding the skin there and
+                # stretching the edges to it several times over (the tears at Lee's corners)
+                meet = top - 0.75 * angle
+                here = phi(p[idx])
+                between = inside & (here < top) & (here > bottom)
+                # (either lid's: the lids' split across the opening need not be where they meet)
+                to_meet = (here - meet) if share > 0.5 else (meet - here)
+                closing = np.where(between, np.clip(to_meet, -angle, angle), share * angle)
+                fraction = np.where(angle > 0, closing / np.maximum(angle, 1e-12), 0.0)
+                # the step in depth between the margins is at most three times the opening's
+                # own arc: near Lee's outer corners one margin's path dips into the fold behind
+                # the corner, and its depth there sent the skin 2 mm back where the opening is nil
+                arc = 3.0 * np.interp(x, xu, ru) * angle
+                step = np.clip(np.interp(x, xu, ru) - np.interp(x, xl, rl), -arc, arc)
+                return closing, fraction, np.where(inside, step, 0.0)
 
-            (g_up, d_up), (g_lo, d_lo) = opening(up_r.indices), opening(lo_r.indices)
-            upper, lower = up_r.weights * g_up, lo_r.weights * g_lo
+            (c_up, f_up, d_up), (c_lo, f_lo, d_lo) = opening(up_r.indices, 0.75), opening(lo_r.indices, 0.25)
+            upper, lower = up_r.weights * c_up, lo_r.weights * c_lo
             # the margins meet in depth too, the upper lid coming 3/4 of the way as in angle
             # (turning alone left the thicker upper lid a step in front, and a slit between)
             ball = self.regions.get(f"{tag}_eyeball")
             lift = self._lid_lift(p, None if ball is None else p[ball.indices], centre,
-                                  (up_r.indices, 0.75 * upper, -0.75 * up_r.weights * d_up),
-                                  (lo_r.indices, -0.25 * lower, 0.25 * lo_r.weights * d_lo))
+                                  (up_r.indices, upper, -f_up * up_r.weights * d_up),
+                                  (lo_r.indices, -lower, f_lo * lo_r.weights * d_lo))
         else:
-            upper = up_r.weights * profile(up_r.indices) * gap
-            lower = lo_r.weights * profile(lo_r.indices) * gap
+            upper = 0.75 * up_r.weights * profile(up_r.indices) * gap
+            lower = 0.25 * lo_r.weights * profile(lo_r.indices) * gap
             lift = None
-        return {"upper": (up_r.indices, 0.75 * upper, up_r.weights, _flat(up_r.indices)),
-                "lower": (lo_r.indices, 0.25 * lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre,
+        return {"upper": (up_r.indices, upper, up_r.weights, _flat(up_r.indices)),
+                "lower": (lo_r.indices, lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre,
                 "lift": lift}
 
     @staticmethod

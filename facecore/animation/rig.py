@@ -361,6 +361,16 @@ def _nearer_paths(actor: Actor, a: np.ndarray, b: np.ndarray, limit: float) -> t
             csgraph.dijkstra(graph, indices=b, limit=limit, min_only=True))
 
 
+def _along_x(p: np.ndarray, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V,) y and z of a lid margin's path (K,) at every vertex's x (p (V, 3)), read off the
+    path's vertices between its ends (the eye corners: a path may go round a corner, out and
+    back) sorted by x, constant beyond the corners."""
+    lo, hi = sorted((p[path[0], 0], p[path[-1], 0]))
+    path = path[(p[path, 0] >= lo) & (p[path, 0] <= hi)]
+    q = p[path[np.argsort(p[path, 0], kind="stable")]]
+    return np.interp(p[:, 0], q[:, 0], q[:, 1]), np.interp(p[:, 0], q[:, 0], q[:, 2])
+
+
 def _lid_parts(p: np.ndarray, labels: np.ndarray, skin: np.ndarray, loose: np.ndarray, w_upper: np.ndarray,
                w_lower: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
     """(V,) upper and lower lid weights for the separate small parts that sit on a lid (the
@@ -384,7 +394,10 @@ def _lid_parts(p: np.ndarray, labels: np.ndarray, skin: np.ndarray, loose: np.nd
     lo, hi = np.full((n_parts, 3), np.inf), np.full((n_parts, 3), -np.inf)
     np.minimum.at(lo, part, p[others])
     np.maximum.at(hi, part, p[others])
-    small = (count > 0) & ((hi - lo).max(axis=1) < size) & (closest < 0.01 * size)
+    span = hi - lo
+    # a lash strip runs along its lid, wider than tall: the parts inside a scan's eye socket
+    # (Lee's, as tall as wide) stay where they are
+    small = (count > 0) & (span.max(axis=1) < size) & (closest < 0.01 * size) & (span[:, 0] > 1.5 * span[:, 1])
     # the part's roots (its vertices on the skin) say which lid it grows from
     root = dist < 0.03 * size
     roots = np.bincount(part, weights=root, minlength=n_parts)
@@ -498,20 +511,38 @@ def rig_regions(actor: Actor) -> dict:
         up_margin = e_line + (P[f"{tag}_upper_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
         lo_margin = e_line + (P[f"{tag}_lower_eyelid"][1] - e_line) * np.sqrt(np.clip(1 - ue * ue, 0, 1))
         h = 0.09 * s
-        upper_lid = near_eye & (d_u < d_l) & (y > e_line - 0.03 * s)
-        lower_lid = near_eye & (d_l < d_u) & (y < e_line + 0.03 * s)
-        w_upper = upper_lid * lid_across * (1 - smooth_between(0.0, h, y - up_margin))
-        w_lower = lower_lid * lid_across * (1 - smooth_between(0.0, 0.6 * h, lo_margin - y))
-        lashes = _lid_parts(p, labels, skin, ~skin & not_eyes, w_upper, w_lower, 0.35 * s)
-        soft(f"{tag}_upper_eyelid", np.maximum(w_upper, lashes[0]))
-        soft(f"{tag}_lower_eyelid", np.maximum(w_lower, lashes[1]))
+        upper_side, lower_side = d_u < d_l, d_l < d_u
+        if margins is not None:
+            # the skin in front, between the corners, above the upper margin is upper lid and
+            # below the lower margin lower lid, whichever margin it is nearer along the surface:
+            # on an eye shut to a crease (Lee's, 2 mm open) the margins wander a vertex up or
+            # down, and by distance alone a vertex above the upper margin went with the lower
+            # lid, the two lids then tearing the skin apart between them
+            (y_top, z_top), (y_bottom, z_bottom) = (_along_x(p, path) for path in margins)
+            inside = (np.abs(ue) < 1.0) & (z > np.minimum(z_top, z_bottom) - 0.03 * s)
+            upper_side = np.where(inside & (y > y_top), True, np.where(inside & (y < y_bottom), False, upper_side))
+            lower_side = np.where(inside & (y < y_bottom), True, np.where(inside & (y > y_top), False, lower_side))
+            # nor does the skin folded deep into a corner behind the margins move (Lee's outer
+            # corners: it went 2 mm with a lid whose opening there is nil)
+            deep = (np.abs(ue) < 1.2) & (z < np.minimum(z_top, z_bottom) - 0.03 * s)
+            upper_side, lower_side = upper_side & ~deep, lower_side & ~deep
+        upper_lid = near_eye & upper_side & (y > e_line - 0.03 * s)
+        lower_lid = near_eye & lower_side & (y < e_line + 0.03 * s)
+        # the upper lid fades out below the brow (half way from the lid's margin to the brow
+        # line at most): a lid region reaching the brow tore the brow's skin as the eye shut
         e_y = 0.5 * (inner[1] + outer[1])
         brow = np.array([P[f"{tag}_brow_{k}"] for k in ("inner", "middle", "outer")]) if f"{tag}_brow_middle" in P \
             else np.array([[e_mid - side * e_half, e_y + 0.14 * s, 0], [e_mid, e_y + 0.15 * s, 0],
                            [e_mid + side * e_half, e_y + 0.13 * s, 0]])
-        bx = np.clip(x, brow[:, 0].min(), brow[:, 0].max())
         order = np.argsort(brow[:, 0])
-        by = np.interp(bx, brow[order, 0], brow[order, 1])
+        by = np.interp(np.clip(x, brow[:, 0].min(), brow[:, 0].max()), brow[order, 0], brow[order, 1])
+        h_up = np.clip(0.5 * (by - up_margin), 0.02 * s, h)
+        w_upper = upper_lid * lid_across * (1 - smooth_between(0.0, h_up, y - up_margin))
+        w_lower = lower_lid * lid_across * (1 - smooth_between(0.0, 0.6 * h, lo_margin - y))
+        lashes = _lid_parts(p, labels, skin, ~skin & not_eyes, w_upper, w_lower, 0.35 * s)
+        soft(f"{tag}_upper_eyelid", np.maximum(w_upper, lashes[0]))
+        soft(f"{tag}_lower_eyelid", np.maximum(w_lower, lashes[1]))
+        bx = np.clip(x, brow[:, 0].min(), brow[:, 0].max())
         dist_x = np.abs(x - bx)
         vert = y - by
         w = (1 - smooth_between(0.0, 0.8 * e_half, dist_x)) * np.where(
