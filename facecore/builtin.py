@@ -21,6 +21,7 @@ import numpy as np
 
 from . import ict
 from .actor import Actor, frozen
+from .easing import smooth_between
 from .errors import FaceError
 from .files.project import Project, load_project, save_project
 from .generator import generate_face
@@ -180,6 +181,19 @@ def build_lee_actor(glb_path: Path) -> Actor:
     p[:, 1] -= levels["eye"]
     placed = raw.with_points(p)
     marks = estimate_landmarks(placed)
+    # the detected outer lip contours (right to left corner), which the lip colour follows
+    from .face.detect import detect_landmarks
+
+    found = detect_landmarks(placed)
+    for part in ("upper", "lower"):
+        for k, index in enumerate(found.groups[f"outer_{part}_lip"]):
+            marks[f"outer_{part}_lip_{k}"] = int(found.vertices[index])
+    # the scan is symmetric: its nose tip is on the midline (the detector's is 3.6 mm off
+    # it), the tip the most forward midline vertex near the detected one
+    midline = np.flatnonzero(np.abs(p[:, 0]) < 1.0)
+    tip = p[marks["nose_tip"]]
+    near = midline[np.linalg.norm(p[midline, 1:] - tip[1:], axis=1) < 10.0]
+    marks["nose_tip"] = int(near[np.argmax(p[near, 2])])
     # the scan's mouth is closed (no cut between the lips): the lip margins are the midline
     # vertices just above and below the mouth line
     mouth = p[marks["mouth"]]
@@ -206,23 +220,47 @@ def _mirror_offset(points: np.ndarray, rounds: int = 8) -> float:
     return c
 
 
+OUTER_LIP_POINTS = 11   # points per detected outer lip contour (landmarks outer_{upper,lower}_lip_{0..10})
+SCAN_SKIN = (0.85, 0.66, 0.55)
+
+
+def lip_outline(actor: Actor) -> np.ndarray:
+    """(2K, 2) x, y of the detected outer lip outline (the landmarks outer_upper_lip_{k},
+    right to left corner, then outer_lower_lip_{k} back), a closed polygon seen from the front."""
+    names = [f"outer_upper_lip_{k}" for k in range(OUTER_LIP_POINTS)] + \
+            [f"outer_lower_lip_{k}" for k in reversed(range(OUTER_LIP_POINTS))]
+    missing = [n for n in names if n not in actor.landmarks]
+    if missing:
+        raise FaceError(f"actor {actor.name!r} lacks the outer lip landmarks {', '.join(missing[:3])} ...")
+    return actor.points[[actor.landmarks[n] for n in names], :2]
+
+
+def polygon_distance(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(V,) signed distance of the points (V, 2) from the closed polygon (K, 2): negative
+    inside (crossing number), positive outside; the polygon's units."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    px, py = points[:, 0:1], points[:, 1:2]
+    ab = b - a
+    t = np.clip(((px - a[:, 0]) * ab[:, 0] + (py - a[:, 1]) * ab[:, 1]) / np.maximum((ab ** 2).sum(axis=1), 1e-12),
+                0.0, 1.0)
+    d = np.hypot(px - (a[:, 0] + t * ab[:, 0]), py - (a[:, 1] + t * ab[:, 1])).min(axis=1)
+    crosses = (a[:, 1] > py) != (b[:, 1] > py)
+    x_cross = a[:, 0] + (py - a[:, 1]) * ab[:, 0] / np.where(ab[:, 1] == 0, 1e-12, ab[:, 1])
+    inside = (crosses & (px < x_cross)).sum(axis=1) % 2 == 1
+    return np.where(inside, -d, d)
+
+
 def _scan_colors(actor: Actor) -> np.ndarray:
-    """(V, 3) skin with redder lips: a lens between the mouth corners, taller in the middle
-    (about 6 mm above the mouth line and 8 mm below at the centre), softened over 1.5 mm."""
+    """(V, 3) skin with redder lips: inside the detected outer lip outline (``lip_outline``),
+    on the front of the face, softened over 0.6 mm either side of the outline (the scan comes
+    without its texture: the lip colour follows the lips' real outline, not a lens between the
+    mouth corners)."""
     p, m = actor.points, actor.landmarks
-    right, left = p[m["mouth_right"]], p[m["mouth_left"]]
-    mid_x, half = 0.5 * (right[0] + left[0]), 0.5 * abs(left[0] - right[0]) * 0.95
-    y_line = 0.5 * (p[m["upper_lip"], 1] + p[m["lower_lip"], 1])
-    u = (p[:, 0] - mid_x) / half
-    lens = np.sqrt(np.clip(1 - u * u, 0, 1))
-    dy = p[:, 1] - y_line
-    height = np.where(dy > 0, 6.0, 8.0) * lens + 0.8
-    r = np.abs(dy) / height
+    d = polygon_distance(p[:, :2], lip_outline(actor))
     front = p[:, 2] > p[m["upper_lip"], 2] - 15.0
-    w = (1 - np.clip((r - 0.8) / 0.35, 0, 1)) * (np.abs(u) < 1.05) * front
+    w = (1 - smooth_between(-0.6, 0.6, d)) * front
     w = w[:, None] * 0.8
-    skin = np.asarray((0.85, 0.66, 0.55))
-    return skin * (1 - w) + np.asarray(ict.LIP_COLOR) * w
+    return np.asarray(SCAN_SKIN) * (1 - w) + np.asarray(ict.LIP_COLOR) * w
 
 
 def build_builtins(folder: Path | None = None, ict_source: Path | None = None, lee_source: Path | None = None) -> list[Path]:

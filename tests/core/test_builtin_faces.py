@@ -117,6 +117,62 @@ def test_lee_is_a_millimetre_scan_in_the_frame():
     assert {p.name for p in fc.validate_rig(lee)} <= {"left_eyeball", "right_eyeball"}   # only the eyes lack
 
 
+def _edges(actor):
+    f = actor.faces
+    return np.unique(np.sort(np.r_[f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]], axis=1), axis=0)
+
+
+def test_lee_blinks_without_tearing_the_brow():
+    """Lee's eyes are nearly shut (1.5-3 mm between the detected lid margins); a blink closes
+    them and leaves the brow whole: the lid regions stay below the brow landmarks, and no edge
+    above the eyes stretches by half (the old rig's upper lid reached the brow and tore it,
+    stretching edges there 1.9 times)."""
+    from facecore.animation.rig import lid_margins
+
+    lee = fc.builtin_actor("lee")
+    p, e = lee.points, _edges(lee)
+    rest = np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1)
+    for side in ("left", "right"):
+        brow_y = min(p[lee.landmarks[f"{side}_brow_{k}"], 1] for k in ("inner", "middle", "outer"))
+        for lid in ("upper", "lower"):
+            region = lee.regions[f"{side}_{lid}_eyelid"]
+            assert len(region) > 50 and p[region.indices, 1].max() < brow_y - 1, (side, lid)
+        shut = fc.apply_parameters(lee, {f"{side.upper()}_EYELID": 1.0})
+        stretch = np.linalg.norm(shut[e[:, 0]] - shut[e[:, 1]], axis=1) / rest
+        sign = 1 if side == "left" else -1
+        above = (sign * p[e[:, 0], 0] > 5) & (p[e[:, 0], 1] > 5) & (p[e[:, 0], 1] < brow_y + 30)
+        assert stretch[above].max() < 1.5, (side, stretch[above].max())
+        upper, lower = lid_margins(lee, side)
+        gap = lambda q: np.min(np.linalg.norm(q[upper][:, None] - q[lower][None], axis=2), axis=1).max()
+        assert 1.0 < gap(p) < 4.0                           # mm: the scan's eyes are nearly shut
+        assert gap(shut) < 0.45 * gap(p)
+        half = fc.apply_parameters(lee, {f"{side.upper()}_EYELID": 0.5})
+        assert gap(shut) < gap(half) < gap(p)
+
+
+def test_lee_lips_are_coloured_inside_their_detected_outline():
+    """The scan ships without its texture: the lip colour fills the detected outer lip contour
+    (the landmarks the build records are the detector's on this mesh: detected again, on the
+    coloured head, its points are within 2.5 mm of them), skin outside it."""
+    lee = fc.builtin_actor("lee")
+    found = fc.detect_landmarks(lee)
+    for part in ("upper", "lower"):
+        marks = lee.points[[lee.landmarks[f"outer_{part}_lip_{k}"] for k in range(11)]]
+        assert np.linalg.norm(marks - found.group(f"outer_{part}_lip"), axis=1).max() < 2.5   # mm
+    p, c = lee.points, lee.colors
+    d = builtin.polygon_distance(p[:, :2], builtin.lip_outline(lee))
+    front = p[:, 2] > p[lee.landmarks["upper_lip"], 2] - 10
+    lip = 0.2 * np.asarray(builtin.SCAN_SKIN) + 0.8 * np.asarray(ict.LIP_COLOR)
+    inside, outside = front & (d < -1.0), front & (d > 1.0)
+    assert inside.sum() > 40
+    assert np.abs(c[inside] - lip).max() < 0.03
+    assert np.abs(c[outside] - builtin.SCAN_SKIN).max() < 1e-9
+    # the outline's own corners: the colour reaches the mouth corners and not past them
+    right, left = p[lee.landmarks["outer_upper_lip_0"]], p[lee.landmarks["outer_upper_lip_10"]]
+    red = front & (np.abs(c - builtin.SCAN_SKIN).max(axis=1) > 0.05)
+    assert right[0] - 1.0 < p[red, 0].min() and p[red, 0].max() < left[0] + 1.0
+
+
 def test_ict_targets_are_its_57_shapes_in_millimetres(ict_actor):
     assert len(ict_actor.targets) == 57 and "jawOpen" in ict_actor.targets and "cheekRaiser_R" in ict_actor.targets
     data = np.load(shared_face("ict-facekit/ict_facekit_shapes.npz"))
