@@ -254,11 +254,14 @@ class CompiledRig:
             # upper lid's arc is higher and narrower), and the margins between the detector's
             # points curve (pairing its points, or joining them straight, left the blink open)
             lo_x, hi_x = sorted((inner[0], outer[0]))
+            back = min(inner[2], outer[2]) - 0.03 * self.scale
 
             def along(idx):  # the margin's angle and distance from the turning axis, by x
                 # (its vertices between the corners: a path that went round a corner, out and
                 # back, read as a fold of the margin there, and moved Lee's corners by 2 mm)
-                idx = idx[(p[idx, 0] >= lo_x) & (p[idx, 0] <= hi_x)]
+                # nor its vertices deep behind the corners (Lee's lower margin runs through the
+                # skin folded 5 mm back into his outer corners)
+                idx = idx[(p[idx, 0] >= lo_x) & (p[idx, 0] <= hi_x) & (p[idx, 2] >= back)]
                 q = p[idx[np.argsort(p[idx, 0], kind="stable")]]
                 return q[:, 0], phi(q), np.hypot(q[:, 1] - centre[1], q[:, 2] - centre[2])
 
@@ -284,9 +287,11 @@ class CompiledRig:
                 closing = np.where(between, np.clip(to_meet, -angle, angle), share * angle)
                 fraction = np.where(angle > 0, closing / np.maximum(angle, 1e-12), 0.0)
                 # the step in depth between the margins is at most three times the opening's
-                # own arc: near Lee's outer corners one margin's path dips into the fold behind
-                # the corner, and its depth there sent the skin 2 mm back where the opening is nil
-                arc = 3.0 * np.interp(x, xu, ru) * angle
+                # own arc, plus 1 % of the face's size fading to nothing at the corners: near
+                # Lee's outer corners one margin's path dips into the fold behind the corner,
+                # and its depth there sent the skin 2 mm back where the opening is nil; between
+                # the corners his upper lid overhangs the lower by up to a millimetre
+                arc = 3.0 * np.interp(x, xu, ru) * angle + 0.01 * self.scale * profile(idx)
                 step = np.clip(np.interp(x, xu, ru) - np.interp(x, xl, rl), -arc, arc)
                 return closing, fraction, np.where(inside, step, 0.0)
 

@@ -361,12 +361,14 @@ def _nearer_paths(actor: Actor, a: np.ndarray, b: np.ndarray, limit: float) -> t
             csgraph.dijkstra(graph, indices=b, limit=limit, min_only=True))
 
 
-def _along_x(p: np.ndarray, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _along_x(p: np.ndarray, path: np.ndarray, depth: float) -> tuple[np.ndarray, np.ndarray]:
     """(V,) y and z of a lid margin's path (K,) at every vertex's x (p (V, 3)), read off the
     path's vertices between its ends (the eye corners: a path may go round a corner, out and
-    back) sorted by x, constant beyond the corners."""
+    back) and no more than ``depth`` behind them (nor into the skin folded back into a
+    corner), sorted by x, constant beyond the corners."""
     lo, hi = sorted((p[path[0], 0], p[path[-1], 0]))
-    path = path[(p[path, 0] >= lo) & (p[path, 0] <= hi)]
+    back = min(p[path[0], 2], p[path[-1], 2]) - depth
+    path = path[(p[path, 0] >= lo) & (p[path, 0] <= hi) & (p[path, 2] >= back)]
     q = p[path[np.argsort(p[path, 0], kind="stable")]]
     return np.interp(p[:, 0], q[:, 0], q[:, 1]), np.interp(p[:, 0], q[:, 0], q[:, 2])
 
@@ -518,13 +520,14 @@ def rig_regions(actor: Actor) -> dict:
             # on an eye shut to a crease (Lee's, 2 mm open) the margins wander a vertex up or
             # down, and by distance alone a vertex above the upper margin went with the lower
             # lid, the two lids then tearing the skin apart between them
-            (y_top, z_top), (y_bottom, z_bottom) = (_along_x(p, path) for path in margins)
+            (y_top, z_top), (y_bottom, z_bottom) = (_along_x(p, path, 0.03 * s) for path in margins)
             inside = (np.abs(ue) < 1.0) & (z > np.minimum(z_top, z_bottom) - 0.03 * s)
             upper_side = np.where(inside & (y > y_top), True, np.where(inside & (y < y_bottom), False, upper_side))
             lower_side = np.where(inside & (y < y_bottom), True, np.where(inside & (y > y_top), False, lower_side))
-            # nor does the skin folded deep into a corner behind the margins move (Lee's outer
-            # corners: it went 2 mm with a lid whose opening there is nil)
-            deep = (np.abs(ue) < 1.2) & (z < np.minimum(z_top, z_bottom) - 0.03 * s)
+            # nor does the skin folded deep into a corner behind the upper margin move (Lee's
+            # outer corners, where his lower margin too runs 3 mm back: it went 2 mm inwards
+            # with the upper lid, a dark notch in the shut eye)
+            deep = (np.abs(ue) < 1.2) & (z < z_top - 0.03 * s)
             upper_side, lower_side = upper_side & ~deep, lower_side & ~deep
         upper_lid = near_eye & upper_side & (y > e_line - 0.03 * s)
         lower_lid = near_eye & lower_side & (y < e_line + 0.03 * s)

@@ -143,9 +143,16 @@ def test_lee_blinks_without_tearing_the_brow():
         above = (sign * p[e[:, 0], 0] > 5) & (p[e[:, 0], 1] > 5) & (p[e[:, 0], 1] < brow_y + 30)
         assert stretch[above].max() < 1.5, (side, stretch[above].max())
         upper, lower = lid_margins(lee, side)
-        gap = lambda q: np.min(np.linalg.norm(q[upper][:, None] - q[lower][None], axis=2), axis=1).max()
-        assert 1.0 < gap(p) < 4.0                           # mm: the scan's eyes are nearly shut
-        assert gap(shut) < 0.45 * gap(p)
+        between = np.abs(p[upper, 0] - p[lee.landmarks[f"{side}_eye_inner"], 0]) > 0.5   # (not round the caruncle)
+        upper = upper[between & (sign * (p[upper, 0] - p[lee.landmarks[f"{side}_eye_inner"], 0]) > 0)]
+
+        def gap(q):   # mm: the farthest upper margin vertex from the lower margin's polyline
+            a, b, v = q[lower[:-1]], q[lower[1:]], q[upper][:, None]
+            t = np.clip(((v - a) * (b - a)).sum(-1) / np.maximum(((b - a) ** 2).sum(-1), 1e-12), 0, 1)
+            return np.linalg.norm(v - (a + t[..., None] * (b - a)), axis=-1).min(axis=1).max()
+
+        assert 1.0 < gap(p) < 4.0                           # the scan's eyes are nearly shut
+        assert gap(shut) < 0.2 * gap(p)
         half = fc.apply_parameters(lee, {f"{side.upper()}_EYELID": 0.5})
         assert gap(shut) < gap(half) < gap(p)
 
