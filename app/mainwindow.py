@@ -13,6 +13,7 @@ import facecore as fc
 from . import dialogs
 from .compare import CompareView
 from .document import FaceDocument
+from .importface import ImportedMesh, QtImportFaceDialog, read_for_import
 from .panels.actors import QtActorList
 from .panels.expressions import QtExpressionsPanel
 from .panels.facespace import QtFaceSpacePanel
@@ -50,6 +51,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.central.addWidget(self.splitter)
         self.setCentralWidget(self.central)
         self.last_error: str | None = None
+        self.import_face_dialog: QtImportFaceDialog | None = None   # open while an import asks
         self._fps = 0.0
 
         self.actor_list = QtActorList(self.document)
@@ -414,9 +416,28 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.import_file(path)
 
     def import_file(self, path, wait: bool = False) -> None:
+        """Import a mesh in the background, looking for its face; when the face needs turning or
+        its unit converting, ``import_face_dialog`` shows what was found, with Apply / Keep as it is."""
         path = Path(path)
-        self._start(f"Importing {path.name}…", lambda: fc.load_actor(path), self.document.add_actor,
+        self._start(f"Importing {path.name}…", lambda: read_for_import(path), self._imported,
                     f"Cannot import {path.name}", wait)
+
+    def _imported(self, imported: ImportedMesh) -> None:
+        if imported.framed is None:
+            self.document.add_actor(imported.raw)
+            self.statusBar().showMessage(f"{imported.path.name}: imported as it is ({imported.reason})", 8000)
+            return
+        if imported.changes_nothing:
+            self.document.add_actor(imported.framed)
+            self.statusBar().showMessage(f"{imported.path.name}: {imported.similarity.describe()}", 6000)
+            return
+        self.import_face_dialog = QtImportFaceDialog(imported, self)
+        self.import_face_dialog.chosen.connect(self._import_chosen)
+        self.import_face_dialog.open()
+
+    def _import_chosen(self, actor: fc.Actor) -> None:
+        self.import_face_dialog = None
+        self.document.add_actor(actor)
 
     def import_animation_dialog(self) -> None:
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import animation (Live Link Face CSV)",

@@ -285,10 +285,13 @@ def test_corrupted_file_shows_an_error_and_keeps_the_project(window, tmp_path, q
     assert "No such file" in window.last_error
 
 
-def test_import_and_export_mesh(window, tmp_path):
+def test_import_and_export_mesh(window, qtbot, tmp_path):
     path = tmp_path / "bust.ply"
     fc.save_actor(fc.builtin_actor("bruno"), path)
     window.import_file(path, wait=True)
+    # bruno stands 4° off the frame his landmarks give: the import asks; keep him as he is
+    qtbot.waitUntil(lambda: window.import_face_dialog is not None, timeout=30000)
+    qtbot.mouseClick(window.import_face_dialog.keep_button, QtCore.Qt.LeftButton)
     assert "bust" in window.document.project.actors
     assert window.document.current == "bust"
     out = tmp_path / "out.obj"
