@@ -18,6 +18,7 @@ teeth) move as rigid bodies with the skin around them; thin cards (eyelashes) fo
 """
 from __future__ import annotations
 
+import hashlib
 import logging
 from dataclasses import dataclass
 from typing import Callable
@@ -98,6 +99,41 @@ class Correspondence:
             raise FaceError(f"a saved correspondence names triangles that actor {b.name!r} does not have")
         on_b = surface_points(b, tri, bary)
         return cls(fitted, tri, bary, on_b, np.linalg.norm(fitted - on_b, axis=1), covered, identity)
+
+    def to_record(self, a: Actor, b: Actor) -> dict:
+        """The correspondence as a project keeps it: its arrays as raw bytes (the project file
+        stores them as blobs) with the digest of both meshes, so that it is reused only while
+        neither face has changed (``from_record``). Bytes for bytes the same every time."""
+        return {"meshes": mesh_digest(a) + mesh_digest(b), "identity": bool(self.identity),
+                "fitted": self.fitted.astype("<f8").tobytes(), "barycentric": self.barycentric.astype("<f8").tobytes(),
+                "triangles": self.triangles.astype("<i4").tobytes(), "covered": np.packbits(self.covered).tobytes()}
+
+    @classmethod
+    def from_record(cls, record, a: Actor, b: Actor) -> "Correspondence | None":
+        """The correspondence ``to_record`` kept, or None when the faces are not the ones it was
+        made for (edited since: the morph is computed again). FaceError if it is damaged."""
+        if not isinstance(record, dict) or record.get("meshes") != mesh_digest(a) + mesh_digest(b):
+            return None
+        n = a.n_vertices
+        sizes = {"fitted": 24 * n, "barycentric": 24 * n, "triangles": 4 * n, "covered": (n + 7) // 8}
+        for key, size in sizes.items():
+            if not isinstance(record.get(key), (bytes, bytearray)) or len(record[key]) != size:
+                raise FaceError(f"the saved correspondence of {a.name!r} onto {b.name!r} is damaged ({key})")
+        arrays = {"fitted": np.frombuffer(record["fitted"], "<f8").reshape(n, 3),
+                  "barycentric": np.frombuffer(record["barycentric"], "<f8").reshape(n, 3),
+                  "triangles": np.frombuffer(record["triangles"], "<i4"),
+                  "covered": np.unpackbits(np.frombuffer(record["covered"], np.uint8))[:n].astype(bool),
+                  "identity": bool(record.get("identity", False))}
+        if not (np.isfinite(arrays["fitted"]).all() and np.isfinite(arrays["barycentric"]).all()):
+            raise FaceError(f"the saved correspondence of {a.name!r} onto {b.name!r} holds non-finite numbers")
+        return cls.from_arrays(arrays, b)
+
+
+def mesh_digest(actor: Actor) -> str:
+    """SHA-256 (hex) of the actor's points and triangles: the same mesh, the same digest."""
+    h = hashlib.sha256(np.ascontiguousarray(actor.points, dtype="<f8").tobytes())
+    h.update(np.ascontiguousarray(actor.faces, dtype="<i8").tobytes())
+    return h.hexdigest()
 
 
 def same_mesh(a: Actor, b: Actor) -> bool:

@@ -177,8 +177,11 @@ class Morph:
         return total / np.maximum(count, 1)
 
     def record(self) -> dict:
-        """A JSON-able description for project files."""
-        return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params}
+        """A description for project files: the actors, the options and the correspondence
+        (``Correspondence.to_record``: bytes, which the project stores as blobs), so that a
+        reopened project prepares the morph at once while both faces are as they were."""
+        return {"a": self.actor_a.name, "b": self.actor_b.name, **self.params,
+                "fit": self.correspondence.to_record(self._mesh, self._other)}
 
     @classmethod
     def from_record(cls, project, record: dict, **options):
@@ -192,7 +195,10 @@ class Morph:
             a, b = project.actors[record["a"]], project.actors[record["b"]]
         except (KeyError, TypeError) as exc:
             raise FaceError(f"morph record {record!r} names no actor or lacks {exc}") from None
-        return cls(a, b, topology=record.get("topology", "a"), **options)
+        topology = record.get("topology", "a")
+        mesh, other = (a, b) if topology == "a" else (b, a)
+        saved = Correspondence.from_record(record.get("fit"), mesh, other)
+        return cls(a, b, topology=topology, correspondence=saved, **options)
 
 
 def _averaging(actor: Actor):

@@ -106,6 +106,34 @@ def test_correspondence_round_trip_and_reuse(ada_bruno):
     assert again.points_at(0.3).tobytes() == morph.points_at(0.3).tobytes()
 
 
+def test_a_saved_project_keeps_the_correspondence(ada_bruno, tmp_path, monkeypatch):
+    """The morph record carries the fit (bytes, stored as blobs): a reopened project prepares
+    the same morph at once while both faces are unchanged, and registers again once one is edited."""
+    from facecore.interpolation import morph as morph_module
+
+    ada, bruno, morph = ada_bruno
+    record = morph.record()
+    assert record == morph.record()                                  # byte for byte, every time
+    path = tmp_path / "morph.hfp"
+    fc.save_project(fc.Project([ada, bruno], extras={"morph": record}), path)
+    project = fc.load_project(path)
+    registered = []
+    real = morph_module.correspond
+    monkeypatch.setattr(morph_module, "correspond", lambda *a, **k: registered.append(1) or real(*a, **k))
+    again = fc.Morph.from_record(project, project.extras["morph"])
+    assert not registered and again.points_at(0.4).tobytes() == morph.points_at(0.4).tobytes()
+    np.testing.assert_array_equal(again.correspondence.covered, morph.correspondence.covered)
+    nose = ada.points[ada.landmarks["nose_tip"]]
+    edited = fc.apply_transform(project.actors["ada"], "guided_translation", fc.select_region(ada, "nose"),
+                                a=nose, b=nose + [0.0, 0.0, 2.0], percent=1.0)
+    changed = fc.Project([edited, project.actors["bruno"]], extras=project.extras)
+    fc.Morph.from_record(changed, project.extras["morph"])
+    assert registered == [1]
+    damaged = {**record, "fit": {**record["fit"], "fitted": record["fit"]["fitted"][:-8]}}
+    with pytest.raises(fc.FaceError, match="damaged"):
+        fc.Morph.from_record(fc.Project([ada, bruno]), damaged)
+
+
 def test_topology_b_gives_the_inbetween_in_bs_mesh(ada_bruno):
     ada, bruno, _ = ada_bruno
     other = fc.Morph(ada, bruno, topology="b")
