@@ -16,7 +16,7 @@ from .. import _validate as v
 from ..actor import Actor, frozen
 from ..errors import FaceError
 from ..regions import Region
-from ..topology import actor_adjacency
+from ..topology import actor_adjacency, actor_components
 from .bands import face_bands
 from .correspondence import (
     Correspondence,
@@ -71,8 +71,7 @@ class Morph:
         self._mesh, self._other = mesh, other
         self._start = mesh.points
         self._delta = self.correspondence.fitted - mesh.points
-        self._colors_end = frozen(np.clip(surface_points(other, self.correspondence.triangles,
-                                                         self.correspondence.barycentric, other.colors), 0.0, 1.0))
+        self._colors_end = frozen(_end_colors(mesh, other, self.correspondence))
         self._colors_delta = self._colors_end - mesh.colors
         self._parts = None
 
@@ -199,6 +198,19 @@ class Morph:
         mesh, other = (a, b) if topology == "a" else (b, a)
         saved = Correspondence.from_record(record.get("fit"), mesh, other)
         return cls(a, b, topology=topology, correspondence=saved, **options)
+
+
+def _end_colors(mesh: Actor, other: Actor, c: Correspondence) -> np.ndarray:
+    """(V, 3) the colours the inbetween reaches at 1: B's, sampled where each vertex corresponds,
+    except on A's separate parts (eyeballs, teeth) that correspond to B's skin: B has no such
+    part there (Lee Perry-Smith's scan has no eyeballs), and an iris must not turn skin-coloured."""
+    colors = np.clip(surface_points(other, c.triangles, c.barycentric, other.colors), 0.0, 1.0)
+    labels_a, labels_b = actor_components(mesh), actor_components(other)
+    part_of_a = labels_a != np.argmax(np.bincount(labels_a))
+    on_skin_of_b = labels_b[other.faces[c.triangles, 0]] == np.argmax(np.bincount(labels_b))
+    own = part_of_a & on_skin_of_b
+    colors[own] = mesh.colors[own]
+    return colors
 
 
 def _averaging(actor: Actor):

@@ -134,6 +134,22 @@ def test_a_saved_project_keeps_the_correspondence(ada_bruno, tmp_path, monkeypat
         fc.Morph.from_record(fc.Project([ada, bruno]), damaged)
 
 
+def test_eyes_keep_their_own_colours_on_a_face_without_eyeballs(ada_bruno):
+    """A's separate parts that correspond to B's skin (B has no eyeballs: a scan) keep A's
+    colours to the end, irises stay irises; the skin takes B's colours."""
+    from facecore.topology import actor_components
+
+    ada, bruno, _ = ada_bruno
+    labels = actor_components(bruno)
+    skin_only = bruno.subset(fc.Region(np.flatnonzero(labels == np.argmax(np.bincount(labels))), bruno.n_vertices))[0]
+    morph = fc.Morph(ada, skin_only)
+    iris = ada.regions["left_eyeball"].indices
+    end = morph.at(1.0).colors
+    np.testing.assert_array_equal(end[iris], ada.colors[iris])
+    skin = morph.correspondence.covered
+    assert np.abs(end[skin] - ada.colors[skin]).max() > 0.05          # the skin does change colour
+
+
 def test_topology_b_gives_the_inbetween_in_bs_mesh(ada_bruno):
     ada, bruno, _ = ada_bruno
     other = fc.Morph(ada, bruno, topology="b")
