@@ -113,3 +113,12 @@ __all__ = [
     "scale_to_plane", "select_box", "select_circle", "select_connected", "select_hue", "select_landmarks", "select_region",
     "select_sphere", "select_vertices", "shrink_region", "symmetry_map", "variable_translation",
 ]
+
+
+def __getattr__(name):
+    # fc.batch is imported on first use: the batch engine is not needed to use the model
+    if name == "batch":
+        import importlib
+
+        return importlib.import_module(".batch", __name__)
+    raise AttributeError(f"module 'facecore' has no attribute {name!r}")

@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .actor import Actor
-from .cameras import CAMERAS, camera_position
+from .cameras import CAMERAS, PinholeCamera, camera_position
 from .errors import FaceError
 from .files.atomic import resolve_target
 from .topology import face_incidence, vertex_normals
@@ -96,6 +96,50 @@ class FrameRenderer:
             shift = np.asarray(point, dtype=float) - np.asarray(camera.focal_point)
             camera.focal_point = tuple(np.asarray(camera.focal_point) + shift)
             camera.position = tuple(np.asarray(camera.position) + shift)
+
+    def look_through(self, camera: PinholeCamera, near: float = 10.0, far: float = 10000.0) -> None:
+        """Show the (single) view through ``camera``, clipping at ``near``/``far`` mm (fixed, so
+        that ``depth`` reads the z-buffer with the range the picture was drawn with)."""
+        w, h = self.plotter.window_size
+        if len(self.views) != 1 or (w, h) != (camera.width, camera.height):
+            raise FaceError(f"look_through needs a one-view renderer of {camera.width} x {camera.height} pixels, "
+                            f"this one has {len(self.views)} views of {w} x {h}")
+        self.plotter.subplot(0, 0)
+        vtk_camera = self.plotter.camera
+        vtk_camera.position = camera.position
+        vtk_camera.focal_point = camera.focal_point
+        vtk_camera.up = camera.view_up
+        vtk_camera.view_angle = camera.fov
+        vtk_camera.clipping_range = (float(near), float(far))
+        self._clipping = (float(near), float(far))
+        # pyvista resets the clipping range on render unless the camera is marked as set
+        self.plotter.camera_set = True
+
+    def set_lights(self, lights=None) -> None:
+        """Light the scene with ``lights``: (azimuth, elevation, intensity) triples in the face
+        frame (degrees as in ``facecore.cameras``; scene lights aimed at the origin); None for
+        the default three-light kit."""
+        pv = _pyvista()
+        self.plotter.remove_all_lights()
+        if lights is None:
+            self.plotter.enable_3_lights()
+            return
+        from .cameras import CameraPreset
+
+        for azimuth, elevation, intensity in lights:
+            position = 1000.0 * CameraPreset(float(azimuth), float(elevation)).direction()
+            self.plotter.add_light(pv.Light(position=tuple(position), focal_point=(0.0, 0.0, 0.0),
+                                            intensity=float(intensity), light_type="scene light"))
+
+    def depth(self) -> np.ndarray:
+        """(H, W) float32 mm: the depth along the view axis of the surface seen at each pixel
+        (row 0 the top), NaN where nothing is; from the last ``frame`` (after ``look_through``)."""
+        near, far = getattr(self, "_clipping", self.plotter.camera.clipping_range)
+        z = np.asarray(self.plotter.get_image_depth(fill_value=np.nan, reset_camera_clipping_range=False),
+                       dtype=np.float64)
+        z = -z
+        z[~(z < far * (1 - 1e-6))] = np.nan
+        return z.astype(np.float32)
 
     def set_colors(self, colors: np.ndarray) -> None:
         """Set the mesh's vertex colours, (V, 3) floats in 0..1."""

@@ -1,0 +1,190 @@
+"""Running a batch on dask.distributed: plan, skip what is done, submit, record, report.
+
+- No client and no scheduler address: a ``LocalCluster`` of worker processes, one per core (or
+  ``workers``), one thread each (VTK rendering is single-threaded; the worker module also
+  serialises items within a process, so a cluster started with more threads stays safe).
+- A scheduler address (``tcp://host:8786``): that cluster (dask-jobqueue, dask-kubernetes,
+  ``dask ssh`` all give one). Workers need facecore installed and the inputs and outputs folder
+  at the same paths (a shared filesystem).
+- The job's large inputs (the face space, the template actor) are scattered once, broadcast to
+  every worker, and passed to each task by reference.
+- Each item is a task with ``retries`` re-runs for crashes; a worker that dies mid-task has its
+  task rescheduled by the scheduler. Only the client writes the manifest, one line per result,
+  so an item appears once however often it ran; its files were renamed into place before its
+  result came back, so they are complete.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import FaceError
+from .manifest import Manifest, file_checksum, item_checksum
+from .spec import Spec, load_spec
+from .worker import execute, job_module
+
+log = logging.getLogger(__name__)
+TEMPORARY = (".*.tmp", ".*.part.mp4", ".*.part.gif", ".*.av.mp4")   # names the atomic writers use
+
+
+@dataclass
+class Summary:
+    """What a run did. planned: items in the spec; skipped: already done (--resume);
+    done / failed: results of this run; records: this run's manifest records."""
+
+    planned: int
+    skipped: int
+    done: int = 0
+    failed: int = 0
+    seconds: float = 0.0
+    records: list = field(default_factory=list)
+    report: Path | None = None
+    dashboard: str | None = None
+
+
+def plan(spec: Spec, resume: bool = False):
+    """(items to run with their checksums, number skipped, manifest)."""
+    items = job_module(spec.kind).plan(spec)
+    manifest = Manifest(spec.output)
+    entry = spec.entry_hash()
+    sums: dict[str, str] = {}
+    todo, skipped = [], 0
+    for item in items:
+        for path in item.inputs:
+            if path not in sums:
+                try:
+                    sums[path] = file_checksum(path)
+                except OSError as exc:
+                    raise FaceError(f"cannot read input {path}: {exc.strerror or exc}") from None
+        checksum = item_checksum(entry, item.params, {p: sums[p] for p in item.inputs})
+        if resume and manifest.is_done(item.id, checksum):
+            skipped += 1
+        else:
+            todo.append((item, checksum))
+    return todo, skipped, manifest
+
+
+def run(spec, client=None, scheduler: str | None = None, workers: int | None = None, resume: bool = False,
+        dry_run: bool = False, progress: bool = True, on_record=None) -> Summary:
+    """Run the batch ``spec`` (a Spec or a TOML path); see the module docstring.
+
+    client : a ``distributed.Client`` to use (not closed here); else ``scheduler`` (an address)
+    or a LocalCluster of ``workers`` processes (default: one per core) started and stopped here.
+    resume : skip the items the manifest records as done with the same checksum.
+    dry_run : plan and count only. on_record(record) is called as each result is recorded.
+    """
+    if not isinstance(spec, Spec):
+        spec = load_spec(spec)
+    start = time.perf_counter()
+    todo, skipped, manifest = plan(spec, resume)
+    summary = Summary(planned=len(todo) + skipped, skipped=skipped)
+    if dry_run or not todo:
+        summary.seconds = time.perf_counter() - start
+        if not dry_run:
+            summary.report = _report(spec, manifest)
+        return summary
+    spec.output.mkdir(parents=True, exist_ok=True)
+    own = None
+    if client is None:
+        own = _client(scheduler, workers)
+        client = own
+    try:
+        summary.dashboard = _dashboard(client)
+        if summary.dashboard and progress:
+            print(f"dask dashboard: {summary.dashboard}", file=sys.stderr)
+        _submit(spec, client, todo, manifest, summary, progress, on_record)
+    finally:
+        if own is not None:
+            cluster = getattr(own, "cluster", None)
+            own.close()
+            if cluster is not None:
+                cluster.close()
+    _discard_temporaries(spec.output)
+    manifest.compact()
+    summary.report = _report(spec, manifest)
+    summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def _client(scheduler: str | None, workers: int | None):
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="30s")
+        except OSError as exc:
+            raise FaceError(f"cannot reach the dask scheduler at {scheduler}: {exc}") from None
+    n = workers or os.cpu_count() or 1
+    if n < 1:
+        raise FaceError(f"workers must be at least 1, got {n}")
+    # a random dashboard port: several batches (or users) on one machine do not collide
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           silence_logs=logging.ERROR)
+    return Client(cluster)
+
+
+def _dashboard(client) -> str | None:
+    try:
+        return client.dashboard_link
+    except Exception:   # no bokeh, or a scheduler without its dashboard
+        return None
+
+
+def _submit(spec: Spec, client, todo, manifest: Manifest, summary: Summary, progress: bool, on_record) -> None:
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    shared = job_module(spec.kind).shared(spec)
+    [shared_future] = client.scatter([shared], broadcast=True, hash=False)
+    token = uuid.uuid4().hex[:8]     # task keys unique per run: a client may run a spec twice
+    futures = {}
+    for item, checksum in todo:
+        future = client.submit(execute, spec.kind, item, shared_future, str(spec.output), checksum,
+                               key=f"{spec.kind}-{item.id}-{token}", retries=spec.retries, pure=False)
+        futures[future] = (item, checksum)
+    bar = tqdm(total=len(todo), unit="item", desc=spec.kind, file=sys.stderr, disable=not progress,
+               dynamic_ncols=True)
+    try:
+        for future in as_completed(futures):
+            item, checksum = futures.pop(future)
+            try:
+                record = future.result()
+            except Exception as exc:   # retries used up, or the worker died too often (KilledWorker)
+                record = {"id": item.id, "checksum": checksum, "status": "failed", "outputs": [], "metrics": {},
+                          "thumbnail": None, "seconds": None, "error": f"{type(exc).__name__}: {exc}"}
+            manifest.add(record)
+            summary.records.append(record)
+            if record["status"] == "done":
+                summary.done += 1
+            else:
+                summary.failed += 1
+                log.warning("item %s failed: %s", item.id, record["error"])
+            bar.update(1)
+            bar.set_postfix(failed=summary.failed, refresh=False)
+            if on_record is not None:
+                on_record(record)
+    finally:
+        bar.close()
+        for future in futures:
+            future.cancel()
+
+
+def _discard_temporaries(folder: Path) -> None:
+    """Remove the temporary files a killed worker left behind (never under an output's name)."""
+    for pattern in TEMPORARY:
+        for path in folder.rglob(pattern):
+            try:
+                path.unlink()
+            except OSError:
+                pass
+
+
+def _report(spec: Spec, manifest: Manifest) -> Path | None:
+    from .report import write_report
+
+    return write_report(spec, manifest)
