@@ -1,5 +1,5 @@
 """The ``facecore`` command line: info, select, transform, generate, grid, morph, compose, rig,
-animate, say, export-gltf, landmarks, normalize.
+animate, say, export-gltf, landmarks, normalize, batch.
 
 A FILE is a mesh (OBJ, PLY, STL, OFF, GLB, GLTF, VTK, VTP), a project (.hfp) or ``builtin:NAME``.
 Bad input prints one line ``facecore: error: ...`` and exits with status 2.
@@ -472,6 +472,26 @@ def cmd_import_arkit(args) -> int:
     return 0
 
 
+def cmd_batch(args) -> int:
+    from .batch import load_spec
+    from .batch.runner import run   # loads dask: only this command pays for it
+
+    spec = load_spec(args.spec)
+    if args.workers is not None and args.workers < 1:
+        raise FaceError(f"--workers must be at least 1, got {args.workers}")
+    summary = run(spec, scheduler=args.scheduler, workers=args.workers, resume=args.resume, dry_run=args.dry_run,
+                  progress=not args.quiet)
+    todo = summary.planned - summary.skipped
+    if args.dry_run:
+        print(f"{spec.kind}: {summary.planned} items, {summary.skipped} already done, {todo} to run -> {spec.output}")
+        return 0
+    print(f"{spec.kind}: {summary.done} done, {summary.failed} failed, {summary.skipped} skipped (already done) "
+          f"of {summary.planned} in {summary.seconds:.1f} s -> {spec.output}")
+    if summary.report:
+        print(f"report: {summary.report}")
+    return 1 if summary.failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``facecore`` argument parser, one subcommand per ``cmd_*`` function."""
     parser = _Parser(prog="facecore", description="Human Factory's face model from the command line.")
@@ -630,6 +650,16 @@ def build_parser() -> argparse.ArgumentParser:
     arkit.add_argument("-o", "--output", required=True, help="out.hfp")
     arkit.set_defaults(run=cmd_import_arkit)
     builtins.set_defaults(run=cmd_build_builtins)
+
+    batch = sub.add_parser("batch", help="run a batch spec (register scans, synthesize a dataset, render takes) on Dask")
+    batch.add_argument("spec", help="the TOML spec (see facecore/batch/spec.py)")
+    batch.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                       "(default: a local cluster)")
+    batch.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    batch.add_argument("--resume", action="store_true", help="skip the items the manifest records as done")
+    batch.add_argument("--dry-run", action="store_true", help="count the items to run, run none")
+    batch.add_argument("--quiet", action="store_true", help="no progress bar")
+    batch.set_defaults(run=cmd_batch)
     return parser
 
 

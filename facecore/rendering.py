@@ -134,11 +134,19 @@ class FrameRenderer:
     def depth(self) -> np.ndarray:
         """(H, W) float32 mm: the depth along the view axis of the surface seen at each pixel
         (row 0 the top), NaN where nothing is; from the last ``frame`` (after ``look_through``)."""
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+        from vtkmodules.vtkCommonCore import vtkFloatArray
+
         near, far = getattr(self, "_clipping", self.plotter.camera.clipping_range)
-        z = np.asarray(self.plotter.get_image_depth(fill_value=np.nan, reset_camera_clipping_range=False),
-                       dtype=np.float64)
-        z = -z
-        z[~(z < far * (1 - 1e-6))] = np.nan
+        w, h = self.plotter.window_size
+        buffer = vtkFloatArray()
+        # read straight from the window: pyvista's get_image_depth goes through an image filter
+        # that renders the scene again
+        self.plotter.render_window.GetZbufferData(0, 0, w - 1, h - 1, buffer)
+        zbuffer = vtk_to_numpy(buffer).astype(np.float64).reshape(h, w)[::-1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = -2 * near * far / ((zbuffer - 0.5) * 2 * (far - near) - near - far)   # OpenGL's depth, inverted
+        z[~(zbuffer < 1.0)] = np.nan
         return z.astype(np.float32)
 
     def set_colors(self, colors: np.ndarray) -> None:

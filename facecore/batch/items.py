@@ -34,7 +34,7 @@ class Item:
 
 def write_json(path: Path, data) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    return atomic_write(path, json.dumps(data, sort_keys=True, indent=1).encode())
+    return atomic_write(path, json.dumps(data, sort_keys=True, separators=(",", ":")).encode())
 
 
 def write_png(path: Path, image: np.ndarray) -> Path:

@@ -21,7 +21,8 @@ def _imports(path):
 
 def test_facecore_sources_do_not_name_gui_modules():
     """The model names neither Qt nor VTK; rendering.py, the one module that renders, may name
-    pyvista but never Qt, and only the command line imports rendering.py (fc.render loads it lazily)."""
+    pyvista but never Qt, and only the command line and the batch worker import rendering.py (fc.render
+    loads it lazily)."""
     from pathlib import Path
 
     import facecore
@@ -34,9 +35,18 @@ def test_facecore_sources_do_not_name_gui_modules():
             top = module.split(".")[0]
             if top in FORBIDDEN and top not in allowed:
                 offenders.append(f"{path.name}: {stripped}")
-            if "rendering" in module.split(".") and path.name not in ("__init__.py", "cli.py"):
+            # the batch worker renders in its own processes (one cached renderer each), lazily
+            renders = path.name in ("__init__.py", "cli.py") or (path.parent.name, path.name) == ("batch", "worker.py")
+            if "rendering" in module.split(".") and not renders:
                 offenders.append(f"{path.name}: {stripped}")
     assert not offenders
+
+
+def test_batch_loads_neither_dask_nor_vtk_on_import():
+    code = ("import sys, facecore as fc; fc.batch.load_spec; "
+            "print([m for m in ('distributed', 'dask', 'vtkmodules', 'pyvista') if m in sys.modules])")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
 
 
 def test_render_loads_vtk_only_when_called():
