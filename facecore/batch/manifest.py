@@ -29,9 +29,10 @@ def file_checksum(path, chunk: int = 1 << 20) -> str:
     return digest.hexdigest()
 
 
-def item_checksum(entry: str, params: dict, input_checksums: dict) -> str:
-    """sha256 of the spec entry's hash, the item's own parameters and its inputs' checksums."""
-    blob = json.dumps({"entry": entry, "params": params, "inputs": input_checksums}, sort_keys=True, default=str)
+def item_checksum(kind: str, params: dict, input_checksums: dict) -> str:
+    """sha256 of the job kind, the item's spec entry (its parameters: every setting the item
+    depends on) and its inputs' checksums: a change to any of them, and only those, redoes it."""
+    blob = json.dumps({"kind": kind, "params": params, "inputs": input_checksums}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 

@@ -51,7 +51,6 @@ def plan(spec: Spec, resume: bool = False):
     """(items to run with their checksums, number skipped, manifest)."""
     items = job_module(spec.kind).plan(spec)
     manifest = Manifest(spec.output)
-    entry = spec.entry_hash()
     sums: dict[str, str] = {}
     todo, skipped = [], 0
     for item in items:
@@ -61,7 +60,7 @@ def plan(spec: Spec, resume: bool = False):
                     sums[path] = file_checksum(path)
                 except OSError as exc:
                     raise FaceError(f"cannot read input {path}: {exc.strerror or exc}") from None
-        checksum = item_checksum(entry, item.params, {p: sums[p] for p in item.inputs})
+        checksum = item_checksum(spec.kind, item.params, {p: sums[p] for p in item.inputs})
         if resume and manifest.is_done(item.id, checksum):
             skipped += 1
         else:

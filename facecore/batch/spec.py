@@ -35,10 +35,8 @@ Relative paths are taken from the spec file's folder. The three kinds::
 from __future__ import annotations
 
 import glob
-import hashlib
-import json
 import tomllib
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..cameras import CAMERAS
@@ -131,21 +129,6 @@ class Spec:
     job: object
     retries: int = 2
     source: Path | None = field(default=None, compare=False)
-
-    def entry_hash(self) -> str:
-        """sha256 of the kind's settings (paths resolved): part of every item's checksum."""
-        return hashlib.sha256(json.dumps({"kind": self.kind, "job": _plain(self.job)}, sort_keys=True,
-                                         default=str).encode()).hexdigest()
-
-
-def _plain(value):
-    if hasattr(value, "__dataclass_fields__"):
-        return {k: _plain(v) for k, v in asdict(value).items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    return value
 
 
 # reading --------------------------------------------------------------------------------------

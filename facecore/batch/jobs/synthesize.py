@@ -86,7 +86,7 @@ def normals_from_depth(depth: np.ndarray, camera: PinholeCamera) -> np.ndarray:
     p = np.stack([x, y, z], axis=2)
     du = np.gradient(p, axis=1)
     dv = np.gradient(p, axis=0)
-    n = np.cross(dv, du)    # rows go down (-y), columns right (+x): this order faces the camera
+    n = np.cross(du, dv)    # columns go right (+x), rows down (-y): x cross -y = -z faces the camera
     length = np.linalg.norm(n, axis=2, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         n = n / length

@@ -1,0 +1,241 @@
+"""facecore batch on a LocalCluster of 2 worker processes: register, synthesize, a killed
+worker, --resume (issue: batch work beyond one machine)."""
+import json
+import os
+import signal
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from facehelpers import shared_face
+from scipy.ndimage import map_coordinates
+
+import facecore as fc
+from facecore.batch import parse_spec
+from facecore.batch.manifest import Manifest
+from facecore.cameras import PinholeCamera
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       silence_logs=50)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def synth_spec(folder: Path, identities: int, views=("front", "three-quarter"), **extra) -> fc.batch.Spec:
+    table = {"identities": identities, "seed": 11, "size": [64, 64],
+             "expressions": ["rest", "smile"],
+             "arkit": [{"name": "talk", "samples": 2, "ranges": {"jawOpen": [0.2, 0.8], "eyeBlinkLeft": [0.0, 1.0]}}],
+             "views": list(views), **extra}
+    return parse_spec({"job": "synthesize", "output": "out", "synthesize": table}, folder)
+
+
+def lines(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+# the spec ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("data, message", [
+    ({"job": "paint", "output": "o"}, "job must be one of"),
+    ({"job": "synthesize", "output": "o", "synthesize": {"identities": 2, "colour": 1}}, "unknown key 'colour' in \\[synthesize\\]"),
+    ({"job": "synthesize", "output": "o", "synthesize": {"identities": 0}}, r"\[synthesize\].identities must be"),
+    ({"job": "synthesize", "output": "o", "synthesize": {"identities": 2, "views": ["front", "top"]}},
+     r"\[synthesize\].views\[1\] = 'top'"),
+    ({"job": "synthesize", "output": "o", "synthesize": {"identities": 2, "expressions": ["grin"]}},
+     r"\[synthesize\].expressions\[0\] = 'grin'"),
+    ({"job": "synthesize", "output": "o", "synthesize": {"identities": 2, "arkit": [{"name": "a", "ranges": {"jawOpen": [0.9, 0.1]}}]}},
+     r"\[synthesize\].arkit\[0\].ranges.jawOpen must have low <= high"),
+    ({"job": "register", "output": "o", "register": {"inputs": "nowhere/*.obj"}}, r"\[register\].inputs\[0\] = 'nowhere/\*.obj' matches no file"),
+    ({"job": "render", "output": "o", "render": {"actors": "builtin:ada", "takes": [{"name": "t"}]}},
+     r"\[render\].takes\[0\] needs one of text"),
+    ({"job": "synthesize", "output": "o", "retries": -1, "synthesize": {"identities": 1}}, "retries must be"),
+])
+def test_spec_errors_name_the_key(tmp_path, data, message):
+    with pytest.raises(fc.FaceError, match=message):
+        parse_spec(data, tmp_path)
+
+
+def test_spec_items_are_deterministic(tmp_path):
+    from facecore.batch.jobs import synthesize
+
+    spec = synth_spec(tmp_path, 5)
+    items = synthesize.plan(spec)
+    assert len(items) == 5 * (2 + 2) * 2 == 40
+    assert len({i.id for i in items}) == 40 and items[0].id == "000000-rest-front-studio"
+    again = synthesize.plan(synth_spec(tmp_path, 5))
+    assert [(i.id, i.params) for i in items] == [(i.id, i.params) for i in again]
+    jaw = {i.params["arkit"]["jawOpen"] for i in items if "arkit" in i.params}
+    assert all(0.2 <= j <= 0.8 for j in jaw) and len(jaw) == 10      # 5 identities x 2 draws, each its own
+
+
+# register ----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_register_scans_and_a_non_face(client, tmp_path):
+    import trimesh
+
+    scans = tmp_path / "scans"
+    scans.mkdir()
+    # the two smallest real faces (468 and 478 vertices) keep the dense fits to seconds
+    for relative in ("mediapipe-face-geometry/canonical_face_model.obj", "mediapipe-face-geometry/face_model_with_iris.obj"):
+        source = shared_face(relative)
+        (scans / source.name).write_bytes(source.read_bytes())
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=80.0)
+    fc.save_actor(fc.Actor(sphere.vertices, sphere.faces, name="ball"), scans / "ball.obj")
+    spec = parse_spec({"job": "register", "output": "registered", "register": {
+        "inputs": ["scans/*.obj"], "preview_size": [96, 96], "formats": ["obj"]}}, tmp_path)
+    summary = fc.batch.run(spec, client=client, progress=False)
+    assert (summary.planned, summary.done, summary.failed) == (3, 2, 1)
+    ict = fc.builtin_actor("ict")
+    records = {r["id"]: r for r in lines(spec.output / "manifest.jsonl")}
+    assert set(records) == {"canonical_face_model", "face_model_with_iris", "ball"}
+    assert records["ball"]["status"] == "failed" and "face" in records["ball"]["error"].lower()
+    for name in ("canonical_face_model", "face_model_with_iris"):
+        folder = spec.output / name
+        for output in ("registered.obj", "registered.hfp", "weights.json", "fit.json", "preview.png"):
+            assert (folder / output).is_file(), (name, output)
+        registered = fc.load_actor(folder / "registered.obj")
+        assert registered.n_vertices == ict.n_vertices and np.array_equal(registered.faces, ict.faces)
+        project = fc.load_project(folder / "registered.hfp")
+        assert set(next(iter(project.actors.values())).regions) == set(ict.regions)
+        fit = json.loads((folder / "fit.json").read_text())
+        # the dense-morph issue's bounds: mean <= 0.5 mm, 95th percentile <= 2 mm over the covered part
+        assert fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and fit["covered_vertices"] > 500, fit
+        assert len(json.loads((folder / "weights.json").read_text())["identity"]) == fc.FaceSpace().n_modes
+        from PIL import Image
+
+        assert Image.open(folder / "preview.png").size == (192, 96)     # front and profile
+    csv = (spec.output / "report.csv").read_text().splitlines()
+    assert len(csv) == 4 and csv[0].startswith("id,status,seconds,error,thumbnail")
+    assert "ball,failed" in (spec.output / "report.csv").read_text()
+    assert 'src="face_model_with_iris/preview.png"' in (spec.output / "report.html").read_text()
+
+
+# synthesize --------------------------------------------------------------------------------
+def _depth_mismatch(records, maps, du: float, dv: float) -> float:
+    """Median |depth map at (u + du, v + dv) - landmark depth| over the visible landmarks (mm)."""
+    errors = []
+    for record, depth in zip(records, maps):
+        marks = record["mediapipe_468"]
+        uv = np.array(marks["points_2d"])
+        z = np.array(marks["depth"])
+        seen = np.array(marks["visible"])
+        # pixel (i, j) has its centre at (j + 0.5, i + 0.5): map coordinates are v - 0.5, u - 0.5
+        sampled = map_coordinates(depth.astype(float), [uv[seen, 1] - 0.5 + dv, uv[seen, 0] - 0.5 + du], order=1,
+                                  cval=np.nan)
+        errors.append(np.abs(sampled - z[seen]))
+    errors = np.concatenate(errors)
+    return float(np.nanmedian(errors))
+
+
+@pytest.mark.slow
+def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path):
+    spec = synth_spec(tmp_path, 5)
+    summary = fc.batch.run(spec, client=client, progress=False)
+    assert (summary.planned, summary.done, summary.failed) == (40, 40, 0)
+    out = spec.output
+    ids = sorted(p.stem for p in (out / "images").glob("*.png"))
+    assert len(ids) == 40
+    records, maps = [], []
+    for item in ids:
+        record = json.loads((out / "landmarks" / f"{item}.json").read_text())
+        camera = PinholeCamera.from_record(record["camera"])
+        for name, n in (("mediapipe_468", 468), ("multipie_68", 68)):
+            pts = np.array(record[name]["points_3d"])
+            assert pts.shape == (n, 3)
+            # the 3D landmarks project to the 2D ones under the saved camera within 0.5 px
+            gap = np.linalg.norm(camera.project(pts)[:, :2] - np.array(record[name]["points_2d"]), axis=1)
+            assert gap.max() <= 0.5
+        with np.load(out / "maps" / f"{item}.npz") as npz:
+            depth, normals = npz["depth"], npz["normals"]
+        assert depth.shape == (64, 64) and normals.shape == (64, 64, 3)
+        face = np.isfinite(normals).all(axis=2)
+        seen = normals[face]
+        assert face.sum() > 500 and np.allclose(np.linalg.norm(seen, axis=1), 1, atol=1e-4)
+        assert np.median(seen[:, 2]) < -0.5             # the face looks back at the camera (z forward)
+        assert sum(record["mediapipe_468"]["visible"]) > 150
+        weights = json.loads((out / "weights" / f"{item}.json").read_text())
+        assert len(weights["identity"]) == fc.FaceSpace().n_modes
+        records.append(record)
+        maps.append(depth)
+    # the renderer drew what the saved camera sees: the depth map agrees with the landmarks'
+    # depths best within half a pixel of where the camera puts them
+    shifts = [(du, dv) for du in np.arange(-1.5, 1.51, 0.25) for dv in np.arange(-1.5, 1.51, 0.25)]
+    mismatch = [_depth_mismatch(records, maps, du, dv) for du, dv in shifts]
+    best = shifts[int(np.argmin(mismatch))]
+    assert np.hypot(*best) <= 0.5, (best, min(mismatch))
+    assert min(mismatch) < 0.6 < _depth_mismatch(records, maps, 1.5, 1.5)
+    # identities differ, and an identity's weights are its own whatever the pose
+    w0 = json.loads((out / "weights" / "000000-rest-front-studio.json").read_text())["identity"]
+    assert w0 == json.loads((out / "weights" / "000000-talk.1-three-quarter-studio.json").read_text())["identity"]
+    assert w0 != json.loads((out / "weights" / "000001-rest-front-studio.json").read_text())["identity"]
+
+    # the same seed gives the same bytes (another run, other worker processes' order)
+    again = synth_spec(tmp_path / "again", 1, views=("front",))
+    (tmp_path / "again").mkdir()
+    assert fc.batch.run(again, client=client, progress=False).done == 4
+    for item in (p.stem for p in (again.output / "images").glob("*.png")):
+        for folder, suffix in (("images", ".png"), ("landmarks", ".json"), ("maps", ".npz"), ("weights", ".json")):
+            a = (out / folder / f"{item}{suffix}").read_bytes()
+            assert a == (again.output / folder / f"{item}{suffix}").read_bytes(), (item, folder)
+
+
+# faults ------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_a_killed_worker_loses_nothing(client, tmp_path):
+    spec = synth_spec(tmp_path, 2, views=("front",))       # 8 items
+    pids = list(client.run(os.getpid).values())
+    killed = []
+
+    def kill_one(record):
+        # mid-run (both workers busy with the queue): kill the worker that did not just report
+        if not killed and len(Manifest(spec.output).records) >= 3:
+            victim = next(p for p in pids if p != record["pid"])
+            os.kill(victim, signal.SIGKILL)
+            killed.append(victim)
+
+    summary = fc.batch.run(spec, client=client, progress=False, on_record=kill_one)
+    assert killed
+    assert (summary.done, summary.failed) == (8, 0)
+    rows = lines(spec.output / "manifest.jsonl")
+    assert len(rows) == 8 and len({r["id"] for r in rows}) == 8                    # each item exactly once
+    for r in rows:
+        assert r["status"] == "done" and all((spec.output / p).is_file() for p in r["outputs"])
+        with np.load(spec.output / f"maps/{r['id']}.npz") as npz:
+            assert npz["depth"].shape == (64, 64)
+    assert not [p for p in spec.output.rglob("*") if p.name.startswith(".")]          # no temporaries left
+    client.wait_for_workers(2, timeout=60)
+
+
+@pytest.mark.slow
+def test_resume_redoes_only_what_is_missing(client, tmp_path):
+    spec = synth_spec(tmp_path, 2)       # 16 items
+
+    class Stop(Exception):
+        pass
+
+    def interrupt(record):
+        if len(Manifest(spec.output).records) == 6:
+            raise Stop
+
+    with pytest.raises(Stop):
+        fc.batch.run(spec, client=client, progress=False, on_record=interrupt)
+    first = {r["id"] for r in lines(spec.output / "manifest.jsonl")}
+    assert len(first) == 6
+    summary = fc.batch.run(spec, client=client, progress=False, resume=True)
+    assert (summary.skipped, summary.done) == (6, 10)
+    assert {r["id"] for r in summary.records}.isdisjoint(first)
+    assert len(Manifest(spec.output).records) == 16
+    # nothing left: a resume runs nothing; a dry run counts without a cluster
+    assert fc.batch.run(spec, client=client, progress=False, resume=True).done == 0
+    assert fc.batch.run(spec, progress=False, resume=True, dry_run=True).skipped == 16
+    # a changed spec entry redoes its items only: the three-quarter view moved up
+    moved = synth_spec(tmp_path, 2, views=("front", {"name": "three-quarter", "azimuth": 35, "elevation": 20}))
+    summary = fc.batch.run(moved, client=client, progress=False, resume=True)
+    assert (summary.skipped, summary.done) == (8, 8)
+    assert all(r["id"].endswith("-three-quarter-studio") for r in summary.records)
