@@ -32,7 +32,11 @@ class FrameRenderer:
     """One offscreen window showing an actor in one or more views side by side; ``frame`` gives
     the (H, W, 3) uint8 image for new points of the same mesh."""
 
-    def __init__(self, actor: Actor, size=(640, 480), views: Sequence[str] = ("front",), background="#2b2d31"):
+    def __init__(self, actor: Actor, size=(640, 480), views: Sequence[str] = ("front",), background="#2b2d31",
+                 exact_depth: bool = False):
+        """exact_depth: smooth edges with FXAA (a filter over the finished picture) instead of
+        multisampling, whose depth buffer is one sample's, a fraction of a pixel off the pixel
+        centre; ``depth`` is then exactly at the pixel centres (ground truth for ``look_through``)."""
         pv = _pyvista()
         views = list(views) or ["front"]
         bad = [vw for vw in views if vw not in CAMERAS]
@@ -42,6 +46,9 @@ class FrameRenderer:
         self.views = views
         self.plotter = pv.Plotter(off_screen=True, window_size=(w * len(views), h), shape=(1, len(views)),
                                   border=False, lighting="three lights")
+        if exact_depth:
+            self.plotter.disable_anti_aliasing()
+            self.plotter.enable_anti_aliasing("fxaa")
         self.plotter.set_background(background)
         self.meshes = []
         self._faces = np.asarray(actor.faces)

@@ -25,13 +25,13 @@ _RENDERERS: dict = {}
 _ONE_AT_A_TIME = threading.Lock()   # the cached renderers are not thread-safe
 
 
-def renderer(key: str, actor, size, views=("front",)):
+def renderer(key: str, actor, size, views=("front",), exact_depth: bool = False):
     """This process's FrameRenderer for ``key`` (a mesh shared by many items) at ``size``."""
-    cache_key = (key, tuple(size), tuple(views))
+    cache_key = (key, tuple(size), tuple(views), exact_depth)
     if cache_key not in _RENDERERS:
         from ..rendering import FrameRenderer   # VTK loads here, in the worker, once
 
-        _RENDERERS[cache_key] = FrameRenderer(actor, size, views)
+        _RENDERERS[cache_key] = FrameRenderer(actor, size, views, exact_depth=exact_depth)
     return _RENDERERS[cache_key]
 
 

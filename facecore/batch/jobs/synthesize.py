@@ -116,7 +116,7 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     points = pose_points(face, p)
     w, h = p["size"]
     camera = PinholeCamera.looking_at(CameraPreset(*p["view"]), shared["focus"], p["distance"], p["fov"], w, h)
-    view = renderer("ict", space.mean, (w, h))
+    view = renderer("ict", space.mean, (w, h), exact_depth=True)
     view.set_lights(p["lights"])
     view.look_through(camera)
     image = view.frame(points)
