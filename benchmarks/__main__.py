@@ -7,6 +7,7 @@ import numpy as np
 from . import (
     bench_animation,
     bench_app,
+    bench_batch,
     bench_dense,
     bench_face,
     bench_files,
@@ -17,7 +18,8 @@ from . import (
 
 SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "dense": bench_dense.run,
           "animation": bench_animation.run, "files": bench_files.run, "lipsync": bench_lipsync.run,
-          "app": bench_app.run, "face": bench_face.run}
+          "app": bench_app.run, "face": bench_face.run,
+          "batch": bench_batch.run}
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,87 @@
+"""Batch throughput: ``synthesize`` on a LocalCluster of 1, 2 and 4 worker processes against a
+single-process loop over the same items (issue: batch work beyond one machine).
+
+Every run is warm: the loop has built its renderer and face space on one item first, and each
+cluster has run one item per worker (renderer, face space, landmarks) before the timed run, so
+the table compares steady-state items per second; cluster start-up is shown apart.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from ._timing import table
+
+ITEMS = 24   # 3 identities x 2 expressions x 2 views x 2 lightings
+
+
+def _spec(folder: Path, identities: int = 3, seed: int = 3):
+    from facecore.batch import parse_spec
+
+    return parse_spec({"job": "synthesize", "output": "out", "synthesize": {
+        "identities": identities, "seed": seed, "size": [128, 128], "expressions": ["rest", "smile"],
+        "views": ["front", "three-quarter"], "lighting": ["studio", "key"]}}, folder)
+
+
+def _loop(folder: Path) -> float:
+    """Seconds for the items run one after another in this process (warm)."""
+    from facecore.batch.jobs import synthesize
+
+    spec = _spec(folder)
+    items = synthesize.plan(spec)
+    shared = synthesize.shared(spec)
+    synthesize.run(items[0], shared, folder / "warm")
+    start = time.perf_counter()
+    for item in items:
+        synthesize.run(item, shared, spec.output)
+    return time.perf_counter() - start
+
+
+def _cluster(folder: Path, workers: int) -> tuple[float, float]:
+    """(start-up seconds, seconds for the items) on a LocalCluster of ``workers`` processes."""
+    import logging
+
+    import distributed
+
+    import facecore as fc
+
+    start = time.perf_counter()
+    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0", silence_logs=logging.ERROR)
+    client = distributed.Client(cluster)
+    try:
+        # one item per worker first (other seed: other ids), so every process has its renderer
+        fc.batch.run(_spec(folder / "warm", identities=workers, seed=99), client=client, progress=False)
+        startup = time.perf_counter() - start
+        summary = fc.batch.run(_spec(folder), client=client, progress=False)
+        assert summary.done == ITEMS, summary
+        return startup, summary.seconds
+    finally:
+        client.close()
+        cluster.close()
+
+
+def run() -> str:
+    root = Path(tempfile.mkdtemp(prefix="bench_batch_"))
+    try:
+        (root / "loop").mkdir()
+        loop = _loop(root / "loop")
+        rows = [["single-process loop", "-", f"{ITEMS / loop:.2f}", "1.00"]]
+        for workers in (1, 2, 4):
+            folder = root / f"w{workers}"
+            (folder / "warm").mkdir(parents=True)
+            startup, seconds = _cluster(folder, workers)
+            rows.append([f"LocalCluster, {workers} worker{'s' if workers > 1 else ''}", f"{startup:.1f}",
+                         f"{ITEMS / seconds:.2f}", f"{loop / seconds:.2f}"])
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return table(f"batch synthesize: {ITEMS} items of 128 x 128 px on {os.cpu_count()} cores (load {load:.1f})",
+                 ["engine", "start-up + warm-up s", "items/s", "vs loop"], rows)
+
+
+if __name__ == "__main__":
+    print(run())
