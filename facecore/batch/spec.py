@@ -207,8 +207,8 @@ def _size(value, key: str) -> tuple:
 
 
 def _name(value, key: str) -> str:
-    if not isinstance(value, str) or not value or not all(c.isalnum() or c in "_." for c in value):
-        raise FaceError(f"{key} must be a name of letters, digits, '_' or '.', got {value!r}")
+    if not isinstance(value, str) or not value or not all(c.isalnum() or c in "_.-" for c in value):
+        raise FaceError(f"{key} must be a name of letters, digits, '_', '-' or '.', got {value!r}")
     return value
 
 

@@ -3,7 +3,6 @@ worker, --resume (issue: batch work beyond one machine)."""
 import json
 import os
 import signal
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -239,3 +238,27 @@ def test_resume_redoes_only_what_is_missing(client, tmp_path):
     summary = fc.batch.run(moved, client=client, progress=False, resume=True)
     assert (summary.skipped, summary.done) == (8, 8)
     assert all(r["id"].endswith("-three-quarter-studio") for r in summary.records)
+
+
+# render ------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_render_takes_into_videos_and_glb(client, tmp_path):
+    def script(expression):
+        return fc.Script({"emotion": [fc.Key(0.0, "rest"), fc.Key(0.3, expression)]}).to_text()
+
+    (tmp_path / "take.txt").write_text(script("smile"))
+    spec = parse_spec({"job": "render", "output": "takes", "render": {
+        "actors": ["builtin:ada"], "takes": [{"name": "hi", "text": "hi"}, {"name": "smile", "script": "take.txt"}],
+        "fps": 10.0, "size": [64, 64], "gltf": True}}, tmp_path)
+    summary = fc.batch.run(spec, client=client, progress=False)
+    assert (summary.done, summary.failed) == (2, 0), summary.records
+    for item in ("ada-hi", "ada-smile"):
+        video = spec.output / f"{item}.mp4"
+        assert video.stat().st_size > 1000 and video.read_bytes()[4:8] == b"ftyp"
+        assert (spec.output / f"{item}.glb").read_bytes()[:4] == b"glTF"
+    # the script file is an input: editing it redoes that take only
+    (tmp_path / "take.txt").write_text(script("surprise"))
+    again = fc.batch.run(parse_spec({"job": "render", "output": "takes", "render": {
+        "actors": ["builtin:ada"], "takes": [{"name": "hi", "text": "hi"}, {"name": "smile", "script": "take.txt"}],
+        "fps": 10.0, "size": [64, 64], "gltf": True}}, tmp_path), client=client, progress=False, resume=True)
+    assert (again.skipped, again.done) == (1, 1) and again.records[0]["id"] == "ada-smile"

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ...cameras import CameraPreset, PinholeCamera
+from ...errors import FaceError
 from ...interpolation.correspondence import surface_points
 from ..items import Item, write_json, write_npz, write_png
 from ..shared import SharedSpace
@@ -51,6 +52,9 @@ def plan(spec: Spec) -> list[Item]:
                               "view": [view.azimuth, view.elevation], "lights": light.lights,
                               "distance": s.distance, "fov": s.fov, **pose_params}
                     items.append(Item(f"{i:06d}-{pose}-{view.name}-{light.name}", params))
+    ids = [item.id for item in items]
+    if len(set(ids)) != len(ids):
+        raise FaceError("[synthesize]: two items get one id (a name with '-' meets another's parts): rename one")
     return items
 
 
@@ -71,6 +75,21 @@ def shared(spec: Spec) -> dict:
 def identity_weights(seed: int, i: int, n_modes: int, sigma: float) -> np.ndarray:
     """(M,) identity i's weights in standard deviations."""
     return np.random.default_rng((int(seed), int(i))).standard_normal(n_modes) * float(sigma)
+
+
+_FACES: dict = {}
+
+
+def _identity(space, seed: int, i: int, sigma: float):
+    """(weights (M,), actor) of identity i, kept for the next items of this worker: an
+    identity's poses, views and lightings are neighbours in the plan, and its rig compiles once."""
+    key = (int(seed), int(i), float(sigma))
+    if key not in _FACES:
+        if len(_FACES) >= 4:
+            _FACES.pop(next(iter(_FACES)))
+        weights = identity_weights(seed, i, space.n_modes, sigma)
+        _FACES[key] = (weights, space.at(weights, name=f"identity{int(i)}"))
+    return _FACES[key]
 
 
 def normals_from_depth(depth: np.ndarray, camera: PinholeCamera) -> np.ndarray:
@@ -111,8 +130,7 @@ def run(item: Item, shared: dict, output: Path) -> dict:
 
     p = item.params
     space = shared["space"].get()
-    weights = identity_weights(p["seed"], p["identity"], space.n_modes, p["sigma"])
-    face = space.at(weights, name=item.id)
+    weights, face = _identity(space, p["seed"], p["identity"], p["sigma"])
     points = pose_points(face, p)
     w, h = p["size"]
     camera = PinholeCamera.looking_at(CameraPreset(*p["view"]), shared["focus"], p["distance"], p["fov"], w, h)
