@@ -73,6 +73,21 @@ def test_spec_items_are_deterministic(tmp_path):
     assert all(0.2 <= j <= 0.8 for j in jaw) and len(jaw) == 10      # 5 identities x 2 draws, each its own
 
 
+def test_cli_dry_run_counts_without_a_cluster(tmp_path, capsys):
+    from facecore.cli import main
+
+    (tmp_path / "syn.toml").write_text('job = "synthesize"\noutput = "out"\n[synthesize]\nidentities = 3\n'
+                                       'views = ["front", "profile"]\n')
+    assert main(["batch", str(tmp_path / "syn.toml"), "--dry-run"]) == 0
+    assert f"synthesize: 6 items, 0 already done, 6 to run -> {tmp_path / 'out'}" in capsys.readouterr().out
+    assert not (tmp_path / "out").exists()
+    assert main(["batch", str(tmp_path / "syn.toml"), "--workers", "0"]) == 2
+    assert "--workers must be at least 1" in capsys.readouterr().err
+    (tmp_path / "bad.toml").write_text('job = "synthesize"\noutput = "out"\n[synthesize\n')
+    assert main(["batch", str(tmp_path / "bad.toml")]) == 2
+    assert "is not valid TOML" in capsys.readouterr().err
+
+
 # register ----------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_register_scans_and_a_non_face(client, tmp_path):
