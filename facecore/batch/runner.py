@@ -95,7 +95,11 @@ def run(spec, client=None, scheduler: str | None = None, workers: int | None = N
     try:
         summary.dashboard = _dashboard(client)
         if summary.dashboard and progress:
-            print(f"dask dashboard: {summary.dashboard}", file=sys.stderr)
+            import importlib.util
+
+            # without bokeh the address serves only a page saying to install it
+            hint = "" if importlib.util.find_spec("bokeh") else " (its plots need bokeh>=3.1 installed)"
+            print(f"dask dashboard: {summary.dashboard}{hint}", file=sys.stderr)
         _submit(spec, client, todo, manifest, summary, progress, on_record)
     finally:
         if own is not None:
@@ -128,9 +132,12 @@ def _client(scheduler: str | None, workers: int | None):
 
 
 def _dashboard(client) -> str | None:
+    """The dashboard's address, when the scheduler serves one (it needs bokeh installed)."""
     try:
+        if "dashboard" not in client.scheduler_info().get("services", {}):
+            return None
         return client.dashboard_link
-    except Exception:   # no bokeh, or a scheduler without its dashboard
+    except Exception:   # a scheduler that cannot say: no address rather than a wrong one
         return None
 
 
