@@ -15,10 +15,11 @@ from pathlib import Path
 
 from ._timing import table
 
-ITEMS = 24   # 3 identities x 2 expressions x 2 views x 2 lightings
+IDENTITIES = 6
+ITEMS = IDENTITIES * 8   # x 2 expressions x 2 views x 2 lightings
 
 
-def _spec(folder: Path, identities: int = 3, seed: int = 3):
+def _spec(folder: Path, identities: int = IDENTITIES, seed: int = 3):
     from facecore.batch import parse_spec
 
     return parse_spec({"job": "synthesize", "output": "out", "synthesize": {
@@ -40,8 +41,9 @@ def _loop(folder: Path) -> float:
     return time.perf_counter() - start
 
 
-def _cluster(folder: Path, workers: int) -> tuple[float, float]:
-    """(start-up seconds, seconds for the items) on a LocalCluster of ``workers`` processes."""
+def _cluster(folder: Path, workers: int) -> tuple[float, float, float]:
+    """(start-up seconds, wall seconds of the run, steady items per second: from the first
+    result to the last) on a LocalCluster of ``workers`` processes."""
     import logging
 
     import distributed
@@ -56,9 +58,11 @@ def _cluster(folder: Path, workers: int) -> tuple[float, float]:
         # one item per worker first (other seed: other ids), so every process has its renderer
         fc.batch.run(_spec(folder / "warm", identities=workers, seed=99), client=client, progress=False)
         startup = time.perf_counter() - start
-        summary = fc.batch.run(_spec(folder), client=client, progress=False)
+        stamps = []
+        summary = fc.batch.run(_spec(folder), client=client, progress=False,
+                               on_record=lambda record: stamps.append(time.perf_counter()))
         assert summary.done == ITEMS, summary
-        return startup, summary.seconds
+        return startup, summary.seconds, (len(stamps) - 1) / (stamps[-1] - stamps[0])
     finally:
         client.close()
         cluster.close()
@@ -69,18 +73,19 @@ def run() -> str:
     try:
         (root / "loop").mkdir()
         loop = _loop(root / "loop")
-        rows = [["single-process loop", "-", f"{ITEMS / loop:.2f}", "1.00"]]
+        rows = [["single-process loop", "-", f"{loop:.1f}", f"{ITEMS / loop:.2f}", f"{ITEMS / loop:.2f}", "1.00"]]
         for workers in (1, 2, 4):
             folder = root / f"w{workers}"
             (folder / "warm").mkdir(parents=True)
-            startup, seconds = _cluster(folder, workers)
+            startup, seconds, steady = _cluster(folder, workers)
             rows.append([f"LocalCluster, {workers} worker{'s' if workers > 1 else ''}", f"{startup:.1f}",
-                         f"{ITEMS / seconds:.2f}", f"{loop / seconds:.2f}"])
+                         f"{seconds:.1f}", f"{ITEMS / seconds:.2f}", f"{steady:.2f}", f"{steady * loop / ITEMS:.2f}"])
     finally:
         shutil.rmtree(root, ignore_errors=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return table(f"batch synthesize: {ITEMS} items of 128 x 128 px on {os.cpu_count()} cores (load {load:.1f})",
-                 ["engine", "start-up + warm-up s", "items/s", "vs loop"], rows)
+                 ["engine", "start-up + warm-up s", "run s", "items/s (run)", "items/s (steady)",
+                  "steady vs loop"], rows)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@
 """
 from __future__ import annotations
 
+import itertools
 import logging
 import os
 import sys
@@ -29,6 +30,7 @@ from .spec import Spec, load_spec
 from .worker import execute, job_module
 
 log = logging.getLogger(__name__)
+IN_FLIGHT = 2000   # tasks submitted ahead of the results
 TEMPORARY = (".*.tmp", ".*.part.mp4", ".*.part.gif", ".*.av.mp4")   # names the atomic writers use
 
 
@@ -149,15 +151,25 @@ def _submit(spec: Spec, client, todo, manifest: Manifest, summary: Summary, prog
     [shared_future] = client.scatter([shared], broadcast=True, hash=False)
     token = uuid.uuid4().hex[:8]     # task keys unique per run: a client may run a spec twice
     futures = {}
-    for item, checksum in todo:
-        future = client.submit(execute, spec.kind, item, shared_future, str(spec.output), checksum,
-                               key=f"{spec.kind}-{item.id}-{token}", retries=spec.retries, pure=False)
-        futures[future] = (item, checksum)
+    queue = iter(todo)
+    completed = as_completed()
+
+    def submit(n: int) -> None:
+        for item, checksum in itertools.islice(queue, n):
+            future = client.submit(execute, spec.kind, item, shared_future, str(spec.output), checksum,
+                                   key=f"{spec.kind}-{item.id}-{token}", retries=spec.retries, pure=False)
+            futures[future] = (item, checksum)
+            completed.add(future)
+
+    # a window of tasks in flight, topped up as results come: a million-item job does not
+    # put a million tasks on the scheduler at once
+    submit(IN_FLIGHT)
     bar = tqdm(total=len(todo), unit="item", desc=spec.kind, file=sys.stderr, disable=not progress,
                dynamic_ncols=True)
     try:
-        for future in as_completed(futures):
+        for future in completed:
             item, checksum = futures.pop(future)
+            submit(1)
             try:
                 record = future.result()
             except Exception as exc:   # retries used up, or the worker died too often (KilledWorker)
