@@ -121,6 +121,7 @@ class PinholeCamera:
 
     @classmethod
     def from_record(cls, record: dict) -> "PinholeCamera":
+        """The camera of a ``record`` dict (FaceError naming what is missing)."""
         try:
             return cls(tuple(record["position"]), tuple(record["focal_point"]), tuple(record["view_up"]),
                        float(record["fov"]), int(record["width"]), int(record["height"]))

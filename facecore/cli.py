@@ -473,6 +473,7 @@ def cmd_import_arkit(args) -> int:
 
 
 def cmd_batch(args) -> int:
+    """facecore batch: run a spec; status 1 when some item failed."""
     from .batch import load_spec
     from .batch.runner import run   # loads dask: only this command pays for it
 

@@ -33,6 +33,7 @@ class Item:
 
 
 def write_json(path: Path, data) -> Path:
+    """Plain JSON values -> compact JSON with sorted keys (the same data, the same bytes)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     return atomic_write(path, json.dumps(data, sort_keys=True, separators=(",", ":")).encode())
 

@@ -27,6 +27,7 @@ class SharedActor:
             self.digest = hashlib.sha256(self.blob).hexdigest()
 
     def get(self):
+        """The actor, decoded on this process's first call."""
         if self.digest not in _DECODED:
             if self.builtin is not None:
                 from ..builtin import builtin_actor
@@ -45,6 +46,7 @@ class SharedSpace:
     digest = "facespace:ict"
 
     def get(self):
+        """The face space, built on this process's first call."""
         if self.digest not in _DECODED:
             from ..facespace import FaceSpace
 

@@ -91,6 +91,8 @@ class Take:
 
 @dataclass(frozen=True)
 class RegisterSpec:
+    """[register]: inputs (paths), template (built-in name or path), preview_size (w, h), formats."""
+
     inputs: tuple
     template: str = "ict"
     preview_size: tuple = (256, 256)
@@ -99,6 +101,8 @@ class RegisterSpec:
 
 @dataclass(frozen=True)
 class SynthesizeSpec:
+    """[synthesize]: see the module docstring; views (View,), lighting (Lighting,), arkit (ArkitRange,)."""
+
     identities: int
     seed: int = 0
     sigma: float = 1.0
@@ -113,6 +117,8 @@ class SynthesizeSpec:
 
 @dataclass(frozen=True)
 class RenderSpec:
+    """[render]: actors (paths or builtin:NAME), takes (Take,), fps, size (w, h), gltf."""
+
     actors: tuple
     takes: tuple
     fps: float = 25.0

@@ -36,6 +36,7 @@ def renderer(key: str, actor, size, views=("front",), exact_depth: bool = False)
 
 
 def job_module(kind: str):
+    """The module of job ``kind`` (plan, shared, run)."""
     from .jobs import register, render, synthesize
 
     return {"register": register, "synthesize": synthesize, "render": render}[kind]

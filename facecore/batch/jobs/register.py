@@ -19,6 +19,7 @@ from ..spec import Spec
 
 
 def plan(spec: Spec) -> list[Item]:
+    """One item per input mesh, its id the file's stem (plus a hash of its path when two share one)."""
     items, seen = [], set()
     template_inputs = () if spec.job.template.isidentifier() else (spec.job.template,)
     for path in spec.job.inputs:
@@ -74,6 +75,7 @@ def fit_figures(template, correspondence, space=None, weights=None) -> dict:
 
 
 def run(item: Item, shared: dict, output: Path) -> dict:
+    """Register one scan: normalise, correspond the template onto it, write its outputs."""
     from ...actor import frozen
     from ...files.meshes import load_actor, save_actor
     from ...files.project import Project, save_project

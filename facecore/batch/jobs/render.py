@@ -15,6 +15,7 @@ from ..spec import Spec
 
 
 def plan(spec: Spec) -> list[Item]:
+    """One item per actor x take, its id actor-take; the take's files and the actor's are inputs."""
     items = []
     for actor in spec.job.actors:
         stem = safe_name(actor.removeprefix("builtin:") if actor.startswith("builtin:") else Path(actor).stem)
@@ -28,10 +29,12 @@ def plan(spec: Spec) -> list[Item]:
 
 
 def shared(spec: Spec) -> dict:
+    """Nothing: each take opens its own actor (they differ from item to item)."""
     return {}
 
 
 def open_actor(source: str):
+    """The actor of builtin:NAME, a project (its first actor) or a mesh (normalised)."""
     from ...builtin import builtin_actor
     from ...files.meshes import load_actor
     from ...files.project import SUFFIX, load_project
@@ -69,6 +72,7 @@ def take_script(take: dict, actor):
 
 
 def run(item: Item, shared: dict, output: Path) -> dict:
+    """Render one take on one actor into ID.mp4 (and ID.glb)."""
     from ... import render
     from ...animation.export import export_gltf
 

@@ -126,6 +126,7 @@ def pose_points(face, params: dict) -> np.ndarray:
 
 
 def run(item: Item, shared: dict, output: Path) -> dict:
+    """Pose, picture and label one item (see the module docstring for its outputs)."""
     from ..worker import renderer
 
     p = item.params
