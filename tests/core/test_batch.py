@@ -258,22 +258,31 @@ def test_resume_redoes_only_what_is_missing(client, tmp_path):
 # render ------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_render_takes_into_videos_and_glb(client, tmp_path):
+    import subprocess
+
+    import imageio_ffmpeg
+    from voice import say
+
     def script(expression):
         return fc.Script({"emotion": [fc.Key(0.0, "rest"), fc.Key(0.3, expression)]}).to_text()
 
     (tmp_path / "take.txt").write_text(script("smile"))
-    spec = parse_spec({"job": "render", "output": "takes", "render": {
-        "actors": ["builtin:ada"], "takes": [{"name": "hi", "text": "hi"}, {"name": "smile", "script": "take.txt"}],
-        "fps": 10.0, "size": [64, 64], "gltf": True}}, tmp_path)
-    summary = fc.batch.run(spec, client=client, progress=False)
+    (tmp_path / "voice.wav").write_bytes(say("hi there").wav())
+    table = {"job": "render", "output": "takes", "render": {
+        "actors": ["builtin:ada"], "takes": [{"name": "voice", "audio": "voice.wav", "text": "hi there"},
+                                             {"name": "smile", "script": "take.txt"}],
+        "fps": 10.0, "size": [64, 64], "gltf": True}}
+    summary = fc.batch.run(parse_spec(table, tmp_path), client=client, progress=False)
     assert (summary.done, summary.failed) == (2, 0), summary.records
-    for item in ("ada-hi", "ada-smile"):
-        video = spec.output / f"{item}.mp4"
-        assert video.stat().st_size > 1000 and video.read_bytes()[4:8] == b"ftyp"
-        assert (spec.output / f"{item}.glb").read_bytes()[:4] == b"glTF"
+    out = tmp_path / "takes"
+    for item, sound in (("ada-voice", True), ("ada-smile", False)):
+        video = out / f"{item}.mp4"
+        assert video.read_bytes()[4:8] == b"ftyp"
+        probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(video)],
+                               capture_output=True, text=True).stderr
+        assert "Video: h264" in probe and ("Audio: aac" in probe) == sound, probe
+        assert (out / f"{item}.glb").read_bytes()[:4] == b"glTF"
     # the script file is an input: editing it redoes that take only
     (tmp_path / "take.txt").write_text(script("surprise"))
-    again = fc.batch.run(parse_spec({"job": "render", "output": "takes", "render": {
-        "actors": ["builtin:ada"], "takes": [{"name": "hi", "text": "hi"}, {"name": "smile", "script": "take.txt"}],
-        "fps": 10.0, "size": [64, 64], "gltf": True}}, tmp_path), client=client, progress=False, resume=True)
+    again = fc.batch.run(parse_spec(table, tmp_path), client=client, progress=False, resume=True)
     assert (again.skipped, again.done) == (1, 1) and again.records[0]["id"] == "ada-smile"
