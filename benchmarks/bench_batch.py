@@ -44,15 +44,13 @@ def _loop(folder: Path) -> float:
 def _cluster(folder: Path, workers: int) -> tuple[float, float, float]:
     """(start-up seconds, wall seconds of the run, steady items per second: from the first
     result to the last) on a LocalCluster of ``workers`` processes."""
-    import logging
-
     import distributed
 
     import facecore as fc
+    from facecore.batch.runner import local_cluster
 
     start = time.perf_counter()
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=":0", silence_logs=logging.ERROR)
+    cluster = local_cluster(workers)
     client = distributed.Client(cluster)
     try:
         # one item per worker first (other seed: other ids), so every process has its renderer

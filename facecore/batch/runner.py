@@ -117,20 +117,35 @@ def run(spec, client=None, scheduler: str | None = None, workers: int | None = N
 
 
 def _client(scheduler: str | None, workers: int | None):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler:
         try:
             return Client(scheduler, timeout="30s")
         except OSError as exc:
             raise FaceError(f"cannot reach the dask scheduler at {scheduler}: {exc}") from None
+    return Client(local_cluster(workers))
+
+
+def local_cluster(workers: int | None = None):
+    """A LocalCluster of ``workers`` processes (default: one per core), one thread each.
+
+    Dask starts its workers with MALLOC_TRIM_THRESHOLD_ set, which makes glibc map and unmap
+    every large array afresh: synthesize ran 1.6 times slower per item with it (rendering and
+    numpy allocate hundreds of kB per call). The workers here start without it (their memory
+    is given back when an item's arrays are freed all the same, just not page by page)."""
+    import dask
+    from distributed import LocalCluster
+
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise FaceError(f"workers must be at least 1, got {n}")
-    # a random dashboard port: several batches (or users) on one machine do not collide
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
-    return Client(cluster)
+    key = "distributed.nanny.pre-spawn-environ"
+    environ = {k: v for k, v in (dask.config.get(key, default={}) or {}).items() if k != "MALLOC_TRIM_THRESHOLD_"}
+    with dask.config.set({key: environ}):
+        # a random dashboard port: several batches (or users) on one machine do not collide
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            silence_logs=logging.ERROR)
 
 
 def _dashboard(client) -> str | None:

@@ -20,8 +20,9 @@ distributed = pytest.importorskip("distributed")
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                       silence_logs=50)
+    from facecore.batch.runner import local_cluster
+
+    cluster = local_cluster(2)      # the cluster facecore batch starts, with 2 worker processes
     with distributed.Client(cluster) as c:
         yield c
     cluster.close()
