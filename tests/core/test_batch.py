@@ -91,6 +91,7 @@ def test_cli_dry_run_counts_without_a_cluster(tmp_path, capsys):
 
 # register ----------------------------------------------------------------------------------
 @pytest.mark.slow
+@pytest.mark.timeout(900)   # two dense fits onto ICT's 26,719 vertices: ~20 s on 2 idle cores, minutes on a busy one
 def test_register_scans_and_a_non_face(client, tmp_path):
     import trimesh
 
