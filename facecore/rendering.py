@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .actor import Actor
-from .cameras import CAMERAS, camera_position
+from .cameras import CAMERAS, PinholeCamera, camera_position
 from .errors import FaceError
 from .files.atomic import resolve_target
 from .topology import face_incidence, vertex_normals
@@ -32,7 +32,11 @@ class FrameRenderer:
     """One offscreen window showing an actor in one or more views side by side; ``frame`` gives
     the (H, W, 3) uint8 image for new points of the same mesh."""
 
-    def __init__(self, actor: Actor, size=(640, 480), views: Sequence[str] = ("front",), background="#2b2d31"):
+    def __init__(self, actor: Actor, size=(640, 480), views: Sequence[str] = ("front",), background="#2b2d31",
+                 exact_depth: bool = False):
+        """exact_depth: smooth edges with FXAA (a filter over the finished picture) instead of
+        multisampling, whose depth buffer is one sample's, a fraction of a pixel off the pixel
+        centre; ``depth`` is then exactly at the pixel centres (ground truth for ``look_through``)."""
         pv = _pyvista()
         views = list(views) or ["front"]
         bad = [vw for vw in views if vw not in CAMERAS]
@@ -42,6 +46,9 @@ class FrameRenderer:
         self.views = views
         self.plotter = pv.Plotter(off_screen=True, window_size=(w * len(views), h), shape=(1, len(views)),
                                   border=False, lighting="three lights")
+        if exact_depth:
+            self.plotter.disable_anti_aliasing()
+            self.plotter.enable_anti_aliasing("fxaa")
         self.plotter.set_background(background)
         self.meshes = []
         self._faces = np.asarray(actor.faces)
@@ -96,6 +103,58 @@ class FrameRenderer:
             shift = np.asarray(point, dtype=float) - np.asarray(camera.focal_point)
             camera.focal_point = tuple(np.asarray(camera.focal_point) + shift)
             camera.position = tuple(np.asarray(camera.position) + shift)
+
+    def look_through(self, camera: PinholeCamera, near: float = 10.0, far: float = 10000.0) -> None:
+        """Show the (single) view through ``camera``, clipping at ``near``/``far`` mm (fixed, so
+        that ``depth`` reads the z-buffer with the range the picture was drawn with)."""
+        w, h = self.plotter.window_size
+        if len(self.views) != 1 or (w, h) != (camera.width, camera.height):
+            raise FaceError(f"look_through needs a one-view renderer of {camera.width} x {camera.height} pixels, "
+                            f"this one has {len(self.views)} views of {w} x {h}")
+        self.plotter.subplot(0, 0)
+        vtk_camera = self.plotter.camera
+        vtk_camera.position = camera.position
+        vtk_camera.focal_point = camera.focal_point
+        vtk_camera.up = camera.view_up
+        vtk_camera.view_angle = camera.fov
+        vtk_camera.clipping_range = (float(near), float(far))
+        self._clipping = (float(near), float(far))
+        # pyvista resets the clipping range on render unless the camera is marked as set
+        self.plotter.camera_set = True
+
+    def set_lights(self, lights=None) -> None:
+        """Light the scene with ``lights``: (azimuth, elevation, intensity) triples in the face
+        frame (degrees as in ``facecore.cameras``; scene lights aimed at the origin); None for
+        the default three-light kit."""
+        pv = _pyvista()
+        self.plotter.remove_all_lights()
+        if lights is None:
+            self.plotter.enable_3_lights()
+            return
+        from .cameras import CameraPreset
+
+        for azimuth, elevation, intensity in lights:
+            position = 1000.0 * CameraPreset(float(azimuth), float(elevation)).direction()
+            self.plotter.add_light(pv.Light(position=tuple(position), focal_point=(0.0, 0.0, 0.0),
+                                            intensity=float(intensity), light_type="scene light"))
+
+    def depth(self) -> np.ndarray:
+        """(H, W) float32 mm: the depth along the view axis of the surface seen at each pixel
+        (row 0 the top), NaN where nothing is; from the last ``frame`` (after ``look_through``)."""
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+        from vtkmodules.vtkCommonCore import vtkFloatArray
+
+        near, far = getattr(self, "_clipping", self.plotter.camera.clipping_range)
+        w, h = self.plotter.window_size
+        buffer = vtkFloatArray()
+        # read straight from the window: pyvista's get_image_depth goes through an image filter
+        # that renders the scene again
+        self.plotter.render_window.GetZbufferData(0, 0, w - 1, h - 1, buffer)
+        zbuffer = vtk_to_numpy(buffer).astype(np.float64).reshape(h, w)[::-1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = -2 * near * far / ((zbuffer - 0.5) * 2 * (far - near) - near - far)   # OpenGL's depth, inverted
+        z[~(zbuffer < 1.0)] = np.nan
+        return z.astype(np.float32)
 
     def set_colors(self, colors: np.ndarray) -> None:
         """Set the mesh's vertex colours, (V, 3) floats in 0..1."""
