@@ -190,20 +190,17 @@ def variable_translation(points, region, translation, variation, acceleration=0.
         c = rows.weighted_sum(region.weights, selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
-    # first pass, block by block: r = |v - c|; |v - c|^2 = |v|^2 - 2 v.c + |c|^2 needs no
-    # (K, 3) temporary of v - c
-    r = np.empty(len(selected))
-    for k0 in range(0, len(selected), BLOCK):
-        part = selected[k0:k0 + BLOCK]
-        r2 = rows.squared_norms_by_column(part)
-        r2 -= 2.0 * rows.dot(part, c)
-        r2 += c @ c
-        np.sqrt(np.maximum(r2, 0.0, out=r2), out=r[k0:k0 + BLOCK])
-    r_max = float(r.max()) if r.size else 0.0
+    # first pass, block by block: s = sum_j v_j (v_j - 2 c_j), so that r^2 = |v - c|^2 =
+    # |v|^2 - 2 v.c + |c|^2 = s + |c|^2 needs no (K, 3) temporary of v - c and only two
+    # operations over the whole (contiguous) block
+    s = _centred_squares(selected, c)
+    cc = float(c @ c)
+    # rounding is monotone, so the largest r^2 is the one of the largest s
+    r2_max = max(float(s.max()) + cc, 0.0) if s.size else 0.0
     weights = region.weights
 
     def move(_, k0, k1, dest):  # second pass: the falloff and the move
-        w = ease(r[k0:k1] / r_max if r_max > 0 else np.zeros(k1 - k0), acceleration)
+        w = _eased_radii(s[k0:k1], cc, r2_max, acceleration)
         w *= -variation
         w += 1.0
         if not region.is_hard:
@@ -211,6 +208,48 @@ def variable_translation(points, region, translation, variation, acceleration=0.
         _move_by(selected[k0:k1], w, t, dest)
 
     return _rewrite(pts, region, move, gather=False)
+
+
+def _centred_squares(selected: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(K,) s = sum_j v_j (v_j - 2 c_j) of the (K, 3) rows v, block by block."""
+    s = np.empty(len(selected))
+    twice = np.tile(2.0 * c, BLOCK)
+    work = np.empty(3 * BLOCK)
+    for k0 in range(0, len(selected), BLOCK):
+        part = selected[k0:k0 + BLOCK].reshape(-1)
+        q = work[:len(part)]
+        np.subtract(part, twice[:len(part)], out=q)
+        q *= part
+        q = q.reshape(-1, 3)
+        out = s[k0:k0 + BLOCK]
+        np.add(q[:, 0], q[:, 1], out=out)
+        out += q[:, 2]
+    return s
+
+
+def _eased_radii(s: np.ndarray, cc: float, r2_max: float, acceleration: float) -> np.ndarray:
+    """(k,) ease(r / r_max) from the rows' s (see ``_centred_squares``): r^2 = max(s + |c|^2, 0).
+
+    A rising ease is (r / r_max)^(1 + a) = (r^2 / r_max^2)^((1 + a) / 2): one power and no
+    square root (none at all for a = 1). 0 everywhere when r_max is 0.
+    """
+    x = s + cc
+    if r2_max <= 0:
+        x[:] = 0.0
+        return x
+    np.maximum(x, 0.0, out=x)
+    if acceleration > 0:
+        x /= r2_max
+        if acceleration != 1.0:
+            np.power(x, 0.5 * (1.0 + acceleration), out=x)
+        return x
+    np.sqrt(x, out=x)
+    x /= np.sqrt(r2_max)
+    if acceleration < 0:  # 1 - (1 - r)^(1 - a)
+        np.subtract(1.0, x, out=x)
+        np.power(x, 1.0 - acceleration, out=x)
+        np.subtract(1.0, x, out=x)
+    return x
 
 
 def rotation_matrix(rotation_vector) -> np.ndarray:

@@ -55,6 +55,7 @@ TRANSFORM_CALLS = [
     ("scale_to_plane", (0, [0, 0, 1], 1.4)), ("scale_to_plane", ([5.0, 5.0, 0.0], [1, 2, -0.5], -0.6)),
     ("variable_translation", ([0, 0, 3], 0.8, 1.0)), ("variable_translation", ([1, -2, 3], 0.5, 0.0)),
     ("variable_translation", ([1, -2, 3], 1.0, -2.5)), ("variable_translation", ([0.5, 0, 0], 0.3, 3.7)),
+    ("variable_translation", ([2, 1, -1], 0.7, 0.5)), ("variable_translation", ([2, 1, -1], 0.7, 1.0, [0.0, 0.0, 0.0])),
     ("variable_translation", ([0, 4, 0], 0.9, 10.0, 11)), ("variable_translation", ([0, 4, 0], 0.0, -10.0, [1, 2, 3])),
     ("similarity", ([0.1, -0.2, 0.3], 1.3, [1.0, 2.0, -3.0])),
 ]
