@@ -5,6 +5,7 @@ just to validate (that would cost as much as the transform itself).
 """
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -93,10 +94,13 @@ def vector3(value, name: str, nonzero: bool = False) -> np.ndarray:
 
 def number(value, name: str, low: float | None = None, high: float | None = None) -> float:
     """Return a finite float, optionally within [low, high]."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+    # a plain float skips the abstract-class checks: per-frame callers (a morph's t, a
+    # procedure's value) pass floats, and the checks cost more than their arithmetic
+    if type(value) is not float and (isinstance(value, bool)
+                                     or not isinstance(value, (numbers.Real, np.floating, np.integer))):
         raise FaceError(f"{name} must be a number, got {_show(value)}")
     result = float(value)
-    if not np.isfinite(result):
+    if not math.isfinite(result):
         raise FaceError(f"{name} must be finite, got {result}")
     if (low is not None and result < low) or (high is not None and result > high):
         raise FaceError(f"{name} must lie in [{low}, {high}], got {result}")

@@ -150,7 +150,7 @@ class Morph:
             return self.actor_a
         points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
         points.setflags(write=False)
-        tc = float(np.clip(t if self.topology == "a" else 1.0 - t, 0.0, 1.0))
+        tc = min(max(float(t) if self.topology == "a" else 1.0 - float(t), 0.0), 1.0)  # np.clip costs µs
         start = self._mesh.colors
         if tc in (0.0, 1.0):
             colors = start if tc == 0.0 else self._colors_end
