@@ -34,8 +34,12 @@ def main(argv=None) -> int:
     app.setApplicationName("Human Factory")
     app.setOrganizationName("HumanFactory")
     window = QtMainWindow()
-    window.new_project()
+    # the window first: its 3D view imports pyvista (most of the start-up) when the face is shown
     window.show()
+    app.processEvents()
+    log = logging.getLogger(__name__)
+    log.info("window shown after %.2f s", time.perf_counter() - started)
+    window.new_project()
     if not args.screenshot and not args.file:   # a file to open wins; the offer waits for the next start
         from .autosave import offer_recovery
 
@@ -44,7 +48,8 @@ def main(argv=None) -> int:
         window.open_file(args.file, wait=bool(args.screenshot))
     if args.workspace != "sculpt":
         show_demo(window, args.workspace)
-    logging.getLogger(__name__).info("interactive after %.2f s", time.perf_counter() - started)
+    app.processEvents()
+    log.info("interactive after %.2f s (the face shown)", time.perf_counter() - started)
     if args.screenshot:
         status = {"code": 1}
 

@@ -1,5 +1,8 @@
 """The 3D viewport: a pyvistaqt QtInteractor showing the edited actor, with picking tools.
 
+pyvista (with the matplotlib it imports) costs most of the start-up, so the interactor is made,
+and pyvista imported, on the first use of ``plotter``: the window shows before that.
+
 The mesh is built once per actor (``pv.PolyData.from_regular_faces``); a dial step only
 writes the new points and normals into its arrays and renders. The selection is shown as a
 colour blend in the point-data colour array, also updated in place.
@@ -9,11 +12,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pyvista as pv
 from PySide6 import QtCore, QtWidgets
-from pyvistaqt import QtInteractor
-from vtkmodules.vtkInteractionStyle import vtkInteractorStyleRubberBand2D
-from vtkmodules.vtkRenderingCore import vtkCellPicker, vtkSelectVisiblePoints
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
@@ -40,11 +39,14 @@ class QtViewport(QtWidgets.QWidget):
         super().__init__(parent)
         layout = QtWidgets.QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        self.plotter = QtInteractor(self)
-        self.set_background("#30343b", "#596273")
-        layout.addWidget(self.plotter.interactor)
+        self._plotter = None
+        # until the interactor exists, a plain widget in the background's colour holds its place
+        self._placeholder = QtWidgets.QWidget(self)
+        self._placeholder.setStyleSheet("background: #30343b")
+        layout.addWidget(self._placeholder)
+        self.background = ("#30343b", "#596273")
         self.actor: fc.Actor | None = None
-        self.mesh: pv.PolyData | None = None
+        self.mesh = None   # pv.PolyData once an actor is shown
         self._mesh_actor = None
         self._base_rgb = None
         self._incidence = None
@@ -59,19 +61,45 @@ class QtViewport(QtWidgets.QWidget):
         self.plane_widget = None
         self.band_widgets = []
         self._wire_overlay = False
+        self._picker = None
+        self._default_style = None
+
+    @property
+    def plotter(self):
+        """The pyvistaqt QtInteractor, made (and pyvista imported) on first use."""
+        if self._plotter is None:
+            self._make_plotter()
+        return self._plotter
+
+    @property
+    def has_plotter(self) -> bool:
+        """Whether the interactor exists yet (nothing to close or render before)."""
+        return self._plotter is not None
+
+    def _make_plotter(self) -> None:
+        from pyvistaqt import QtInteractor
+        from vtkmodules.vtkRenderingCore import vtkCellPicker
+
+        self._plotter = QtInteractor(self)
+        self.layout().replaceWidget(self._placeholder, self._plotter.interactor)
+        self._placeholder.deleteLater()
+        self._placeholder = None
+        self.set_background(*self.background)
         self._picker = vtkCellPicker()
         self._picker.SetTolerance(0.0005)
-        self._default_style = None
         # pyvista registers release observers on its interactor style: the interactor swallows them
-        self.plotter.iren.add_observer("LeftButtonPressEvent", self._on_press)
-        self.plotter.iren.add_observer("LeftButtonReleaseEvent", self._on_release)
-        self.plotter.ren_win.AddObserver("StartEvent", self._on_render_start)
-        self.plotter.ren_win.AddObserver("EndEvent", self._on_render_end)
-        self.plotter.add_axes(interactive=False)
+        self._plotter.iren.add_observer("LeftButtonPressEvent", self._on_press)
+        self._plotter.iren.add_observer("LeftButtonReleaseEvent", self._on_release)
+        self._plotter.ren_win.AddObserver("StartEvent", self._on_render_start)
+        self._plotter.ren_win.AddObserver("EndEvent", self._on_render_end)
+        self._plotter.add_axes(interactive=False)
+        self._apply_tool()
 
     # showing an actor --------------------------------------------------------------------------
     def show_actor(self, actor: fc.Actor | None, reset_camera: bool = True) -> None:
         """Build the mesh for a new actor (topology changed), or clear the view."""
+        import pyvista as pv
+
         self.plotter.clear_actors()
         self._overlay_names = []
         self._wire_overlay = False
@@ -138,7 +166,10 @@ class QtViewport(QtWidgets.QWidget):
     def set_background(self, bottom: str, top: str) -> None:
         """A vertical gradient behind the face, ``bottom`` to ``top`` (colour names or #rrggbb)."""
         self.background = (bottom, top)
-        self.plotter.set_background(bottom, top=top)
+        if self._plotter is None:
+            self._placeholder.setStyleSheet(f"background: {bottom}")
+        else:
+            self._plotter.set_background(bottom, top=top)
 
     def set_camera(self, preset: str) -> None:
         """A preset of ``facecore.cameras.CAMERAS`` (the video's table too); "reset": the front."""
@@ -195,7 +226,14 @@ class QtViewport(QtWidgets.QWidget):
         if tool not in TOOLS:
             raise ValueError(f"unknown viewport tool {tool!r}")
         self.tool = tool
-        iren = self.plotter.iren.interactor
+        if self._plotter is not None:   # else the interactor takes it when made
+            self._apply_tool()
+
+    def _apply_tool(self) -> None:
+        from vtkmodules.vtkInteractionStyle import vtkInteractorStyleRubberBand2D
+
+        tool = self.tool
+        iren = self._plotter.iren.interactor
         if tool == "rubber":
             if self._default_style is None:
                 self._default_style = iren.GetInteractorStyle()
@@ -266,6 +304,9 @@ class QtViewport(QtWidgets.QWidget):
 
     def visible_vertices_in(self, start, end) -> np.ndarray:
         """(K,) vertices inside the display rectangle and not hidden behind the surface."""
+        import pyvista as pv
+        from vtkmodules.vtkRenderingCore import vtkSelectVisiblePoints
+
         if self.mesh is None:
             return np.zeros(0, dtype=np.int64)
         x0, x1 = sorted((int(start[0]), int(end[0])))
@@ -354,6 +395,8 @@ class QtViewport(QtWidgets.QWidget):
         """Another surface drawn as lines over the face (a grid over its source), or None."""
         if actor is None and not self._wire_overlay:
             return   # nothing to take away: no render
+        import pyvista as pv
+
         self.plotter.remove_actor("wire-overlay")
         self._wire_overlay = actor is not None
         if actor is not None:
@@ -364,6 +407,8 @@ class QtViewport(QtWidgets.QWidget):
 
     def show_marker(self, name: str, point, color: str = "#4fc3f7") -> None:
         """A small sphere at a picked anchor (A, B, reference, centre)."""
+        import pyvista as pv
+
         size = 0.012 * (self.mesh.length if self.mesh is not None else 100.0)
         self.plotter.add_mesh(pv.Sphere(radius=size, center=tuple(point)), color=color, name=f"marker-{name}",
                               reset_camera=False, pickable=False)
@@ -381,5 +426,6 @@ class QtViewport(QtWidgets.QWidget):
             self.frame_rendered.emit(time.perf_counter() - started)
 
     def close(self) -> bool:
-        self.plotter.close()
+        if self._plotter is not None:
+            self._plotter.close()
         return super().close()

@@ -33,7 +33,7 @@ import numpy as np
 from scipy import sparse
 
 from .. import _validate as v
-from .._rows import add_vector, matrix_times, times_matrix
+from .._rows import PRODUCT_ROWS, add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
 from ..errors import FaceError
 from ..targets import SparseTargets
@@ -82,8 +82,27 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
 def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """(K, 3) rows turned by ``matrix`` about ``centre``: one BLAS product and a blocked add
     (a column-by-column product makes a dozen passes over the rows)."""
-    out = times_matrix(rows, matrix.T)
+    out = times_matrix(rows, np.ascontiguousarray(matrix.T))   # a transposed view is 3x slower
     return add_vector(out, centre - matrix @ centre, out=out)
+
+
+def _turn_in_place(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> None:
+    """(K, 3) ``rows`` turned by ``matrix`` about ``centre``, in place, block by block: the same
+    products as ``_turned`` without a second (K, 3) array (its page faults cost as much as the
+    products on a whole head)."""
+    shift = centre - matrix @ centre
+    transposed = np.ascontiguousarray(matrix.T)   # numpy multiplies by a transposed view 3x slower
+    work = np.empty((PRODUCT_ROWS, 3))
+    # the shift added to rows of 64 points at once, as ``add_vector`` does (a (3,) vector
+    # broadcast over rows of 3 runs several times slower)
+    tiled = np.tile(shift, 64)
+    for a in range(0, len(rows), PRODUCT_ROWS):
+        block = rows[a:a + PRODUCT_ROWS]
+        turned = work[:len(block)]
+        np.matmul(block, transposed, out=turned)
+        whole = len(block) // 64 * 64
+        np.add(turned[:whole].reshape(-1, 192), tiled, out=block[:whole].reshape(-1, 192))
+        np.add(turned[whole:], shift, out=block[whole:])
 
 
 def _cross_matrix(axis: np.ndarray) -> np.ndarray:
@@ -118,10 +137,18 @@ def _turn_rows(rows: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: n
 def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray,
                  flat: np.ndarray | None = None):
     """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues),
-    in place; ``flat`` = ``_flat(idx)`` when known. A flat fancy assignment is several times
-    faster than a row assignment."""
+    in place; ``flat`` = ``_flat_by_coordinate(idx)`` when known."""
     turned = _turn_rows(np.take(points, idx, axis=0), centre, axis, angles)
-    points.reshape(-1)[_flat(idx) if flat is None else flat] = turned.T.ravel()
+    _put_coordinates(points, _flat_by_coordinate(idx) if flat is None else flat, turned)
+
+
+def _put_coordinates(points: np.ndarray, flat: np.ndarray, coordinates: np.ndarray) -> None:
+    """points (V, 3): the rows ``flat`` (3, K) (``_flat_by_coordinate``) set to ``coordinates``
+    (3, K), one coordinate at a time: flat fancy assignments run several times faster than a row
+    assignment, and this way the (3, K) values need no transposed copy."""
+    target = points.reshape(-1)
+    for j in range(3):
+        target[flat[j]] = coordinates[j]
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
@@ -144,7 +171,8 @@ class _Weighted:
         # the rows not at weight 1, for regions that are most of the mesh (the head): turning
         # everything and putting these back is cheaper than gathering the full rows
         self.mostly = len(self.full) > 0.6 * region.n_vertices
-        self.flat, self.flat_full, self.flat_part = _flat(self.indices), _flat(self.full), _flat(self.part)
+        self.flat, self.flat_full = _flat(self.indices), _flat(self.full)
+        self.flat_part = _flat_by_coordinate(self.part)
         if self.mostly:
             inside = np.zeros(region.n_vertices, dtype=bool)
             inside[self.indices] = True
@@ -219,7 +247,7 @@ class CompiledRig:
             r = self.regions["jaw"]
             along, ortho, cross = _rodrigues_terms(p[r.indices].T - self.hinge[:, None], self.hinge_axis)
             along += self.hinge[:, None]
-            self.jaw = (_flat(r.indices), along, ortho, cross, r.weights)
+            self.jaw = (_flat_by_coordinate(r.indices), along, ortho, cross, r.weights)
 
     @staticmethod
     def _sparse(delta: np.ndarray):
@@ -307,9 +335,9 @@ class CompiledRig:
             upper = 0.75 * up_r.weights * profile(up_r.indices) * gap
             lower = 0.25 * lo_r.weights * profile(lo_r.indices) * gap
             lift = None
-        return {"upper": (up_r.indices, upper, up_r.weights, _flat(up_r.indices)),
-                "lower": (lo_r.indices, lower, lo_r.weights, _flat(lo_r.indices)), "centre": centre,
-                "lift": lift}
+        return {"upper": (up_r.indices, upper, up_r.weights, _flat_by_coordinate(up_r.indices)),
+                "lower": (lo_r.indices, lower, lo_r.weights, _flat_by_coordinate(lo_r.indices)),
+                "centre": centre, "lift": lift}
 
     @staticmethod
     def _lid_lift(p: np.ndarray, ball: np.ndarray | None, centre: np.ndarray, *lids) -> tuple | None:
@@ -437,7 +465,7 @@ class CompiledRig:
         jaw = value("VERTICAL_JAW", 0.0)
         if not target("VERTICAL_JAW", jaw) and jaw and self.jaw is not None:
             flat, along, ortho, cross, weights = self.jaw
-            out.reshape(-1)[flat] = _combine(along, ortho, cross, weights * (jaw * np.radians(basics["JAW_MAX"]))).T.ravel()
+            _put_coordinates(out, flat, _combine(along, ortho, cross, weights * (jaw * np.radians(basics["JAW_MAX"]))))
         if self.closing:   # the gap the jaw left, measured before either lip moves
             opened = out[self.marks["lower_lip"]] - out[self.marks["upper_lip"]]
         for name, region, sign in (("CLOSE_UPPER_LIP", "upper_lip", 1.0), ("CLOSE_LOWER_LIP", "lower_lip", -1.0)):
@@ -511,19 +539,24 @@ class CompiledRig:
             part = np.take(out, head.part, axis=0)
             if head.mostly:
                 outside = np.take(out, head.outside, axis=0)
-                out = _turned(out, turn, c)
+                _turn_in_place(out, turn, c)
                 out.reshape(-1)[head.flat_outside] = outside.ravel()
             else:
                 out.reshape(-1)[head.flat_full] = _turned(np.take(out, head.full, axis=0), turn, c).ravel()
             if len(head.part):
                 axis, angle = _axis_angle(turn)
-                out.reshape(-1)[head.flat_part] = _turn_rows(part, c, axis, head.part_w * angle).T.ravel()
+                _put_coordinates(out, head.flat_part, _turn_rows(part, c, axis, head.part_w * angle))
         return out
 
 
 def _flat(indices: np.ndarray) -> np.ndarray:
     """(3K,) the coordinates of rows ``indices`` in a flattened (V, 3) array."""
     return (3 * indices[:, None] + np.arange(3)).ravel()
+
+
+def _flat_by_coordinate(indices: np.ndarray) -> np.ndarray:
+    """(3, K) the x, y and z coordinates of rows ``indices`` in a flattened (V, 3) array."""
+    return 3 * indices[None, :] + np.arange(3)[:, None]
 
 
 def _along_axis(values: np.ndarray, axis: int) -> np.ndarray:

@@ -70,7 +70,29 @@ def test_screenshot_with_each_selection_tool(window, folder, tab):
 def test_screenshot_command_line(tmp_path):
     out = tmp_path / "shot.png"
     env = dict(os.environ, HUMANFACTORY_SETTINGS=str(tmp_path / "settings.ini"))
-    result = subprocess.run([sys.executable, "-m", "app", "--screenshot", str(out)], env=env,
+    result = subprocess.run([sys.executable, "-m", "app", "--verbose", "--screenshot", str(out)], env=env,
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert_not_blank(out)
+    # the window appears first, the face (and pyvista) after it
+    assert result.stderr.index("window shown after") < result.stderr.index("interactive after")
+
+
+def test_the_window_is_made_before_pyvista_loads(tmp_path):
+    """pyvista (with matplotlib) is most of the start-up: the window is built and shown without
+    it, and the viewport's interactor imports it on first use."""
+    code = ("import sys\n"
+            "from PySide6 import QtWidgets\n"
+            "app = QtWidgets.QApplication([])\n"
+            "from app.mainwindow import QtMainWindow\n"
+            "window = QtMainWindow()\n"
+            "window.show()\n"
+            "app.processEvents()\n"
+            "assert 'pyvista' not in sys.modules and 'matplotlib' not in sys.modules, 'imported early'\n"
+            "assert not window.viewport.has_plotter\n"
+            "window.viewport.plotter.render()\n"
+            "assert 'pyvista' in sys.modules and window.viewport.has_plotter\n"
+            "window.close()\n")
+    env = dict(os.environ, HUMANFACTORY_SETTINGS=str(tmp_path / "settings.ini"))
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
