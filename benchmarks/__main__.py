@@ -13,11 +13,13 @@ from . import (
     bench_foundation,
     bench_lipsync,
     bench_morph,
+    bench_startup,
 )
 
 SUITES = {"foundation": bench_foundation.run, "morph": bench_morph.run, "dense": bench_dense.run,
           "animation": bench_animation.run, "files": bench_files.run, "lipsync": bench_lipsync.run,
-          "app": bench_app.run, "face": bench_face.run}
+          "app": bench_app.run, "face": bench_face.run,
+          "startup": bench_startup.run}
 
 
 def main(argv=None) -> int:

@@ -30,7 +30,6 @@ import struct
 from pathlib import Path
 
 import numpy as np
-import pygltflib as g
 
 from ..actor import Actor
 from ..errors import FaceError
@@ -123,6 +122,9 @@ def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
     """Write a GLB in metres: the actor's mesh with a material per part and vertex colours, its
     morph targets (names in ``mesh.extras.targetNames``) and, with ``script``, a weights
     animation (module docstring)."""
+    # pygltflib (with dataclasses_json and marshmallow) costs a second of the editor's start-up
+    import pygltflib as g
+
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     path = Path(path)
