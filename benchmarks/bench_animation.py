@@ -35,7 +35,7 @@ def run() -> str:
         times = iter(np.linspace(0, script.duration, 10_000))
         frame_s, _ = against_baseline(lambda: player.points_at(next(times)), lambda: points.copy(), 15)
         rows.append([label, actor.n_vertices, 1e3 * apply_s, 1e3 * frame_s, 1e3 * copy_s, apply_s / copy_s,
-                     "yes" if apply_s < 1 / 60 / 2 else "no"])
+                     "yes" if apply_s < 1 / 60 / 2 else "no", "yes" if apply_s <= 0.002 else "no"])
         with FrameRenderer(actor, (640, 480)) as renderer:
             bare = pv.Plotter(off_screen=True, window_size=(640, 480))
             bare.add_mesh(pv.PolyData.from_regular_faces(points, np.asarray(actor.faces)), color="tan",
@@ -54,7 +54,7 @@ def run() -> str:
                             "yes" if ours <= 2 * base + 0.005 else "no"])
     return (table("apply_parameters (all procedures) and render_frame, best of 15",
                   ["face", "vertices", "apply ms", "render_frame ms", "numpy copy ms", "apply x copy",
-                   "< half a 60 Hz frame"], rows) + "\n"
+                   "< half a 60 Hz frame", "<= 2 ms"], rows) + "\n"
             + table("offscreen playback frame (script + deform + normals + render + read back) vs a bare render "
                     "of the static mesh, 640x480",
                     ["face", "vertices", "frame ms", "bare render ms", "frames/s", "x bare", "<= 2x bare + 5 ms"],

@@ -1,7 +1,7 @@
 """Local transformations and selections on a 1M-vertex mesh, next to points.copy().
 
-Goal (foundation issue): a full-selection transform within 6x the copy, a 10% selection
-within 3x the copy.
+Goals (performance issue 17; the foundation issue's were 6x and 3x): a full-selection
+transform within 3x the copy, a 10% selection within 2x the copy.
 """
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ def run() -> str:
         for label, region in regions.items():
             t, copy = against_baseline(lambda: call(region), points.copy, repeat=9)
             copies.append(copy)
-            goal = 6.0 if label == "100%" else 3.0
+            goal = 3.0 if label == "100%" else 2.0
             rows.append([name, label, t * 1e3, copy * 1e3, t / copy, f"<= {goal:g}", "yes" if t / copy <= goal else "NO"])
     text = table(f"Transforms, {n:,} vertices (points.copy() = {min(copies) * 1e3:.2f} ms, measured alternately)",
                  ["transform", "selected", "ms", "copy ms", "x copy", "goal", "met"], rows)
