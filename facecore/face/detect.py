@@ -23,7 +23,6 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-from scipy import ndimage
 
 from ..actor import Actor, derived
 from ..errors import FaceError
@@ -256,6 +255,9 @@ def _resample(image: np.ndarray, centre: np.ndarray, side: float, n: int, flip: 
     u = centre[0] + (steps[::-1] if flip else steps)
     v = centre[1] + steps
     vv, uu = np.meshgrid(v - 0.5, u - 0.5, indexing="ij")  # pixel centres are at +0.5
+    # imported here: scipy.ndimage is a noticeable part of the editor's start-up
+    from scipy import ndimage
+
     return np.stack([ndimage.map_coordinates(image[:, :, c], [vv, uu], order=1, mode="constant", cval=BACKGROUND)
                      for c in range(3)], axis=-1)
 
@@ -456,6 +458,8 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
     flat = pix[:, 1] * size + pix[:, 0]
     missed = raster.triangle.reshape(-1)[flat] < 0
     if missed.any():  # off the mesh: take the nearest covered pixel
+        from scipy import ndimage
+
         _, (rows, cols) = ndimage.distance_transform_edt(raster.triangle < 0, return_indices=True)
         flat = np.where(missed, rows.reshape(-1)[flat] * size + cols.reshape(-1)[flat], flat)
     start, stop = raster.layer_start[flat], raster.layer_start[flat + 1]

@@ -8,7 +8,6 @@ for comparison); the default morph is the dense correspondence of ``morph.py``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
 from scipy.spatial import cKDTree
 
 from .. import _validate as v
@@ -339,6 +338,9 @@ class GridMorph:
             part_t = v.number(part_t, f"weights[{name!r}]", -CARICATURE_LIMIT, 1 + CARICATURE_LIMIT)
             mask = self._regions[name].mask().reshape(n, m).astype(float)
             if feather > 0:
+                # imported here: scipy.ndimage costs start-up time
+                from scipy.ndimage import gaussian_filter
+
                 mask = gaussian_filter(mask, sigma=feather, mode=("nearest", "wrap" if self.ring else "nearest"))
             field += mask * (part_t - field)
         return field
