@@ -41,6 +41,7 @@ from pathlib import Path
 
 from ..cameras import CAMERAS
 from ..errors import FaceError
+from ..files.reading import read_text_file
 
 KINDS = ("register", "synthesize", "render")
 LIGHTING = {   # (azimuth, elevation, intensity) scene lights, see FrameRenderer.set_lights
@@ -141,10 +142,7 @@ class Spec:
 def load_spec(path) -> Spec:
     """Read and check the TOML spec at ``path``."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise FaceError(f"cannot read the batch spec {path}: {exc.strerror or exc}") from None
+    text = read_text_file(path, "the batch spec")   # a regular file, bounded, UTF-8: else FaceError
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

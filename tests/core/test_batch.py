@@ -87,6 +87,8 @@ def test_cli_dry_run_counts_without_a_cluster(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text('job = "synthesize"\noutput = "out"\n[synthesize\n')
     assert main(["batch", str(tmp_path / "bad.toml")]) == 2
     assert "is not valid TOML" in capsys.readouterr().err
+    assert main(["batch", str(tmp_path)]) == 2            # a folder: read as a regular file or refused
+    assert "the batch spec" in capsys.readouterr().err
 
 
 # register ----------------------------------------------------------------------------------

@@ -51,13 +51,10 @@ def take_script(take: dict, actor):
     """The Script of a take on ``actor`` (the blink and speech timing of ``facecore say``)."""
     from ...animation import Key, Script, Sound, speech_from_audio, speech_track
     from ...animation.livelink import import_arkit
-    from ...errors import FaceError
+    from ...files.reading import read_text_file
 
     if take.get("script"):
-        try:
-            return Script.from_text(Path(take["script"]).read_text())
-        except OSError as exc:
-            raise FaceError(f"cannot read script {take['script']}: {exc.strerror or exc}") from None
+        return Script.from_text(read_text_file(take["script"], "script"))
     if take.get("arkit"):
         return import_arkit(take["arkit"], actor)
     sounds = ()
