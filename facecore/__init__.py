@@ -74,6 +74,7 @@ from .selection import (
     select_sphere,
     select_vertices,
     shrink_region,
+    soften,
     symmetry_map,
 )
 from .transforms import (
@@ -111,7 +112,7 @@ __all__ = [
     "ease", "evaluate_selection", "generate_face", "grow_region", "guided_translation", "load_actor",
     "load_project", "mirror_region", "percentage_to_vertex", "record", "replay", "save_actor", "save_project",
     "scale_to_plane", "select_box", "select_circle", "select_connected", "select_hue", "select_landmarks", "select_region",
-    "select_sphere", "select_vertices", "shrink_region", "symmetry_map", "variable_translation",
+    "select_sphere", "select_vertices", "shrink_region", "soften", "symmetry_map", "variable_translation",
 ]
 
 

@@ -26,7 +26,8 @@ from .topology import (
     actor_mirror_map,
 )
 
-FALLOFFS = ("constant", "linear", "smooth", "sphere")
+# Blender's proportional-editing curves (and Maya's soft-selection presets), in Blender's order
+FALLOFFS = ("smooth", "sphere", "root", "linear", "sharp", "constant")
 
 
 def _actor(actor) -> Actor:
@@ -275,7 +276,8 @@ def select_hue(actor, hue, tolerance, saturation=(0.0, 1.0), value=(0.0, 1.0)) -
 def falloff_weights(distance: np.ndarray, radius: float, falloff: str) -> np.ndarray:
     """Brush weights in (0, 1] for distances in [0, radius] (Blender's proportional-edit curves).
 
-    constant: 1; linear: 1 - r; smooth: 3(1-r)^2 - 2(1-r)^3; sphere: sqrt(1 - r^2); r = d / radius.
+    distance : (K,) float, in the actor's unit  ->  (K,) float. With r = d / radius and q = 1 - r:
+    smooth 3q^2 - 2q^3; sphere sqrt(1 - r^2); root sqrt(q); linear q; sharp q^2; constant 1.
     """
     r = np.clip(distance / radius, 0.0, 1.0) if radius > 0 else np.zeros_like(distance)
     if falloff == "constant":
@@ -286,6 +288,10 @@ def falloff_weights(distance: np.ndarray, radius: float, falloff: str) -> np.nda
         w = smoothstep(1.0 - r)
     elif falloff == "sphere":
         w = np.sqrt(np.maximum(1.0 - r * r, 0.0))
+    elif falloff == "root":
+        w = np.sqrt(1.0 - r)
+    elif falloff == "sharp":
+        w = (1.0 - r) ** 2
     else:
         raise FaceError(f"falloff must be one of {', '.join(FALLOFFS)}, got {falloff!r}")
     return np.maximum(w, 1e-6)  # the rim stays selected, just barely moved
@@ -317,6 +323,42 @@ def select_sphere(actor, center, radius, geodesic: bool = False, falloff: str = 
     source = {"method": "sphere", "center": _anchor_json(center), "radius": radius,
               "geodesic": bool(geodesic), "falloff": falloff}
     return Region(inside, actor.n_vertices, weights, source)
+
+
+def soften(actor, region, radius: float, curve: str = "smooth", connected: bool = False) -> Region:
+    """Proportional-editing falloff around a selection (Blender's O, Maya's soft selection).
+
+    Every vertex outside ``region`` within ``radius`` (the actor's unit) of it joins with the
+    weight ``w_j * falloff(d / radius)``, where d is its distance to the nearest member j and
+    w_j that member's weight; members keep their weights. curve : one of FALLOFFS.
+    connected : measure d along the mesh's edges (Dijkstra from all members at once), so the
+        falloff never jumps a gap (the other lip, an eyeball) and reaches only connected parts.
+    region : a Region over the actor's vertices, or the name of one of its regions.
+    The result records the call (``{"method": "soften", ..., "operands": [region.source]}``),
+    so ``evaluate_selection`` replays it on another face.
+    """
+    actor = _actor(actor)
+    region = _region(actor, region)
+    radius = v.number(radius, "radius", 0.0)
+    if curve not in FALLOFFS:
+        raise FaceError(f"curve must be one of {', '.join(FALLOFFS)}, got {curve!r}")
+    source = None if region.source is None else {
+        "method": "soften", "radius": radius, "curve": curve, "connected": bool(connected),
+        "operands": [region.source]}
+    if radius == 0 or len(region) == 0 or region.is_full:
+        return region.with_source(source)
+    p = actor.points
+    if connected:
+        graph = derived(actor, "edge_graph", lambda: edge_graph(p, actor.faces))
+        distance, _, nearest = csgraph.dijkstra(graph, indices=region.indices, min_only=True,
+                                                limit=radius * (1 + 1e-12), return_predecessors=True)
+    else:
+        distance, position = cKDTree(p[region.indices]).query(p, distance_upper_bound=radius * (1 + 1e-12))
+        nearest = np.where(np.isfinite(distance), region.indices[np.minimum(position, len(region) - 1)], -1)
+    dense = region.dense()
+    reach = np.flatnonzero(np.isfinite(distance) & (distance < radius) & (dense == 0))
+    dense[reach] = dense[nearest[reach]] * falloff_weights(distance[reach], radius, curve)
+    return Region.from_weights(dense, source)
 
 
 def select_landmarks(actor, names, radius: float = 0.0) -> Region:
@@ -454,6 +496,7 @@ _SELECTION_METHODS = {
     "grow": lambda actor, s, ops: grow_region(actor, ops[0], s["steps"]),
     "shrink": lambda actor, s, ops: shrink_region(actor, ops[0], s["steps"]),
     "mirror": lambda actor, s, ops: mirror_region(actor, ops[0]),
+    "soften": lambda actor, s, ops: soften(actor, ops[0], s["radius"], s["curve"], s["connected"]),
     "complement": lambda actor, s, ops: ~ops[0],
     **{name: (lambda name: lambda actor, s, ops: ops[0].combine(ops[1], name))(name) for name in SET_OPERATIONS},
 }
