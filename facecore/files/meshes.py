@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..actor import Actor
+from ..actor import DEFAULT_SKIN, Actor
 from ..errors import FaceError
-from . import obj_ply, vtk_formats
+from . import mtl, obj_ply, vtk_formats
 from .atomic import atomic_write
 from .reading import as_path, read_regular_file
 
@@ -36,6 +36,9 @@ def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
     normalize : also bring the face into the project frame, in millimetres
         (``fc.normalize_face``: the step is the actor's first history operation, so
         ``fc.replay(actor, 0)`` gives the file's points back); FaceError when no face is found.
+    Colours: an OBJ's per-vertex colours, else its MTL materials (diffuse colour times the
+    diffuse texture at each corner's UV, averaged per vertex); the other formats' vertex
+    colours, else the texture at each vertex's UV (GLB, PLY); else the default skin.
 
     Raises FaceError for a missing, unreadable, non-regular or too large file (see
     ``reading.MAX_FILE_BYTES``), an empty mesh, non-finite coordinates or faces that reference
@@ -56,6 +59,9 @@ def _load(path, name: str | None) -> Actor:
     try:
         if suffix == ".obj":
             points, colors, faces = obj_ply.read_obj(data)
+            if colors is None and b"usemtl" in data:  # colours on the v lines win over the materials
+                colors = mtl.material_colors(path, mtl.read_obj_materials(data), faces, len(points),
+                                             DEFAULT_SKIN)
         elif suffix == ".vtk":
             points, colors, faces = vtk_formats.read_legacy_vtk(data)
         elif suffix == ".vtp":
@@ -104,6 +110,12 @@ def _read_with_trimesh(data: bytes, suffix: str):
         rgba = np.asarray(visual.vertex_colors)
         if len(rgba) == len(points):
             colors = rgba[:, :3].astype(np.float64) / 255.0
+    elif getattr(visual, "kind", None) == "texture" and getattr(visual, "uv", None) is not None:
+        material = visual.material
+        image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
+        if image is not None and len(visual.uv) == len(points):
+            rgb = np.asarray(image.convert("RGB"), dtype=np.float64) / 255.0
+            colors = mtl.sample_texture(rgb, np.asarray(visual.uv, dtype=np.float64))
     return points, colors, faces
 
 
