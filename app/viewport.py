@@ -19,7 +19,17 @@ from facecore.cameras import CAMERAS, camera_position
 from facecore.topology import face_incidence, vertex_normals
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
+# the influence of a soft selection, weight 0 -> 1: Maya's soft-selection ramp ending in the
+# selection's orange, so a weight reads at a glance and full weight still means "selected"
+RAMP_WEIGHTS = np.array([0.0, 0.33, 0.66, 1.0])
+RAMP_COLOURS = np.array([[40.0, 70.0, 220.0], [0.0, 190.0, 170.0], [250.0, 225.0, 0.0], HIGHLIGHT])
+ZOOM_STEP = 1.15   # one wheel notch
 TOOLS = ("navigate", "vertex", "brush", "rubber", "anchor")
+
+
+def influence_colours(weights: np.ndarray) -> np.ndarray:
+    """(K,) weights in (0, 1] -> (K, 3) RGB 0-255 on the influence ramp (blue, cyan, yellow, orange)."""
+    return np.stack([np.interp(weights, RAMP_WEIGHTS, RAMP_COLOURS[:, c]) for c in range(3)], axis=1)
 
 
 class QtViewport(QtWidgets.QWidget):
@@ -34,6 +44,8 @@ class QtViewport(QtWidgets.QWidget):
     box_changed = QtCore.Signal(object)              # (6,) bounds of the box widget
     plane_changed = QtCore.Signal(object, object)    # origin (3,), normal (3,)
     band_moved = QtCore.Signal(int, float)           # band border k dragged to height y
+    falloff_wheel = QtCore.Signal(int)               # Alt+wheel notches (+ grows the falloff radius)
+    orbit_centre_changed = QtCore.Signal(object)     # (3,) the point the camera now orbits
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -63,6 +75,9 @@ class QtViewport(QtWidgets.QWidget):
         self._wire_overlay = False
         self._picker = None
         self._default_style = None
+        self.brush_radius: float | None = None   # the brush circle follows the cursor when set
+        self._brush_ring = None
+        self._last_hover = 0.0
 
     @property
     def plotter(self):
@@ -93,6 +108,9 @@ class QtViewport(QtWidgets.QWidget):
         self._plotter.ren_win.AddObserver("StartEvent", self._on_render_start)
         self._plotter.ren_win.AddObserver("EndEvent", self._on_render_end)
         self._plotter.add_axes(interactive=False)
+        # wheel, double-click and hover reach us before VTK's interactor style
+        self._plotter.interactor.installEventFilter(self)
+        self._plotter.interactor.setMouseTracking(True)
         self._apply_tool()
 
     # showing an actor --------------------------------------------------------------------------
@@ -154,8 +172,10 @@ class QtViewport(QtWidgets.QWidget):
             return   # nothing to change: no render (the morph slider calls this every step)
         rgb = self._base_rgb.copy()
         if region is not None and len(region):
-            w = region.weights[:, None] * 0.75
-            rgb[region.indices] = rgb[region.indices] * (1 - w) + HIGHLIGHT * w
+            if region.is_hard:
+                rgb[region.indices] = rgb[region.indices] * 0.25 + HIGHLIGHT * 0.75
+            else:
+                rgb[region.indices] = rgb[region.indices] * 0.2 + influence_colours(region.weights) * 0.8
         self.mesh.point_data["display"][:] = rgb.astype(np.uint8)
         self.mesh.GetPointData().GetArray("display").Modified()
         self._highlight = region
@@ -220,6 +240,137 @@ class QtViewport(QtWidgets.QWidget):
                                           name="numbers", font_size=10, point_size=6, point_color="#ff8c00",
                                           shape_opacity=0.3, always_visible=True)
             self._overlay_names.append("numbers")
+
+    # navigation --------------------------------------------------------------------------------
+    def eventFilter(self, watched, event) -> bool:
+        kind = event.type()
+        if kind == QtCore.QEvent.Wheel:
+            delta = event.angleDelta()
+            notches = (delta.y() or delta.x()) / 120.0   # Alt turns the wheel horizontal on some systems
+            if not notches:
+                return True
+            if event.modifiers() & QtCore.Qt.AltModifier:
+                self.falloff_wheel.emit(1 if notches > 0 else -1)
+            else:
+                self.zoom_at(event.position(), notches)
+            return True
+        if kind == QtCore.QEvent.MouseButtonDblClick and event.button() == QtCore.Qt.LeftButton:
+            hit = self.pick(*self._display(event.position()))
+            if hit is not None:
+                self.set_orbit_centre(hit[1])
+            return True
+        if kind == QtCore.QEvent.MouseMove and self.brush_radius is not None:
+            self._hover(event.position())
+        if kind == QtCore.QEvent.Leave and self._brush_ring is not None:
+            self.plotter.remove_actor("brush-ring")
+            self._brush_ring = None
+            self.plotter.render()
+        return False
+
+    def _display(self, position: QtCore.QPointF) -> tuple[int, int]:
+        """VTK display coordinates (device pixels, origin bottom-left) of a Qt widget position."""
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        height = self.plotter.ren_win.GetSize()[1]
+        return int(round(position.x() * ratio)), int(round(height - 1 - position.y() * ratio))
+
+    def point_under(self, position: QtCore.QPointF) -> np.ndarray:
+        """(3,) the surface point under a widget position, or the point on the focal plane there."""
+        x, y = self._display(position)
+        hit = self.pick(x, y)
+        if hit is not None:
+            return hit[1]
+        renderer = self.plotter.renderer
+        renderer.SetWorldPoint(*self.plotter.camera.focal_point, 1.0)
+        renderer.WorldToDisplay()
+        depth = renderer.GetDisplayPoint()[2]
+        renderer.SetDisplayPoint(x, y, depth)
+        renderer.DisplayToWorld()
+        world = np.array(renderer.GetWorldPoint())
+        return world[:3] / world[3]
+
+    def zoom_at(self, position: QtCore.QPointF, notches: float) -> None:
+        """Zoom towards the point under the cursor (Blender's zoom to mouse position): the camera
+        and its focal point move towards it together, so it stays under the cursor."""
+        target = self.point_under(position)
+        camera = self.plotter.camera
+        scale = ZOOM_STEP ** -notches
+        camera.position = tuple(target + (np.array(camera.position) - target) * scale)
+        camera.focal_point = tuple(target + (np.array(camera.focal_point) - target) * scale)
+        self.plotter.renderer.ResetCameraClippingRange()
+        self.plotter.render()
+
+    def set_orbit_centre(self, point) -> None:
+        """Orbit about ``point`` (3,): the view slides so that the point is at its centre."""
+        camera = self.plotter.camera
+        shift = np.asarray(point, dtype=float) - np.array(camera.focal_point)
+        camera.position = tuple(np.array(camera.position) + shift)
+        camera.focal_point = tuple(np.asarray(point, dtype=float))
+        self.plotter.renderer.ResetCameraClippingRange()
+        self.plotter.render()
+        self.orbit_centre_changed.emit(np.asarray(point, dtype=float))
+
+    def frame(self, indices=None) -> None:
+        """Fit the vertices ``indices`` (all when None or empty) in the view, looking as before."""
+        if self.mesh is None:
+            return
+        points = self.mesh.points if indices is None or len(indices) == 0 else self.mesh.points[np.asarray(indices)]
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        centre = (lo + hi) / 2
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.02 * self.mesh.length)
+        camera = self.plotter.camera
+        direction = np.array(camera.position) - np.array(camera.focal_point)
+        direction /= np.linalg.norm(direction)
+        # the bounding sphere fills the smaller view angle, with a margin
+        angle = np.radians(camera.view_angle) / 2
+        width, height = self.plotter.ren_win.GetSize()
+        if width < height:
+            angle = np.arctan(np.tan(angle) * width / max(height, 1))
+        distance = 1.1 * radius / np.sin(angle)
+        camera.focal_point = tuple(centre)
+        camera.position = tuple(centre + direction * distance)
+        self.plotter.renderer.ResetCameraClippingRange()
+        self.plotter.render()
+        self.orbit_centre_changed.emit(centre)
+
+    def set_brush_radius(self, radius: float | None) -> None:
+        """Show the brush as a circle of ``radius`` at the cursor on the surface (None hides it)."""
+        self.brush_radius = radius
+        if radius is None and self._brush_ring is not None:
+            self.plotter.remove_actor("brush-ring")
+            self._brush_ring = None
+            self.plotter.render()
+
+    def _hover(self, position: QtCore.QPointF) -> None:
+        now = time.perf_counter()
+        if now - self._last_hover < 1 / 40:  # picking on every mouse move would starve the GUI
+            return
+        self._last_hover = now
+        self.show_brush_ring(position)
+
+    def show_brush_ring(self, position: QtCore.QPointF) -> bool:
+        """Draw the brush circle on the surface under ``position``; False when off the face."""
+        hit = self.pick(*self._display(position)) if self.brush_radius is not None else None
+        if hit is None:
+            if self._brush_ring is not None:
+                self.plotter.remove_actor("brush-ring")
+                self._brush_ring = None
+                self.plotter.render()
+            return False
+        import pyvista as pv   # pyvista is loaded with the interactor (see plotter), which exists here
+
+        vertex, point = hit
+        normal = self.mesh.point_data["Normals"][vertex]
+        ring = pv.Polygon(center=tuple(point + 0.002 * self.mesh.length * normal), radius=self.brush_radius,
+                          normal=tuple(normal), n_sides=64)
+        if self._brush_ring is None:
+            self._brush_ring = ring
+            self.plotter.add_mesh(ring, style="wireframe", color="white", line_width=2, name="brush-ring",
+                                  reset_camera=False, pickable=False, lighting=False)
+        else:
+            self._brush_ring.points[:] = ring.points   # in place: no new actor per move
+            self._brush_ring.GetPoints().Modified()
+        self.plotter.render()
+        return True
 
     # tools -----------------------------------------------------------------------------------
     def set_tool(self, tool: str) -> None:
@@ -325,10 +476,18 @@ class QtViewport(QtWidgets.QWidget):
 
     # widgets ---------------------------------------------------------------------------------
     def show_box_widget(self, bounds) -> None:
+        """The box at ``bounds`` (6,), exactly (factor 1). Showing it is not a drag: pyvista calls
+        the callback once on creation, which must not select (opening the Box tab never does)."""
         self.hide_box_widget()
-        self.box_widget = self.plotter.add_box_widget(
-            lambda box: self.box_changed.emit(np.array(box.bounds)), bounds=list(bounds),
-            rotation_enabled=False, color="#ff8c00", interaction_event="end")
+        placing = [True]
+
+        def moved(box):
+            if not placing[0]:
+                self.box_changed.emit(np.array(box.bounds))
+        self.box_widget = self.plotter.add_box_widget(moved, bounds=list(bounds), factor=1.0,
+                                                      rotation_enabled=False, color="#ff8c00",
+                                                      interaction_event="end")
+        placing[0] = False
 
     def place_box_widget(self, bounds) -> None:
         if self.box_widget is not None:

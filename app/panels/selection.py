@@ -1,7 +1,11 @@
 """Selection tools: one tab for each way of selecting in the design, plus brush and rubber band.
 
 Every tool makes a facecore Region and hands it to the document as the working selection,
-replacing it, adding to it (shift) or removing from it (ctrl), like every 3D editor.
+replacing it, adding to it (shift) or removing from it (ctrl), like every 3D editor. Below the
+tabs, the falloff (Blender's proportional editing, Maya's soft selection) softens whatever the
+tabs select: the panel keeps the tools' own selection as its *core* and the document gets
+``fc.soften(core, ...)``, so changing the radius or the curve re-softens the same core.
+Switching tabs never changes the selection; only an action of the user does.
 """
 from __future__ import annotations
 
@@ -46,6 +50,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
     tool_requested = QtCore.Signal(str)            # viewport tool: navigate, vertex, brush, rubber, anchor
     box_widget_requested = QtCore.Signal(object)   # bounds (6,) to show the box widget, None to hide
     box_widget_moved = QtCore.Signal(object)       # bounds (6,) typed in the spin boxes
+    brush_circle_requested = QtCore.Signal(object)  # brush radius to draw at the cursor, None to hide
     error = QtCore.Signal(str)
 
     def __init__(self, document, parent=None):
@@ -60,6 +65,9 @@ class QtSelectionPanel(QtWidgets.QWidget):
         self.tabs.addTab(self._colour_tab(), "Colour")
         self.tabs.addTab(self._sets_tab(), "Sets")
         self.tabs.addTab(self._brush_tab(), "Brush")
+        self._core: fc.Region | None = None       # the tools' selection before the falloff
+        self._softened: fc.Region | None = None   # what we last gave the document
+        falloff = self._falloff_box()
         self.count = QtWidgets.QLabel("nothing selected")
         self.count.setObjectName("selectionCount")
         row = QtWidgets.QHBoxLayout()
@@ -71,17 +79,85 @@ class QtSelectionPanel(QtWidgets.QWidget):
             row.addWidget(b)
         layout = QtWidgets.QVBoxLayout(self)
         layout.addWidget(self.tabs)
+        layout.addWidget(falloff)
         layout.addLayout(row)
         layout.addWidget(self.count)
         self.grow_button.clicked.connect(lambda: self._apply(lambda a, s: fc.grow_region(a, s), need_selection=True))
         self.shrink_button.clicked.connect(lambda: self._apply(lambda a, s: fc.shrink_region(a, s), need_selection=True))
         self.mirror_button.clicked.connect(
             lambda: self._apply(lambda a, s: s | fc.mirror_region(a, s), need_selection=True))
-        self.clear_button.clicked.connect(lambda: self.document.set_selection(None))
+        self.clear_button.clicked.connect(self.clear)
         self.tabs.currentChanged.connect(self._on_tab_changed)
         document.selection_changed.connect(self._on_selection_changed)
         document.current_changed.connect(lambda name: self._on_actor_changed())
         document.actor_changed.connect(lambda name: self._refresh_region_names())
+
+    def _falloff_box(self) -> QtWidgets.QGroupBox:
+        box = QtWidgets.QGroupBox("Falloff")
+        box.setObjectName("falloffBox")
+        box.setCheckable(True)
+        box.setChecked(False)
+        box.setToolTip("Proportional editing: soften every selection with a falloff, so transforms blend "
+                       "into the face instead of tearing it (O in the viewport)")
+        self.falloff_radius = _spin(0.0, 1000, 10, 1, 1, " mm")
+        self.falloff_radius.setObjectName("falloffRadius")
+        self.falloff_radius.setToolTip("How far the falloff reaches beyond the selection, in the actor's "
+                                       "unit (Alt+wheel in the viewport)")
+        self.falloff_curve = QtWidgets.QComboBox()
+        self.falloff_curve.setObjectName("falloffCurve")
+        self.falloff_curve.addItems(list(fc.selection.FALLOFFS))
+        self.falloff_curve.setToolTip("The falloff curve from the selection (1) to the radius (0)")
+        self.falloff_connected = QtWidgets.QCheckBox("Connected only")
+        self.falloff_connected.setObjectName("falloffConnected")
+        self.falloff_connected.setToolTip("Measure along the surface: the falloff never jumps to the other "
+                                          "lip, an eyeball or another separate part")
+        row = QtWidgets.QHBoxLayout(box)
+        row.setContentsMargins(6, 2, 6, 2)
+        row.addWidget(QtWidgets.QLabel("Radius"))
+        row.addWidget(self.falloff_radius)
+        row.addWidget(self.falloff_curve)
+        row.addWidget(self.falloff_connected)
+        self.falloff_box = box
+        box.toggled.connect(self._resoften)
+        self.falloff_radius.valueChanged.connect(self._resoften)
+        self.falloff_curve.currentIndexChanged.connect(self._resoften)
+        self.falloff_connected.toggled.connect(self._resoften)
+        return box
+
+    def soften(self, region: fc.Region | None) -> fc.Region | None:
+        """The region with the panel's falloff, or as it is when the falloff is off."""
+        if region is None or not self.falloff_box.isChecked() or self.falloff_radius.value() <= 0:
+            return region
+        return fc.soften(self.document.actor, region, self.falloff_radius.value(),
+                         self.falloff_curve.currentText(), self.falloff_connected.isChecked())
+
+    def _resoften(self, *args) -> None:
+        if self._core is None or self.document.actor is None:
+            return
+        try:
+            self._give(self._core)
+        except fc.FaceError as exc:
+            self.error.emit(str(exc))
+
+    def _give(self, core: fc.Region | None) -> None:
+        self._core = core
+        self._softened = self.soften(core)
+        self.document.set_selection(self._softened)
+
+    def step_falloff(self, notches: int) -> None:
+        """Alt+wheel: grow (notches > 0) or shrink the radius by 10 % a notch, turning the falloff on."""
+        radius = self.falloff_radius.value()
+        radius = max(radius * 1.1 ** notches, 0.1) if radius > 0 else 1.0
+        with signals_blocked(self.falloff_box):
+            self.falloff_box.setChecked(True)
+        self.falloff_radius.setValue(round(radius, 1))
+
+    def toggle_falloff(self) -> None:
+        self.falloff_box.setChecked(not self.falloff_box.isChecked())
+
+    def clear(self) -> None:
+        self._core = None
+        self.document.set_selection(None)
 
     # tabs --------------------------------------------------------------------------------
     def _vertices_tab(self) -> QtWidgets.QWidget:
@@ -204,6 +280,8 @@ class QtSelectionPanel(QtWidgets.QWidget):
         form.addRow(_hint("Click on the face to brush; shift adds, ctrl removes. The rubber band "
                                 "selects the visible vertices in a rectangle."))
         self.rubber.toggled.connect(lambda on: self.tool_requested.emit("rubber" if on else "brush"))
+        self.brush_radius.valueChanged.connect(
+            lambda r: self.tabs.currentIndex() == 5 and self.brush_circle_requested.emit(r))
         return page
 
     # model -> widgets ------------------------------------------------------------------------
@@ -246,6 +324,8 @@ class QtSelectionPanel(QtWidgets.QWidget):
 
     def _on_selection_changed(self) -> None:
         selection, actor = self.document.selection, self.document.actor
+        if selection is not self._softened:   # chosen elsewhere (Regions, undo, clear): that is the core
+            self._core, self._softened = selection, selection
         if selection is None or actor is None:
             self.count.setText("nothing selected")
         else:
@@ -258,6 +338,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
             tool = "rubber"
         self.tool_requested.emit(tool)
         self.box_widget_requested.emit(self.box_bounds() if index == 1 else None)
+        self.brush_circle_requested.emit(self.brush_radius.value() if tool == "brush" else None)
 
     def activate(self) -> None:
         """Re-emit the current tab's tool (when the panel gets focus back)."""
@@ -303,11 +384,11 @@ class QtSelectionPanel(QtWidgets.QWidget):
         actor = self.document.actor
         if actor is None:
             return
-        if need_selection and self.document.selection is None:
+        if need_selection and self._core is None:
             self.error.emit("select something first")
             return
         try:
-            self.document.set_selection(make(actor, self.document.selection))
+            self._give(make(actor, self._core))
         except fc.FaceError as exc:
             self.error.emit(str(exc))
 
