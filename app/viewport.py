@@ -27,6 +27,40 @@ ZOOM_STEP = 1.15   # one wheel notch
 TOOLS = ("navigate", "vertex", "brush", "rubber", "anchor")
 
 
+def _editable(widget) -> bool:
+    """A widget that takes typed text: there the digits and letters are text, not shortcuts."""
+    if isinstance(widget, (QtWidgets.QLineEdit, QtWidgets.QAbstractSpinBox, QtWidgets.QTextEdit,
+                           QtWidgets.QPlainTextEdit)):
+        return not getattr(widget, "isReadOnly", lambda: False)()
+    return isinstance(widget, QtWidgets.QComboBox) and widget.isEditable()
+
+
+class QtViewKeyRouter(QtCore.QObject):
+    """Keys go to the area under the mouse, as in Blender: with the cursor over the viewport, a
+    plain key (1, 3, 7, F, W, O, Home, numpad period) is a view shortcut even while a number field
+    has the keyboard focus, and the focus moves to the viewport; elsewhere the field types it."""
+
+    def __init__(self, viewport: "QtViewport"):
+        super().__init__(viewport)
+        self.viewport = viewport
+        QtWidgets.QApplication.instance().installEventFilter(self)
+
+    def eventFilter(self, watched, event) -> bool:
+        if event.type() != QtCore.QEvent.ShortcutOverride or not _editable(watched):
+            return False
+        plain = not (event.modifiers() & (QtCore.Qt.ControlModifier | QtCore.Qt.AltModifier | QtCore.Qt.MetaModifier))
+        if not plain or not event.text() or not self.viewport.hovered():
+            return False
+        self.viewport.plotter.interactor.setFocus(QtCore.Qt.ShortcutFocusReason)
+        event.ignore()   # not the field's: the window's shortcut map takes the key
+        return True
+
+    def detach(self) -> None:
+        app = QtWidgets.QApplication.instance()
+        if app is not None:
+            app.removeEventFilter(self)
+
+
 def influence_colours(weights: np.ndarray) -> np.ndarray:
     """(K,) weights in (0, 1] -> (K, 3) RGB 0-255 on the influence ramp (blue, cyan, yellow, orange)."""
     return np.stack([np.interp(weights, RAMP_WEIGHTS, RAMP_COLOURS[:, c]) for c in range(3)], axis=1)
@@ -78,6 +112,8 @@ class QtViewport(QtWidgets.QWidget):
         self.brush_radius: float | None = None   # the brush circle follows the cursor when set
         self._brush_ring = None
         self._last_hover = 0.0
+        self._hovered = False
+        self.key_router = QtViewKeyRouter(self)
 
     @property
     def plotter(self):
@@ -259,13 +295,21 @@ class QtViewport(QtWidgets.QWidget):
             if hit is not None:
                 self.set_orbit_centre(hit[1])
             return True
+        if kind in (QtCore.QEvent.Enter, QtCore.QEvent.MouseMove):
+            self._hovered = True
         if kind == QtCore.QEvent.MouseMove and self.brush_radius is not None:
             self._hover(event.position())
+        if kind == QtCore.QEvent.Leave:
+            self._hovered = False
         if kind == QtCore.QEvent.Leave and self._brush_ring is not None:
             self.plotter.remove_actor("brush-ring")
             self._brush_ring = None
             self.plotter.render()
         return False
+
+    def hovered(self) -> bool:
+        """Whether the mouse is over the 3D view (the keys then belong to it)."""
+        return self._hovered and self.plotter.interactor.isVisible()
 
     def _display(self, position: QtCore.QPointF) -> tuple[int, int]:
         """VTK display coordinates (device pixels, origin bottom-left) of a Qt widget position."""
@@ -585,6 +629,7 @@ class QtViewport(QtWidgets.QWidget):
             self.frame_rendered.emit(time.perf_counter() - started)
 
     def close(self) -> bool:
+        self.key_router.detach()
         if self._plotter is not None:
             self._plotter.close()
         return super().close()
