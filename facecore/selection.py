@@ -349,7 +349,7 @@ def soften(actor, region, radius: float, curve: str = "smooth", connected: bool 
         return region.with_source(source)
     p = actor.points
     if connected:
-        graph = derived(actor, "edge_graph", lambda: edge_graph(p, actor.faces))
+        graph = actor_edge_graph(actor)
         distance, _, nearest = csgraph.dijkstra(graph, indices=region.indices, min_only=True,
                                                 limit=radius * (1 + 1e-12), return_predecessors=True)
     else:
