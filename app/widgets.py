@@ -30,7 +30,7 @@ class QtDialSpin(QtWidgets.QWidget):
     STEPS = 1000
 
     def __init__(self, label: str, low: float, high: float, value: float = 0.0, decimals: int = 2,
-                 suffix: str = "", parent=None):
+                 suffix: str = "", parent=None, tip: str = ""):
         super().__init__(parent)
         self.low, self.high = float(low), float(high)
         self.label = QtWidgets.QLabel(label)
@@ -53,6 +53,10 @@ class QtDialSpin(QtWidgets.QWidget):
         layout.addWidget(self.label)
         layout.addWidget(self.dial, 0, QtCore.Qt.AlignHCenter)
         layout.addWidget(self.spin)
+        tip = tip or f"{label.rstrip(':')}"
+        self.dial.setToolTip(f"{tip}: turn to preview on the face, release to commit one undo step "
+                             f"({self.low:g} to {self.high:g}{suffix})")
+        self.spin.setToolTip(f"{tip}: type a value and press Enter to commit it")
         self.setValue(value)
         self.dial.valueChanged.connect(self._on_dial_changed)
         self.dial.sliderReleased.connect(self._on_dial_released)
@@ -106,7 +110,8 @@ class QtAnchorField(QtWidgets.QWidget):
         self.edit.setPlaceholderText(placeholder)
         self.button = QtWidgets.QToolButton()
         self.button.setText("Pick")
-        self.button.setToolTip(f"Pick {label.rstrip(':')} on the face")
+        self.button.setToolTip(f"Pick {label.rstrip(':')} on the face: click here, then click a point on the face")
+        self.edit.setToolTip(f"{label.rstrip(':')}: a vertex number, a landmark name (nose_tip) or x,y,z")
         self.button.setCheckable(True)
         layout = QtWidgets.QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)

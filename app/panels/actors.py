@@ -13,6 +13,8 @@ class QtActorList(QtWidgets.QWidget):
         self.list = QtWidgets.QListWidget()
         self.list.setObjectName("actorList")
         self.import_button = QtWidgets.QPushButton("Import mesh…")
+        self.import_button.setToolTip("Add a face from an OBJ, PLY, STL, OFF or GLB file as a new actor (Ctrl+I)")
+        self.list.setToolTip("The project's actors: click one to edit it")
         layout = QtWidgets.QVBoxLayout(self)
         layout.addWidget(self.list)
         layout.addWidget(self.import_button)
