@@ -118,12 +118,30 @@ class FaceDocument(QtCore.QObject):
         self.path = path
         self.selection = None
         self.undo_stack.clear()
+        self._push_history(project)
         self.actors_changed.emit()
         self.path_changed.emit(path)
         self.set_current(next(iter(project.actors), None))
         for name in ("main", *project.extras.get("scripts", {})):
             self.script_changed.emit(name)   # the timeline shows the new project's script
         self.project_changed.emit()
+
+    def _push_history(self, project: fc.Project) -> None:
+        """A reopened project's operations on the undo stack, one step each, undoable back to each
+        actor's original; the stack is clean (nothing unsaved). The actors are not changed."""
+        blocked = self.blockSignals(True)   # the steps' redo puts what is already there: no repaints
+        try:
+            for actor in project.actors.values():
+                if not actor.history:
+                    continue
+                state = fc.replay(actor, 0)
+                for k, op in enumerate(actor.history):
+                    after = actor if k == len(actor.history) - 1 else fc.apply_operation(state, op)
+                    self.undo_stack.push(commands.ReplaceActorCommand(self, state, after, op.label))
+                    state = after
+        finally:
+            self.blockSignals(blocked)
+        self.undo_stack.setClean()
 
     # the edited actor ------------------------------------------------------------------------
     @property

@@ -113,6 +113,7 @@ class QtViewport(QtWidgets.QWidget):
         self._brush_ring = None
         self._last_hover = 0.0
         self._hovered = False
+        self.orbit_about_selection = False   # View ▸ Orbit about selection
         self.key_router = QtViewKeyRouter(self)
 
     @property
@@ -301,6 +302,7 @@ class QtViewport(QtWidgets.QWidget):
             self._hover(event.position())
         if kind == QtCore.QEvent.Leave:
             self._hovered = False
+        self.orbit_about_selection = False   # View ▸ Orbit about selection
         if kind == QtCore.QEvent.Leave and self._brush_ring is not None:
             self.plotter.remove_actor("brush-ring")
             self._brush_ring = None
@@ -352,6 +354,12 @@ class QtViewport(QtWidgets.QWidget):
         self.plotter.renderer.ResetCameraClippingRange()
         self.plotter.render()
         self.orbit_centre_changed.emit(np.asarray(point, dtype=float))
+
+    def follow_selection(self, region: fc.Region | None) -> None:
+        """With ``orbit_about_selection``, orbit about the selection's weighted centre."""
+        if self.orbit_about_selection and region is not None and len(region) and self.mesh is not None:
+            weights = region.weights / region.weights.sum()
+            self.set_orbit_centre(weights @ self.mesh.points[region.indices])
 
     def frame(self, indices=None) -> None:
         """Fit the vertices ``indices`` (all when None or empty) in the view, looking as before."""
