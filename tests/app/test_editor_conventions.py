@@ -116,3 +116,196 @@ def test_brush_circle_follows_the_cursor(window, qtbot):
     np.testing.assert_allclose(np.linalg.norm(ring.points - centre, axis=1), 9.0, rtol=1e-3)
     select_tab(window, "Vertices", qtbot)
     assert viewport._brush_ring is None
+
+
+def hover_viewport(window, qtbot):
+    interactor = window.viewport.plotter.interactor
+    qtbot.mouseMove(interactor, interactor.rect().center())
+    qtbot.waitUntil(window.viewport.hovered, timeout=2000)
+
+
+def test_view_keys_with_a_spin_box_focused(window, qtbot):
+    panel, viewport = window.selection_panel, window.viewport
+    select_tab(window, "Box", qtbot)
+    zmax = panel.box_spins[5]
+    qtbot.mouseClick(zmax.lineEdit(), QtCore.Qt.LeftButton)
+    assert QtWidgets.QApplication.focusWidget() is zmax.lineEdit() or zmax.hasFocus()
+    before = zmax.value()
+    hover_viewport(window, qtbot)
+    qtbot.keyClick(QtWidgets.QApplication.focusWidget(), QtCore.Qt.Key_3)
+    position = np.array(viewport.plotter.camera.position) - np.array(viewport.plotter.camera.focal_point)
+    assert np.degrees(np.arctan2(position[0], position[2])) == pytest.approx(35, abs=1)   # three-quarter
+    assert zmax.value() == before and "3" not in zmax.lineEdit().text().replace(f"{before:.2f}", "")
+    # away from the viewport, a focused field types the digit
+    qtbot.mouseMove(zmax.lineEdit(), QtCore.QPoint(5, 5))
+    qtbot.waitUntil(lambda: not viewport.hovered(), timeout=2000)
+    zmax.lineEdit().setFocus()
+    zmax.lineEdit().selectAll()
+    qtbot.keyClick(zmax.lineEdit(), QtCore.Qt.Key_7)
+    assert zmax.lineEdit().text().startswith("7")
+    after = np.array(viewport.plotter.camera.position) - np.array(viewport.plotter.camera.focal_point)
+    np.testing.assert_allclose(after, position)   # no profile view
+
+
+def test_redo_from_the_keyboard(window, qtbot):
+    stack, ada = window.document.undo_stack, window.document.actor
+    window.document.set_selection(ada.regions["nose"])
+    window.transform_panel.dials["percent"].spin.setValue(20)
+    assert stack.count() == 1
+    moved = window.document.actor.points.copy()
+    window.activateWindow()
+    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
+    np.testing.assert_array_equal(window.document.actor.points, ada.points)
+    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier | QtCore.Qt.ShiftModifier)
+    np.testing.assert_array_equal(window.document.actor.points, moved)
+
+
+def test_f1_opens_the_sculpt_workspace(window, qtbot):
+    window.set_workspace("animate")
+    qtbot.keyClick(window, QtCore.Qt.Key_F1)
+    assert window.workspace == "sculpt"
+
+
+def window_shortcuts(window):
+    """(sequence, action) for every shortcut of the window, its menus and its docks."""
+    rows = []
+    for action in window.findChildren(QtGui.QAction):
+        for sequence in action.shortcuts():
+            if not sequence.isEmpty():
+                rows.append((sequence.toString(QtGui.QKeySequence.PortableText), action))
+    return rows
+
+
+def test_every_shortcut_is_listed_and_none_clash(window):
+    rows = window_shortcuts(window)
+    listing = "\n".join(f"{seq:18} {action.text().replace('&', '')}" for seq, action in sorted(rows, key=lambda r: r[0]))
+    print(listing)   # the list, for the keyboard reference (pytest -s)
+    assert len(rows) >= 20
+    by_sequence = {}
+    for sequence, action in rows:
+        by_sequence.setdefault(sequence, []).append(action)
+    clashes = {s: [a.text() for a in actions] for s, actions in by_sequence.items() if len(actions) > 1}
+    assert not clashes, f"shortcuts bound more than once (Qt fires none of them): {clashes}"
+    seen = by_sequence
+    for sequence in ("Ctrl+Shift+Z", "F1", "F", "1", "3", "7", "O"):
+        assert sequence in seen, sequence
+
+
+CONTROLS = (QtWidgets.QAbstractButton, QtWidgets.QAbstractSpinBox, QtWidgets.QComboBox, QtWidgets.QAbstractSlider,
+            QtWidgets.QLineEdit)
+
+
+def controls_without_a_tooltip(window):
+    missing = []
+    for control in window.findChildren(QtWidgets.QWidget):
+        if not isinstance(control, CONTROLS) or isinstance(control, QtWidgets.QScrollBar):
+            continue
+        if control.objectName().startswith(("qt_", "Scroll")):   # Qt's own dock, tab and menu buttons
+            continue
+        if isinstance(control, QtWidgets.QLineEdit) and isinstance(control.parent(), (QtWidgets.QAbstractSpinBox,
+                                                                                      QtWidgets.QComboBox)):
+            continue   # the text part of a spin box or combo box: the box has the tooltip
+        if not control.toolTip().strip():
+            missing.append(f"{type(control).__name__} {control.objectName()!r} "
+                           f"{getattr(control, 'text', lambda: '')()!r} in {type(control.parentWidget()).__name__}")
+    return missing
+
+
+def test_every_control_has_a_tooltip(window):
+    for name in ("sculpt", "morph", "animate"):
+        window.set_workspace(name)
+    missing = controls_without_a_tooltip(window)
+    assert not missing, f"{len(missing)} controls without a tooltip:\n" + "\n".join(missing)
+    for sequence, action in window_shortcuts(window):
+        if action.text() and not action.objectName().startswith("qt_"):
+            assert sequence in action.toolTip(), (action.text(), action.toolTip())
+
+
+def test_frame_selected_with_f_and_numpad_period(window, qtbot):
+    viewport, ada = window.viewport, window.document.actor
+    window.document.set_selection(ada.regions["nose"])
+    hover_viewport(window, qtbot)
+    qtbot.keyClick(viewport.plotter.interactor, QtCore.Qt.Key_F)
+    nose = ada.points[ada.regions["nose"].indices]
+    np.testing.assert_allclose(viewport.plotter.camera.focal_point, (nose.min(0) + nose.max(0)) / 2, atol=1e-6)
+    xy = np.array([viewport.display_position(v) for v in ada.regions["nose"].indices])
+    size = viewport.plotter.interactor.size()
+    assert xy.min() >= 0 and xy[:, 0].max() <= size.width() and xy[:, 1].max() <= size.height()
+    assert np.ptp(xy[:, 1]) > 0.4 * size.height()   # the nose fills the view
+    viewport.set_camera("front")
+    qtbot.keyClick(viewport.plotter.interactor, QtCore.Qt.Key_Period, QtCore.Qt.KeypadModifier)
+    np.testing.assert_allclose(viewport.plotter.camera.focal_point, (nose.min(0) + nose.max(0)) / 2, atol=1e-6)
+
+
+def reachable(window, control) -> bool:
+    """Whether a control is on screen, or in a scroll area that can bring it there."""
+    top = window.rect()
+    parent = control.parentWidget()
+    while parent is not None and parent is not window:
+        if isinstance(parent, QtWidgets.QScrollArea):
+            area = parent.viewport().rect()
+            corner = parent.viewport().mapTo(window, area.topLeft())
+            return top.contains(QtCore.QRect(corner, area.size())) and area.height() >= 40
+        parent = parent.parentWidget()
+    rect = QtCore.QRect(control.mapTo(window, QtCore.QPoint(0, 0)), control.size())
+    return top.contains(rect)
+
+
+@pytest.mark.parametrize("workspace", ["sculpt", "morph", "animate"])
+def test_every_workspace_fits_1280_by_800(window, qtbot, workspace, tmp_path):
+    window.set_workspace(workspace)
+    window.resize(1280, 800)
+    qtbot.wait(50)
+    assert window.minimumSizeHint().height() <= 800 and window.minimumSizeHint().width() <= 1280
+    assert window.height() <= 800 and window.width() <= 1280
+    hidden = []
+    for dock in window.docks.values():
+        if not dock.isVisible() or window.tabifiedDockWidgets(dock) and dock.visibleRegion().isEmpty():
+            continue
+        for control in dock.findChildren(QtWidgets.QWidget):
+            if isinstance(control, CONTROLS) and control.isVisibleTo(dock) and not isinstance(
+                    control, QtWidgets.QScrollBar) and not control.objectName().startswith(("qt_", "Scroll")):
+                if not reachable(window, control):
+                    hidden.append(f"{dock.objectName()}: {type(control).__name__} {control.objectName()!r}")
+    assert not hidden, hidden
+    window.grab().save(str(tmp_path / f"{workspace}-1280x800.png"))
+
+
+def test_new_project_from_a_chosen_face(window, qtbot):
+    from app.newface import QtNewFaceDialog
+
+    def choose():
+        dialog = QtWidgets.QApplication.activeModalWidget()
+        assert isinstance(dialog, QtNewFaceDialog)
+        assert dialog.list.item(1).icon().availableSizes()   # thumbnails
+        row = [dialog.list.item(i).text() for i in range(dialog.list.count())].index("bruno")
+        rect = dialog.list.visualItemRect(dialog.list.item(row))
+        qtbot.mouseClick(dialog.list.viewport(), QtCore.Qt.LeftButton, pos=rect.center())
+        qtbot.keyClick(dialog.list, QtCore.Qt.Key_Return)
+    QtCore.QTimer.singleShot(300, choose)
+    window.findChild(QtGui.QAction, "actionNew").trigger()
+    assert list(window.document.project.actors) == ["bruno"]
+    assert window.document.current == "bruno"
+
+
+def test_history_after_reopening(window, qtbot, tmp_path):
+    document, ada = window.document, window.document.actor
+    document.set_selection(ada.regions["nose"])
+    window.transform_panel.dials["percent"].spin.setValue(20)
+    window.transform_panel.apply()
+    document.set_selection(ada.regions["chin"])
+    window.transform_panel.dials["percent"].spin.setValue(-10)
+    edited = document.actor
+    assert len(edited.history) == 2
+    document.save(tmp_path / "two.hfp")
+    window.open_file(tmp_path / "two.hfp", wait=True)
+    view = window.history_view
+    labels = [view.model().index(i, 0).data() for i in range(view.model().rowCount())]
+    assert labels == ["<original>"] + [op.label for op in edited.history]
+    assert document.undo_stack.isClean()
+    np.testing.assert_allclose(document.actor.points, edited.points)
+    window.activateWindow()
+    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
+    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
+    np.testing.assert_allclose(document.actor.points, ada.points, atol=1e-9)
+    assert document.actor.history == ()
