@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from PySide6 import QtCore, QtWidgets
+from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
@@ -38,7 +38,8 @@ def _editable(widget) -> bool:
 class QtViewKeyRouter(QtCore.QObject):
     """Keys go to the area under the mouse, as in Blender: with the cursor over the viewport, a
     plain key (1, 3, 7, F, W, O, Home, numpad period) is a view shortcut even while a number field
-    has the keyboard focus, and the focus moves to the viewport; elsewhere the field types it."""
+    has the keyboard focus, and the focus moves to the viewport; elsewhere the field types it.
+    Undo and redo in a number field undo the edit it made, not the typing."""
 
     def __init__(self, viewport: "QtViewport"):
         super().__init__(viewport)
@@ -46,8 +47,20 @@ class QtViewKeyRouter(QtCore.QObject):
         QtWidgets.QApplication.instance().installEventFilter(self)
 
     def eventFilter(self, watched, event) -> bool:
-        if event.type() != QtCore.QEvent.ShortcutOverride or not _editable(watched):
+        kind = event.type()
+        if kind in (QtCore.QEvent.MouseMove, QtCore.QEvent.MouseButtonPress, QtCore.QEvent.Enter) \
+                and isinstance(watched, QtWidgets.QWidget):
+            # the widget the mouse is on is the one that gets these events
+            self.viewport._hovered = watched is self.viewport.plotter.interactor
             return False
+        if kind != QtCore.QEvent.ShortcutOverride or not _editable(watched):
+            return False
+        spin = isinstance(watched, QtWidgets.QAbstractSpinBox) or isinstance(watched.parent(), QtWidgets.QAbstractSpinBox)
+        if spin and (
+                event.matches(QtGui.QKeySequence.Undo) or event.matches(QtGui.QKeySequence.Redo)):
+            # a number typed and entered is already an edit of the face: undo that, not the typing
+            event.ignore()
+            return True
         plain = not (event.modifiers() & (QtCore.Qt.ControlModifier | QtCore.Qt.AltModifier | QtCore.Qt.MetaModifier))
         if not plain or not event.text() or not self.viewport.hovered():
             return False
@@ -296,8 +309,6 @@ class QtViewport(QtWidgets.QWidget):
             if hit is not None:
                 self.set_orbit_centre(hit[1])
             return True
-        if kind in (QtCore.QEvent.Enter, QtCore.QEvent.MouseMove):
-            self._hovered = True
         if kind == QtCore.QEvent.MouseMove and self.brush_radius is not None:
             self._hover(event.position())
         if kind == QtCore.QEvent.Leave:

@@ -23,6 +23,12 @@ def wheel(widget, position, notches=1, modifiers=QtCore.Qt.NoModifier):
     QtWidgets.QApplication.sendEvent(widget, event)
 
 
+def activate(window, qtbot):
+    """Window shortcuts need the active window (Xvfb has no window manager to give it)."""
+    window.activateWindow()
+    qtbot.waitUntil(lambda: QtWidgets.QApplication.activeWindow() is window, timeout=3000)
+
+
 def type_into(qtbot, spin, text):
     spin.lineEdit().selectAll()
     qtbot.keyClicks(spin.lineEdit(), text)
@@ -128,6 +134,7 @@ def test_view_keys_with_a_spin_box_focused(window, qtbot):
     panel, viewport = window.selection_panel, window.viewport
     select_tab(window, "Box", qtbot)
     zmax = panel.box_spins[5]
+    activate(window, qtbot)
     qtbot.mouseClick(zmax.lineEdit(), QtCore.Qt.LeftButton)
     assert QtWidgets.QApplication.focusWidget() is zmax.lineEdit() or zmax.hasFocus()
     before = zmax.value()
@@ -150,18 +157,21 @@ def test_view_keys_with_a_spin_box_focused(window, qtbot):
 def test_redo_from_the_keyboard(window, qtbot):
     stack, ada = window.document.undo_stack, window.document.actor
     window.document.set_selection(ada.regions["nose"])
-    window.transform_panel.dials["percent"].spin.setValue(20)
+    spin = window.transform_panel.dials["percent"].spin
+    activate(window, qtbot)
+    qtbot.mouseClick(spin.lineEdit(), QtCore.Qt.LeftButton)
+    type_into(qtbot, spin, "20")
     assert stack.count() == 1
     moved = window.document.actor.points.copy()
-    window.activateWindow()
-    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
+    qtbot.keyClick(spin.lineEdit(), QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)   # the field still has the focus
     np.testing.assert_array_equal(window.document.actor.points, ada.points)
-    qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier | QtCore.Qt.ShiftModifier)
+    qtbot.keyClick(spin.lineEdit(), QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier | QtCore.Qt.ShiftModifier)
     np.testing.assert_array_equal(window.document.actor.points, moved)
 
 
 def test_f1_opens_the_sculpt_workspace(window, qtbot):
     window.set_workspace("animate")
+    activate(window, qtbot)
     qtbot.keyClick(window, QtCore.Qt.Key_F1)
     assert window.workspace == "sculpt"
 
@@ -224,6 +234,7 @@ def test_every_control_has_a_tooltip(window):
 def test_frame_selected_with_f_and_numpad_period(window, qtbot):
     viewport, ada = window.viewport, window.document.actor
     window.document.set_selection(ada.regions["nose"])
+    activate(window, qtbot)
     hover_viewport(window, qtbot)
     qtbot.keyClick(viewport.plotter.interactor, QtCore.Qt.Key_F)
     nose = ada.points[ada.regions["nose"].indices]
@@ -304,7 +315,7 @@ def test_history_after_reopening(window, qtbot, tmp_path):
     assert labels == ["<original>"] + [op.label for op in edited.history]
     assert document.undo_stack.isClean()
     np.testing.assert_allclose(document.actor.points, edited.points)
-    window.activateWindow()
+    activate(window, qtbot)
     qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
     qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
     np.testing.assert_allclose(document.actor.points, ada.points, atol=1e-9)
