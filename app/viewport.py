@@ -638,6 +638,39 @@ class QtViewport(QtWidgets.QWidget):
     def hide_marker(self, name: str) -> None:
         self.plotter.remove_actor(f"marker-{name}")
 
+    def show_legend(self, title: str | None, low: float = 0.0, high: float = 1.0) -> None:
+        """A colour bar of the influence ramp from ``low`` to ``high`` (the error map's mm), or
+        none when ``title`` is None."""
+        if title is None:
+            if getattr(self, "_legend", None) is not None:
+                self.plotter.renderer.RemoveActor2D(self._legend)
+                self._legend = None
+                self.plotter.render()
+            return
+        from vtkmodules.vtkCommonCore import vtkLookupTable   # VTK loads with the interactor
+        from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
+
+        table = vtkLookupTable()
+        table.SetNumberOfTableValues(64)
+        table.SetTableRange(low, high if high > low else low + 1e-9)
+        colours = influence_colours(np.linspace(1e-3, 1.0, 64)) / 255.0
+        for k, (r, g, b) in enumerate(colours):
+            table.SetTableValue(k, r, g, b, 1.0)
+        table.Build()
+        if getattr(self, "_legend", None) is None:
+            self._legend = vtkScalarBarActor()
+            self._legend.SetNumberOfLabels(5)
+            self._legend.SetMaximumWidthInPixels(90)
+            self._legend.SetMaximumHeightInPixels(260)
+            self._legend.GetPositionCoordinate().SetValue(0.88, 0.25)
+            self._legend.SetWidth(0.1)
+            self._legend.SetHeight(0.5)
+            self.plotter.renderer.AddActor2D(self._legend)
+        self._legend.SetLookupTable(table)
+        self._legend.SetTitle(title)
+        self._legend.SetLabelFormat("%.2g")
+        self.plotter.render()
+
     # frame timing --------------------------------------------------------------------------
     def _on_render_start(self, *args):
         self._render_started = time.perf_counter()
