@@ -16,7 +16,11 @@ PROJECT_FILTER = "Human Factory projects (*.hfp)"
 KEYS = """<table>
 <tr><td><b>Left drag</b></td><td>rotate</td></tr>
 <tr><td><b>Middle drag</b> / <b>Shift + left drag</b></td><td>pan</td></tr>
-<tr><td><b>Wheel</b> / <b>right drag</b></td><td>zoom</td></tr>
+<tr><td><b>Wheel</b> / <b>right drag</b></td><td>zoom (towards the cursor)</td></tr>
+<tr><td><b>Double-click</b> the face</td><td>orbit about that point</td></tr>
+<tr><td><b>F</b> / <b>numpad .</b></td><td>frame the selection</td></tr>
+<tr><td><b>O</b>, <b>Alt+wheel</b></td><td>falloff (proportional editing) on / off, its radius</td></tr>
+<tr><td colspan=2><i>With the mouse over the face, plain keys are view keys even while a field has the focus</i></td></tr>
 <tr><td><b>Click</b> (Vertices tool)</td><td>pick a vertex; Shift adds, Ctrl removes</td></tr>
 <tr><td><b>Ctrl+Z</b> / <b>Ctrl+Shift+Z</b></td><td>undo / redo</td></tr>
 <tr><td><b>Ctrl+O</b>, <b>Ctrl+S</b>, <b>Ctrl+Shift+S</b></td><td>open, save, save as</td></tr>
@@ -25,6 +29,7 @@ KEYS = """<table>
 <tr><td><b>W</b></td><td>wireframe</td></tr>
 <tr><td><b>Esc</b></td><td>clear the selection</td></tr>
 <tr><td><b>F1</b>, <b>F2</b>, <b>F3</b></td><td>sculpt, morph, animate workspace</td></tr>
+<tr><td><b>Ctrl+F1</b></td><td>this keyboard reference</td></tr>
 <tr><td colspan=2><i>Timeline (click it first)</i></td></tr>
 <tr><td><b>Space</b></td><td>play / pause</td></tr>
 <tr><td><b>Left</b> / <b>Right</b></td><td>one frame back / on</td></tr>

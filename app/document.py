@@ -113,7 +113,8 @@ class FaceDocument(QtCore.QObject):
 
     def set_project(self, project: fc.Project, path: Path | None) -> None:
         """Make ``project`` the open one (saved at ``path``, or None for a new or imported one): the
-        undo history and the selection start afresh and every view is told."""
+        undo history holds its recorded operations (undoable back to each original), the selection
+        starts afresh and every view is told."""
         self.project = project
         self.path = path
         self.selection = None

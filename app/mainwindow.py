@@ -38,6 +38,27 @@ WORKSPACES = {
 }
 
 
+def _tip(action: QtGui.QAction, what: str | None = None) -> None:
+    """The action's tooltip: what it does, with its shortcuts (Qt's default is the bare text)."""
+    keys = " or ".join(k.toString(QtGui.QKeySequence.NativeText) for k in action.shortcuts() if not k.isEmpty())
+    text = what or action.text().replace("&", "").rstrip("…")
+    action.setToolTip(f"{text} ({keys})" if keys else text)
+
+
+def _unique(*sequences) -> list[QtGui.QKeySequence]:
+    """Key sequences without repeats: a sequence bound twice is ambiguous and fires nothing
+    (the platform's Redo is Ctrl+Shift+Z on Linux already)."""
+    out, seen = [], set()
+    for sequence in sequences:
+        for key in (QtGui.QKeySequence.keyBindings(sequence) if isinstance(sequence, QtGui.QKeySequence.StandardKey)
+                    else [QtGui.QKeySequence(sequence)]):
+            text = key.toString(QtGui.QKeySequence.PortableText)
+            if text and text not in seen:
+                seen.add(text)
+                out.append(key)
+    return out
+
+
 class QtMainWindow(QtWidgets.QMainWindow):
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -108,7 +129,14 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def _dock(self, title: str, widget: QtWidgets.QWidget, area) -> QtWidgets.QDockWidget:
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(f"dock{title}")
-        dock.setWidget(widget)
+        # every dock scrolls: a tall panel never forces the window past a laptop's 800 px
+        scroll = QtWidgets.QScrollArea()
+        scroll.setObjectName(f"scroll{title}")
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QtWidgets.QFrame.NoFrame)
+        scroll.setWidget(widget)
+        scroll.setMinimumHeight(60)
+        dock.setWidget(scroll)
         dock.setFeatures(QtWidgets.QDockWidget.DockWidgetMovable | QtWidgets.QDockWidget.DockWidgetFloatable
                          | QtWidgets.QDockWidget.DockWidgetClosable)
         self.addDockWidget(area, dock)
@@ -182,13 +210,14 @@ class QtMainWindow(QtWidgets.QMainWindow):
         if name:
             action.setObjectName(name)
         menu.addAction(action)
+        _tip(action)
         return action
 
     def _build_menus(self) -> None:
         bar = self.menuBar()
         Key = QtGui.QKeySequence
         file = bar.addMenu("&File")
-        self._action(file, "&New", self.new_project, Key.New, name="actionNew")
+        self._action(file, "&New…", self.new_dialog, Key.New, name="actionNew")
         self._action(file, "&Open…", self.open_dialog, Key.Open, name="actionOpen")
         self.recent = RecentFiles(file.addMenu("Open &Recent"), self)
         self._action(file, "&Save", self.save, Key.Save, name="actionSave")
@@ -204,11 +233,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
         edit = bar.addMenu("&Edit")
         undo = self.document.undo_stack.createUndoAction(self, "&Undo")
-        undo.setShortcut(Key.Undo)
+        undo.setShortcuts(_unique(Key.Undo))
         redo = self.document.undo_stack.createRedoAction(self, "&Redo")
-        redo.setShortcuts([Key("Ctrl+Shift+Z"), Key.Redo])
+        redo.setShortcuts(_unique("Ctrl+Shift+Z", Key.Redo))
         undo.setObjectName("actionUndo")
         redo.setObjectName("actionRedo")
+        _tip(undo, "Undo the last edit")
+        _tip(redo, "Redo the edit undone last")
         edit.addAction(undo)
         edit.addAction(redo)
         edit.addSeparator()
@@ -220,6 +251,15 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._action(view, "&Three-quarter", lambda: self.viewport.set_camera("three-quarter"), Key("3"))
         self._action(view, "&Profile", lambda: self.viewport.set_camera("profile"), Key("7"))
         self._action(view, "&Reset camera", lambda: self.viewport.set_camera("reset"), Key("Home"))
+        frame = self._action(view, "&Frame selected", self.frame_selected, name="actionFrameSelected")
+        frame.setShortcuts([Key("F"), Key(QtCore.Qt.KeypadModifier | QtCore.Qt.Key_Period)])
+        _tip(frame, "Fit the selection in the view, or the whole face when nothing is selected")
+        self.orbit_action = self._action(view, "&Orbit about selection", self._set_orbit_about_selection,
+                                         checkable=True, name="actionOrbitSelection")
+        _tip(self.orbit_action, "Orbit about the selection's centre as it changes (double-click a point "
+                                "to orbit about it)")
+        self._action(view, "Proportional &editing (falloff)", self.selection_panel.toggle_falloff, Key("O"),
+                     name="actionFalloff")
         view.addSeparator()
         self.wireframe_action = self._action(view, "&Wireframe", self.viewport.set_wireframe, Key("W"),
                                              checkable=True, name="actionWireframe")
@@ -235,7 +275,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
             view.addAction(dock.toggleViewAction())
 
         help_menu = bar.addMenu("&Help")
-        self._action(help_menu, "&Keyboard reference", lambda: dialogs.keyboard_reference(self), Key.HelpContents)
+        # F1 is the Sculpt workspace (F1 F2 F3 in a row), so the reference is Ctrl+F1
+        self._action(help_menu, "&Keyboard reference", lambda: dialogs.keyboard_reference(self), Key("Ctrl+F1"),
+                     name="actionKeys")
         self._action(help_menu, "&About Human Factory", lambda: dialogs.about(self))
 
     def _connect(self) -> None:
@@ -261,6 +303,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         v.box_changed.connect(self.selection_panel.on_box_widget_changed)
         self.selection_panel.box_widget_requested.connect(self._on_box_widget_requested)
         self.selection_panel.box_widget_moved.connect(v.place_box_widget)
+        self.selection_panel.brush_circle_requested.connect(v.set_brush_radius)
+        v.falloff_wheel.connect(self.selection_panel.step_falloff)
         self.transform_panel.plane_widget_requested.connect(self._on_plane_widget_requested)
         self.transform_panel.markers_changed.connect(self._on_markers)
         v.plane_changed.connect(self.transform_panel.on_plane_changed)
@@ -299,8 +343,18 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     def _on_selection_changed(self) -> None:
         self.viewport.set_highlight(self.document.selection)
+        self.viewport.follow_selection(self.document.selection)
         sel = self.document.selection
         self.selected_label.setText(f"{len(sel)} selected" if sel is not None else "")
+
+    def frame_selected(self) -> None:
+        """View ▸ Frame selected (F, numpad period): the selection fills the view."""
+        selection = self.document.selection
+        self.viewport.frame(None if selection is None else selection.indices)
+
+    def _set_orbit_about_selection(self, on: bool) -> None:
+        self.viewport.orbit_about_selection = on
+        self.viewport.follow_selection(self.document.selection)
 
     def _on_preview(self, points) -> None:
         self.viewport.set_points(self.document.actor.points if points is None else points)
@@ -388,11 +442,24 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.setWindowModified(not self.document.undo_stack.isClean())
 
     # files ------------------------------------------------------------------------------------
-    def new_project(self, with_builtins: bool = True) -> None:
+    def new_project(self, with_builtins: bool = True, names=None) -> None:
+        """A new project of the built-in faces ``names`` (all of them by default, or none)."""
         if not self.maybe_save():
             return
-        actors = [fc.builtin_actor(name) for name in fc.builtin_actors()] if with_builtins else []
-        self.document.new_project(actors)
+        if names is None:
+            names = fc.builtin_actors() if with_builtins else []
+        self.document.new_project([fc.builtin_actor(name) for name in names])
+
+    def new_dialog(self) -> None:
+        """File ▸ New: start from a built-in face chosen from thumbnails (Blender's startup file)."""
+        if not self.maybe_save():
+            return
+        from .newface import QtNewFaceDialog
+
+        dialog = QtNewFaceDialog(self)
+        if dialog.exec() == QtWidgets.QDialog.Accepted and dialog.chosen():
+            self.document.new_project([fc.builtin_actor(name) for name in dialog.chosen()])
+            self.statusBar().showMessage(f"new project from {dialog.chosen()[0]}", 4000)
 
     def open_dialog(self) -> None:
         if not self.maybe_save():
@@ -524,15 +591,21 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def _start(self, label: str, work, done, error_title: str, wait: bool) -> None:
         progress = QtWidgets.QProgressDialog(label, None, 0, 0, self)
         progress.setWindowModality(QtCore.Qt.WindowModal)
-        progress.setMinimumDuration(400)
+        progress.setMinimumDuration(0)
         progress.setCancelButton(None)
+        # shown now, before the worker takes the interpreter: a delayed dialog came seconds late
+        progress.show()
+        self.statusBar().showMessage(label)
+        QtWidgets.QApplication.processEvents(QtCore.QEventLoop.ExcludeUserInputEvents)
 
         def finished(result):
             progress.close()
+            self.statusBar().showMessage(f"{label.rstrip('…')}: done", 4000)
             done(result)
 
         def failed(message):
             progress.close()
+            self.statusBar().showMessage(f"{label.rstrip('…')}: failed", 6000)
             self.show_error(error_title, message)
 
         job = self.document.jobs.start(lambda cancelled: work(), finished, failed)
