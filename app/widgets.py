@@ -17,6 +17,12 @@ def signals_blocked(*widgets):
             w.blockSignals(was)
 
 
+def set_tooltips(owner, tips: dict[str, str]) -> None:
+    """Give ``owner``'s widgets (attribute name -> text) their tooltips in one table."""
+    for name, text in tips.items():
+        getattr(owner, name).setToolTip(text)
+
+
 class QtDialSpin(QtWidgets.QWidget):
     """A QDial with its numeric value in an editable spin box beside it.
 

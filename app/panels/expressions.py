@@ -6,7 +6,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 
-from ..widgets import signals_blocked
+from ..widgets import set_tooltips, signals_blocked
 from .parameters import QtParametersPanel
 
 
@@ -39,6 +39,15 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         self.blend_weight.setRange(0, 100)
         self.blend_weight.setValue(50)
         self.blend_button = QtWidgets.QPushButton("Blend")
+        set_tooltips(self, {
+            "apply_button": "Set the parameter sliders to the chosen expression (double-click does too)",
+            "new_button": "Save the current parameter sliders as a new expression of the actor",
+            "rename_button": "Rename the chosen expression",
+            "delete_button": "Delete the chosen expression from the actor",
+            "blend_with": "The second expression of the blend",
+            "blend_weight": "How much of the second expression: left the chosen one, right the second",
+            "blend_button": "Set the sliders to the blend of the two expressions",
+        })
         buttons = QtWidgets.QGridLayout()
         buttons.addWidget(self.apply_button, 0, 0)
         buttons.addWidget(self.new_button, 0, 1)

@@ -6,7 +6,7 @@ from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
 
-from ..widgets import signals_blocked
+from ..widgets import set_tooltips, signals_blocked
 
 
 class QtKeyEditor(QtWidgets.QWidget):
@@ -53,6 +53,17 @@ class QtKeyEditor(QtWidgets.QWidget):
         self.intensity.setSingleStep(0.1)
         self.intensity.setValue(1.0)
         self.apply_key_button = QtWidgets.QPushButton("Apply to selected keys")
+        set_tooltips(self, {
+            "track_combo": "The track the new key goes on (type a name for a new track)",
+            "add_key_button": "Add a key on the track at the playhead (double-click a track does too)",
+            "key_source": "What the new key holds: the chosen expression or the current sliders",
+            "interp": "How the selected keys ease into the next: linear, ease, step, Kochanek–Bartels",
+            "tension": "Kochanek–Bartels tension t: -1 round, 1 tight",
+            "continuity": "Kochanek–Bartels continuity c: 0 smooth, ±1 corners",
+            "bias": "Kochanek–Bartels bias b: -1 early, 1 late overshoot",
+            "intensity": "How strongly the selected keys play their expression (1 as made)",
+            "apply_key_button": "Give the selected keys this interpolation and intensity (undoable)",
+        })
         props = QtWidgets.QHBoxLayout()
         for label, widget in (("Interpolation:", self.interp), ("t", self.tension), ("c", self.continuity),
                               ("b", self.bias), ("intensity", self.intensity)):

@@ -9,7 +9,7 @@ import facecore as fc
 from facecore.interpolation.bands import checked_levels
 from facecore.interpolation.grid import half_and_half
 
-from ..widgets import QtAnchorField, refill_combo, signals_blocked
+from ..widgets import QtAnchorField, refill_combo, set_tooltips, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
@@ -108,6 +108,25 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.feather.setValue(2.0)
         self.feather.setSuffix(" cells")
         self.compose_button = QtWidgets.QPushButton("Compose as new actor")
+        set_tooltips(self, {
+            "a_combo": "Actor A: the face at 0 %", "b_combo": "Actor B: the face at 100 %",
+            "planes": "How many cutting planes (profiles) each grid has",
+            "points": "How many points each profile is resampled to",
+            "band_actor": "Whose band borders the spin boxes below show and set",
+            "band_check": "Show the 6 band borders as planes on the face, to drag up and down",
+            "band_reset": "Place the band borders from the actor's landmarks again",
+            "prepare_button": "Build the grids of A and B and their correspondence (in the background)",
+            "slider": "The inbetween shown: 0 % is A, 100 % is B; beyond them a caricature",
+            "percent": "The inbetween shown, typed: 0 % is A, 100 % is B",
+            "strip_check": "Show the inbetweens from 0 to 100 % side by side below the view",
+            "grid_check": "The design's check: A's original on the left half, its grid on the right",
+            "lines_check": "Draw A's grid as lines over A",
+            "error_check": "Colour the face by how far each grid point is from its match (with a legend)",
+            "add_button": "Add the inbetween shown as a new actor of the project (undoable)",
+            "feather": "How softly the composed parts blend into each other, in bands",
+            "compose_button": "Make a new actor from parts, each at its own percentage or from another actor",
+            "parts": "Each band or region of the face: its percentage, or an actor to take it whole from",
+        })
         self.compose_button.setObjectName("composeActor")
 
         form = QtWidgets.QFormLayout()
@@ -314,6 +333,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.parts.setItem(row, 0, item)
             self.parts.setItem(row, 1, QtWidgets.QTableWidgetItem(""))
             source = QtWidgets.QComboBox()
+            source.setToolTip(f"Take the {name} whole from another actor (— uses its percentage)")
             source.addItems(["—"] + [n for n in self.document.project.actors if n != morph.actor_a.name])
             self.parts.setCellWidget(row, 2, source)
         self._set_ready(True)

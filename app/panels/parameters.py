@@ -6,7 +6,7 @@ from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
 
-from ..widgets import signals_blocked
+from ..widgets import set_tooltips, signals_blocked
 
 SLIDER_STEPS = 200
 
@@ -37,6 +37,9 @@ class QtParametersPanel(QtWidgets.QWidget):
             spin.setSingleStep(0.05)
             spin.setDecimals(2)
             spin.setKeyboardTracking(False)
+            what = name.replace("_", " ").lower()
+            slider.setToolTip(f"{what}: drag to see it on the face ({lo:g} to {hi:g})")
+            spin.setToolTip(f"{what}, typed ({lo:g} to {hi:g})")
             grid.addWidget(label, row, 0)
             grid.addWidget(slider, row, 1)
             grid.addWidget(spin, row, 2)
@@ -46,6 +49,7 @@ class QtParametersPanel(QtWidgets.QWidget):
         sliders = QtWidgets.QWidget()
         sliders.setLayout(grid)
         reset = QtWidgets.QPushButton("Reset all to rest")
+        reset.setToolTip("Every parameter back to 0: the face at rest")
         reset.clicked.connect(lambda: self.set_values({}))
         self.basic: dict[str, QtWidgets.QDoubleSpinBox] = {}
         basic_form = QtWidgets.QFormLayout()
@@ -67,6 +71,11 @@ class QtParametersPanel(QtWidgets.QWidget):
         self.rig_list.setMinimumHeight(90)
         self.auto_rig_button = QtWidgets.QPushButton("Automatic rig")
         self.define_button = QtWidgets.QPushButton("Define with the selection tools")
+        set_tooltips(self, {
+            "auto_rig_button": "Estimate the landmarks and regions the parameters need (undoable)",
+            "define_button": "Open the selection tools to make the missing region or landmark by hand",
+            "rig_list": "What the parameters need from this actor, and what is missing",
+        })
         rig_box = QtWidgets.QGroupBox("Rig check")
         rig_layout = QtWidgets.QVBoxLayout(rig_box)
         rig_layout.addWidget(self.rig_list)

@@ -17,7 +17,7 @@ from ..audio import QtSoundPlayer
 from ..partner import PartnerBlend
 from ..playback import PlaybackClock
 from ..timeline import QtCurveView, QtTimeline
-from ..widgets import refill_combo, signals_blocked
+from ..widgets import refill_combo, set_tooltips, signals_blocked
 from .expressions import QtExpressionsPanel
 from .keys import QtKeyEditor
 from .parameters import QtParametersPanel
@@ -77,6 +77,16 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.apply_text_button = QtWidgets.QPushButton("Apply text")
         self.export_video_button = QtWidgets.QPushButton("Export video…")
         self.export_gltf_button = QtWidgets.QPushButton("Export glTF…")
+        set_tooltips(self, {
+            "play_button": "Play the script from the playhead, or pause it (Space in the timeline)",
+            "stop_button": "Stop and go back to the start",
+            "loop_check": "Start again from the beginning at the end",
+            "fps_spin": "Frames per second of playback and of exported videos",
+            "partner_combo": "The actor this one turns into along the 'actor' track's l keys",
+            "apply_text_button": "Read the script text on the left into the timeline (undoable)",
+            "export_video_button": "Render the script to a video, GIF or PNG sequence",
+            "export_gltf_button": "Export the animated face as glTF with its keys",
+        })
         text_side = QtWidgets.QVBoxLayout()
         text_side.addWidget(self.text, 1)
         text_buttons = QtWidgets.QHBoxLayout()

@@ -6,6 +6,8 @@ from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
 
+from ..widgets import set_tooltips
+
 
 class QtSpeechBar(QtWidgets.QWidget):
     """A line edit and a Say button; the sentence's visemes replace the 'speech' track."""
@@ -26,6 +28,10 @@ class QtSpeechBar(QtWidgets.QWidget):
         self.lip_sync_button.setObjectName("lipSyncButton")
         self.lip_sync_button.setToolTip("make the speech track from the script's sound (File ▸ Import audio…, "
                                         "or drop a file on the timeline)")
+        set_tooltips(self, {
+            "say_edit": "A sentence to say: it becomes the speech track from the playhead (Enter)",
+            "say_button": "Turn the sentence into visemes on the speech track (Enter)",
+        })
         layout = QtWidgets.QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(QtWidgets.QLabel("Say:"))
