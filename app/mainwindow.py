@@ -136,6 +136,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         scroll.setFrameShape(QtWidgets.QFrame.NoFrame)
         scroll.setWidget(widget)
         scroll.setMinimumHeight(60)
+        if area != QtCore.Qt.BottomDockWidgetArea:   # side docks scroll down, never sideways
+            scroll.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
+            scroll.setMinimumWidth(widget.minimumSizeHint().width() + scroll.verticalScrollBar().sizeHint().width())
         dock.setWidget(scroll)
         dock.setFeatures(QtWidgets.QDockWidget.DockWidgetMovable | QtWidgets.QDockWidget.DockWidgetFloatable
                          | QtWidgets.QDockWidget.DockWidgetClosable)
@@ -311,7 +314,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.actor_list.import_button.clicked.connect(self.import_dialog)
         m = self.morph_panel
         m.show_actor.connect(self._show_other_actor)
-        m.show_error_map.connect(v.set_highlight)
+        m.show_error_map.connect(self._show_error_map)
         m.show_strip.connect(self._show_strip)
         m.show_bands.connect(self._show_bands)
         m.show_overlay.connect(v.show_wire_overlay)
@@ -402,9 +405,18 @@ class QtMainWindow(QtWidgets.QMainWindow):
                                      "select the missing part, then save it in Regions under its rig name", 10000)
 
     def _show_strip(self, actors) -> None:
-        self.strip_view.show_actors(actors)
+        from .panels.morph import STRIP
+
+        labels = [f"{round(100 * t)} %" for t in STRIP] if actors and len(actors) == len(STRIP) else None
+        self.strip_view.show_actors(actors, labels)
         if actors:
             self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
+
+    def _show_error_map(self, region) -> None:
+        """The correspondence error as colours, with their legend in mesh units."""
+        self.viewport.set_highlight(region)
+        scale = self.morph_panel.error_scale if region is not None else None
+        self.viewport.show_legend(None if scale is None else "error (mesh units)", 0.0, scale or 1.0)
 
     def _on_anchor_picked(self, vertex: int, point) -> None:
         if self.transform_panel.pending_anchor is not None:

@@ -31,6 +31,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.setObjectName("morphPanel")
         self.document = document
         self.morph: fc.Morph | None = None
+        self.error_scale: float | None = None   # the error map's largest error, mesh units
         self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
@@ -478,6 +479,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         if self.error_check.isChecked():
             err = np.zeros(actor.n_vertices)
             values = self.morph.correspondence_error()
+            self.error_scale = float(values.max())   # the legend's top, in mesh units
             err[: len(values)] = values / max(values.max(), 1e-12)
             self.show_error_map.emit(fc.Region.from_weights(err))
         else:
