@@ -6,16 +6,29 @@ outlive every Python reference to it, and closing the window cancels and waits f
 The work is a function of one argument, ``cancelled``: a callable that turns True once the job
 is cancelled, to pass as facecore's ``cancel=`` (``fc.Morph``, ``fc.compose_grid``, ...), which
 then stops with ``Cancelled``.
+
+A thread is enough when the work spends its time in calls that release the interpreter (file
+reading, most numpy). Work that holds it for seconds in C (the grids of a morph: scipy, triangle)
+starves the GUI thread even from another thread, so ``JobRunner.start_in_process`` sends it to a
+worker process instead: the job's thread only waits for it, and its Cancel sets the process's
+flag (``app.workers.cancel_requested``).
 """
 from __future__ import annotations
 
+import atexit
 import logging
+import multiprocessing
 import threading
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
+from concurrent.futures.process import BrokenProcessPool
 
 from PySide6 import QtCore
 
 import facecore as fc
 from facecore.errors import Cancelled
+
+from . import workers
 
 log = logging.getLogger(__name__)
 
@@ -118,6 +131,12 @@ class JobRunner(QtCore.QObject):
         job.start()
         return job
 
+    def start_in_process(self, function, args: tuple, on_done, on_error, on_cancelled=None) -> Job:
+        """``function(*args)`` in the worker process (both picklable, the function at the top of
+        ``app.workers``, which reads the job's Cancel through ``workers.cancel_requested``); the
+        result, error or cancellation comes back on the GUI thread as for ``start``."""
+        return self.start(lambda cancelled: _in_process(function, args, cancelled), on_done, on_error, on_cancelled)
+
     def _release(self, job: Job) -> None:
         # the result is out, so the thread is at its very end: join it before letting it go
         job.wait()
@@ -130,3 +149,42 @@ class JobRunner(QtCore.QObject):
             job.cancel()
         for job in jobs:
             job.wait(timeout_ms)
+
+
+# One worker process, spawned on first use (a fork would copy the GUI's Qt and OpenGL state), with
+# one cancel flag: the jobs take turns in it (the lock), so the flag is always the running job's.
+_POOL: ProcessPoolExecutor | None = None
+_FLAG = None
+_POOL_LOCK = threading.Lock()
+_POLL_S = 0.05   # how soon a Cancel reaches the process
+
+
+def _pool() -> tuple[ProcessPoolExecutor, object]:
+    global _POOL, _FLAG
+    if _POOL is None:
+        context = multiprocessing.get_context("spawn")
+        _FLAG = context.Event()
+        _POOL = ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=workers.init,
+                                    initargs=(_FLAG,))
+        atexit.register(_POOL.shutdown, cancel_futures=True)
+    return _POOL, _FLAG
+
+
+def _in_process(function, args: tuple, cancelled):
+    """Run ``function(*args)`` in the worker process, passing the job's Cancel on; its result, or
+    its exception (``Cancelled`` once the flag stopped it) raised here."""
+    global _POOL
+    with _POOL_LOCK:
+        pool, flag = _pool()
+        flag.clear()
+        future = pool.submit(function, *args)
+        try:
+            while True:
+                try:
+                    return future.result(timeout=_POLL_S)
+                except FutureTimeout:
+                    if cancelled():
+                        flag.set()
+        except BrokenProcessPool:   # the worker died (killed, out of memory): the next job spawns anew
+            _POOL = None
+            raise fc.FaceError("the worker process stopped before the work was done") from None

@@ -320,6 +320,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         m.show_overlay.connect(v.show_wire_overlay)
         v.band_moved.connect(m.on_band_moved)
         m.error.connect(self.show_status_error)
+        m.status_message.connect(lambda text: self.statusBar().showMessage(text, 8000))
         for panel in (self.parameters_panel, self.expressions_panel, self.script_panel):
             panel.error.connect(self.show_status_error)
         self.parameters_panel.values_changed.connect(self._on_parameter_values)

@@ -44,6 +44,17 @@ def frozen(array) -> np.ndarray:
     return array
 
 
+def _plain(value):
+    """Read-only mapping views (not picklable) as dicts, recursively."""
+    if isinstance(value, (MappingProxyType, dict)):
+        return {key: _plain(item) for key, item in value.items()}
+    return value
+
+
+def _unpickle_actor(fields: dict) -> "Actor":
+    return Actor(**fields)
+
+
 class Actor:
     """An immutable face: changing it means making a new one (``with_points``, ``replace``).
 
@@ -249,6 +260,11 @@ class Actor:
         float64, faces (F, 3) int64, colors (V, 3) in [0, 1] (see ``frozen``); the other fields
         are checked as usual."""
         return cls(points, faces, colors, _trusted=True, **fields)
+
+    def __reduce__(self):
+        """Pickled by its fields, mappings as plain dicts (the editor prepares morphs in a worker
+        process, which needs the actors and sends the morph back)."""
+        return (_unpickle_actor, ({name: _plain(getattr(self, name)) for name in self._FIELDS},))
 
     def __repr__(self) -> str:
         return (f"Actor({self.name!r}, {self.n_vertices} vertices, {len(self.faces)} triangles, "

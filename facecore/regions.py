@@ -90,6 +90,9 @@ class Region:
     def __setattr__(self, name, value):
         raise AttributeError("Region is immutable")
 
+    def __reduce__(self):
+        return (Region, (np.array(self.indices), self.n_vertices, np.array(self.weights), self.source))
+
     # construction -----------------------------------------------------------------
     @classmethod
     def from_weights(cls, dense, source: dict | None = None) -> "Region":

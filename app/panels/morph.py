@@ -9,6 +9,7 @@ import facecore as fc
 from facecore.interpolation.bands import checked_levels
 from facecore.interpolation.grid import half_and_half
 
+from .. import workers
 from ..widgets import QtAnchorField, refill_combo, set_tooltips, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
@@ -21,6 +22,7 @@ class QtMorphPanel(QtWidgets.QWidget):
     show_actor = QtCore.Signal(object)          # an fc.Actor for the viewport (None: the document's)
     show_error_map = QtCore.Signal(object)      # a Region of error weights, or None
     show_strip = QtCore.Signal(object)          # a list of actors, or None
+    status_message = QtCore.Signal(str)         # what a long operation is doing, for the status bar
     show_bands = QtCore.Signal(object)          # (6,) border heights to draw as draggable planes, or None
     show_overlay = QtCore.Signal(object)        # an actor drawn as lines over the face, or None
     error = QtCore.Signal(str)
@@ -234,7 +236,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                            method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
                            start_a=starts[0], start_b=starts[1])
-        self._run_preparation(a, b, lambda cancelled: fc.Morph(a, b, **options, cancel=cancelled), wait)
+        self._run_preparation(a, b, method == "dense", workers.prepare_morph, (a, b, options), wait)
 
     def restore(self, record: dict, wait: bool = False) -> None:
         """Show a saved morph set-up (``Morph.record()``: actors, grid options, band borders,
@@ -258,25 +260,29 @@ class QtMorphPanel(QtWidgets.QWidget):
             if key in record:   # repr: the exact floats, so Prepare again gives the same morph
                 field.setText(",".join(repr(float(x)) for x in record[key]))
         self._load_band_spins()
-        self._run_preparation(a, b, lambda cancelled: fc.Morph.from_record(project, record, cancel=cancelled), wait)
+        dense = record.get("method", "grid") == "dense"
+        self._run_preparation(a, b, dense, workers.restore_morph, (a, b, record), wait)
 
-    def _run_preparation(self, a: fc.Actor, b: fc.Actor, make_morph, wait: bool) -> None:
-        """Run ``make_morph(cancelled)`` in the background under a cancellable progress dialog."""
+    def _run_preparation(self, a: fc.Actor, b: fc.Actor, dense: bool, function, args: tuple, wait: bool) -> None:
+        """Run ``function(*args)`` (of ``app.workers``) in the background under a cancellable
+        progress dialog: a dense morph in a thread, a grid morph in the worker process."""
         self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
                                                   0, 0, self)
         self.progress.setWindowModality(QtCore.Qt.WindowModal)
-        self.progress.setMinimumDuration(300)
+        self.progress.setMinimumDuration(0)
         self.progress.canceled.connect(self._cancel)
         self.status.setText("preparing…")
+        self.status_message.emit(f"Preparing the morph of {a.name} and {b.name}…")
+        # shown before the worker starts: once it runs, the dialog's own timer came seconds late
+        self.progress.show()
+        QtWidgets.QApplication.processEvents(QtCore.QEventLoop.ExcludeUserInputEvents)
         self.prepare_button.setEnabled(False)
-
-        def work(cancelled):   # the grid error too: it costs most of a second at 100k vertices
-            morph = make_morph(cancelled)   # both methods check it between their steps
-            if not isinstance(morph, fc.GridMorph):
-                return morph, None
-            return morph, fc.grid_error(morph.actor_a, morph.grid_a, region=morph.sliced[0])
-
-        self.job = self.document.jobs.start(work, self._prepared, self._failed, self._close_progress)
+        jobs = self.document.jobs
+        if dense:   # a thread is enough: the registration's numpy and sparse solves release the interpreter
+            self.job = jobs.start(lambda cancelled: function(*args, cancel=cancelled),
+                                  self._prepared, self._failed, self._close_progress)
+        else:   # the grids hold the interpreter for seconds in C, which froze the window from a thread
+            self.job = jobs.start_in_process(function, args, self._prepared, self._failed, self._close_progress)
         if wait:
             self.job.wait_delivered()
 
@@ -325,6 +331,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             n, m = morph.shape
             self.status.setText(f"{n} × {m} grid; grid error of A: mean {grid_error['face_to_grid_mean']:.2f}, "
                                 f"Hausdorff {grid_error['hausdorff']:.2f} (mesh units)")
+        self.status_message.emit(f"Morph of {morph.actor_a.name} and {morph.actor_b.name} prepared")
         self.parts.setRowCount(0)
         for name in morph.parts:
             row = self.parts.rowCount()

@@ -320,3 +320,18 @@ def test_history_after_reopening(window, qtbot, tmp_path):
     qtbot.keyClick(window, QtCore.Qt.Key_Z, QtCore.Qt.ControlModifier)
     np.testing.assert_allclose(document.actor.points, ada.points, atol=1e-9)
     assert document.actor.history == ()
+
+
+def test_morph_progress_at_once_and_in_the_status_bar(window, qtbot):
+    window.set_workspace("morph")
+    panel = window.morph_panel
+    panel.planes.setValue(40)
+    panel.points.setValue(60)
+    qtbot.mouseClick(panel.prepare_button, QtCore.Qt.LeftButton)
+    assert panel.progress is not None and panel.progress.isVisible()   # at once, not after a delay
+    assert "Preparing the morph" in window.statusBar().currentMessage()
+    qtbot.waitUntil(lambda: panel.morph is not None, timeout=180_000)
+    assert panel.progress is None
+    assert "prepared" in window.statusBar().currentMessage()
+    # the morph was made in the worker process and came back whole
+    np.testing.assert_array_equal(panel.morph.at(0.0).points, window.document.project.actors["ada"].points)
