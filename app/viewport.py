@@ -643,7 +643,7 @@ class QtViewport(QtWidgets.QWidget):
         none when ``title`` is None."""
         if title is None:
             if getattr(self, "_legend", None) is not None:
-                self.plotter.renderer.RemoveActor2D(self._legend)
+                self.plotter.renderer.RemoveViewProp(self._legend)
                 self._legend = None
                 self.plotter.render()
             return
@@ -665,7 +665,7 @@ class QtViewport(QtWidgets.QWidget):
             self._legend.GetPositionCoordinate().SetValue(0.88, 0.25)
             self._legend.SetWidth(0.1)
             self._legend.SetHeight(0.5)
-            self.plotter.renderer.AddActor2D(self._legend)
+            self.plotter.renderer.AddViewProp(self._legend)
         self._legend.SetLookupTable(table)
         self._legend.SetTitle(title)
         self._legend.SetLabelFormat("%.2g")
