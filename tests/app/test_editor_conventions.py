@@ -325,6 +325,7 @@ def test_history_after_reopening(window, qtbot, tmp_path):
 def test_morph_progress_at_once_and_in_the_status_bar(window, qtbot):
     window.set_workspace("morph")
     panel = window.morph_panel
+    panel.method.setCurrentText("grid")   # the design's grids: prepared in the worker process
     panel.planes.setValue(40)
     panel.points.setValue(60)
     qtbot.mouseClick(panel.prepare_button, QtCore.Qt.LeftButton)
