@@ -19,6 +19,7 @@ from ..widgets import QtAnchorField, refill_combo, signals_blocked
 
 MODES = ("replace", "add", "remove")
 BRUSH_MM = 12.0   # the default brush radius on an average face
+FALLOFF_MM = 10.0   # the default falloff radius on an average face
 
 
 def combine(current: fc.Region | None, region: fc.Region, mode: str) -> fc.Region:
@@ -104,7 +105,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         box.setChecked(False)
         box.setToolTip("Proportional editing: soften every selection with a falloff, so transforms blend "
                        "into the face instead of tearing it (O in the viewport)")
-        self.falloff_radius = _spin(0.0, 1000, 10, 1, 1, " mm")
+        self.falloff_radius = _spin(0.0, 1000, FALLOFF_MM, 1, 1, " mm")   # the actor's unit: _fit_lengths
         self.falloff_radius.setObjectName("falloffRadius")
         self.falloff_radius.setToolTip("How far the falloff reaches beyond the selection, in the actor's "
                                        "unit (Alt+wheel in the viewport)")
@@ -151,11 +152,15 @@ class QtSelectionPanel(QtWidgets.QWidget):
 
     def step_falloff(self, notches: int) -> None:
         """Alt+wheel: grow (notches > 0) or shrink the radius by 10 % a notch, turning the falloff on."""
-        radius = self.falloff_radius.value()
-        radius = max(radius * 1.1 ** notches, 0.1) if radius > 0 else 1.0
+        spin = self.falloff_radius
+        radius = spin.value()
+        if radius > 0:
+            radius = max(radius * 1.1 ** notches, 10.0 ** -spin.decimals())
+        else:
+            radius = face_length(self.document.actor, FALLOFF_MM) if self.document.actor is not None else 1.0
         with signals_blocked(self.falloff_box):
             self.falloff_box.setChecked(True)
-        self.falloff_radius.setValue(round(radius, 1))
+        spin.setValue(round(radius, spin.decimals()))
 
     def toggle_falloff(self) -> None:
         self.falloff_box.setChecked(not self.falloff_box.isChecked())
@@ -328,14 +333,21 @@ class QtSelectionPanel(QtWidgets.QWidget):
             self.box_widget_requested.emit(self.box_bounds())
 
     def _fit_lengths(self, actor) -> None:
-        """Lengths in the actor's unit, and the brush's default proportionate to its face (12 mm
-        on an average face): a face in cm does not get a 12 cm brush."""
+        """Lengths in the actor's unit, and the brush's and the falloff's defaults proportionate to
+        its face (12 and 10 mm on an average face): a face in cm does not get a 12 cm brush."""
         unit = f" {length_unit(actor)}"
         radius = face_length(actor, BRUSH_MM)
         decimals = int(np.clip(2 - np.floor(np.log10(radius)), 1, 6))
         for spin in self.box_spins:
             spin.setSuffix(unit)
             spin.setDecimals(decimals)
+        falloff = face_length(actor, FALLOFF_MM)
+        with signals_blocked(self.falloff_radius):   # a new actor's scale, not a user's edit
+            self.falloff_radius.setDecimals(decimals)
+            self.falloff_radius.setRange(0.0, falloff * 100.0)
+            self.falloff_radius.setSingleStep(falloff / 10.0)
+            self.falloff_radius.setValue(falloff)
+            self.falloff_radius.setSuffix(unit)
         with signals_blocked(self.brush_radius):
             self.brush_radius.setDecimals(decimals)
             self.brush_radius.setRange(radius / 200.0, radius * 100.0)

@@ -49,9 +49,11 @@ def test_falloff_on_a_box_selection_gives_facecores_soft_weights(window, qtbot):
         type_into(qtbot, spin, f"{value}")
     hard = fc.select_box(ada, *bounds)
     assert window.document.selection == hard
-    # Alt+wheel over the face turns the falloff on and grows its radius
+    # Alt+wheel over the face turns the falloff on and grows its radius by 10 %
+    radius = panel.falloff_radius.value()
     wheel(window.viewport.plotter.interactor, QtCore.QPoint(50, 50), 1, QtCore.Qt.AltModifier)
-    assert panel.falloff_box.isChecked() and panel.falloff_radius.value() == pytest.approx(11.0)
+    shown = 0.6 * 10.0 ** -panel.falloff_radius.decimals()   # the field rounds to its decimals
+    assert panel.falloff_box.isChecked() and panel.falloff_radius.value() == pytest.approx(1.1 * radius, abs=shown)
     type_into(qtbot, panel.falloff_radius, "15")
     qtbot.mouseClick(panel.falloff_connected, QtCore.Qt.LeftButton, pos=QtCore.QPoint(6, 6))
     expected = fc.soften(ada, hard, 15.0, "smooth", connected=True)

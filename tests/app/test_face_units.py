@@ -10,11 +10,14 @@ def test_an_imported_face_in_cm_gets_a_face_sized_brush(window, qtbot):
     panel = window.selection_panel
     assert panel.brush_radius.suffix() == " mm"
     assert 9.0 < panel.brush_radius.value() < 15.0      # the built-in adult: about 12 mm
+    assert panel.falloff_radius.suffix() == " mm" and 7.0 < panel.falloff_radius.value() < 13.0
     window.open_file(shared_face("ict-facekit/generic_neutral_mesh.obj"), wait=True)
     ict = window.document.actor
     assert ict.n_vertices == 26719
     assert panel.brush_radius.suffix() == " cm" and panel.box_spins[0].suffix() == " cm"
     assert 0.9 < panel.brush_radius.value() < 1.6
+    # the falloff too: about 1 cm, not 10 cm, which would soften the whole head
+    assert panel.falloff_radius.suffix() == " cm" and 0.7 < panel.falloff_radius.value() < 1.4
     select_tab(window, "Brush")
     click_vertex(window, qtbot, int(np.argmax(ict.points[:, 2])))
     selection = window.document.selection
