@@ -106,6 +106,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
         self.face_space_panel = QtFaceSpacePanel(self.document)
         self._dock("Face space", self.face_space_panel, QtCore.Qt.RightDockWidgetArea)
+        # hidden before they are tabbed: Qt 6.12 leaves a ghost of the tab bar of two visible docks
+        # tabbed and then hidden before the first layout, painted over the Actors list in Sculpt
+        for title in ("Morph", "Face space"):
+            self.docks[title].hide()
         self.tabifyDockWidget(self.docks["Morph"], self.docks["Face space"])
         self.expression_shapes_panel = QtExpressionShapesPanel(self.document)
         self._dock("Expression shapes", self.expression_shapes_panel, QtCore.Qt.RightDockWidgetArea)
@@ -200,6 +204,28 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.viewport.set_highlight(self.document.selection)
         if name == "morph" and self.morph_panel.morph is not None:
             self.morph_panel.update_view()
+        QtCore.QTimer.singleShot(0, self.hide_ghost_tab_bars)   # once the layout has placed the docks
+
+    def hide_ghost_tab_bars(self) -> None:
+        """Move off the window the tab bars Qt left behind: restoring the window state over tabbed
+        docks leaves the old bar of a tabbed pair (Regions | History) painted over the Actors list,
+        and an empty one over the File menu. A live bar sits right under the dock of its current
+        tab. Moved off, not hidden, as Qt parks its unused bars: should Qt use one again, its next
+        layout puts it back in view."""
+        docks = [dock for dock in self.docks.values() if dock.isVisible() and not dock.isFloating()]
+        inside = self.rect()
+        for bar in self.findChildren(QtWidgets.QTabBar, options=QtCore.Qt.FindDirectChildrenOnly):
+            place = bar.geometry()
+            if not bar.isVisible() or not inside.intersects(place):
+                continue
+            if bar.count() == 0 or not any(dock.windowTitle() == bar.tabText(bar.currentIndex())
+                                           and abs(place.left() - dock.geometry().left()) <= 2
+                                           and abs(place.top() - dock.geometry().bottom()) <= 8 for dock in docks):
+                bar.move(-place.width() - 1000, -place.height() - 1000)
+
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
+        QtCore.QTimer.singleShot(0, self.hide_ghost_tab_bars)
 
     def _action(self, menu, text, slot=None, shortcut=None, checkable=False, checked=False, name=None):
         action = QtGui.QAction(text, self)
@@ -662,10 +688,16 @@ class QtMainWindow(QtWidgets.QMainWindow):
         geometry = s.value("geometry")
         if geometry is not None:
             self.restoreGeometry(geometry)
-        else:
-            self.resize(1480, 900)
+        else:   # no larger than the screen: a laptop's 1280 x 800 gets the whole window on it
+            screen = QtGui.QGuiApplication.primaryScreen()
+            room = screen.availableGeometry().size() if screen is not None else QtCore.QSize(1480, 900)
+            self.resize(min(1480, room.width()), min(900, room.height()))
         state = s.value("windowState")
         if state is not None:
+            # the docks hidden first (set_workspace shows the workspace's): restoring over shown
+            # tabbed docks leaves a ghost of their old tab bar painted over the Actors list
+            for dock in self.docks.values():
+                dock.hide()
             self.restoreState(state)
         background = s.value("background", "dark")
         self.set_background(background if background in dialogs.BACKGROUNDS else "dark")

@@ -271,10 +271,13 @@ def test_every_workspace_fits_1280_by_800(window, qtbot, workspace, tmp_path):
     qtbot.wait(50)
     assert window.minimumSizeHint().height() <= 800 and window.minimumSizeHint().width() <= 1280
     assert window.height() <= 800 and window.width() <= 1280
+    from app.mainwindow import WORKSPACES
+
     hidden = []
-    for dock in window.docks.values():
-        if not dock.isVisible() or window.tabifiedDockWidgets(dock) and dock.visibleRegion().isEmpty():
-            continue
+    for title in WORKSPACES[workspace]:
+        dock = window.docks[title]
+        dock.raise_()   # a dock tabbed behind another (Face space behind Morph) is checked in front
+        qtbot.waitUntil(lambda: not dock.visibleRegion().isEmpty(), timeout=2000)
         for control in dock.findChildren(QtWidgets.QWidget):
             if isinstance(control, CONTROLS) and control.isVisibleTo(dock) and not isinstance(
                     control, QtWidgets.QScrollBar) and not control.objectName().startswith(("qt_", "Scroll")):
@@ -282,6 +285,70 @@ def test_every_workspace_fits_1280_by_800(window, qtbot, workspace, tmp_path):
                     hidden.append(f"{dock.objectName()}: {type(control).__name__} {control.objectName()!r}")
     assert not hidden, hidden
     window.grab().save(str(tmp_path / f"{workspace}-1280x800.png"))
+
+
+GHOST_CHECK = """
+import sys
+from PySide6 import QtCore, QtWidgets
+app = QtWidgets.QApplication(sys.argv)
+import facecore as fc
+from app.mainwindow import QtMainWindow
+
+def pump(ms):
+    timer = QtCore.QElapsedTimer()
+    timer.start()
+    while timer.elapsed() < ms:
+        app.processEvents()
+
+def covered(window):
+    # every point of every shown dock belongs to it; the File and Edit menus are the menu bar's
+    out = []
+    for dock in window.docks.values():
+        if dock.visibleRegion().isEmpty():
+            continue
+        box = dock.geometry()
+        for x in range(box.left() + 2, box.right() - 1, 8):   # every 8 px: a tab bar is 26 px tall
+            for y in range(box.top() + 2, box.bottom() - 1, 8):
+                child = window.childAt(x, y)
+                if not (child is dock or dock.isAncestorOf(child)):
+                    out.append(f"{type(child).__name__} over the {dock.windowTitle()} dock at {x}, {y}")
+    bar = window.menuBar()
+    for x in range(bar.x() + 2, bar.x() + 200, 8):
+        child = window.childAt(x, bar.y() + bar.height() // 2)
+        if not (child is bar or bar.isAncestorOf(child)):
+            out.append(f"{type(child).__name__} over the menus at {x}")
+    return out
+
+for opening in ("first", "reopened"):   # the second restores the layout the first saved on closing
+    window = QtMainWindow()
+    window.document.new_project([fc.builtin_actor("ada")])
+    window.resize(1280, 800)
+    window.show()
+    pump(400)
+    for workspace in ("sculpt", "morph", "animate", "sculpt"):
+        window.set_workspace(workspace)
+        pump(150)
+        for problem in covered(window)[:3]:
+            print(opening, workspace, problem)
+    window.document.undo_stack.setClean()
+    window.close()
+    pump(100)
+"""
+
+
+def test_no_ghost_tab_bar_after_the_layout_is_restored(tmp_path):
+    """Qt leaves the old tab bar of a tabbed pair (Regions | History) painted over the Actors list,
+    and an empty one over the menus, when a saved layout is restored. Seen in a fresh process
+    (under pytest-qt's application the ghost does not form): every point of every dock of the
+    reopened window belongs to that dock, and the menus are the menus."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "HUMANFACTORY_SETTINGS": str(tmp_path / "settings.ini"), "PYTHONPATH": os.getcwd()}
+    run = subprocess.run([sys.executable, "-c", GHOST_CHECK], env=env, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout == "", run.stdout
 
 
 def test_new_project_from_a_chosen_face(window, qtbot):
