@@ -68,7 +68,7 @@ class FaceDocument(QtCore.QObject):
         path = Path(path)
         if path.suffix.lower() == fc.PROJECT_SUFFIX:
             return validate_project(fc.load_project(path), path.name), path
-        return fc.Project([fc.load_actor(path)]), None
+        return fc.Project([fc.load_actor(path, materials=True)]), None
 
     def open(self, path) -> None:
         """Open a project or a mesh file; raises FaceError (the open project stays as it was)."""
@@ -92,7 +92,7 @@ class FaceDocument(QtCore.QObject):
 
     def import_mesh(self, path) -> str:
         """Add a mesh file as a new actor (undoable); returns its name."""
-        actor = fc.load_actor(path)
+        actor = fc.load_actor(path, materials=True)
         name = self.unique_name(actor.name or "actor")
         self.undo_stack.push(commands.AddActorCommand(self, actor.replace(name=name)))
         return name

@@ -10,6 +10,7 @@ import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
+from facecore.actor import DEFAULT_SKIN, frozen
 
 from .widgets import QtImageView
 
@@ -37,12 +38,15 @@ def read_for_import(path) -> ImportedMesh:
     """Read ``path`` and look for a face on it (seconds: run it off the GUI thread). A mesh with
     no face is still imported, as it is; a file that cannot be read raises FaceError."""
     path = Path(path)
-    raw = fc.load_actor(path)
+    raw = fc.load_actor(path, materials=True)
+    # the face is looked for on the plain skin, as the detection was tuned on it (a file's
+    # materials, ICT's black lash strips and grey eye cards, move the lids it finds)
+    plain = raw.evolve(colors=frozen(np.tile(np.asarray(DEFAULT_SKIN), (raw.n_vertices, 1))))
     try:
-        framed, similarity = fc.normalize_face(raw)
+        framed, similarity = fc.normalize_face(plain)
     except fc.FaceError as exc:
         return ImportedMesh(path, raw, reason=str(exc))
-    return ImportedMesh(path, raw, framed, similarity)
+    return ImportedMesh(path, raw, framed.evolve(colors=raw.colors), similarity)
 
 
 def render_before_after(imported: ImportedMesh, tile=TILE) -> np.ndarray:

@@ -59,14 +59,28 @@ class QtDialSpin(QtWidgets.QWidget):
         layout.addWidget(self.label)
         layout.addWidget(self.dial, 0, QtCore.Qt.AlignHCenter)
         layout.addWidget(self.spin)
-        tip = tip or f"{label.rstrip(':')}"
-        self.dial.setToolTip(f"{tip}: turn to preview on the face, release to commit one undo step "
-                             f"({self.low:g} to {self.high:g}{suffix})")
-        self.spin.setToolTip(f"{tip}: type a value and press Enter to commit it")
+        self.tip = tip or f"{label.rstrip(':')}"
+        self._tooltips()
         self.setValue(value)
         self.dial.valueChanged.connect(self._on_dial_changed)
         self.dial.sliderReleased.connect(self._on_dial_released)
         self.spin.valueChanged.connect(self._on_spin_changed)
+
+    def _tooltips(self) -> None:
+        self.dial.setToolTip(f"{self.tip}: turn to preview on the face, release to commit one undo step "
+                             f"({self.low:g} to {self.high:g}{self.spin.suffix()})")
+        self.spin.setToolTip(f"{self.tip}: type a value and press Enter to commit it")
+
+    def set_range(self, low: float, high: float, decimals: int, suffix: str) -> None:
+        """Another span and unit (a length dial on a face in cm); the value is kept, clipped."""
+        self.low, self.high = float(low), float(high)
+        with signals_blocked(self.dial, self.spin):
+            self.spin.setDecimals(decimals)
+            self.spin.setRange(self.low, self.high)
+            self.spin.setSingleStep((self.high - self.low) / 100.0)
+            self.spin.setSuffix(suffix)
+        self.setValue(min(max(self.value(), self.low), self.high))
+        self._tooltips()
 
     def value(self) -> float:
         return float(self.spin.value())

@@ -11,6 +11,7 @@ from PySide6 import QtCore, QtWidgets
 
 import facecore as fc
 from facecore.transforms import weighted_centroid
+from facecore.units import face_length, length_unit
 
 from ..widgets import QtAnchorField, QtDialSpin, signals_blocked
 
@@ -20,6 +21,9 @@ TRANSFORMS = [
     ("scale_to_plane", "Scale according to a plane"),
     ("variable_translation", "Variable translation"),
 ]
+
+
+TRANSLATION_MM = 50.0   # the translation dials' span either way, on an average face
 
 
 class QtTransformPanel(QtWidgets.QWidget):
@@ -45,7 +49,8 @@ class QtTransformPanel(QtWidgets.QWidget):
                                         [("percent_g", "Percent", -100, 200, 0, " %")]))
         self.pages.addWidget(self._scale_page())
         self.pages.addWidget(self._page([("center", "Centre:")], [
-            ("tx", "X", -50, 50, 0, " mm"), ("ty", "Y", -50, 50, 0, " mm"), ("tz", "Z", -50, 50, 0, " mm"),
+            ("tx", "X", -TRANSLATION_MM, TRANSLATION_MM, 0, " mm"), ("ty", "Y", -TRANSLATION_MM, TRANSLATION_MM, 0, " mm"),
+            ("tz", "Z", -TRANSLATION_MM, TRANSLATION_MM, 0, " mm"),
             ("variation", "Variation", 0, 1, 1, ""), ("acceleration", "Accel.", -5, 5, 0, "")]))
         self.symmetric = QtWidgets.QCheckBox("Symmetric (mirror across x = 0)")
         self.symmetric.setObjectName("symmetric")
@@ -181,6 +186,11 @@ class QtTransformPanel(QtWidgets.QWidget):
             field.setText("")
         if actor is None:
             return
+        # the translation dials in the actor's unit, spanning 50 mm of an average face either way
+        span = face_length(actor, TRANSLATION_MM)
+        decimals = int(np.clip(2 - np.floor(np.log10(span / 50.0)), 1, 6))
+        for name in ("tx", "ty", "tz"):
+            self.dials[name].set_range(-span, span, decimals, f" {length_unit(actor)}")
         self.anchors["reference"].setText("nose_tip" if "nose_tip" in actor.landmarks else "0,0,0")
         self.anchors["a"].setText("0,0,0")
         self.anchors["b"].setText("0,0,10")

@@ -30,21 +30,25 @@ def _suffix(path: Path, allowed: tuple[str, ...], verb: str) -> str:
     return suffix
 
 
-def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
+def load_actor(path, name: str | None = None, normalize: bool = False, materials: bool = False) -> Actor:
     """Read a mesh file into an Actor, keeping the file's vertex numbering.
 
     normalize : also bring the face into the project frame, in millimetres
         (``fc.normalize_face``: the step is the actor's first history operation, so
         ``fc.replay(actor, 0)`` gives the file's points back); FaceError when no face is found.
-    Colours: an OBJ's per-vertex colours, else its MTL materials (diffuse colour times the
-    diffuse texture at each corner's UV, averaged per vertex); the other formats' vertex
-    colours, else the texture at each vertex's UV (GLB, PLY); else the default skin.
+    materials : colour the mesh from its materials where it has no vertex colours: an OBJ's MTL
+        (diffuse colour times the diffuse texture at each corner's UV, averaged per vertex), a
+        GLB's or PLY's texture at each vertex's UV. Off by default: face detection renders the
+        colours, and the file's materials change what it finds (ICT's black lash strips and
+        grey eye-occlusion cards move its lid contours by a vertex and weaken the blink), so
+        the model's own loads stay on the plain skin; the editor's import turns them on.
+    Colours: the file's vertex colours, else (``materials``) its materials, else the default skin.
 
     Raises FaceError for a missing, unreadable, non-regular or too large file (see
     ``reading.MAX_FILE_BYTES``), an empty mesh, non-finite coordinates or faces that reference
     missing vertices.
     """
-    actor = _load(path, name)
+    actor = _load(path, name, materials)
     if not normalize:
         return actor
     from ..face.frame import normalize_face  # face detection builds on the file layer
@@ -52,14 +56,14 @@ def load_actor(path, name: str | None = None, normalize: bool = False) -> Actor:
     return normalize_face(actor)[0]
 
 
-def _load(path, name: str | None) -> Actor:
+def _load(path, name: str | None, materials: bool = False) -> Actor:
     path = as_path(path)
     suffix = _suffix(path, READ_FORMATS, "read")
     data = read_regular_file(path)
     try:
         if suffix == ".obj":
             points, colors, faces = obj_ply.read_obj(data)
-            if colors is None and b"usemtl" in data:  # colours on the v lines win over the materials
+            if materials and colors is None and b"usemtl" in data:  # colours on the v lines win
                 colors = mtl.material_colors(path, mtl.read_obj_materials(data), faces, len(points),
                                              DEFAULT_SKIN)
         elif suffix == ".vtk":
@@ -67,7 +71,7 @@ def _load(path, name: str | None) -> Actor:
         elif suffix == ".vtp":
             points, colors, faces = vtk_formats.read_vtp(data)
         else:
-            points, colors, faces = _read_with_trimesh(data, suffix)
+            points, colors, faces = _read_with_trimesh(data, suffix, materials)
     except FaceError as exc:
         raise FaceError(f"cannot read {path.name}: {exc}") from None
     except MemoryError:
@@ -86,7 +90,7 @@ def _load(path, name: str | None) -> Actor:
         raise FaceError(f"cannot read {path.name}: {exc}") from None
 
 
-def _read_with_trimesh(data: bytes, suffix: str):
+def _read_with_trimesh(data: bytes, suffix: str, materials: bool = False):
     import trimesh
 
     kind = suffix[1:]
@@ -110,7 +114,7 @@ def _read_with_trimesh(data: bytes, suffix: str):
         rgba = np.asarray(visual.vertex_colors)
         if len(rgba) == len(points):
             colors = rgba[:, :3].astype(np.float64) / 255.0
-    elif getattr(visual, "kind", None) == "texture" and getattr(visual, "uv", None) is not None:
+    elif materials and getattr(visual, "kind", None) == "texture" and getattr(visual, "uv", None) is not None:
         material = visual.material
         image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
         if image is not None and len(visual.uv) == len(points):

@@ -18,6 +18,10 @@ def test_an_imported_face_in_cm_gets_a_face_sized_brush(window, qtbot):
     assert 0.9 < panel.brush_radius.value() < 1.6
     # the falloff too: about 1 cm, not 10 cm, which would soften the whole head
     assert panel.falloff_radius.suffix() == " cm" and 0.7 < panel.falloff_radius.value() < 1.4
+    # the translation dials too: about 5 cm either way, said in cm
+    dial = window.transform_panel.dials["tx"]
+    assert dial.spin.suffix() == " cm" and 3.5 < dial.high < 7.0 and dial.low == -dial.high
+    assert "cm" in dial.dial.toolTip()
     select_tab(window, "Brush")
     click_vertex(window, qtbot, int(np.argmax(ict.points[:, 2])))
     selection = window.document.selection

@@ -14,7 +14,7 @@ QUADS = ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
 def test_mtl_diffuse_colours_per_material_and_mean_on_the_border(tmp_path):
     (tmp_path / "look.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n# unused\nnewmtl grey\nKd 0.5\n")
     (tmp_path / "two.obj").write_text("mtllib look.mtl\n" + QUADS + "usemtl blue\nf 2 5 6 3\nusemtl red\nf 1 2 3 4\n")
-    actor = fc.load_actor(tmp_path / "two.obj")
+    actor = fc.load_actor(tmp_path / "two.obj", materials=True)
     np.testing.assert_allclose(actor.colors[[0, 3]], [[1, 0, 0]] * 2)
     np.testing.assert_allclose(actor.colors[[4, 5]], [[0, 0, 1]] * 2)
     # file vertex 2 is a corner of both blue triangles (2,5,6)(2,6,3) and of one red one (1,2,3)
@@ -30,7 +30,7 @@ def test_texture_colour_at_each_corners_uv_times_kd(tmp_path):
     Image.fromarray(pixels).save(tmp_path / "skin.png")
     (tmp_path / "t.mtl").write_text("newmtl skin\nKd 1 1 0.5\nmap_Kd -s 1 1 1 skin.png\n")
     (tmp_path / "t.obj").write_text("mtllib t.mtl\n" + QUADS + "usemtl skin\nf 1/1 2/2 3/3 4/4\n")
-    actor = fc.load_actor(tmp_path / "t.obj")
+    actor = fc.load_actor(tmp_path / "t.obj", materials=True)
     # uv (0.25, 0.25) is the centre of the bottom-left pixel (blue), (0.75, 0.75) the top-right (green)
     np.testing.assert_allclose(actor.colors[[0, 1, 2, 3]], [[0, 0, 0.5], [1, 1, 0.5], [0, 1, 0], [1, 0, 0]])
     np.testing.assert_allclose(actor.colors[4], fc.actor.DEFAULT_SKIN)  # on no triangle
@@ -38,16 +38,16 @@ def test_texture_colour_at_each_corners_uv_times_kd(tmp_path):
 
 def test_missing_library_keeps_the_default_and_vertex_colours_win(tmp_path):
     (tmp_path / "a.obj").write_text("mtllib gone.mtl\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-    np.testing.assert_allclose(fc.load_actor(tmp_path / "a.obj").colors, [fc.actor.DEFAULT_SKIN] * 3)
+    np.testing.assert_allclose(fc.load_actor(tmp_path / "a.obj", materials=True).colors, [fc.actor.DEFAULT_SKIN] * 3)
     (tmp_path / "c.mtl").write_text("newmtl x\nKd 0 0 1\n")
     (tmp_path / "b.obj").write_text("mtllib c.mtl\nusemtl x\nv 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n")
-    np.testing.assert_allclose(fc.load_actor(tmp_path / "b.obj").colors, [[1, 0, 0]] * 3)
+    np.testing.assert_allclose(fc.load_actor(tmp_path / "b.obj", materials=True).colors, [[1, 0, 0]] * 3)
 
 
 @pytest.fixture(scope="module")
 def ict():
     path = shared_face("ict-facekit/generic_neutral_mesh.obj")
-    return fc.load_actor(path), mtl.read_obj_materials(path.read_bytes())
+    return fc.load_actor(path, materials=True), mtl.read_obj_materials(path.read_bytes())
 
 
 # Kd of ICTFaceModelMaterial.mtl
@@ -64,6 +64,9 @@ def test_ict_comes_in_with_its_materials_not_all_skin(ict, tmp_path):
         only = np.setdiff1d(np.unique(actor.faces[tri]), others)  # vertices of this material alone
         assert len(only) > 50, name
         np.testing.assert_allclose(actor.colors[only], np.tile(kd, (len(only), 1)), atol=1e-12, err_msg=name)
+    # without materials=True, the model's loads keep the plain skin the face detection expects
+    plain = fc.load_actor(shared_face("ict-facekit/generic_neutral_mesh.obj"))
+    np.testing.assert_allclose(plain.colors, np.tile(fc.actor.DEFAULT_SKIN, (plain.n_vertices, 1)))
     for suffix in (".obj", ".ply"):  # export keeps them (PLY at 8 bits)
-        again = fc.load_actor(fc.save_actor(actor, tmp_path / f"ict{suffix}"))
+        again = fc.load_actor(fc.save_actor(actor, tmp_path / f"ict{suffix}"), materials=True)
         np.testing.assert_allclose(again.colors, actor.colors, atol=0.5 / 255 if suffix == ".ply" else 0)
