@@ -106,13 +106,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
         self.face_space_panel = QtFaceSpacePanel(self.document)
         self._dock("Face space", self.face_space_panel, QtCore.Qt.RightDockWidgetArea)
-        # hidden before they are tabbed: Qt 6.12 leaves a ghost of the tab bar of two visible docks
-        # tabbed and then hidden before the first layout, painted over the Actors list in Sculpt
-        for title in ("Morph", "Face space"):
-            self.docks[title].hide()
-        self.tabifyDockWidget(self.docks["Morph"], self.docks["Face space"])
         self.expression_shapes_panel = QtExpressionShapesPanel(self.document)
         self._dock("Expression shapes", self.expression_shapes_panel, QtCore.Qt.RightDockWidgetArea)
+        # hidden before they are tabbed: Qt 6.12 leaves a ghost of the tab bar of visible docks
+        # tabbed and then hidden before the first layout, painted over the Actors list in Sculpt
+        for title in ("Morph", "Face space", "Expression shapes"):
+            self.docks[title].hide()
+        self.tabifyDockWidget(self.docks["Morph"], self.docks["Face space"])
         self.tabifyDockWidget(self.docks["Face space"], self.docks["Expression shapes"])
         self.docks["Morph"].setMinimumWidth(390)
         self.docks["Parameters"].setMinimumWidth(390)
