@@ -72,6 +72,8 @@ class QtExpressionShapesPanel(QtWidgets.QWidget):
         self.search.setPlaceholderText("search shapes (e.g. blink, smile, _L)")
         self.search.setClearButtonEnabled(True)
         self.search.setToolTip("Show only the shapes whose name contains this text (e.g. blink, smile, _L)")
+        for button in self.search.findChildren(QtWidgets.QToolButton):   # the clear button
+            button.setToolTip("Clear the search: every shape shown")
         self.search.textChanged.connect(self._on_search_changed)
         self.reset_button = QtWidgets.QPushButton("Reset")
         self.reset_button.setObjectName("resetShapes")
