@@ -110,8 +110,9 @@ def keyboard_reference(parent) -> None:
     QtWidgets.QMessageBox.information(parent, "Keyboard reference", KEYS)
 
 
-def _ask(parent, title: str, rows) -> bool:
-    """A modal form of ``rows`` [(label, widget)] with OK and Cancel: True when accepted."""
+def _ask(parent, title: str, rows, read):
+    """A modal form of ``rows`` [(label, widget)] with OK and Cancel: ``read()`` (the values,
+    taken while the form's widgets still exist) when accepted, else None."""
     dialog = QtWidgets.QDialog(parent)
     dialog.setWindowTitle(title)
     form = QtWidgets.QFormLayout(dialog)
@@ -121,7 +122,10 @@ def _ask(parent, title: str, rows) -> bool:
     form.addRow(buttons)
     buttons.accepted.connect(dialog.accept)
     buttons.rejected.connect(dialog.reject)
-    return dialog.exec() == QtWidgets.QDialog.Accepted
+    try:
+        return read() if dialog.exec() == QtWidgets.QDialog.Accepted else None
+    finally:
+        dialog.deleteLater()
 
 
 @dataclass(frozen=True)
@@ -148,9 +152,7 @@ def preferences(parent, current: Preferences) -> Preferences | None:
     autosave.setValue(current.autosave_minutes)
     autosave.setToolTip("Save the open project to a recovery file this often, for after a crash")
     rows = [("Viewport background:", choice), ("Autosave every:", autosave)]
-    if not _ask(parent, "Preferences", rows):
-        return None
-    return Preferences(choice.currentData(), autosave.value())
+    return _ask(parent, "Preferences", rows, lambda: Preferences(choice.currentData(), autosave.value()))
 
 
 # video export -----------------------------------------------------------------------------------
@@ -176,15 +178,17 @@ def video_options(parent, duration: float) -> VideoOptions | None:
     for spin, value in ((start, 0.0), (end, duration)):
         spin.setRange(0.0, max(duration, 0.0))
         spin.setValue(value)
-    if not _ask(parent, "Export video", [("Width:", width), ("Height:", height), ("Views:", views),
-                                         ("From (s):", start), ("To (s):", end)]):
+    chosen = _ask(parent, "Export video", [("Width:", width), ("Height:", height), ("Views:", views),
+                                           ("From (s):", start), ("To (s):", end)],
+                  lambda: ((width.value(), height.value()), tuple(v.strip() for v in views.text().split(",") if v.strip()),
+                           start.value(), end.value()))
+    if chosen is None:
         return None
     path, _ = QtWidgets.QFileDialog.getSaveFileName(parent, "Export video", "script.mp4",
                                                     "MP4 (*.mp4);;GIF (*.gif);;PNG sequence (*.png)")
     if not path:
         return None
-    return VideoOptions((width.value(), height.value()), tuple(v.strip() for v in views.text().split(",") if v.strip()),
-                        start.value(), end.value(), Path(path))
+    return VideoOptions(*chosen, Path(path))
 
 
 def render_video(parent, actor: fc.Actor, script: fc.Script, path, *, fps: int, size=(480, 560), views=("front",),

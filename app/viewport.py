@@ -50,8 +50,10 @@ class QtViewKeyRouter(QtCore.QObject):
         kind = event.type()
         if kind in (QtCore.QEvent.MouseMove, QtCore.QEvent.MouseButtonPress, QtCore.QEvent.Enter) \
                 and isinstance(watched, QtWidgets.QWidget):
-            # the widget the mouse is on is the one that gets these events
-            self.viewport._hovered = watched is self.viewport.plotter.interactor
+            # the widget the mouse is on is the one that gets these events (no interactor yet:
+            # not hovered, and asking for one here would import pyvista before the window shows)
+            plotter = self.viewport._plotter
+            self.viewport._hovered = plotter is not None and watched is plotter.interactor
             return False
         if kind != QtCore.QEvent.ShortcutOverride or not _editable(watched):
             return False

@@ -25,7 +25,8 @@ def recovery_folder(tmp_path, monkeypatch):
 
 
 def _edit(document) -> None:
-    """The edits the killed editor makes: a transform on the chin and a new region."""
+    """The edits the killed editor makes, on ada: a transform on the chin and a new region."""
+    document.set_current("ada")
     chin = fc.select_region(document.actor, "chin")
     document.set_selection(chin)
     document.commit("guided_translation", False, {"a": (0.0, 0.0, 0.0), "b": (0.0, 0.0, 4.0), "percent": 1.0})
@@ -43,6 +44,9 @@ CHILD = textwrap.dedent("""
 
     def edit():
         window = next(w for w in QtWidgets.QApplication.topLevelWidgets() if w.objectName() == "mainWindow")
+        if "ada" not in window.document.project.actors:   # the window shows before the built-ins load
+            QtCore.QTimer.singleShot(200, edit)
+            return
         _edit(window.document)
         print("edited", flush=True)
 
@@ -83,7 +87,7 @@ def test_killed_editor_is_recovered_on_the_next_start(recovery_folder, tmp_path,
     offered = []
     recovered = offer_recovery(window, ask=lambda parent, recovery: offered.append(recovery.describe()) or True)
     assert recovered is not None and "an unsaved project, autosaved at" in offered[0]
-    actor = window.document.actor
+    actor = window.document.project.actors["ada"]
     expected = fc.builtin_actor("ada")
     expected = fc.apply_transform(expected, "guided_translation", fc.select_region(expected, "chin"),
                                   a=(0.0, 0.0, 0.0), b=(0.0, 0.0, 4.0), percent=1.0)
