@@ -16,6 +16,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
+from facecore.rendering import card_faces
 from facecore.topology import face_incidence, vertex_normals
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
@@ -186,15 +187,32 @@ class QtViewport(QtWidgets.QWidget):
         self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
                                                  specular=0.15, specular_power=12, reset_camera=False,
                                                  culling="back")
-        # the surface seen from inside (an opened mouth, an eye socket) is a dark cavity
-        self.plotter.add_mesh(self.mesh, color=(0.16, 0.05, 0.05), name="face-inside", culling="front",
+        # the surface seen from inside (an opened mouth, an eye socket) is a dark cavity; thin
+        # cards (ICT's lash strips) are seen from both sides in their own colour: their backs
+        # drawn dark made a heavy black band along the lids
+        cards = card_faces(actor)
+        inside = self.mesh if not cards.any() else self._shared_part(pv, ~cards)
+        self.plotter.add_mesh(inside, color=(0.16, 0.05, 0.05), name="face-inside", culling="front",
                               ambient=0.2, diffuse=0.5, specular=0.0, reset_camera=False, pickable=False)
+        if cards.any():
+            self.plotter.add_mesh(self._shared_part(pv, cards), scalars="display", rgb=True, name="card-backs",
+                                  culling="front", specular=0.0, reset_camera=False, pickable=False)
         self._mesh_actor.prop.interpolation = "gouraud"  # smooth, with our own normals (no mesh copy)
         self._highlight = None
         if reset_camera:
             self.set_camera("front")
         self._refresh_overlays()
         self.plotter.render()
+
+    def _shared_part(self, pv, keep: np.ndarray):
+        """A PolyData of the mesh's faces where ``keep`` (F,) bool that shares the mesh's points,
+        normals and display colours (the same VTK arrays), so it follows every update of them."""
+        part = pv.PolyData.from_regular_faces(np.zeros((1, 3)), np.asarray(self.actor.faces)[keep])
+        part.SetPoints(self.mesh.GetPoints())
+        data = part.GetPointData()
+        data.SetNormals(self.mesh.GetPointData().GetNormals())
+        data.AddArray(self.mesh.GetPointData().GetArray("display"))
+        return part
 
     def update_actor(self, actor: fc.Actor) -> None:
         """Same topology, new points or regions: update in place."""

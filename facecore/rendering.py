@@ -54,7 +54,7 @@ class FrameRenderer:
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
         rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
-        cards = _card_faces(actor)
+        cards = card_faces(actor)
         self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
         for k, view in enumerate(views):
             self.plotter.subplot(0, k)
@@ -195,7 +195,7 @@ class FrameRenderer:
         self.close()
 
 
-def _card_faces(actor: Actor) -> np.ndarray:
+def card_faces(actor: Actor) -> np.ndarray:
     """(F,) bool: the faces of the actor's thin cards, all three corners in a region named
     ``*eyelashes`` (ICT's lash strips), which are seen from both sides."""
     inside = np.zeros(actor.n_vertices, dtype=bool)

@@ -43,6 +43,10 @@ def test_expression_shapes_sliders_search_reset_and_undo(window, qtbot, tmp_path
     blink = np.asarray(ict.targets["eyeBlink_L"], dtype=np.float64)
     np.testing.assert_allclose(window.document.actor.points, ict.points + weight * blink, atol=1e-5)   # mm; ICT is stored in float32
     assert panel.values["eyeBlink_L"].text() == f"{weight:.2f}"
+    # the lash cards' backs are drawn in their own colour, on the very points the face shows
+    backs = window.viewport.plotter.actors["card-backs"].GetMapper().GetInput()
+    assert backs.GetPoints() is window.viewport.mesh.GetPoints()
+    np.testing.assert_allclose(window.viewport.mesh.points, window.document.actor.points, atol=1e-4)
     # a key on another shape: its own step, adding to the first
     panel.search.clear()
     smile = panel.sliders["mouthSmile_R"]

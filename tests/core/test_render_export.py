@@ -118,17 +118,17 @@ def test_lash_cards_are_drawn_from_both_sides():
     """ICT's lash strips are thin cards: their faces (all corners in an *eyelashes region), and
     only those, are drawn from behind in their own colour, not the dark of the mouth's inside."""
     from facecore import ict
-    from facecore.rendering import _card_faces
+    from facecore.rendering import card_faces
 
     actor = fc.builtin_actor("ict")
-    cards = _card_faces(actor)
+    cards = card_faces(actor)
     lashes = np.zeros(actor.n_vertices, dtype=bool)
     for side in ("left", "right"):
         a, b = ict.PARTS[f"{side}_eyelashes"]
         lashes[a:b] = True
     np.testing.assert_array_equal(cards, lashes[actor.faces].all(axis=1))
     assert 500 < cards.sum() < 0.1 * len(actor.faces)
-    assert not _card_faces(fc.builtin_actor("ada")).any()
+    assert not card_faces(fc.builtin_actor("ada")).any()
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
