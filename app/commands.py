@@ -25,6 +25,15 @@ class ReplaceActorCommand(QUndoCommand):
         self.document.put_actor(self.before)
 
 
+class MoveLandmarkCommand(ReplaceActorCommand):
+    """One landmark put on another vertex (a drag on the face): the rig and the morph read it."""
+
+    def __init__(self, document, before: fc.Actor, name: str, vertex: int):
+        landmarks = {**before.landmarks, name: int(vertex)}
+        super().__init__(document, before, before.evolve(landmarks=landmarks), f"Move landmark {name}")
+        self.name, self.vertex = name, int(vertex)
+
+
 class ApplyTransformCommand(ReplaceActorCommand):
     """One local transformation; a dial drag's successive commits merge into one step."""
 

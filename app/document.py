@@ -299,6 +299,16 @@ class FaceDocument(QtCore.QObject):
         self.undo_stack.push(commands.ReplaceActorCommand(self, actor, actor.with_basic_parameters(**{name: value}),
                                                           f"Set {name} to {value:g}"))
 
+    def move_landmark(self, name: str, vertex: int) -> None:
+        """Put the edited actor's landmark ``name`` on ``vertex``: one undo step."""
+        actor = self._require_actor()
+        if name not in actor.landmarks:
+            raise fc.FaceError(f"{actor.name!r} has no landmark {name!r}")
+        if not 0 <= vertex < actor.n_vertices:
+            raise fc.FaceError(f"vertex {vertex} is not on {actor.name!r} ({actor.n_vertices} vertices)")
+        if actor.landmarks[name] != vertex:
+            self.undo_stack.push(commands.MoveLandmarkCommand(self, actor, name, vertex))
+
     def auto_rig(self) -> None:
         actor = self._require_actor()
         self.undo_stack.push(commands.ReplaceActorCommand(self, actor, fc.auto_rig(actor), "Automatic rig"))

@@ -293,8 +293,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.wireframe_action = self._action(view, "&Wireframe", self.viewport.set_wireframe, Key("W"),
                                              checkable=True, name="actionWireframe")
         self._action(view, "&Smooth shading", self.viewport.set_smooth, checkable=True, checked=True)
-        self.landmarks_action = self._action(view, "Show &landmarks", self.viewport.set_show_landmarks,
+        self.landmarks_action = self._action(view, "Show &landmarks", self._set_show_landmarks, Key("L"),
                                              checkable=True, name="actionLandmarks")
+        _tip(self.landmarks_action, "Draw the actor's named landmarks on the face; hover one for its name")
+        self.move_landmarks_action = self._action(view, "&Move landmarks", self._set_move_landmarks,
+                                                  Key("Shift+L"), checkable=True, name="actionMoveLandmarks")
+        _tip(self.move_landmarks_action, "Drag a landmark over the face to correct it (one undoable step; the "
+                                         "rig and the morph use it); a press off the landmarks rotates as usual")
         self._action(view, "Show vertex &numbers (small selections)", self.viewport.set_show_numbers,
                      checkable=True, checked=True)
         view.addAction(self.compare.action)
@@ -326,6 +331,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.face_space_panel.error.connect(self.show_status_error)
         self.expression_shapes_panel.error.connect(self.show_status_error)
         v.vertex_picked.connect(self.selection_panel.on_vertex_picked)
+        v.landmark_moved.connect(self._on_landmark_moved)
         v.point_picked.connect(self.selection_panel.on_point_picked)
         v.rectangle_selected.connect(self.selection_panel.on_rectangle)
         v.anchor_picked.connect(self._on_anchor_picked)
@@ -381,6 +387,22 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """View ▸ Frame selected (F, numpad period): the selection fills the view."""
         selection = self.document.selection
         self.viewport.frame(None if selection is None else selection.indices)
+
+    def _set_show_landmarks(self, on: bool) -> None:
+        self.viewport.set_show_landmarks(on)
+        if not on:   # nothing shown to drag
+            self.move_landmarks_action.setChecked(False)
+
+    def _set_move_landmarks(self, on: bool) -> None:
+        if on:
+            self.landmarks_action.setChecked(True)
+        self.viewport.set_move_landmarks(on)
+
+    def _on_landmark_moved(self, name: str, vertex: int) -> None:
+        try:
+            self.document.move_landmark(name, vertex)
+        except fc.FaceError as exc:
+            self.show_status_error(str(exc))
 
     def _set_orbit_about_selection(self, on: bool) -> None:
         self.viewport.orbit_about_selection = on

@@ -81,7 +81,9 @@ def influence_colours(weights: np.ndarray) -> np.ndarray:
 
 class QtViewport(QtWidgets.QWidget):
     """The face in 3D. Tools: navigate; vertex (click / shift-add / ctrl-remove); brush;
-    rubber (drag a rectangle over visible vertices); anchor (one pick for a tool's point)."""
+    rubber (drag a rectangle over visible vertices); anchor (one pick for a tool's point).
+    With ``move_landmarks`` on, a press on a shown landmark drags it over the surface, whatever
+    the tool; a press elsewhere does what the tool does."""
 
     vertex_picked = QtCore.Signal(int, str)          # vertex, mode: "replace" | "add" | "remove"
     point_picked = QtCore.Signal(int, object, str)   # nearest vertex, (3,) surface point, mode
@@ -93,6 +95,7 @@ class QtViewport(QtWidgets.QWidget):
     band_moved = QtCore.Signal(int, float)           # band border k dragged to height y
     falloff_wheel = QtCore.Signal(int)               # Alt+wheel notches (+ grows the falloff radius)
     orbit_centre_changed = QtCore.Signal(object)     # (3,) the point the camera now orbits
+    landmark_moved = QtCore.Signal(str, int)         # a landmark dragged to vertex (released there)
 
     def __init__(self, parent=None):
         super().__init__(parent)
@@ -113,6 +116,11 @@ class QtViewport(QtWidgets.QWidget):
         self.tool = "navigate"
         self.show_landmarks = False
         self.show_numbers = True
+        self.move_landmarks = False   # View ▸ Move landmarks
+        self._landmark_cloud = None   # pv.PolyData of the shown landmarks, moved in place by a drag
+        self._landmark_names: list[str] = []
+        self._hover_landmark: str | None = None
+        self._drag: list | None = None   # [name, vertex] while a landmark is dragged
         self._overlay_names: list[str] = []
         self._press = None
         self._last_render = 0.0
@@ -271,18 +279,99 @@ class QtViewport(QtWidgets.QWidget):
         self._refresh_overlays()
         self.plotter.render()
 
+    def set_move_landmarks(self, on: bool) -> None:
+        """View ▸ Move landmarks: presses on a landmark drag it (shows the landmarks when on)."""
+        self.move_landmarks = on
+        if on and not self.show_landmarks:
+            self.set_show_landmarks(True)
+
+    def landmark_at(self, position: QtCore.QPointF, reach: float = 8.0) -> str | None:
+        """The shown landmark within ``reach`` widget pixels of ``position`` (the nearest to the
+        camera when several are), or None."""
+        if self._landmark_cloud is None:
+            return None
+        renderer = self.plotter.renderer
+        matrix = renderer.GetActiveCamera().GetCompositeProjectionTransformMatrix(
+            renderer.GetTiledAspectRatio(), -1, 1)
+        m = np.array([[matrix.GetElement(i, j) for j in range(4)] for i in range(4)])
+        clip = np.c_[self._landmark_cloud.points, np.ones(len(self._landmark_names))] @ m.T
+        ndc = clip[:, :3] / clip[:, 3:]
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        width, height = self.plotter.ren_win.GetSize()
+        x = (ndc[:, 0] + 1) * 0.5 * width / ratio
+        y = (height - (ndc[:, 1] + 1) * 0.5 * height) / ratio
+        near = np.hypot(x - position.x(), y - position.y()) <= reach
+        if not near.any():
+            return None
+        # of the landmarks under the cursor, the front one (smallest depth)
+        candidates = np.flatnonzero(near)
+        return self._landmark_names[candidates[np.argmin(ndc[candidates, 2])]]
+
+    def _show_landmark_label(self, name: str | None) -> None:
+        if name == self._hover_landmark:
+            return
+        self._hover_landmark = name
+        self.plotter.remove_actor("landmark-label", render=False)
+        if name is not None:
+            point = self._landmark_cloud.points[self._landmark_names.index(name)]
+            self.plotter.add_point_labels([point], [name], name="landmark-label", font_size=11, point_size=1,
+                                          shape_opacity=0.5, always_visible=True, show_points=False,
+                                          reset_camera=False)
+        self.plotter.render()
+
+    def _landmark_event(self, kind, event) -> bool:
+        """Hover names a landmark; with Move landmarks on, press / drag / release moves one.
+        True when the event was the landmark's (VTK's style then never sees it: no rotation)."""
+        if kind == QtCore.QEvent.MouseMove and self._drag is not None:
+            hit = self.pick(*self._display(event.position()))
+            if hit is not None:
+                self._drag[1] = hit[0]
+                k = self._landmark_names.index(self._drag[0])
+                self._landmark_cloud.points[k] = self.mesh.points[hit[0]]   # in place: no new actor
+                self._landmark_cloud.GetPoints().Modified()
+                self._hover_landmark = None   # the label follows the point
+                self._show_landmark_label(self._drag[0])
+            return True
+        if kind == QtCore.QEvent.MouseButtonRelease and self._drag is not None:
+            hit = self.pick(*self._display(event.position()))
+            name, vertex = self._drag
+            self._drag = None
+            if hit is not None:
+                vertex = hit[0]
+            if self.actor is not None and vertex != self.actor.landmarks.get(name):
+                self.landmark_moved.emit(name, int(vertex))
+            else:
+                self._refresh_overlays()
+                self.plotter.render()
+            return True
+        if kind == QtCore.QEvent.MouseMove and self.show_landmarks and not event.buttons():
+            self._show_landmark_label(self.landmark_at(event.position()))
+            return False
+        if kind == QtCore.QEvent.MouseButtonPress and self.move_landmarks and self.show_landmarks \
+                and event.button() == QtCore.Qt.LeftButton and event.modifiers() == QtCore.Qt.NoModifier:
+            name = self.landmark_at(event.position())
+            if name is not None:
+                self._drag = [name, self.actor.landmarks[name]]
+                return True
+        return False
+
     def _refresh_overlays(self) -> None:
+        self.plotter.remove_actor("landmark-label", render=False)
         for name in self._overlay_names:
             self.plotter.remove_actor(name, render=False)
         self._overlay_names = []
         if self.actor is None or self.mesh is None:
             return
         points = self.mesh.points
+        self._landmark_cloud, self._landmark_names, self._hover_landmark = None, [], None
         if self.show_landmarks and self.actor.landmarks:
-            idx = np.array(list(self.actor.landmarks.values()))
-            self.plotter.add_point_labels(points[idx], list(self.actor.landmarks), name="landmarks",
-                                          point_size=8, font_size=10, point_color="#4fc3f7",
-                                          shape_opacity=0.4, render_points_as_spheres=True)
+            import pyvista as pv
+
+            # points only: 89 labels at once hide the face; the name shows on hover
+            self._landmark_names = list(self.actor.landmarks)
+            self._landmark_cloud = pv.PolyData(points[np.array(list(self.actor.landmarks.values()))])
+            self.plotter.add_mesh(self._landmark_cloud, color="#4fc3f7", point_size=10, name="landmarks",
+                                  render_points_as_spheres=True, reset_camera=False, pickable=False)
             self._overlay_names.append("landmarks")
         region = self._highlight
         if self.show_numbers and region is not None and 0 < len(region) <= 40:
@@ -294,6 +383,8 @@ class QtViewport(QtWidgets.QWidget):
     # navigation --------------------------------------------------------------------------------
     def eventFilter(self, watched, event) -> bool:
         kind = event.type()
+        if self._landmark_cloud is not None and self._landmark_event(kind, event):
+            return True
         if kind == QtCore.QEvent.Wheel:
             delta = event.angleDelta()
             notches = (delta.y() or delta.x()) / 120.0   # Alt turns the wheel horizontal on some systems
