@@ -27,6 +27,7 @@ KEYS = """<table>
 <tr><td><b>1</b>, <b>3</b>, <b>7</b></td><td>front, three-quarter, profile view</td></tr>
 <tr><td><b>Home</b></td><td>reset the camera</td></tr>
 <tr><td><b>W</b></td><td>wireframe</td></tr>
+<tr><td><b>L</b>, <b>Shift+L</b></td><td>show landmarks (hover for a name), move landmarks (drag one over the face)</td></tr>
 <tr><td><b>Esc</b></td><td>clear the selection</td></tr>
 <tr><td><b>F1</b>, <b>F2</b>, <b>F3</b></td><td>sculpt, morph, animate workspace</td></tr>
 <tr><td><b>Ctrl+F1</b></td><td>this keyboard reference</td></tr>

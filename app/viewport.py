@@ -37,7 +37,7 @@ def _editable(widget) -> bool:
 
 class QtViewKeyRouter(QtCore.QObject):
     """Keys go to the area under the mouse, as in Blender: with the cursor over the viewport, a
-    plain key (1, 3, 7, F, W, O, Home, numpad period) is a view shortcut even while a number field
+    plain key (1, 3, 7, F, W, O, L, Home, numpad period) is a view shortcut even while a number field
     has the keyboard focus, and the focus moves to the viewport; elsewhere the field types it.
     Undo and redo in a number field undo the edit it made, not the typing."""
 
@@ -314,9 +314,9 @@ class QtViewport(QtWidgets.QWidget):
         self.plotter.remove_actor("landmark-label", render=False)
         if name is not None:
             point = self._landmark_cloud.points[self._landmark_names.index(name)]
-            self.plotter.add_point_labels([point], [name], name="landmark-label", font_size=11, point_size=1,
-                                          shape_opacity=0.5, always_visible=True, show_points=False,
-                                          reset_camera=False)
+            self.plotter.add_point_labels([point], [name], name="landmark-label", font_size=13, point_size=1,
+                                          text_color="white", shape_color="#1c1f24", shape_opacity=0.75,
+                                          always_visible=True, show_points=False, reset_camera=False)
         self.plotter.render()
 
     def _landmark_event(self, kind, event) -> bool:

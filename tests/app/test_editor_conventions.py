@@ -199,7 +199,7 @@ def test_every_shortcut_is_listed_and_none_clash(window):
     clashes = {s: [a.text() for a in actions] for s, actions in by_sequence.items() if len(actions) > 1}
     assert not clashes, f"shortcuts bound more than once (Qt fires none of them): {clashes}"
     seen = by_sequence
-    for sequence in ("Ctrl+Shift+Z", "F1", "F", "1", "3", "7", "O"):
+    for sequence in ("Ctrl+Shift+Z", "F1", "F", "1", "3", "7", "O", "L", "Shift+L"):
         assert sequence in seen, sequence
 
 

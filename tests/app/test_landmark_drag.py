@@ -1,6 +1,6 @@
 """Landmarks shown on the face and dragged to correct them (issue 10), with real mouse events."""
 import numpy as np
-from PySide6 import QtCore, QtWidgets
+from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
 from facecore.interpolation.correspondence import _landmark_pairs
@@ -15,6 +15,17 @@ def activate(window, qtbot):
 def at(window, vertex) -> QtCore.QPoint:
     window.viewport.plotter.render()
     return QtCore.QPoint(*window.viewport.display_position(vertex))
+
+
+def test_landmark_shortcuts_are_their_own(window):
+    bound = {}
+    for action in window.findChildren(QtGui.QAction):
+        for sequence in action.shortcuts():
+            bound.setdefault(sequence.toString(QtGui.QKeySequence.PortableText), []).append(action)
+    assert bound["L"] == [window.landmarks_action]
+    assert bound["Shift+L"] == [window.move_landmarks_action]
+    assert "Shift+L" in window.landmarks_action.toolTip() or "L" in window.landmarks_action.toolTip()
+    assert "Drag" in window.move_landmarks_action.toolTip()
 
 
 def test_drag_a_landmark_is_one_undoable_step_the_morph_uses(window, qtbot, tmp_path):
