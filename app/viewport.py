@@ -301,6 +301,13 @@ class QtViewport(QtWidgets.QWidget):
         x = (ndc[:, 0] + 1) * 0.5 * width / ratio
         y = (height - (ndc[:, 1] + 1) * 0.5 * height) / ratio
         near = np.hypot(x - position.x(), y - position.y()) <= reach
+        hit = self.pick(*self._display(position)) if near.any() else None
+        if hit is not None:
+            # a landmark behind the surface under the cursor (the far ear, the other eye in
+            # profile) is hidden there: not the one the user points at
+            eye = np.array(self.plotter.camera.position)
+            depth = np.linalg.norm(self._landmark_cloud.points - eye, axis=1)
+            near &= depth <= np.linalg.norm(hit[1] - eye) + 0.02 * self.mesh.length
         if not near.any():
             return None
         # of the landmarks under the cursor, the front one (smallest depth)

@@ -89,6 +89,14 @@ def test_drag_a_landmark_is_one_undoable_step_the_morph_uses(window, qtbot, tmp_
     qtbot.mouseRelease(interactor, QtCore.Qt.LeftButton, pos=end)
     assert stack.count() == 1
 
+    # in profile (the left side), the right eye's landmarks are behind the head: not picked
+    viewport.set_camera("profile")
+    for name in ("right_eye_outer", "right_brow_outer", "mouth_right"):
+        found = viewport.landmark_at(QtCore.QPointF(at(window, moved.landmarks[name])))
+        assert found is None or not found.startswith("right"), (name, found)
+    viewport.set_camera("front")
+    assert viewport.landmark_at(QtCore.QPointF(at(window, moved.landmarks["chin"]))) == "chin"
+
     # what the user sees: the landmarks over ada, the tip on the cheek, its name on hover
     qtbot.mouseMove(interactor, at(window, under))
     viewport.plotter.screenshot(str(tmp_path / "landmarks.png"))
