@@ -20,6 +20,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import shiboken6
 from PySide6 import QtCore
 
 import facecore as fc
@@ -163,6 +164,8 @@ class QtAutosave(QtCore.QObject):
             return fc.save_project(project, path)
 
         def done(result):
+            if not shiboken6.isValid(self):   # the window closed while the file was written
+                return
             self._job = None
             self._saved_changes = marker
             self.saved.emit(result)
