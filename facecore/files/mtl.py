@@ -16,42 +16,18 @@ import numpy as np
 from scipy import sparse
 
 from ..errors import FaceError
+from .obj_ply import block_numbers, fan_polygons
 
 log = logging.getLogger(__name__)
 
 _FACE_LINES = re.compile(rb"^f[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
 _SLASH_PARTS = re.compile(rb"/[^\s]*")
-_SPACES = re.compile(rb"[ \t]+")
 _UV_LINES = re.compile(rb"^vt[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
 _UV_PARTS = re.compile(rb"-?\d+/(-?\d*)[^\s]*")  # v/vt/vn -> vt (empty when absent)
 _MTLLIB = re.compile(rb"^mtllib[ \t]+([^\r\n]*?)[ \t]*\r?$", re.M)
 # a face line gives b"", a usemtl line its material's name: one pass in file order
 _FACE_OR_MATERIAL = re.compile(rb"^(?:f[ \t]|usemtl[ \t]+([^\r\n]*?)[ \t]*\r?$)", re.M)
 _STATEMENT = re.compile(r"^[ \t]*(newmtl|Kd|map_Kd)[ \t]+([^\r\n#]*?)[ \t]*$", re.M)
-
-
-def _ragged_numbers(block: bytes, dtype, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Flatten the whitespace-separated numbers of each line: (flat values, starts, counts)."""
-    block = _SPACES.sub(b" ", block)
-    rows = np.array(block.split(b"\n"))
-    counts = np.char.count(rows, b" ") + 1
-    counts[np.char.str_len(rows) == 0] = 0
-    try:
-        flat = np.array(block.split(), dtype=dtype)
-    except ValueError as exc:
-        raise FaceError(f"bad {what} line in OBJ: {exc}") from exc
-    starts = np.cumsum(counts) - counts
-    return flat, starts, counts
-
-
-def _fan(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Fan each k-gon into k-2 triangles (v0, vj, vj+1): (T,) polygon of each triangle, (T, 3) corners."""
-    tri_per_poly = counts - 2
-    poly = np.repeat(np.arange(len(counts)), tri_per_poly)
-    first_tri = np.cumsum(tri_per_poly) - tri_per_poly
-    j = np.arange(len(poly)) - first_tri[poly] + 1
-    base = starts[poly]
-    return poly, np.stack([flat[base], flat[base + j], flat[base + j + 1]], axis=1)
 
 
 @dataclass(frozen=True)
@@ -91,23 +67,23 @@ def read_obj_materials(data: bytes) -> ObjMaterials:
     poly_material = np.where(line_material >= 0, np.r_[usemtl_index, -1][line_material], -1)[~is_material]
     flines = _FACE_LINES.findall(data)
     block = b"\n".join(flines)
-    _, starts, counts = _ragged_numbers(_SLASH_PARTS.sub(b"", block), np.int64, "face")
-    poly, _ = _fan(np.zeros(int(counts.sum()), np.int64), starts, counts)
+    _, starts, counts = block_numbers(_SLASH_PARTS.sub(b"", block), np.int64, "face")
+    poly, _ = fan_polygons(np.zeros(int(counts.sum()), np.int64), starts, counts)
     face_material = poly_material.astype(np.int64)[poly]
     uv = face_uv = None
     uv_lines = _UV_LINES.findall(data)
     if uv_lines:
-        flat, uv_starts, uv_counts = _ragged_numbers(b"\n".join(uv_lines), np.float64, "texture coordinate")
+        flat, uv_starts, uv_counts = block_numbers(b"\n".join(uv_lines), np.float64, "texture coordinate")
         if uv_counts.min() >= 2:
             uv = flat[uv_starts[:, None] + np.arange(2)]
             tex, corners = _UV_PARTS.subn(rb"\1", block)
             tex_flat = None
             if corners == int(counts.sum()):  # every corner carries v/vt
-                tex_flat, tex_starts, tex_counts = _ragged_numbers(tex, np.int64, "face")
+                tex_flat, tex_starts, tex_counts = block_numbers(tex, np.int64, "face")
             if tex_flat is not None and np.array_equal(tex_counts, counts):
                 tex_flat = np.where(tex_flat < 0, tex_flat + len(uv), tex_flat - 1)
                 if tex_flat.size and tex_flat.min() >= 0 and tex_flat.max() < len(uv):
-                    face_uv = _fan(tex_flat, tex_starts, tex_counts)[1]
+                    face_uv = fan_polygons(tex_flat, tex_starts, tex_counts)[1]
     return ObjMaterials(libraries, tuple(n.decode("utf-8", "replace") for n in names), face_material, uv, face_uv)
 
 

@@ -93,6 +93,26 @@ def _ragged_numbers(buf: np.ndarray, starts, ends, lines, dtype, what: str):
     return flat, np.cumsum(counts) - counts, counts
 
 
+def block_numbers(block: bytes, dtype, what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The whitespace-separated numbers of each line of ``block``, lines without a keyword:
+    (flat values, starts, counts), as ``_ragged_numbers`` gives them for keyword lines."""
+    data = b" " + block.replace(b"\n", b"\n ")  # a blank where the keyword would be
+    buf = np.frombuffer(data, np.uint8)
+    starts, ends = _line_bounds(buf)
+    return _ragged_numbers(buf, starts, ends, np.arange(len(starts)), dtype, what)
+
+
+def fan_polygons(flat: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fan each k-gon, corners ``flat[start:start + count]``, into k-2 triangles (v0, vj, vj+1):
+    (T,) int64 polygon of each triangle and (T, 3) its corners."""
+    tri_per_poly = np.maximum(np.asarray(counts, dtype=np.int64) - 2, 0)
+    poly = np.repeat(np.arange(len(tri_per_poly)), tri_per_poly)
+    first_tri = np.cumsum(tri_per_poly) - tri_per_poly
+    j = np.arange(len(poly)) - first_tri[poly] + 1
+    base = np.asarray(starts)[poly]
+    return poly, np.stack([flat[base], flat[base + j], flat[base + j + 1]], axis=1)
+
+
 def _first_bad_token(text: np.ndarray, dtype) -> str:
     """The first token of ``text`` that does not read as a number (for the error message)."""
     for token in text.tobytes().split():
@@ -177,13 +197,7 @@ def read_obj(data: bytes) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     flat[flat < -1] += n + 1
     if counts.min() == counts.max() == 3:  # triangles only
         return points, colors, flat.reshape(-1, 3)
-    # fan each k-gon into k-2 triangles (v0, vj, vj+1)
-    tri_per_poly = counts - 2
-    poly = np.repeat(np.arange(len(counts)), tri_per_poly)
-    first_tri = np.cumsum(tri_per_poly) - tri_per_poly
-    j = np.arange(len(poly)) - first_tri[poly] + 1
-    base = fstarts[poly]
-    faces = np.stack([flat[base], flat[base + j], flat[base + j + 1]], axis=1)
+    faces = fan_polygons(flat, fstarts, counts)[1]
     return points, colors, faces
 
 

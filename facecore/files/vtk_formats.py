@@ -16,6 +16,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from ..errors import FaceError
+from .obj_ply import fan_polygons
 
 _LEGACY_TYPES = {
     "bit": "u1", "unsigned_char": "u1", "char": "i1", "unsigned_short": "u2", "short": "i2",
@@ -31,11 +32,7 @@ def _fan(counts: np.ndarray, flat: np.ndarray) -> np.ndarray:
     counts = np.asarray(counts, dtype=np.int64)
     if (counts < 0).any() or counts.sum() != len(flat):
         raise FaceError("the polygon list is inconsistent (sizes do not add up to the corners given)")
-    starts = np.cumsum(counts) - counts
-    fans = np.maximum(counts - 2, 0)
-    first = np.repeat(starts, fans)
-    step = np.arange(int(fans.sum())) - np.repeat(np.cumsum(fans) - fans, fans)
-    return np.stack([flat[first], flat[first + step + 1], flat[first + step + 2]], axis=1).astype(np.int64)
+    return fan_polygons(flat, np.cumsum(counts) - counts, counts)[1].astype(np.int64)
 
 
 def _strips(counts: np.ndarray, flat: np.ndarray) -> np.ndarray:
