@@ -4,6 +4,10 @@ single-process loop over the same items (issue: batch work beyond one machine).
 Every run is warm: the loop has built its renderer and face space on one item first, and each
 cluster has run one item per worker (renderer, face space, landmarks) before the timed run, so
 the table compares steady-state items per second; cluster start-up is shown apart.
+
+"cores busy" is the CPU time of the process(es) doing the items over the run's wall time: the
+loop already keeps more than one core busy (llvmpipe, Mesa's software rasteriser, renders on a
+thread per core), so on this 2-core machine workers can only add what is left of the cores.
 """
 from __future__ import annotations
 
@@ -27,23 +31,30 @@ def _spec(folder: Path, identities: int = IDENTITIES, seed: int = 3):
         "views": ["front", "three-quarter"], "lighting": ["studio", "key"]}}, folder)
 
 
-def _loop(folder: Path) -> float:
-    """Seconds for the items run one after another in this process (warm)."""
+def _cpu_seconds() -> float:
+    """CPU seconds (user + system, every thread) this process has used."""
+    times = os.times()
+    return times.user + times.system
+
+
+def _loop(folder: Path) -> tuple[float, float]:
+    """(seconds, cores busy) for the items run one after another in this process (warm)."""
     from facecore.batch.jobs import synthesize
 
     spec = _spec(folder)
     items = synthesize.plan(spec)
     shared = synthesize.shared(spec)
     synthesize.run(items[0], shared, folder / "warm")
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu_seconds()
     for item in items:
         synthesize.run(item, shared, spec.output)
-    return time.perf_counter() - start
+    seconds = time.perf_counter() - start
+    return seconds, (_cpu_seconds() - cpu) / seconds
 
 
-def _cluster(folder: Path, workers: int) -> tuple[float, float, float]:
+def _cluster(folder: Path, workers: int) -> tuple[float, float, float, float]:
     """(start-up seconds, wall seconds of the run, steady items per second: from the first
-    result to the last) on a LocalCluster of ``workers`` processes."""
+    result to the last, cores busy in the workers) on a LocalCluster of ``workers`` processes."""
     import distributed
 
     import facecore as fc
@@ -57,10 +68,12 @@ def _cluster(folder: Path, workers: int) -> tuple[float, float, float]:
         fc.batch.run(_spec(folder / "warm", identities=workers, seed=99), client=client, progress=False)
         startup = time.perf_counter() - start
         stamps = []
+        cpu = sum(client.run(_cpu_seconds).values())
         summary = fc.batch.run(_spec(folder), client=client, progress=False,
                                on_record=lambda record: stamps.append(time.perf_counter()))
         assert summary.done == ITEMS, summary
-        return startup, summary.seconds, (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        busy = (sum(client.run(_cpu_seconds).values()) - cpu) / summary.seconds
+        return startup, summary.seconds, (len(stamps) - 1) / (stamps[-1] - stamps[0]), busy
     finally:
         client.close()
         cluster.close()
@@ -70,20 +83,22 @@ def run() -> str:
     root = Path(tempfile.mkdtemp(prefix="bench_batch_"))
     try:
         (root / "loop").mkdir()
-        loop = _loop(root / "loop")
-        rows = [["single-process loop", "-", f"{loop:.1f}", f"{ITEMS / loop:.2f}", f"{ITEMS / loop:.2f}", "1.00"]]
+        loop, loop_busy = _loop(root / "loop")
+        rows = [["single-process loop", "-", f"{loop:.1f}", f"{ITEMS / loop:.2f}", f"{ITEMS / loop:.2f}", "1.00",
+                 f"{loop_busy:.2f}"]]
         for workers in (1, 2, 4):
             folder = root / f"w{workers}"
             (folder / "warm").mkdir(parents=True)
-            startup, seconds, steady = _cluster(folder, workers)
+            startup, seconds, steady, busy = _cluster(folder, workers)
             rows.append([f"LocalCluster, {workers} worker{'s' if workers > 1 else ''}", f"{startup:.1f}",
-                         f"{seconds:.1f}", f"{ITEMS / seconds:.2f}", f"{steady:.2f}", f"{steady * loop / ITEMS:.2f}"])
+                         f"{seconds:.1f}", f"{ITEMS / seconds:.2f}", f"{steady:.2f}", f"{steady * loop / ITEMS:.2f}",
+                         f"{busy:.2f}"])
     finally:
         shutil.rmtree(root, ignore_errors=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return table(f"batch synthesize: {ITEMS} items of 128 x 128 px on {os.cpu_count()} cores (load {load:.1f})",
                  ["engine", "start-up + warm-up s", "run s", "items/s (run)", "items/s (steady)",
-                  "steady vs loop"], rows)
+                  "steady vs loop", "cores busy"], rows)
 
 
 if __name__ == "__main__":

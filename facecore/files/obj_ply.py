@@ -123,35 +123,83 @@ def _first_bad_token(text: np.ndarray, dtype) -> str:
     return "?"
 
 
-def _uniform_vertices(data: bytes, buf: np.ndarray, starts, ends, vlines) -> np.ndarray | None:
-    """(V, k) the numbers of the ``v`` lines read by numpy's C text reader when they are one run
-    of lines and the first has k numbers; None when that does not apply (other lines between,
-    fewer numbers on a later line, a token the reader refuses): the general path reads them."""
-    if vlines[-1] - vlines[0] != len(vlines) - 1:
+def _arrow_table(data: bytes, lo: int, hi: int, n: int, k: int, dtype) -> np.ndarray | None:
+    """(n, k) the numbers after the keyword of the n lines in ``data[lo:hi]``, read by Arrow's CSV
+    reader (C++, correctly rounded floats, both cores), or None when the block is not one
+    keyword and k numbers a line, each after a single space: the caller reads it otherwise.
+
+    numpy's text reader takes about 0.7 us a float; Arrow is several times faster, with the
+    same bits (both round correctly).
+    """
+    import pyarrow as pa   # here: its import is only worth it for a large file
+    from pyarrow import csv
+
+    names = [f"c{i}" for i in range(k + 1)]
+    kind = pa.float64() if dtype is np.float64 else pa.int64()
+    out = np.empty((n, k), dtype=dtype)
+    rows = 0
+    try:
+        # batch by batch into ``out``: the whole table at once would add its size to the peak
+        reader = csv.open_csv(
+            pa.py_buffer(memoryview(data)[lo:hi]),
+            read_options=csv.ReadOptions(column_names=names, block_size=1 << 21),
+            parse_options=csv.ParseOptions(delimiter=" ", quote_char=False, double_quote=False, escape_char=False),
+            convert_options=csv.ConvertOptions(column_types={n: kind for n in names[1:]}, include_columns=names[1:],
+                                               strings_can_be_null=False, quoted_strings_can_be_null=False))
+        for batch in reader:
+            if any(column.null_count for column in batch.columns):
+                return None
+            if rows + batch.num_rows > n:
+                return None
+            for i, column in enumerate(batch.columns):
+                out[rows:rows + batch.num_rows, i] = column.to_numpy()
+            rows += batch.num_rows
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        return None   # a tab, two spaces, a trailing blank, another count or a token it refuses
+    return out if rows == n else None
+
+
+def _uniform_rows(data: bytes, buf: np.ndarray, starts, ends, lines, dtype) -> np.ndarray | None:
+    """(L, k) the numbers of ``lines`` read by a C reader when they are one run of lines and
+    the first has k numbers; None when that does not apply (other lines between, fewer numbers
+    on a later line, a '/' in a face corner, a token the reader refuses): the general path
+    reads them."""
+    if lines[-1] - lines[0] != len(lines) - 1:
         return None
-    k = len(data[starts[vlines[0]] + 1:ends[vlines[0]]].split())
-    if k < 3:
+    lo, hi = int(starts[lines[0]]), int(ends[lines[-1]])
+    first = data[lo + 1:ends[lines[0]]]
+    k = len(first.split())
+    if k < 3 or b"/" in first:
         return None
+    if hi - lo > CHUNK:   # a large block: Arrow (faces with a '/' later are refused by the int64 type)
+        return _arrow_table(data, lo, hi, len(lines), k, dtype)
+    if dtype is not np.float64:
+        return None   # numpy's reader would drop a face's extra corners; vertices only need 3 (or 6)
     stream = io.BytesIO(data)  # shares the bytes: no copy
-    stream.seek(int(starts[vlines[0]]))
+    stream.seek(lo)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            return np.loadtxt(stream, dtype=np.float64, comments=None, usecols=range(1, k + 1),
-                              max_rows=len(vlines), ndmin=2)
+            return np.loadtxt(stream, dtype=dtype, comments=None, usecols=range(1, k + 1),
+                              max_rows=len(lines), ndmin=2)
     except (ValueError, UserWarning):
         return None
+
+
+def _line_numbers(data: bytes, buf: np.ndarray, starts, ends, lines, dtype, what: str):
+    """(flat values, starts, counts) of ``lines`` as ``_ragged_numbers`` gives them, through a C
+    reader when the lines are uniform (``_uniform_rows``)."""
+    table = _uniform_rows(data, buf, starts, ends, lines, dtype)
+    if table is None:
+        return _ragged_numbers(buf, starts, ends, lines, dtype, what)
+    k = table.shape[1]
+    return table.reshape(-1), np.arange(len(table)) * k, np.full(len(table), k)
 
 
 def _vertices(data: bytes, buf: np.ndarray, starts, ends, vlines) -> tuple[np.ndarray, np.ndarray | None]:
     """(V, 3) points and (V, 3) colours or None of the ``v`` lines (see ``read_obj``); the
     parsed table is dropped before the faces are read."""
-    table = _uniform_vertices(data, buf, starts, ends, vlines)
-    if table is not None:
-        flat, counts = table.reshape(-1), np.full(len(table), table.shape[1])
-        vstarts = np.arange(len(table)) * table.shape[1]
-    else:
-        flat, vstarts, counts = _ragged_numbers(buf, starts, ends, vlines, np.float64, "vertex")
+    flat, vstarts, counts = _line_numbers(data, buf, starts, ends, vlines, np.float64, "vertex")
     if counts.min() < 3:
         bad = int(np.flatnonzero(counts < 3)[0])
         raise FaceError(f"OBJ vertex {bad + 1} has {counts[bad]} coordinates, needs 3")
@@ -187,7 +235,7 @@ def read_obj(data: bytes) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     flines = _keyword_lines(buf, starts, ends, b"f")
     if not len(flines):
         raise FaceError("OBJ file has no faces ('f' lines)")
-    flat, fstarts, counts = _ragged_numbers(buf, starts, ends, flines, np.int64, "face")
+    flat, fstarts, counts = _line_numbers(data, buf, starts, ends, flines, np.int64, "face")
     del starts, ends, flines
     if counts.min() < 3:
         bad = int(np.flatnonzero(counts < 3)[0])

@@ -142,6 +142,15 @@ OBJ_TEXTS = {
     "exponents and signs": b"v +1.5e+2 -2.25E-3 .5\nv -0 1e308 -1e-308\nv 3 4 5\nf 1 2 3\n",
     "long polygon": b"".join(b"v %d %d 0\n" % (i, i * i) for i in range(9)) + b"f 1 2 3 4 5 6 7 8 9\n",
     "no final newline": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3",
+    # the C readers (numpy's for a small block, Arrow's for a large one: CHUNK 64 and 7 below)
+    # must round as Python does and hand back what they cannot read
+    "hard-to-round digits": (b"v 0.1 0.30000000000000004 1.7976931348623157e308\n"
+                             b"v 5e-324 2.2250738585072014e-308 -123456789.123456789012345\n"
+                             b"v 9007199254740993 0.000000000000000000001 1\nf 1 2 3\nf 3 2 1\n"),
+    "two spaces, a trailing blank": b"v 0  0 0\nv 1 0 0 \nv 0 1 0\nf 1 2 3\nf 1  3 2\nf 3 2 1 \n",
+    "a slash after plain faces": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1 2 3\nf 1/1 3/1 2/1\n",
+    "CRLF only": b"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\nf 3 2 1\r\n",
+    "more numbers later": b"v 0 0 0\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0\nf 1 2 3\nf 1 2 3 1\n",
     "kinds interleaved": (b"v 0 0 0\nvn 0 0 1\nf 1 2 3\nv 1 0 0\n# v 9 9 9\nv 0 1 0\nvt 0 0\nf 1/1 3/1 2/1\n"
                           b"v 1 1 1\ng x\n\nf 4 2 3\nvv 1 2 3\nff 1 2 3\n"),
 }
