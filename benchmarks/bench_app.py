@@ -4,6 +4,7 @@ bare ``plotter.render()`` of the same static mesh in the same run (needs a displ
 Goal (editor issue): a dial step at most 2x a bare render + 5 ms at 100k vertices. The same
 goal for a morph-slider step (new t -> inbetween -> rendered frame) and an animation playback
 frame (evaluate the script + deform + render), each against a bare render of the mesh shown.
+Goal (dense-morph issue): a slider step at most 1.3x a bare render, on real faces too (ICT -> Lee).
 """
 from __future__ import annotations
 
@@ -89,9 +90,7 @@ def _morph_and_playback(app, window, faces) -> str:
         panel.a_combo.setCurrentIndex(0)
         panel.b_combo.setCurrentIndex(1)
         panel.prepare(wait=True)
-        steps = iter(list(range(0, 101)) * 20)
-        morph_step = _median_ms(lambda: panel.slider.setValue(next(steps)), 15)
-        morph_bare = _median_ms(plotter.render, 15)
+        morph_step, morph_bare = _slider_step(panel, plotter)
         shown = window.viewport.actor.n_vertices
         # playback
         window.set_workspace("animate")
@@ -103,12 +102,42 @@ def _morph_and_playback(app, window, faces) -> str:
         frame = _median_ms(lambda: play.show_frame(float(next(times))), 15)
         play_bare = _median_ms(plotter.render, 15)
         pair = f"ada -> {actor.name}" if actor is not ada else "ada -> bruno"
-        rows.append([pair, shown, morph_bare, morph_step, "yes" if morph_step <= 2 * morph_bare + 5 else "NO",
+        rows.append([pair, shown, morph_bare, morph_step, morph_step / morph_bare,
+                     "yes" if morph_step <= 1.3 * morph_bare else "NO",
                      label, actor.n_vertices, play_bare, frame, "yes" if frame <= 2 * play_bare + 5 else "NO"])
         window.set_workspace("sculpt")
-    return table("Morph slider step and playback frame vs bare render of the mesh shown, median ms",
-                 ["morph", "points", "bare", "slider step", "<= 2x+5", "playing", "vertices", "bare", "frame",
-                  "<= 2x+5"], rows)
+    text = table("Morph slider step and playback frame vs bare render of the mesh shown, median ms",
+                 ["morph", "points", "bare", "slider step", "x bare", "<= 1.3x", "playing", "vertices", "bare",
+                  "frame", "<= 2x+5"], rows)
+    return text + "\n" + _real_pair_slider(app, window)
+
+
+def _slider_step(panel, plotter) -> tuple[float, float]:
+    """(slider step, bare render) median ms on the prepared morph of ``panel``."""
+    steps = iter(list(range(0, 101)) * 20)
+    step = _median_ms(lambda: panel.slider.setValue(next(steps)), 15)
+    return step, _median_ms(plotter.render, 15)
+
+
+def _real_pair_slider(app, window) -> str:
+    """The slider step on a real pair: ICT (27k vertices, dense correspondence) -> Lee Perry-Smith."""
+    ict, lee = fc.builtin_actor("ict"), fc.builtin_actor("lee")
+    window.document.new_project([ict, lee])
+    for _ in range(3):
+        app.processEvents()
+    window.set_workspace("morph")
+    panel = window.morph_panel
+    panel.a_combo.setCurrentIndex(0)
+    panel.b_combo.setCurrentIndex(1)
+    start = time.perf_counter()
+    panel.prepare(wait=True)
+    prepare = time.perf_counter() - start
+    step, bare = _slider_step(panel, window.viewport.plotter)
+    window.set_workspace("sculpt")
+    return table("Morph slider step on real faces vs bare render of the mesh shown, median ms",
+                 ["morph", "points", "prepare s", "bare", "slider step", "x bare", "<= 1.3x"],
+                 [["ict -> lee", window.viewport.actor.n_vertices, prepare, bare, step, step / bare,
+                   "yes" if step <= 1.3 * bare else "NO"]])
 
 
 if __name__ == "__main__":
