@@ -7,7 +7,11 @@ composition); facial animation (AMA parameters, expressions, scripts, speech, in
 actors, lip sync from recorded voice, ARKit captures, export). Rendering (``fc.render``) loads
 VTK only when called. No Qt, no VTK: scriptable
 and testable anywhere. ``import facecore as fc``.
+
+Importing facecore first runs BLAS (OpenBLAS) on one thread unless OPENBLAS_NUM_THREADS is
+already set: see ``_threads``.
 """
+from . import _threads  # noqa: F401, I001  (before numpy loads OpenBLAS)
 from .actor import Actor
 from .animation import (
     AMA_PROCEDURES,

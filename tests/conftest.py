@@ -1,10 +1,9 @@
 """Shared fixtures: small hand-made meshes and the built-in actors."""
 from __future__ import annotations
 
+import facecore as fc  # noqa: I001  first: it sets one BLAS thread before numpy loads OpenBLAS
 import pytest
 from facehelpers import grid_actor
-
-import facecore as fc
 
 
 @pytest.fixture
