@@ -15,7 +15,9 @@ print(ctypes.CDLL(libs[0]).scipy_openblas_get_num_threads64_() if libs else "non
 
 
 def _threads(first_import: str, **env) -> str:
-    environ = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"} | env
+    # OpenBLAS also reads these; a test elsewhere in the same run may have set them (Dask does)
+    ignored = {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"}
+    environ = {k: v for k, v in os.environ.items() if k not in ignored} | env
     done = subprocess.run([sys.executable, "-c", first_import + QUERY], capture_output=True, text=True, env=environ,
                           timeout=120, check=True)
     answer = done.stdout.split()[-1]
