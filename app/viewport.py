@@ -18,6 +18,7 @@ import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
 from facecore.rendering import card_faces
 from facecore.topology import face_incidence, vertex_normals
+from facecore.units import face_length
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
 # the influence of a soft selection, weight 0 -> 1: Maya's soft-selection ramp ending in the
@@ -26,6 +27,7 @@ RAMP_WEIGHTS = np.array([0.0, 0.33, 0.66, 1.0])
 RAMP_COLOURS = np.array([[40.0, 70.0, 220.0], [0.0, 190.0, 170.0], [250.0, 225.0, 0.0], HIGHLIGHT])
 ZOOM_STEP = 1.15   # one wheel notch
 TOOLS = ("navigate", "vertex", "brush", "rubber", "anchor")
+MARKER_MM = 3.0    # an anchor's sphere: its radius on an average face (face_length scales it)
 
 
 def _editable(widget) -> bool:
@@ -749,9 +751,13 @@ class QtViewport(QtWidgets.QWidget):
         """A small sphere at a picked anchor (A, B, reference, centre)."""
         import pyvista as pv
 
-        size = 0.012 * (self.mesh.length if self.mesh is not None else 100.0)
-        self.plotter.add_mesh(pv.Sphere(radius=size, center=tuple(point)), color=color, name=f"marker-{name}",
+        self.plotter.add_mesh(pv.Sphere(radius=self.marker_radius(), center=tuple(point)), color=color, name=f"marker-{name}",
                               reset_camera=False, pickable=False)
+
+    def marker_radius(self) -> float:
+        """An anchor sphere's radius in the shown actor's unit: MARKER_MM on an average face, so
+        3 mm on a face in mm and 0.3 on one in cm, whatever else the mesh holds (a body, a bust)."""
+        return face_length(self.actor, MARKER_MM) if self.actor is not None else MARKER_MM
 
     def hide_marker(self, name: str) -> None:
         self.plotter.remove_actor(f"marker-{name}")

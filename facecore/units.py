@@ -4,7 +4,8 @@
 brought it into the frame; else the unit found from the eyes, or "units" when none fits);
 ``face_length(actor, mm)`` is a length given in millimetres for an average adult face
 (interocular 90 mm) expressed in this actor's coordinates, proportionate to its face: a
-12 mm brush is 12 mm on an average face in mm, 1.2 on one in cm, and a child's is smaller.
+12 mm brush is 12 mm on an average face in mm, 1.2 on one in cm, and a child's is smaller
+(where the face has eye landmarks to measure it by; else it is the length in its unit).
 Both use only landmarks already on the actor (no detection: the GUI thread calls them).
 """
 from __future__ import annotations
@@ -36,9 +37,18 @@ def interocular(actor: Actor) -> tuple[float, bool]:
 
 
 def face_length(actor: Actor, mm: float) -> float:
-    """``mm`` millimetres on an average face, as a length in this actor's units, scaled by its
-    interocular distance."""
-    return float(mm) * interocular(actor)[0] / AVERAGE_INTEROCULAR_MM
+    """``mm`` millimetres on an average face, as a length in this actor's units: scaled by its
+    measured interocular distance, or, with no eye landmarks to measure, converted into the unit
+    its size suggests (12 mm is 1.2 on a face in cm). The mesh's extent only names the unit: a
+    head, a face mask and a bust differ by nearly twice in extent per interocular (ICT 2.9,
+    MediaPipe's mask 1.6), too much to size a tool by."""
+    from .face.frame import UNITS
+
+    d, measured = interocular(actor)
+    unit = length_unit(actor)
+    if measured or unit not in UNITS:
+        return float(mm) * d / AVERAGE_INTEROCULAR_MM
+    return float(mm) / UNITS[unit]
 
 
 def length_unit(actor: Actor) -> str:

@@ -24,6 +24,7 @@ TRANSFORMS = [
 
 
 TRANSLATION_MM = 50.0   # the translation dials' span either way, on an average face
+GUIDED_MM = 10.0        # the guided translation's default B: this far in front of A, on an average face
 
 
 class QtTransformPanel(QtWidgets.QWidget):
@@ -193,7 +194,8 @@ class QtTransformPanel(QtWidgets.QWidget):
             self.dials[name].set_range(-span, span, decimals, f" {length_unit(actor)}")
         self.anchors["reference"].setText("nose_tip" if "nose_tip" in actor.landmarks else "0,0,0")
         self.anchors["a"].setText("0,0,0")
-        self.anchors["b"].setText("0,0,10")
+        # 10 mm forward on an average face: 1 (cm) on raw ICT, not a 10 cm jump
+        self.anchors["b"].setText(f"0,0,{face_length(actor, GUIDED_MM):.4g}")
         self._on_selection_changed()
 
     def _on_selection_changed(self) -> None:
