@@ -751,8 +751,8 @@ class QtViewport(QtWidgets.QWidget):
         """A small sphere at a picked anchor (A, B, reference, centre)."""
         import pyvista as pv
 
-        self.plotter.add_mesh(pv.Sphere(radius=self.marker_radius(), center=tuple(point)), color=color, name=f"marker-{name}",
-                              reset_camera=False, pickable=False)
+        self.plotter.add_mesh(pv.Sphere(radius=self.marker_radius(), center=tuple(point)), color=color,
+                              name=f"marker-{name}", reset_camera=False, pickable=False)
 
     def marker_radius(self) -> float:
         """An anchor sphere's radius in the shown actor's unit: MARKER_MM on an average face, so
