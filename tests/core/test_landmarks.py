@@ -54,11 +54,40 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68)[17:].mean() <= 0.05
 
 
+# Why the jaw (Multi-PIE 0-16) is 12 % of the interocular from ICT's jaw vertices, measured per
+# point in the detection view: on the side of the jaw (0-4, 12-16) the error is depth (9-20 %;
+# 1-7 % in the picture), at the chin (5-7, 9-11) the picture (7-12 % outward). Both come from
+# the correspondence, not the rays: on MediaPipe's own canonical face the table's jaw points lie
+# 11-23 % deeper (behind the eyes) and at the chin 9-12 % wider than ICT's jaw (17 % in all, where
+# the inner face differs by 5 %: the test below); the model's depth is the canonical's, and a
+# grazing ray lands up to 20 % either way. Putting the oval on the
+# occluding contour measured worse (jaw 12.5 %: ICT's jaw vertices face the camera by cos 0.07
+# to 0.67 and lie 17-36 % from the contour), and so did oblique views (11-21 %).
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the jaw contour (Multi-PIE 0-16) is 12 % of the interocular from "
-                   "ICT's own jaw vertices (MediaPipe's face oval sits further round the jaw): mean 5.7 %")
+@pytest.mark.xfail(strict=True, reason="MediaPipe's face oval is not ICT's 68-point jaw: the jaw is 12 % of the "
+                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.7 %")
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68).mean() <= 0.05
+
+
+def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
+    # no detection: MediaPipe's canonical face through the 68 table against ICT's own 68, each in
+    # the frame of its outer eye corners; the inner face agrees, the jaw's sides lie deeper
+    from facecore.face.fit import canonical_points
+    from facecore.face.mediapipe import MULTIPIE_PAIRS
+
+    c = canonical_points()
+    canonical_68 = 0.5 * (c[MULTIPIE_PAIRS[:, 0]] + c[MULTIPIE_PAIRS[:, 1]])
+
+    def framed(p):
+        eyes = 0.5 * (p[36] + p[45])
+        return (p - eyes) / np.linalg.norm(p[45] - p[36])
+
+    gap = framed(canonical_68) - framed(ict_68)
+    assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.7 %
+    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.15                # 17 %: more than detection's 12 %
+    assert (gap[[2, 3, 4, 5, 11, 12, 13, 14], 2] < -0.1).all()            # 14-23 % behind ICT's jaw
+    assert (np.abs(gap[[6, 7, 9, 10], 0]) > 0.08).all()                   # the chin 9-12 % wider
 
 
 @pytest.mark.slow
