@@ -225,7 +225,8 @@ def test_a_dial_drag_is_one_undo_step(window, qtbot):
     dial.dial.sliderReleased.emit()
     assert window.document.undo_stack.count() == 1  # both releases merged into one step
     step = dial.value() / 100.0
-    expected = fc.guided_translation(ada.points, fc.select_region(ada, "nose"), [0, 0, 0], [0, 0, 10], step)
+    b = [float(c) for c in panel.anchors["b"].text().split(",")]   # the default: 10 mm of an average face forward
+    expected = fc.guided_translation(ada.points, fc.select_region(ada, "nose"), [0, 0, 0], b, step)
     np.testing.assert_array_equal(window.document.actor.points, expected)
     panel.apply()
     panel.set_dial("percent_g", 10.0)
@@ -240,8 +241,9 @@ def test_symmetric_edit_from_the_panel(window):
     panel.kind.setCurrentIndex(1)
     panel.symmetric.setChecked(True)
     panel.set_dial("percent_g", 30.0)
+    b = [float(c) for c in panel.anchors["b"].text().split(",")]
     expected = fc.apply_transform(ada, "guided_translation", fc.select_region(ada, "right_cheek"), symmetric=True,
-                                  a=[0, 0, 0], b=[0, 0, 10], percent=0.3)
+                                  a=[0, 0, 0], b=b, percent=0.3)
     np.testing.assert_array_equal(window.document.actor.points, expected.points)
 
 
