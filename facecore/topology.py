@@ -21,6 +21,20 @@ def edges(faces: np.ndarray) -> np.ndarray:
     return np.unique(e, axis=0)
 
 
+def border_vertices(faces: np.ndarray, n_vertices: int) -> np.ndarray:
+    """(V,) bool, True on the mesh's open borders (the ends of edges used by one triangle only).
+
+    faces : (F, 3) int"""
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    key = e[:, 0].astype(np.int64) * n_vertices + e[:, 1]
+    unique, count = np.unique(key, return_counts=True)
+    single = unique[count == 1]
+    out = np.zeros(n_vertices, dtype=bool)
+    out[single // n_vertices] = True
+    out[single % n_vertices] = True
+    return out
+
+
 def adjacency(faces: np.ndarray, n_vertices: int) -> sparse.csr_matrix:
     """(V, V) boolean vertex adjacency of the mesh's edges."""
     e = edges(faces)

@@ -35,12 +35,16 @@ from scipy import sparse
 from .. import _validate as v
 from .._rows import PRODUCT_ROWS, add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
+from ..easing import smooth_between
 from ..errors import FaceError
 from ..targets import SparseTargets
+from ..topology import border_vertices
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES, default_basic_parameters, face_scale, lid_margins, sphere_centre
 
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
+LID_BAND = math.radians(0.3)   # the angle (about the eye's centre) a shut eye's opening keeps
+CORNER_TAPER = 0.005           # of the face's size: an eye's opening ends over this much at each corner
 AMA_PROCEDURES = MappingProxyType({
     "VERTICAL_JAW": _UNIT, "CLOSE_UPPER_LIP": _UNIT, "CLOSE_LOWER_LIP": _UNIT, "COMPRESSED_LIP": _UNIT,
     "MOUTH_BEAK": _UNIT, "LEFT_LIP_RAISER": _UNIT, "RIGHT_LIP_RAISER": _UNIT,
@@ -291,9 +295,9 @@ class CompiledRig:
                 # skin folded 5 mm back into his outer corners)
                 idx = idx[(p[idx, 0] >= lo_x) & (p[idx, 0] <= hi_x) & (p[idx, 2] >= back)]
                 q = p[idx[np.argsort(p[idx, 0], kind="stable")]]
-                return q[:, 0], phi(q), np.hypot(q[:, 1] - centre[1], q[:, 2] - centre[2])
+                return q[:, 0], phi(q), np.hypot(q[:, 1] - centre[1], q[:, 2] - centre[2]), q[:, 2]
 
-            (xu, fu, ru), (xl, fl, rl) = along(margins[0]), along(margins[1])
+            (xu, fu, ru, zu), (xl, fl, rl, _) = along(margins[0]), along(margins[1])
 
             def opening(idx, share):
                 """(closing angle, fraction of the opening closed, upper less lower distance
@@ -302,7 +306,13 @@ class CompiledRig:
                 x = p[idx, 0]
                 inside = (x > lo_x) & (x < hi_x)
                 top, bottom = np.interp(x, xu, fu), np.interp(x, xl, fl)
-                angle = np.where(inside, np.clip(top - bottom, 0.0, None), 0.0)
+                # the opening ends at the corners over TAPER of the face's size at least: at
+                # Lee's inner corners a margin's path falls 4 degrees in the last 0.03 mm, and
+                # skin around the caruncle turned 3 degrees beside skin outside the corner that
+                # stayed, folding between
+                corner = np.minimum(x - lo_x, hi_x - x)
+                angle = np.where(inside, np.clip(top - bottom, 0.0, None), 0.0) * \
+                    smooth_between(0.0, CORNER_TAPER * self.scale, corner)
                 # a vertex between the margins (skin across the opening: a scan whose eye is
                 # a closed crease, as Lee's) goes to where the margins meet, no further: its
                 # lid's full turn carried it past the other lid's, folding the skin there and
@@ -313,7 +323,24 @@ class CompiledRig:
                 # (either lid's: the lids' split across the opening need not be where they meet)
                 to_meet = (here - meet) if share > 0.5 else (meet - here)
                 closing = np.where(between, np.clip(to_meet, -angle, angle), share * angle)
-                fraction = np.where(angle > 0, closing / np.maximum(angle, 1e-12), 0.0)
+                # ... and the opening shrinks to a thin band about where they meet rather than
+                # to nothing (every vertex in it keeps its order across the lids: flattened onto
+                # one angle, the skin of Lee's crease lay edge-on, its slivers facing either way
+                # by rounding, and the back-facing ones showed as dark notches in the shut eye)
+                kept = 1 - np.minimum(LID_BAND / np.maximum(angle, 1e-12), 0.25)
+                # the upper lid's skin inside a shut eye's crease turns less the deeper it lies
+                # behind the margin, not at all where the rig's lids end (``rig_regions`` leaves
+                # out the skin 3 % of the face behind it): Lee's upper crease walls, 3.5 mm
+                # deep, turned in full right up to the still skin at the crease's bottom, past
+                # it, and folded (a dark notch near his inner corners)
+                behind = np.interp(x, xu, zu) - p[idx, 2]
+                fade = 1 - smooth_between(0.01 * self.scale, 0.03 * self.scale, behind) if share > 0.5 else 1.0
+                closing = closing * kept * fade
+                # in depth a lid moves as a whole, its share of the step between the margins
+                # (its skin between them too: the strip of Lee's overhanging upper lid below
+                # the detected margin stayed in front as the margin went back behind it, and
+                # turned to face up, a dark notch)
+                fraction = np.where(angle > 0, share * kept * fade, 0.0)
                 # the step in depth between the margins is at most three times the opening's
                 # own arc, plus 1 % of the face's size fading to nothing at the corners: near
                 # Lee's outer corners one margin's path dips into the fold behind the corner,
@@ -321,7 +348,14 @@ class CompiledRig:
                 # the corners his upper lid overhangs the lower by up to a millimetre
                 arc = 3.0 * np.interp(x, xu, ru) * angle + 0.01 * self.scale * profile(idx)
                 step = np.clip(np.interp(x, xu, ru) - np.interp(x, xl, rl), -arc, arc)
-                return closing, fraction, np.where(inside, step, 0.0)
+                return closing, fraction, np.where(inside, step * cut, 0.0)
+
+            # only an eye cut open (its margins the skin's border: ada's, bruno's) has a step
+            # in depth to close; where skin bridges the margins (a scan shut to a crease, as
+            # Lee's) the lids touch already, the upper one in front, and its detected margin
+            # sits above the overhanging lid's edge: taken back to the lower margin's depth it
+            # went behind that edge and the lower lid, folding the strip between (dark notches)
+            cut = float(border_vertices(actor.faces, actor.n_vertices)[np.r_[margins[0], margins[1]]].mean())
 
             (c_up, f_up, d_up), (c_lo, f_lo, d_lo) = opening(up_r.indices, 0.75), opening(lo_r.indices, 0.25)
             upper, lower = up_r.weights * c_up, lo_r.weights * c_lo

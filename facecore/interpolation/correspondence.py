@@ -32,7 +32,7 @@ from ..errors import Cancelled, FaceError
 from ..face.detect import detect_landmarks
 from ..face.mediapipe import GROUPS
 from ..face.raster import Camera, rasterize
-from ..topology import actor_adjacency, actor_components, vertex_normals
+from ..topology import actor_adjacency, actor_components, border_vertices, vertex_normals
 from .nearest import SurfaceIndex
 
 log = logging.getLogger(__name__)
@@ -281,15 +281,7 @@ def _target_surface(b: Actor, check=None) -> _Target:
 
 def boundary_vertices(actor: Actor) -> np.ndarray:
     """(V,) bool, True on the mesh's open borders (edges used by one triangle only)."""
-    f = actor.faces
-    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    key = e[:, 0] * actor.n_vertices + e[:, 1]
-    unique, count = np.unique(key, return_counts=True)
-    single = unique[count == 1]
-    out = np.zeros(actor.n_vertices, dtype=bool)
-    out[single // actor.n_vertices] = True
-    out[single % actor.n_vertices] = True
-    return out
+    return border_vertices(actor.faces, actor.n_vertices)
 
 
 def _coverage_limit(b: Actor) -> float:
