@@ -123,10 +123,10 @@ def _edges(actor):
 
 
 def test_lee_blinks_without_tearing_the_brow():
-    """Lee's eyes are nearly shut (1.5-3 mm between the detected lid margins); a blink closes
-    them and leaves the brow whole: the lid regions stay below the brow landmarks, and no edge
-    above the eyes stretches by half (the old rig's upper lid reached the brow and tore it,
-    stretching edges there 1.9 times)."""
+    """Lee's eyes are nearly shut (1.5-2 mm between the detected lid margins seen from the
+    front); a blink closes them and leaves the brow whole: the lid regions stay below the brow
+    landmarks, and no edge above the eyes stretches by half (the old rig's upper lid reached
+    the brow and tore it, stretching edges there 1.9 times)."""
     from facecore.animation.rig import lid_margins
 
     lee = fc.builtin_actor("lee")
@@ -146,15 +146,51 @@ def test_lee_blinks_without_tearing_the_brow():
         between = np.abs(p[upper, 0] - p[lee.landmarks[f"{side}_eye_inner"], 0]) > 0.5   # (not round the caruncle)
         upper = upper[between & (sign * (p[upper, 0] - p[lee.landmarks[f"{side}_eye_inner"], 0]) > 0)]
 
-        def gap(q):   # mm: the farthest upper margin vertex from the lower margin's polyline
-            a, b, v = q[lower[:-1]], q[lower[1:]], q[upper][:, None]
+        def opening(q):
+            """mm: seen from the front, the highest upper margin vertex above the lower margin's
+            polyline (its distance from the nearest point of it, negative below it). Skin
+            bridges Lee's margins, his upper lid in front: shut, it overlaps the lower one, and
+            the two margins stay apart in depth (what a 3D distance measured)."""
+            a, b, v = q[lower[:-1], :2], q[lower[1:], :2], q[upper][:, None, :2]
             t = np.clip(((v - a) * (b - a)).sum(-1) / np.maximum(((b - a) ** 2).sum(-1), 1e-12), 0, 1)
-            return np.linalg.norm(v - (a + t[..., None] * (b - a)), axis=-1).min(axis=1).max()
+            near = a + t[..., None] * (b - a)
+            d = np.linalg.norm(v - near, axis=-1)
+            nearest = near[np.arange(len(upper)), d.argmin(axis=1)]
+            return (np.sign(q[upper, 1] - nearest[:, 1]) * d.min(axis=1)).max()
 
-        assert 1.0 < gap(p) < 4.0                           # the scan's eyes are nearly shut
-        assert gap(shut) < 0.2 * gap(p)
+        assert 1.0 < opening(p) < 4.0                       # the scan's eyes are nearly shut
+        assert opening(shut) < 0.1 * opening(p), (side, opening(shut), opening(p))
         half = fc.apply_parameters(lee, {f"{side.upper()}_EYELID": 0.5})
-        assert gap(shut) < gap(half) < gap(p)
+        assert 0.3 * opening(p) < opening(half) < 0.7 * opening(p)
+
+
+def _flipped(actor: fc.Actor, points: np.ndarray, faces: np.ndarray) -> int:
+    """How many of the triangles ``faces`` (K, 3) turned more than 90 degrees from the actor's
+    rest shape with ``points`` (V, 3)."""
+    def normals(q):
+        return np.cross(q[faces[:, 1]] - q[faces[:, 0]], q[faces[:, 2]] - q[faces[:, 0]])
+    return int(((normals(points) * normals(actor.points)).sum(axis=1) < 0).sum())
+
+
+@pytest.mark.parametrize("name", ["lee", "ada", "bruno"])
+def test_a_blink_folds_no_lid_triangle(name):
+    """Closing lids turn their skin by a few degrees: no triangle with a corner on a lid turns
+    over (more than 90 degrees), at half and at full blink. Zero, not a small number: a
+    triangle turned over shows its back, drawn dark, and 13 on each of Lee's shut eyes (his
+    crease walls turned past the still skin at the crease's bottom, the overhanging lid's strip
+    flattened edge-on by the lids' depth step, skin by the inner corners turning beside skin
+    that stayed) were the dark notches seen near his inner corners."""
+    actor = fc.builtin_actor(name)
+    for side in ("left", "right"):
+        weight = np.zeros(actor.n_vertices)
+        for lid in ("upper", "lower"):
+            region = actor.regions[f"{side}_{lid}_eyelid"]
+            weight[region.indices] = np.maximum(weight[region.indices], region.weights)
+        faces = actor.faces[(weight[actor.faces] > 0).any(axis=1)]
+        assert len(faces) > 250
+        for amount in (0.5, 1.0):
+            shut = fc.apply_parameters(actor, {f"{side.upper()}_EYELID": amount})
+            assert _flipped(actor, shut, faces) == 0, (side, amount)
 
 
 def test_lee_lips_are_coloured_inside_their_detected_outline():
