@@ -186,7 +186,10 @@ def paint_layers(points: np.ndarray) -> dict:
         la, lb = PARTS[f"{side}_eyelashes"]
         d, nearest = skin.query(points[la:lb])
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
-        layers[f"{side}_lash_fade"] = np.where(lower, 0.7, 0.35) * _smooth(0.3, 3.0, d)   # lower lashes are sparse
+        # how far each lash vertex fades into the skin: the lower lashes are sparse (their
+        # card, 5 mm of solid colour over the lower lid, read as a bruise under the eye), the
+        # upper ones dark only at their roots (a solid card read as a thick band of eyeliner)
+        layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.5 * _smooth(0.3, 3.0, d))
         layers[f"{side}_lash_skin"] = a + nearest
     return layers
 

@@ -92,8 +92,12 @@ def test_ict_colours_are_believable(ict_actor):
     assert c[region("teeth")].mean(axis=0).min() > 0.8                 # off-white teeth
     gums = c[region("gums_and_tongue")].mean(axis=0)
     assert gums[0] > gums[1] + 0.2                                     # pink gums and tongue
-    lashes = c[region("left_eyelashes")]
-    assert np.percentile(lashes.sum(axis=1), 20) < 0.8                 # dark lashes at their roots
+    lashes = region("left_eyelashes")
+    upper = lashes[a.points[lashes, 1] > a.points[lashes, 1].mean()]
+    lower = np.setdiff1d(lashes, upper)
+    assert np.percentile(c[upper].sum(axis=1), 20) < 0.8                # dark upper lashes at their roots
+    # the sparse lower lashes only shade the lid (their solid card read as a bruise)
+    assert np.percentile(c[lower].sum(axis=1), 5) > 0.45 * np.median(c[skin].sum(axis=1))
 
 
 def test_people_are_visibly_different_builds(ict_actor):
