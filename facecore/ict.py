@@ -254,16 +254,32 @@ def tucked_eye_shells(points: np.ndarray) -> np.ndarray:
 
 
 def lashes_facing_forward(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """(F, 3) the faces with the upper lashes' triangles wound to face down and forward. ICT's
-    upper lash cards face up, so a camera at eye level sees their backs (which the renderer
-    draws dark, as the inside of the mouth)."""
+    """(F, 3) the faces with ICT's upper lash cards wound to face down and forward. ICT's upper
+    lash cards face up, so a camera at eye level sees their backs (which the renderer draws
+    dark, as the inside of the mouth). A card (a connected strip of lash triangles) turns
+    whole, when it lies above the lashes' mean height and faces up on the whole (area-weighted):
+    turning its triangles one by one left a few of each strip facing the other way, and the
+    vertex normals where the two met pointed backwards (black specks on the lashes' tips).
+
+    points (V, 3) in the project frame (+Y up)."""
+    from scipy import sparse
+    from scipy.sparse import csgraph
+
     faces = np.array(faces, copy=True)
+    tri = points[faces]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     for side in ("left", "right"):
         a, b = PARTS[f"{side}_eyelashes"]
-        lash = (faces >= a).all(axis=1) & (faces < b).all(axis=1)
-        tri = points[faces]
-        normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        flip = lash & (normal[:, 1] > 0) & (tri[:, :, 1].mean(axis=1) > points[a:b, 1].mean())
+        lash = np.flatnonzero((faces >= a).all(axis=1) & (faces < b).all(axis=1))
+        if not len(lash):
+            continue
+        # triangles sharing a vertex are one card: components of (face-vertex)(vertex-face)
+        incidence = sparse.csr_matrix((np.ones(3 * len(lash)), (np.repeat(np.arange(len(lash)), 3),
+                                                                faces[lash].ravel() - a)), shape=(len(lash), b - a))
+        _, card = csgraph.connected_components(incidence @ incidence.T, directed=False)
+        up = np.bincount(card, weights=normal[lash, 1]) > 0
+        high = np.bincount(card, weights=tri[lash, :, 1].mean(axis=1)) / np.bincount(card) > points[a:b, 1].mean()
+        flip = lash[(up & high)[card]]
         faces[flip] = faces[flip][:, ::-1]
     return faces
 

@@ -100,6 +100,26 @@ def test_ict_colours_are_believable(ict_actor):
     assert np.percentile(c[lower].sum(axis=1), 5) > 0.45 * np.median(c[skin].sum(axis=1))
 
 
+def test_ict_lash_cards_face_one_way(ict_actor):
+    """Each lash card is wound one way: every lash triangle agrees with the vertex normals at its
+    corners (a few triangles of a card wound the other way turned the normals where they met
+    backwards, black specks at the lashes' tips), and the upper cards face down and forward,
+    towards a camera at eye level."""
+    from facecore.topology import vertex_normals
+
+    a = ict_actor
+    p, f = a.points, np.asarray(a.faces)
+    corners = vertex_normals(p, f)[f].sum(axis=1)
+    normal = np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+    for side in ("left", "right"):
+        lash = a.regions[f"{side}_eyelashes"].indices
+        cards = np.isin(f, lash).all(axis=1)
+        assert cards.sum() > 1000
+        assert ((normal[cards] * corners[cards]).sum(axis=1) > 0).all(), side
+        upper = cards & (p[f].mean(axis=1)[:, 1] > p[lash, 1].mean())
+        assert normal[upper, 1].sum() < 0 < normal[upper, 2].sum(), side
+
+
 def test_people_are_visibly_different_builds(ict_actor):
     nora, omar = fc.builtin_actor("nora"), fc.builtin_actor("omar")
     np.testing.assert_array_equal(nora.faces, ict_actor.faces)
