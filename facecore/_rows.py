@@ -108,3 +108,15 @@ def weighted_sum(weights: np.ndarray, rows: np.ndarray) -> np.ndarray:
     for a in range(0, len(rows), PRODUCT_ROWS):
         total += weights[a:a + PRODUCT_ROWS] @ rows[a:a + PRODUCT_ROWS]
     return total
+
+
+def mean_rows(rows: np.ndarray) -> np.ndarray:
+    """The mean row of (K, 3) rows, (3,), K > 0: summed as rows of 64 points (192 numbers), a
+    long contiguous inner loop (numpy sums a (K, 3) array down its columns three numbers at a
+    time, several times slower than a copy)."""
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    whole = (len(rows) // BLOCK) * BLOCK
+    total = rows[whole:].sum(axis=0)
+    if whole:
+        total = total + rows[:whole].reshape(-1, 3 * BLOCK).sum(axis=0).reshape(BLOCK, 3).sum(axis=0)
+    return total / len(rows)

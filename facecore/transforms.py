@@ -37,38 +37,42 @@ def _check(points, region) -> np.ndarray:
 # the passes, was measured too: on one thread no faster than these blocks, on two it wins only
 # when a core is idle, so it is not a dependency.)
 BLOCK = 16384
+# Selected rows per gather, move and scatter for a part of the mesh (3 MB of rows: the moved
+# rows stay in the L3 cache until they are scattered).
+CHUNK = 131072
 
 
 def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True, passes: int = 3) -> np.ndarray:
-    """The new (V, 3) points: the selected rows replaced by their moved values, block by block.
+    """The new (V, 3) points: the selected rows replaced by their moved values.
 
     ``move(rows, k0, k1, dest)`` writes into ``dest`` (k1 - k0, 3) the new values of the
     selected rows k0:k1 (in the region's order), given those rows of ``points`` (a view for a
     full selection, a gathered copy otherwise; None when ``gather`` is False). For a full
-    selection ``dest`` is the output block itself. Unselected rows are copied. A ``move`` of one
-    or two whole-array passes (``passes`` < 3) runs at memory speed already: on a full
-    selection it gets the whole array in one call, sparing the per-block overhead.
+    selection ``dest`` is the output block itself, block by block (a ``move`` of one or two
+    whole-array passes, ``passes`` < 3, runs at memory speed already and gets the whole array
+    in one call). For a part of the mesh the output is one copy of the points, then the
+    selected rows are gathered, moved and scattered ``CHUNK`` rows at a time: a numpy call
+    costs microseconds, and per block of the mesh they came to more than the gather itself.
     """
     n = len(points)
-    out = np.empty((n, 3))
     if region.is_full:
+        out = np.empty((n, 3))
         block = BLOCK if passes >= 3 else max(n, 1)
         for a in range(0, n, block):
             move(points[a:a + block], a, min(a + block, n), out[a:a + block])
         return out
+    out = np.array(points, dtype=np.float64, order="C", copy=True)
     idx = region.indices
-    flat = region.flat_indices.reshape(-1, 3)
-    bounds = np.searchsorted(idx, np.arange(0, n + BLOCK, BLOCK)).tolist()
+    flat = region.flat_indices
     flat_out = out.reshape(-1)
-    for b, a in enumerate(range(0, n, BLOCK)):
-        out[a:a + BLOCK] = points[a:a + BLOCK]
-        k0, k1 = bounds[b], bounds[b + 1]
-        if k1 > k0:
-            rows_in = np.take(points, idx[k0:k1], axis=0) if gather else None
-            # a flat fancy assignment runs several times faster than np.put or a row assignment
-            moved = np.empty((k1 - k0, 3))
-            move(rows_in, k0, k1, moved)
-            flat_out[flat[k0:k1].reshape(-1)] = moved.reshape(-1)
+    moved = np.empty((min(len(idx), CHUNK), 3))
+    for k0 in range(0, len(idx), CHUNK):
+        k1 = min(k0 + CHUNK, len(idx))
+        rows_in = np.take(points, idx[k0:k1], axis=0) if gather else None
+        dest = moved[:k1 - k0]
+        move(rows_in, k0, k1, dest)
+        # a flat fancy assignment runs several times faster than np.put or a row assignment
+        flat_out[flat[3 * k0:3 * k1]] = dest.reshape(-1)
     return out
 
 
@@ -187,27 +191,52 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     if center is None:
         if len(region) == 0:
             return pts.copy()
-        c = rows.weighted_sum(region.weights, selected) / region.weights.sum()
+        # a hard region's centroid is its mean, summed along rows of 64 points (the weighted
+        # sum's matrix product makes one BLAS call per 4096 rows, a third slower)
+        c = rows.mean_rows(selected) if region.is_hard else \
+            rows.weighted_sum(region.weights, selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
     # first pass, block by block: s = sum_j v_j (v_j - 2 c_j), so that r^2 = |v - c|^2 =
-    # |v|^2 - 2 v.c + |c|^2 = s + |c|^2 needs no (K, 3) temporary of v - c and only two
-    # operations over the whole (contiguous) block
+    # |v|^2 - 2 v.c + |c|^2 needs no (K, 3) temporary of v - c and only two operations over
+    # the whole (contiguous) block
     s = _centred_squares(selected, c)
     cc = float(c @ c)
     # rounding is monotone, so the largest r^2 is the one of the largest s
     r2_max = max(float(s.max()) + cc, 0.0) if s.size else 0.0
     weights = region.weights
+    falloff = _falloff(cc, r2_max, variation, acceleration)
 
     def move(_, k0, k1, dest):  # second pass: the falloff and the move
-        w = _eased_radii(s[k0:k1], cc, r2_max, acceleration)
-        w *= -variation
-        w += 1.0
+        w = falloff(s[k0:k1])
         if not region.is_hard:
             w *= weights[k0:k1]
         _move_by(selected[k0:k1], w, t, dest)
 
     return _rewrite(pts, region, move, gather=False)
+
+
+def _falloff(cc: float, r2_max: float, variation: float, acceleration: float):
+    """The function of the rows' s (k,) (see ``_centred_squares``) giving their new (k,)
+    w = 1 - variation * ease(r / r_max). For a = 1 the ease is r^2 / r_max^2, so w is
+    1 + k (s + |c|^2) with k = -variation / r_max^2, at most 1 (r^2 is clipped at 0): four
+    operations instead of five, and no division."""
+    if acceleration == 1.0:
+        k = -variation / r2_max if r2_max > 0 else 0.0
+
+        def linear(s):
+            w = s + cc   # (s + |c|^2 first: a folded offset 1 + k |c|^2 cancels badly when r_max is tiny)
+            w *= k
+            w += 1.0
+            return np.minimum(w, 1.0, out=w)
+        return linear
+
+    def eased(s):
+        w = _eased_radii(s, cc, r2_max, acceleration)
+        w *= -variation
+        w += 1.0
+        return w
+    return eased
 
 
 def _centred_squares(selected: np.ndarray, c: np.ndarray) -> np.ndarray:
