@@ -86,23 +86,26 @@ def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndar
     return add_vector(out, centre - matrix @ centre, out=out)
 
 
+# rows per block of the head's turn: the product of 8192 rows still runs on one OpenBLAS thread,
+# and half as many blocks as PRODUCT_ROWS's cost a fifth less on a whole head
+HEAD_ROWS = 8192
+
+
 def _turn_in_place(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> None:
-    """(K, 3) ``rows`` turned by ``matrix`` about ``centre``, in place, block by block: the same
+    """(K, 3) C-contiguous ``rows`` turned by ``matrix`` about ``centre``, in place, block by block: the same
     products as ``_turned`` without a second (K, 3) array (its page faults cost as much as the
     products on a whole head)."""
     shift = centre - matrix @ centre
     transposed = np.ascontiguousarray(matrix.T)   # numpy multiplies by a transposed view 3x slower
-    work = np.empty((PRODUCT_ROWS, 3))
-    # the shift added to rows of 64 points at once, as ``add_vector`` does (a (3,) vector
-    # broadcast over rows of 3 runs several times slower)
-    tiled = np.tile(shift, 64)
-    for a in range(0, len(rows), PRODUCT_ROWS):
-        block = rows[a:a + PRODUCT_ROWS]
+    work = np.empty((min(HEAD_ROWS, len(rows)), 3))
+    # the shift added to the whole block as one flat run (a (3,) vector broadcast over rows of
+    # 3 runs several times slower)
+    tiled = np.tile(shift, len(work))
+    for a in range(0, len(rows), HEAD_ROWS):
+        block = rows[a:a + HEAD_ROWS]
         turned = work[:len(block)]
         np.matmul(block, transposed, out=turned)
-        whole = len(block) // 64 * 64
-        np.add(turned[:whole].reshape(-1, 192), tiled, out=block[:whole].reshape(-1, 192))
-        np.add(turned[whole:], shift, out=block[whole:])
+        np.add(turned.reshape(-1), tiled[:3 * len(block)], out=block.reshape(-1))
 
 
 def _cross_matrix(axis: np.ndarray) -> np.ndarray:
@@ -118,11 +121,37 @@ def _rodrigues_terms(r: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.nd
     return along, r - along, matrix_times(_cross_matrix(axis), r)
 
 
+# sin x = sum_k (-1)^k x^(2k+1) / (2k+1)!, to x^21: for |x| <= 1.5 the first term left out is
+# below 5e-19, under the rounding of the sum
+_SIN_SERIES = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(11))
+_SERIES_LIMIT = 1.5
+
+
+def _sin_cos(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) sin and cos of ``angles`` (K,) radians. Up to 1.5 rad (every turn of the rig at
+    its basic parameters) sin is its Taylor series by Horner's rule and cos = sqrt(1 - sin^2)
+    (cos > 0 there): two dozen vectorised multiply-adds cost a tenth of numpy's sin and cos
+    per row on this workload, and agree with them to a few 1e-16. Beyond, numpy's."""
+    x2 = angles * angles
+    if not len(angles) or float(x2.max()) > _SERIES_LIMIT ** 2:
+        return np.sin(angles), np.cos(angles)
+    s = x2 * _SIN_SERIES[-1]
+    for c in _SIN_SERIES[-2:0:-1]:
+        s += c
+        s *= x2
+    s += 1.0
+    s *= angles
+    c = np.multiply(s, s, out=x2)
+    np.subtract(1.0, c, out=c)
+    return s, np.sqrt(c, out=c)
+
+
 def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """(3, K) base + cos(angles) ortho + sin(angles) cross."""
-    out = ortho * np.cos(angles)
+    sin, cos = _sin_cos(angles)
+    out = ortho * cos
     out += base
-    out += cross * np.sin(angles)
+    out += cross * sin
     return out
 
 
