@@ -33,7 +33,7 @@ import numpy as np
 from scipy import sparse
 
 from .. import _validate as v
-from .._rows import PRODUCT_ROWS, add_vector, matrix_times, times_matrix
+from .._rows import add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
 from ..errors import FaceError
 from ..targets import SparseTargets

@@ -74,6 +74,38 @@ def test_transforms_as_before(name, args):
             assert not np.shares_memory(new, points), label
 
 
+@pytest.mark.parametrize("name,args", TRANSFORM_CALLS[::2])
+def test_transforms_in_small_chunks_as_before(monkeypatch, name, args):
+    """A part of the mesh is gathered, moved and scattered CHUNK rows at a time: chunk
+    boundaries (131 rows in chunks of 7, the last one short) change nothing."""
+    import facecore.transforms as transforms
+
+    monkeypatch.setattr(transforms, "CHUNK", 7)
+    rng = np.random.default_rng(8)
+    points = wavy(40)
+    scale = float(np.abs(points).max())
+    for label in ("10% soft", "131 soft", "10%"):
+        region = regions_over(len(points), rng)[label]
+        new = fc.TRANSFORMS[name](points, region, *args)
+        old = transforms_v0.TRANSFORMS[name](points, region, *args)
+        close(new, old, scale, 1e-12 if name in ("variable_translation", "scale_to_plane", "similarity") else 0)
+
+
+def test_rig_sin_cos_as_numpy():
+    """The rig's series sin and cos agree with numpy's to 4e-15 up to 1.5 rad, and are
+    numpy's beyond."""
+    from facecore.animation.procedures import _sin_cos
+
+    for x in (np.linspace(-1.5, 1.5, 30001), np.geomspace(1e-300, 1.5, 2000), np.zeros(3), np.zeros(0)):
+        s, c = _sin_cos(x)
+        close(s, np.sin(x), tol=4e-16)
+        close(c, np.cos(x), tol=4e-15)
+    wide = np.linspace(-4.0, 4.0, 101)
+    s, c = _sin_cos(wide)
+    close(s, np.sin(wide), tol=0)
+    close(c, np.cos(wide), tol=0)
+
+
 def test_ease_as_before():
     r = np.linspace(0, 1, 1001)
     for a in (-10, -2.5, -1, 0, 0.5, 1, 2, 3.7, 10):
