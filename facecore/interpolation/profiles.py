@@ -11,6 +11,7 @@ mouth cavity) of a scanned head.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -227,11 +228,14 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     order = np.argsort(offsets, kind="stable")
     sorted_offsets = offsets[order]
     s = p @ normal
-    # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi
-    s0, s1 = s[edges[:, 0]], s[edges[:, 1]]
-    lo, hi = np.minimum(s0, s1), np.maximum(s0, s1)  # column-wise: a reduce over an axis of 2 is slow
-    first = _planes_at_or_below(sorted_offsets, lo)
-    last = _planes_at_or_below(sorted_offsets, hi)
+    # a vertex on a plane counts as positive (s >= o): an edge crosses plane o when lo < o <= hi,
+    # that is when first <= o's rank < last, with first and last the numbers of planes at or
+    # below its lower and its higher end. That count only grows with s, so an edge's (and a
+    # triangle's) are the least and the most of its corners': counted once per vertex, not
+    # four times per edge and triangle
+    below = _planes_at_or_below(sorted_offsets, s)
+    b0, b1 = below[edges[:, 0]], below[edges[:, 1]]
+    first, last = np.minimum(b0, b1), np.maximum(b0, b1)  # column-wise: a reduce over an axis of 2 is slow
     count = last - first
     edge_of = np.repeat(np.arange(len(edges)), count)
     rank = np.arange(len(edge_of)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(first, count)
@@ -245,16 +249,15 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     t = d0 / (d0 - d1)
     points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
     # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
-    f0, f1, f2 = face_edges[:, 0], face_edges[:, 1], face_edges[:, 2]
-    ftri_lo = np.minimum(np.minimum(lo[f0], lo[f1]), lo[f2])
-    ftri_hi = np.maximum(np.maximum(hi[f0], hi[f1]), hi[f2])
-    tf, tl = _planes_at_or_below(sorted_offsets, ftri_lo), _planes_at_or_below(sorted_offsets, ftri_hi)
+    c0, c1, c2 = below[faces[:, 0]], below[faces[:, 1]], below[faces[:, 2]]
+    tf = np.minimum(np.minimum(c0, c1), c2)
+    tl = np.maximum(np.maximum(c0, c1), c2)
     tcount = tl - tf
     tri_of = np.repeat(np.arange(len(face_edges)), tcount)
     trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
     fe = face_edges[tri_of]
-    o = sorted_offsets[trank][:, None]
-    crosses = (lo[fe] < o) & (o <= hi[fe])
+    r = trank[:, None]
+    crosses = (first[fe] <= r) & (r < last[fe])
     two = (crosses[:, 0].astype(np.int8) + crosses[:, 1] + crosses[:, 2]) == 2
     fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
     pick = _two_true_columns(crosses)
@@ -376,7 +379,8 @@ def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> 
         if region not in actor.regions:
             raise FaceError(f"actor {actor.name!r} has no region {region!r}")
         region = actor.regions[region]
-    extent = float(np.linalg.norm(np.ptp(actor.points, axis=0)))
+    # the face's size, once per actor (np.ptp down the (V, 3) columns costs more than a plane's cut)
+    extent = derived(actor, "bounding_diagonal", lambda: float(np.linalg.norm(np.ptp(actor.points, axis=0))))
     normals = np.array([pl.normal for pl in planes])
     if len(planes) > 1 and np.allclose(normals, normals[0], atol=1e-12):
         # all planes at once; in batches when the caller may cancel, so that it is asked often
@@ -396,8 +400,11 @@ def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> 
         if not pieces:
             raise FaceError(f"plane {k} (origin {np.round(plane.origin, 3).tolist()}, normal "
                             f"{np.round(plane.normal, 3).tolist()}) misses the face")
-        nearest = min(float(np.linalg.norm(pts - a, axis=1).min()) for pts, _, _, _ in pieces)
-        if nearest > extent:
+        # the profile's nearest point is no farther than its first one: only when that is
+        # beyond the face's size is the nearest looked for
+        first = pieces[0][0][0] - a
+        if math.sqrt(float(first @ first)) > extent and (nearest := min(
+                float(np.linalg.norm(pts - a, axis=1).min()) for pts, _, _, _ in pieces)) > extent:
             raise FaceError(f"start point {a.tolist()} is far from profile {k}: {nearest:.3g} away, "
                             f"more than the face's size {extent:.3g}")
         cycles = [q for q in pieces if q[3]]
