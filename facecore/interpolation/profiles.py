@@ -243,11 +243,25 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     key = rank * len(edges) + edge_of
     sort = np.argsort(key, kind="stable")
     key, edge_of, rank = key[sort], edge_of[sort], rank[sort]
+    # node_of[u]: the node id of the u-th (edge, plane) pair in edge order (edge e's pairs are
+    # at run[e] + plane rank - first[e]), so a pair's node is two look-ups, not a binary search
+    node_of = np.empty(len(sort), dtype=np.int64)
+    node_of[sort] = np.arange(len(sort))
+    run = np.cumsum(count) - count
     e = edges[edge_of]
     d0 = s[e[:, 0]] - sorted_offsets[rank]
     d1 = s[e[:, 1]] - sorted_offsets[rank]
     t = d0 / (d0 - d1)
-    points = p[e[:, 0]] + t[:, None] * (p[e[:, 1]] - p[e[:, 0]])
+    # a + t (b - a) coordinate by coordinate from contiguous columns: the same arithmetic as
+    # on rows, without gathering (N, 3) rows and broadcasting t over rows of three
+    columns = derived(actor, "points_by_coordinate", lambda: np.ascontiguousarray(p.T))
+    points = np.empty((len(t), 3))
+    for j in range(3):
+        a, b = columns[j][e[:, 0]], columns[j][e[:, 1]]
+        b -= a
+        b *= t
+        b += a
+        points[:, j] = b
     # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
     c0, c1, c2 = below[faces[:, 0]], below[faces[:, 1]], below[faces[:, 2]]
     tf = np.minimum(np.minimum(c0, c1), c2)
@@ -262,14 +276,18 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
     pick = _two_true_columns(crosses)
     pair_edges = np.take_along_axis(fe, pick, axis=1)
-    node_ids = np.searchsorted(key, trank[:, None] * len(edges) + pair_edges)
+    node_ids = node_of[run[pair_edges] + (trank[:, None] - first[pair_edges])]
     node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
     chained = _ranked_chains(faces[tri_of], pick, s, sorted_offsets[trank], node_ids, len(key))
     result = [None] * len(planes)
     if chained is not None:
         head, position, cycle = chained
-        # one sort for every plane: heads are node ids, so a plane's chains stay together
-        ordered = np.lexsort((position, head))
+        # every plane's chains in one order, by head (node ids: a plane's chains stay together)
+        # and position along the chain, as np.lexsort((position, head)) but without sorting:
+        # a node goes to its chain's start (chains laid out by head) plus its position
+        length = np.bincount(head, minlength=len(head))
+        ordered = np.empty(len(head), dtype=np.int64)
+        ordered[(np.cumsum(length) - length)[head] + position] = np.arange(len(head))
         pts_all, e_all, t_all, h_all = points[ordered], e[ordered], t[ordered], head[ordered]
         new_chain = np.r_[True, h_all[1:] != h_all[:-1]]
         keep = new_chain | np.r_[True, np.any(pts_all[1:] != pts_all[:-1], axis=1)]  # drop repeats
