@@ -78,7 +78,7 @@ def test_transforms_as_before(name, args):
 def test_transforms_in_small_chunks_as_before(monkeypatch, name, args):
     """A part of the mesh is gathered, moved and scattered CHUNK rows at a time: chunk
     boundaries (131 rows in chunks of 7, the last one short) change nothing."""
-    import facecore.transforms as transforms
+    from facecore import transforms
 
     monkeypatch.setattr(transforms, "CHUNK", 7)
     rng = np.random.default_rng(8)
