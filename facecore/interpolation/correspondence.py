@@ -49,8 +49,10 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
             ("the mouth", "inner_upper_lip", "inner_lower_lip", 0.35))
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
-RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) let go of their matches
-RELAX_STIFFEN = 1.5                 # ... and stiffen by this much each pass
+RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) are solved again ...
+RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
+RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
+COARSE = 1.5   # a target whose edges are this much longer than A's is matched on its triangles
 
 
 @dataclass(frozen=True)
@@ -188,7 +190,7 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
     fitted = _carry_parts(a, start, fitted, body)
     on_b, local, bary, distance = target.index.closest(fitted)
-    covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local)
+    covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local, bary)
     tri = target.triangle_ids[local]
     inner = ~skin_a   # eyeballs, teeth, sockets: their counterpart is whatever part of B is nearest
     if inner.any():
@@ -265,6 +267,7 @@ class _Target:
     boundary: np.ndarray          # (V_B,) bool, vertices on B's open border
     vertex_ids: np.ndarray        # (S,) B's skin vertices
     vertex_tree: cKDTree          # of those vertices
+    border_edges: np.ndarray      # (F', 3) bool, the edge opposite each corner is on B's open border
 
 
 def _target_surface(b: Actor, check=None) -> _Target:
@@ -276,7 +279,15 @@ def _target_surface(b: Actor, check=None) -> _Target:
     normals = vertex_normals(b.points, b.faces)
     vertex_ids = np.unique(b.faces[ids])
     return _Target(SurfaceIndex.build(b.points, b.faces[ids]), ids, normals, boundary_vertices(b), vertex_ids,
-                   cKDTree(b.points[vertex_ids]))
+                   cKDTree(b.points[vertex_ids]), _border_edges(b)[ids])
+
+
+def _border_edges(actor: Actor) -> np.ndarray:
+    """(F, 3) bool: whether the edge opposite each triangle's corner k is used by this triangle only."""
+    f = actor.faces
+    e = np.sort(np.concatenate([f[:, [1, 2]], f[:, [2, 0]], f[:, [0, 1]]]), axis=1)   # opposite corners 0, 1, 2
+    _, inverse, count = np.unique(e[:, 0] * actor.n_vertices + e[:, 1], return_inverse=True, return_counts=True)
+    return (count[inverse] == 1).reshape(3, len(f)).T
 
 
 def boundary_vertices(actor: Actor) -> np.ndarray:
@@ -286,8 +297,7 @@ def boundary_vertices(actor: Actor) -> np.ndarray:
 
 def _coverage_limit(b: Actor) -> float:
     """Matches farther than this (twice B's median edge) are not counted as covered."""
-    f = b.faces
-    return 2.0 * float(np.median(np.linalg.norm(b.points[f[:, 0]] - b.points[f[:, 1]], axis=1)))
+    return 2.0 * median_edge(b.points, b.faces)
 
 
 def outer_skin(actor: Actor, check=None) -> np.ndarray:
@@ -439,57 +449,135 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     faces = local_faces[a.faces[body[a.faces].all(axis=1)]]
     total = sum(count for _, count in SCHEDULE)
     done = 0
+    # a target much coarser than A (MediaPipe's 468-point mask) is matched on its triangles: the
+    # tangent plane at its nearest vertex strays millimetres from its surface between vertices
+    exact = median_edge(target.index.points, target.index.faces) > \
+        COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
+    smooth_x0 = ltl @ x0
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
         for _ in range(iterations):
-            # point-to-plane matches (the nearest skin vertex of B, projected on its tangent plane):
-            # as good as exact closest points for the fit, at a tenth of the cost
             on_b = np.zeros_like(x)
-            _, near = target.vertex_tree.query(x[skin_ids])
-            near = target.vertex_ids[near]
-            normal_b = target.normals[near]
-            offset = x[skin_ids] - target.index.points[near]
-            on_b[skin_ids] = x[skin_ids] - (offset * normal_b).sum(axis=1, keepdims=True) * normal_b
-            distance = np.linalg.norm(on_b[skin_ids] - target.index.points[near], axis=1)
+            on_b[skin_ids], distance, normal_b, border = _matches(target, x[skin_ids], exact)
             normal_a = vertex_normals(x, faces)[skin_ids]
             ok = np.zeros(n, dtype=bool)
-            ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & \
-                ~target.boundary[near]
+            ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
             w = sparse.diags(ok.astype(np.float64))
             system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
-            rhs = (stiffness ** 2) * (ltl @ x0) + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+            rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
             step.check()
             x = conjugate_gradients(system.tocsr(), rhs, x)
             done += 1
             step(0.05 + 0.9 * done / total)
-    # folds come from bad matches in pockets (lid rims over closed eyes, nostrils, ear folds):
-    # the patches round folded triangles let go of their matches and stiffen a little more each
-    # pass, until they take the shape of their surroundings (a sudden stiff patch would fold at
-    # its rim instead)
-    reference = _triangle_normals(start[idx], faces)
+    # folds and torn edges come from matches B's surface cannot give A's detail (the wing of a nose
+    # squeezed onto a narrower coarse one, lid rims over closed eyes, ear folds): the patches round
+    # them let go of their matches and landmarks and are solved exactly, everything else held, so
+    # that they take A's own shape carried by their surroundings (the thin-plate warp itself folds
+    # a wide nose's wings onto a narrow nose's landmarks, so not the warped shape); a patch that still folds
+    # grows by RELAX_GROW rings the next pass (conjugate gradients on the whole body barely move
+    # such a patch: its error is the smoothest there is)
     ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
-    stiff = np.full(n, stiffness)
-    for _ in range(RELAX_PASSES):
-        folded = (_triangle_normals(x, faces) * reference).sum(axis=1) <= 0
-        if not folded.any():
+    loose = np.zeros(n, dtype=bool)
+    for relax_pass in range(RELAX_PASSES):
+        bad = _bad_triangles(a.points[idx], start[idx], x, faces)
+        if not bad.any():
             break
-        loose = np.zeros(n)
-        loose[faces[folded].reshape(-1)] = 1.0
-        for _ in range(RELAX_RINGS):
-            loose = ring @ loose
-        ok &= loose == 0
-        stiff[loose > 0] *= RELAX_STIFFEN
-        smooth = lap.T @ sparse.diags(stiff ** 2) @ lap
-        system = smooth + sparse.diags(ok.astype(np.float64)) + (LANDMARK_WEIGHT ** 2) * rtr
-        rhs = smooth @ x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+        grow = np.zeros(n)
+        grow[faces[bad].reshape(-1)] = 1.0
+        for _ in range(RELAX_RINGS + RELAX_GROW * relax_pass):   # rings, not vertices
+            grow = ring @ grow
+        loose |= grow > 0
+        log.debug("relax pass %d: %d bad triangles, %d loose of %d", relax_pass, bad.sum(), loose.sum(), n)
         step.check()
-        x = conjugate_gradients(system.tocsr(), rhs, x)
+        x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
+    ok &= ~loose
     out = warped.copy()
     out[idx] = x
     matched = np.zeros(a.n_vertices, dtype=bool)
     matched[idx] = ok
     return out, matched
+
+
+def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F,) bool: the triangles that turn over on the way from ``home`` (A's points) to ``x`` (the
+    fit) at t = 0.25, 0.5, 0.75 or 1, against the same triangle on the way to ``placed`` (A
+    rigidly in B's frame), or that have an edge longer than RELAX_STRETCH times its placed length
+    (slivers' edges, under a tenth of the median, aside). All (n, 3) points, (F, 3) faces."""
+    bad = np.zeros(len(faces), dtype=bool)
+    tiny = 1e-10 * float(np.ptp(placed, axis=0).max()) ** 2   # A's own degenerate triangles have no side
+    for t in (0.25, 0.5, 0.75, 1.0):   # four steps of the morph, not a loop over triangles
+        moved, rigid = home + t * (x - home), home + t * (placed - home)
+        reference = _triangle_normals(rigid, faces)
+        live = np.linalg.norm(reference, axis=1) > tiny
+        bad |= live & ((_triangle_normals(moved, faces) * reference).sum(axis=1) <= 0)
+    rest = np.stack([np.linalg.norm(placed[faces[:, k]] - placed[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
+    now = np.stack([np.linalg.norm(x[faces[:, k]] - x[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
+    real = rest > 0.1 * np.median(rest)
+    return bad | ((now > RELAX_STRETCH * rest) & real).any(axis=1)
+
+
+def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: np.ndarray) -> np.ndarray:
+    """(n, 3) ``x`` with its ``loose`` (n,) vertices solved exactly for the Laplacian coordinates of
+    ``x0``, every other vertex held: min |L x - L x0|^2 over the loose ones (a direct sparse solve;
+    a tiny pull to where they are keeps a patch that is a whole piece determined)."""
+    from scipy.sparse.linalg import splu
+
+    patch, rest = np.flatnonzero(loose), np.flatnonzero(~loose)
+    lap = lap.tocsc()
+    lp, lo = lap[:, patch], lap[:, rest]
+    system = (lp.T @ lp + 1e-8 * sparse.identity(len(patch))).tocsc()
+    rhs = lp.T @ (lap @ x0 - lo @ x[rest]) + 1e-8 * x[patch]
+    out = x.copy()
+    out[patch] = splu(system).solve(np.asarray(rhs))
+    return out
+
+
+def _rotated(edges: np.ndarray, rest: np.ndarray, current: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """(n, 3) Laplacian coordinates ``delta`` of the ``rest`` shape turned by each vertex's
+    rotation: the one that best turns its edges (E, 2) in ``rest`` onto those in ``current`` (n, 3)
+    (Procrustes over the 1-ring, as in as-rigid-as-possible editing), so that a part the fit
+    turns keeps its shape instead of being sheared back to its rest orientation."""
+    n = len(rest)
+    i, j = edges[:, 0], edges[:, 1]
+    e0, e = rest[j] - rest[i], current[j] - current[i]
+    cov = np.einsum("ea,eb->eab", e0, e).reshape(-1, 9)     # each edge counts for both ends
+    s = np.stack([np.bincount(i, cov[:, k], minlength=n) + np.bincount(j, cov[:, k], minlength=n)
+                  for k in range(9)], axis=1).reshape(n, 3, 3)   # nine sums, not a loop over vertices
+    u, _, vt = np.linalg.svd(s)
+    r = np.einsum("nba,ncb->nac", vt, u)          # V U^T
+    flip = np.linalg.det(r) < 0
+    if flip.any():
+        u[flip, :, 2] *= -1
+        r[flip] = np.einsum("nba,ncb->nac", vt[flip], u[flip])
+    return np.einsum("nab,nb->na", r, delta)
+
+
+def _matches(target: _Target, points: np.ndarray, exact: bool):
+    """Matches on B's skin for (N, 3) points: (N, 3) the matched points, (N,) how far each is
+    trusted to be (see below), (N, 3) B's unit normal there, (N,) bool on B's open border.
+
+    exact: the closest points on B's triangles and their distance. Otherwise point-to-plane
+    matches: the nearest skin vertex of B, projected on its tangent plane, and the distance from
+    that vertex (as good as exact closest points on a target as fine as A, at a tenth of the cost)."""
+    if exact:
+        on_b, local, bary, distance = target.index.closest(points)
+        normal = np.einsum("nk,nkc->nc", bary, target.normals[target.index.faces[local]])
+        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
+        return on_b, distance, normal, _on_border(target, on_b, local, bary)
+    _, near = target.vertex_tree.query(points)
+    near = target.vertex_ids[near]
+    normal = target.normals[near]
+    offset = points - target.index.points[near]
+    on_b = points - (offset * normal).sum(axis=1, keepdims=True) * normal
+    return on_b, np.linalg.norm(on_b - target.index.points[near], axis=1), normal, target.boundary[near]
+
+
+def median_edge(points: np.ndarray, faces: np.ndarray) -> float:
+    """The median length of the (F, 3) triangles' first edges on (V, 3) points (0 without any)."""
+    if not len(faces):
+        return 0.0
+    return float(np.median(np.linalg.norm(points[faces[:, 0]] - points[faces[:, 1]], axis=1)))
 
 
 def _triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -523,18 +611,20 @@ def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarra
     return x
 
 
-def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """(N,) True where a closest point (on the indexed ``triangles``) lies on B's open border:
-    B has no surface beyond it, so the match is not a counterpart."""
+def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:
+    """(N,) True where a closest point (on the indexed ``triangles``, at ``barycentric`` (N, 3))
+    lies on B's open border (on a border edge, or near a border corner): B has no surface beyond
+    it, so the match is not a counterpart."""
+    on_edge = (target.border_edges[triangles] & (barycentric < 1e-9)).any(axis=1)
     corner_ids = target.index.faces[triangles]
     corners = target.index.points[corner_ids]
     border = target.boundary[corner_ids]
     if not border.any():
-        return np.zeros(len(on_b), dtype=bool)
+        return on_edge
     d = np.linalg.norm(corners - on_b[:, None, :], axis=2)
     d = np.where(border, d, np.inf).min(axis=1)
     edge = np.linalg.norm(corners[:, 0] - corners[:, 1], axis=1)
-    return d < 0.3 * edge
+    return on_edge | (d < 0.3 * edge)
 
 
 def _carry_parts(a: Actor, start: np.ndarray, fitted: np.ndarray, body: np.ndarray) -> np.ndarray:
