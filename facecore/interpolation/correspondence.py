@@ -51,6 +51,7 @@ CLOSED = 0.6   # this much less open than on the other face counts as closed (a 
 #                reads about half as open as an open eye: the detector guesses the lids)
 RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) are solved again ...
 RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
+RELAX_COVER = 0.7                   # see the end of _fit
 RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
 COARSE = 1.5   # a target whose edges are this much longer than A's is matched on its triangles
 
@@ -491,7 +492,15 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         step.check()
         x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
+    # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
+    # compatible normals, not on B's border) has its counterpart there: it counts as matched
     ok &= ~loose
+    if loose.any():
+        patch = np.flatnonzero(loose & np.isin(np.arange(n), skin_ids))
+        _, distance, normal_b, border = _matches(target, x[patch], True)
+        normal_a = vertex_normals(x, faces)[patch]
+        near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
+        ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
     out = warped.copy()
     out[idx] = x
     matched = np.zeros(a.n_vertices, dtype=bool)
@@ -531,26 +540,6 @@ def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: n
     out = x.copy()
     out[patch] = splu(system).solve(np.asarray(rhs))
     return out
-
-
-def _rotated(edges: np.ndarray, rest: np.ndarray, current: np.ndarray, delta: np.ndarray) -> np.ndarray:
-    """(n, 3) Laplacian coordinates ``delta`` of the ``rest`` shape turned by each vertex's
-    rotation: the one that best turns its edges (E, 2) in ``rest`` onto those in ``current`` (n, 3)
-    (Procrustes over the 1-ring, as in as-rigid-as-possible editing), so that a part the fit
-    turns keeps its shape instead of being sheared back to its rest orientation."""
-    n = len(rest)
-    i, j = edges[:, 0], edges[:, 1]
-    e0, e = rest[j] - rest[i], current[j] - current[i]
-    cov = np.einsum("ea,eb->eab", e0, e).reshape(-1, 9)     # each edge counts for both ends
-    s = np.stack([np.bincount(i, cov[:, k], minlength=n) + np.bincount(j, cov[:, k], minlength=n)
-                  for k in range(9)], axis=1).reshape(n, 3, 3)   # nine sums, not a loop over vertices
-    u, _, vt = np.linalg.svd(s)
-    r = np.einsum("nba,ncb->nac", vt, u)          # V U^T
-    flip = np.linalg.det(r) < 0
-    if flip.any():
-        u[flip, :, 2] *= -1
-        r[flip] = np.einsum("nba,ncb->nac", vt[flip], u[flip])
-    return np.einsum("nab,nb->na", r, delta)
 
 
 def _matches(target: _Target, points: np.ndarray, exact: bool):

@@ -184,6 +184,8 @@ def _real(name: str) -> fc.Actor:
         return fc.load_actor(shared_face("lee-perry-smith-head/LeePerrySmith.glb"), normalize=True)
     if name == "mediapipe":
         return fc.load_actor(shared_face("mediapipe-face-geometry/canonical_face_model.obj"), normalize=True)
+    if name.startswith("ict_id"):   # ICT's identities share the generic mesh
+        return fc.load_actor(shared_face(f"ict-facekit/identity{name[-3:]}.obj"), normalize=True)
     if name == "makehuman_head":
         body = fc.load_actor(shared_face("makehuman-hm08/base.obj"), normalize=True)
         return fc.crop_head(body)[0]
@@ -207,18 +209,16 @@ def _short(reason):
 # Each pair against the bounds. Those still short of them say by how much (measured), so
 # the test turns red the day they are met and the mark can go.
 REAL_PAIRS = [
-    pytest.param(("ict", "lee")),   # none flipped, edges up to 2.2 times their length
-    pytest.param(("ict_face", "mediapipe"), marks=_short(
-        "ICT's fine face folds on MediaPipe's 898 coarse triangles: 0.13 % flipped at t = 0.75, 0.69 % at t = 1")),
-    pytest.param(("makehuman_head", "ict")),   # 0.011 % flipped at t = 1, edges up to 3.6 times
-    pytest.param(("ada", "ict"), marks=_short(
-        "ada's stylised ears and neck stretch onto ICT's: edges up to 4.7 times longer at t = 1, "
-        "0.071 % flipped at t = 0.75, 0.26 % at t = 1")),
+    pytest.param(("ict", "lee")),              # none flipped, edges up to 2.2 times their length
+    pytest.param(("ict_face", "mediapipe")),   # none flipped, edges up to 2.0 times
+    pytest.param(("makehuman_head", "ict")),   # none flipped, edges up to 3.2 times
+    pytest.param(("ada", "ict")),              # none flipped, edges up to 3.6 times
 ]
+PAIR_IDS = ["ict-lee", "ict_face-mediapipe", "makehuman_head-ict", "ada-ict"]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("pair", REAL_PAIRS, ids=["ict-lee", "ict_face-mediapipe", "makehuman_head-ict", "ada-ict"])
+@pytest.mark.parametrize("pair", REAL_PAIRS, ids=PAIR_IDS)
 def test_real_pairs_fit_and_stay_clean(pair):
     a, b, morph = real_pair(*pair)
     assert morph.at(0) is a
@@ -232,6 +232,27 @@ def test_real_pairs_fit_and_stay_clean(pair):
     for t in (0.25, 0.5, 0.75, 1.0):
         q = quality(a, morph.points_at(t))
         assert q["flipped"] <= 0.0005 and q["new_degenerate"] == 0 and q["stretch"] <= 4.0, (t, q, height)
+
+
+# Coverage "where B has a face" (facecore.interpolation.coverage): A's skin inside its face oval
+# (MediaPipe's contour, seen from the front in the face's frame, in front of the oval's rear),
+# outside the eye and mouth openings and A's own lids where B's eyes are closed, and not
+# matched onto B's open border. Pairs short of 95 % say by how much (measured).
+COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
+                  ("ict_id000", "ict_id002")]
+COVERAGE_SHORT = {}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pair", [pytest.param(p, marks=_short(COVERAGE_SHORT[p]) if p in COVERAGE_SHORT else ())
+                                  for p in COVERAGE_PAIRS], ids=lambda p: "-".join(p))
+def test_real_pairs_cover_the_face(pair, ada_bruno):
+    from facecore.interpolation.coverage import face_area, face_coverage
+
+    a, b, morph = ada_bruno if pair == ("ada", "bruno") else real_pair(*pair)
+    area = face_area(a)
+    assert 0.1 < area[outer_skin(a)].mean() < 0.9      # the face, not the whole head nor nothing
+    assert face_coverage(a, b, morph.correspondence) >= 0.95
 
 
 def test_the_grid_morph_checks_cancel_often_and_stops(ada, bruno):

@@ -1,0 +1,78 @@
+"""How much of A's skin a dense correspondence covers where B has a face (the dense-morph bound:
+at least 95 %).
+
+"Where B has a face" is the face area the landmarks bound, taken on A (the landmark pairs pin
+A's contours onto B's, so it is B's face area as A's mesh has it):
+
+- A's outer skin (``outer_skin``) inside the face oval (MediaPipe's 36-point contour from the
+  hairline round the jaw), seen from the front in the face's own frame (``face_axes``), and in
+  front of the oval's rearmost point (so not the back of a head, which a front view also puts
+  inside the oval);
+- outside the eye and mouth openings (inside the lid contours and the inner lip contour there is
+  no skin of B's to meet: eyeballs, a mouth's slit);
+- whose counterpart on B is not on B's open border (a scan cut off above the chin has no face
+  below its cut; a vertex that ends on the cut has no counterpart by construction);
+- and not round an eye or the mouth that is open on one face and closed on the other (Lee
+  Perry-Smith's closed eyes): there B has no open lids for A's to meet, and A keeps its own
+  (open) lids by design (``correspondence._landmark_pairs``).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..actor import Actor
+from ..errors import FaceError
+from ..face.detect import detect_landmarks
+from ..face.fit import face_axes
+from ..face.mediapipe import GROUPS
+from .correspondence import Correspondence, _border_edges, _landmark_pairs, boundary_vertices, outer_skin
+
+
+def inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(N,) bool: which (N, 2) points lie inside the closed (K, 2) polygon (even-odd rule,
+    every point against every edge at once)."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    px, py = points[:, :1], points[:, 1:2]                    # (N, 1) against (K,) edges
+    crosses = (a[:, 1] > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = a[:, 0] + (py - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return (crosses & (px < x_at)).sum(axis=1) % 2 == 1
+
+
+def face_area(actor: Actor) -> np.ndarray:
+    """(V,) bool: the actor's skin inside its landmark-bounded face area, outside the eye and
+    mouth openings (see the module docstring). FaceError when no face is detected on it."""
+    marks = detect_landmarks(actor)
+    axes = face_axes(marks.points, marks.on_face + 0.05)
+    centre = marks.points.mean(axis=0)
+    frame = (actor.points - centre) @ axes.T                   # (V, 3): right, up, forward
+    lm = (marks.points - centre) @ axes.T
+    oval = lm[GROUPS["face_oval"]]
+    area = outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & (frame[:, 2] >= oval[:, 2].min())
+    for upper, lower in (("right_upper_lid", "right_lower_lid"), ("left_upper_lid", "left_lower_lid"),
+                         ("inner_upper_lip", "inner_lower_lip")):
+        opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]]]
+        area &= ~inside_polygon(frame[:, :2], opening[:, :2])
+    return area
+
+
+def on_border(b: Actor, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:
+    """(N,) bool: points on B's triangles (N,) at (N, 3) barycentric weights that lie on B's open
+    border (on a border edge, or at a border corner)."""
+    edges = _border_edges(b)[triangles] & (barycentric < 1e-9)
+    corners = boundary_vertices(b)[b.faces[triangles]] & (barycentric > 1 - 1e-9)
+    return edges.any(axis=1) | corners.any(axis=1)
+
+
+def face_coverage(a: Actor, b: Actor, correspondence: Correspondence) -> float:
+    """The share (0..1) of A's skin where B has a face (``face_area`` of A, less the vertices
+    whose counterpart is on B's border) that the correspondence covers."""
+    c = correspondence
+    if c.covered.shape != (a.n_vertices,):
+        raise FaceError(f"the correspondence has {c.covered.shape[0]} vertices, actor {a.name!r} {a.n_vertices}")
+    where = face_area(a) & ~on_border(b, c.triangles, c.barycentric)
+    if not c.identity:
+        where &= ~_landmark_pairs(a, b)[2]     # A's own lids where B's eyes are closed
+    if not where.any():
+        raise FaceError(f"{a.name!r} has no skin where {b.name!r} has a face")
+    return float(c.covered[where].mean())
