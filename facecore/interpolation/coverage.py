@@ -5,9 +5,9 @@ at least 95 %).
 A's contours onto B's, so it is B's face area as A's mesh has it):
 
 - A's outer skin (``outer_skin``) inside the face oval (MediaPipe's 36-point contour from the
-  hairline round the jaw), seen from the front in the face's own frame (``face_axes``), and in
-  front of the oval's rearmost point (so not the back of a head, which a front view also puts
-  inside the oval);
+  hairline round the jaw), seen from the front in the face's own frame (``face_axes``): the
+  surface a front view shows (not the back of the head, nor pockets behind the visible face: a
+  mouth's cavity, an eye socket behind the lids, the inside of the nostrils);
 - outside the eye and mouth openings (inside the lid contours and the inner lip contour there is
   no skin of B's to meet: eyeballs, a mouth's slit);
 - whose counterpart on B is not on B's open border (a scan cut off above the chin has no face
@@ -25,6 +25,7 @@ from ..errors import FaceError
 from ..face.detect import detect_landmarks
 from ..face.fit import face_axes
 from ..face.mediapipe import GROUPS
+from ..face.raster import Camera, rasterize
 from .correspondence import Correspondence, _border_edges, _landmark_pairs, boundary_vertices, outer_skin
 
 
@@ -48,12 +49,27 @@ def face_area(actor: Actor) -> np.ndarray:
     frame = (actor.points - centre) @ axes.T                   # (V, 3): right, up, forward
     lm = (marks.points - centre) @ axes.T
     oval = lm[GROUPS["face_oval"]]
-    area = outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & (frame[:, 2] >= oval[:, 2].min())
+    area = outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & _seen_from_front(actor, axes)
     for upper, lower in (("right_upper_lid", "right_lower_lid"), ("left_upper_lid", "left_lower_lid"),
                          ("inner_upper_lip", "inner_lower_lip")):
         opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]]]
         area &= ~inside_polygon(frame[:, :2], opening[:, :2])
     return area
+
+
+def _seen_from_front(actor: Actor, axes: np.ndarray, size: int = 384) -> np.ndarray:
+    """(V,) bool: the vertices a front view (along the face's forward axis, ``axes`` (3, 3)
+    rows right, up, forward) shows: none of the mesh lies in front of them."""
+    points = actor.points
+    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    radius = float(np.linalg.norm(points - centre, axis=1).max()) * 1.02
+    camera = Camera(axes, centre, radius, size)
+    depth = rasterize(points, actor.faces, camera, layers=False).depth
+    uvz = camera.project(points)
+    col = np.clip(uvz[:, 0].astype(np.int64), 0, size - 1)
+    row = np.clip(uvz[:, 1].astype(np.int64), 0, size - 1)
+    front = depth[row, col]
+    return ~np.isfinite(front) | (uvz[:, 2] >= front - 0.01 * radius)
 
 
 def on_border(b: Actor, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:

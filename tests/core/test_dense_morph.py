@@ -235,12 +235,15 @@ def test_real_pairs_fit_and_stay_clean(pair):
 
 
 # Coverage "where B has a face" (facecore.interpolation.coverage): A's skin inside its face oval
-# (MediaPipe's contour, seen from the front in the face's frame, in front of the oval's rear),
-# outside the eye and mouth openings and A's own lids where B's eyes are closed, and not
-# matched onto B's open border. Pairs short of 95 % say by how much (measured).
+# (MediaPipe's contour) that a front view in the face's frame shows, outside the eye and mouth
+# openings and A's own lids where B's eyes are closed, and not matched onto B's open border. Pairs short of 95 % say by how much (measured).
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
-COVERAGE_SHORT = {}
+COVERAGE_SHORT = {
+    ("ict_face", "mediapipe"): "92 % covered: ICT's wider nose and lips, re-solved toward their own shape where "
+                               "they folded on MediaPipe's 898 triangles, stay over 2 mm off its surface",
+    ("makehuman_head", "ict"): "94 % covered: MakeHuman's jaw sides at mouth height end 3-30 mm off ICT's surface",
+}
 
 
 @pytest.mark.slow
