@@ -26,7 +26,13 @@ from ..face.detect import detect_landmarks
 from ..face.fit import face_axes
 from ..face.mediapipe import GROUPS
 from ..face.raster import Camera, rasterize
-from .correspondence import Correspondence, _border_edges, _landmark_pairs, boundary_vertices, outer_skin
+from .correspondence import (
+    Correspondence,
+    _border_edges,
+    _landmark_pairs,
+    boundary_vertices,
+    outer_skin,
+)
 
 
 def inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:

@@ -236,7 +236,8 @@ def test_real_pairs_fit_and_stay_clean(pair):
 
 # Coverage "where B has a face" (facecore.interpolation.coverage): A's skin inside its face oval
 # (MediaPipe's contour) that a front view in the face's frame shows, outside the eye and mouth
-# openings and A's own lids where B's eyes are closed, and not matched onto B's open border. Pairs short of 95 % say by how much (measured).
+# openings and A's own lids where B's eyes are closed, and not matched onto B's open border.
+# Pairs short of 95 % say by how much (measured).
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
 COVERAGE_SHORT = {
