@@ -50,13 +50,20 @@ class FrameRenderer:
             self.plotter.disable_anti_aliasing()
             self.plotter.enable_anti_aliasing("fxaa")
         self.plotter.set_background(background)
+        self.show(actor)
+
+    def show(self, actor: Actor) -> None:
+        """Show ``actor`` (any mesh) instead of the current one, in the same window: the render
+        context is kept (batch workers reuse one across items), the views re-framed on it."""
+        pv = _pyvista()
+        self.plotter.clear_actors()
         self.meshes = []
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
         rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
         cards = card_faces(actor)
         self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
-        for k, view in enumerate(views):
+        for k, view in enumerate(self.views):
             self.plotter.subplot(0, k)
             mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
             mesh.point_data["Normals"] = vertex_normals(np.asarray(actor.points), self._faces, self._incidence)
@@ -253,7 +260,7 @@ def _progress_bar(done: int, total: int) -> None:
 
 def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Sequence[str] = ("front",),
            start: float = 0.0, end: float | None = None, progress: bool | Callable = True, partner=None,
-           cancel: Callable[[], bool] | None = None) -> Path:
+           cancel: Callable[[], bool] | None = None, renderer: FrameRenderer | None = None) -> Path:
     """Render ``script`` played by ``subject`` (an Actor, or a Project: its first actor) into
     ``path``: .mp4 (H.264 through imageio-ffmpeg), .gif, or a PNG sequence (a path ending in
     .png gets frame numbers: face.png -> face_0000.png, ...). With ``partner`` (an
@@ -261,8 +268,10 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     between the two actors. ``progress``: True draws a bar on stderr, a callable gets
     (done, total). ``cancel()`` returning True stops early (what is written so far stays).
     The script's sounds (``Script.sounds``) go into an MP4 as an AAC stream as long as the
-    video; a GIF or PNG sequence has none. Returns the path written (the first frame's for
-    a PNG sequence)."""
+    video; a GIF or PNG sequence has none. ``renderer``: a FrameRenderer to draw with (its
+    window size and views are used, ``size`` and ``views`` ignored; it shows the subject and
+    stays open: batch workers reuse one render context across takes); by default a new one,
+    closed at the end. Returns the path written (the first frame's for a PNG sequence)."""
     from .animation.playback import Player, frame_times
     from .files.project import Project
 
@@ -283,7 +292,12 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
     times = frame_times(float(start), player.duration if end is None else float(end), fps)
     report = progress if callable(progress) else (_progress_bar if progress else (lambda done, total: None))
     first = player.actor_at(times[0])
-    renderer = FrameRenderer(first, size, views)
+    own = renderer is None
+    if own:
+        renderer = FrameRenderer(first, size, views)
+    else:
+        renderer.show(first)
+        renderer.set_lights(None)
     written = path
     try:
         frames = _frames(player, renderer, times, report, cancel)
@@ -294,7 +308,8 @@ def render(subject, script, path, fps: float = 25.0, size=(640, 480), views: Seq
         else:
             written = _write_pngs(path, frames)
     finally:
-        renderer.close()
+        if own:
+            renderer.close()
     return written
 
 

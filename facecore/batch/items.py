@@ -24,7 +24,9 @@ class Item:
 
     id : str, deterministic (from the spec and the inputs), names the item's outputs;
     params : dict of plain JSON values, everything the job needs besides the shared inputs;
-    inputs : (paths,) the files the item reads (their checksums go into the manifest).
+    inputs : (str,) the files the item reads, and ``data:NAME`` for facecore's own data it uses
+        (the built-in template, the face space: ``facecore.batch.data``); their checksums go
+        into the manifest.
     """
 
     id: str

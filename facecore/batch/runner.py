@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import FaceError
-from .manifest import Manifest, file_checksum, item_checksum
+from .data import input_checksum
+from .manifest import Manifest, item_checksum
 from .spec import Spec, load_spec
 from .worker import execute, job_module
 
@@ -58,10 +59,7 @@ def plan(spec: Spec, resume: bool = False):
     for item in items:
         for path in item.inputs:
             if path not in sums:
-                try:
-                    sums[path] = file_checksum(path)
-                except OSError as exc:
-                    raise FaceError(f"cannot read input {path}: {exc.strerror or exc}") from None
+                sums[path] = input_checksum(path)     # a file, or facecore's data (data:NAME)
         checksum = item_checksum(spec.kind, item.params, {p: sums[p] for p in item.inputs})
         if resume and manifest.is_done(item.id, checksum):
             skipped += 1
@@ -162,6 +160,9 @@ def _submit(spec: Spec, client, todo, manifest: Manifest, summary: Summary, prog
     from distributed import as_completed
     from tqdm import tqdm
 
+    from .plugin import NAME, RenderContexts
+
+    client.register_plugin(RenderContexts(), name=NAME)   # closes the workers' render contexts at their end
     shared = job_module(spec.kind).shared(spec)
     [shared_future] = client.scatter([shared], broadcast=True, hash=False)
     token = uuid.uuid4().hex[:8]     # task keys unique per run: a client may run a spec twice

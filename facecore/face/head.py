@@ -32,12 +32,7 @@ def head_region(actor: Actor, landmarks: FaceLandmarks | None = None) -> Region:
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     found = detect_landmarks(actor) if landmarks is None else landmarks
-    axes = face_axes(found.points, found.on_face + 0.05)
-    d = found.interocular()
-    origin = 0.5 * (found.points[33] + found.points[263])
-    q = (actor.points - origin) @ axes.T / d
-    half, above, below, behind = HEAD_BOX
-    inside = (np.abs(q[:, 0]) <= half) & (q[:, 1] <= above) & (q[:, 1] >= -below) & (q[:, 2] >= -behind)
+    inside = head_box(actor, found)
     f = actor.faces
     kept = inside[f].all(axis=1)
     edges = f[kept]
@@ -47,6 +42,20 @@ def head_region(actor: Actor, landmarks: FaceLandmarks | None = None) -> Region:
     face_parts = np.unique(labels[found.vertices[found.on_face]] if found.on_face.any() else labels[found.vertices])
     chosen = inside & np.isin(labels, face_parts)
     return Region(np.flatnonzero(chosen), n, source={"method": "head"})
+
+
+def head_box(actor: Actor, landmarks: FaceLandmarks | None = None) -> np.ndarray:
+    """(V,) bool: the vertices inside the head-and-neck box about the detected face
+    (``HEAD_BOX``, in the face's frame and interocular distances)."""
+    if not isinstance(actor, Actor):
+        raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
+    found = detect_landmarks(actor) if landmarks is None else landmarks
+    axes = face_axes(found.points, found.on_face + 0.05)
+    d = found.interocular()
+    origin = 0.5 * (found.points[33] + found.points[263])
+    q = (actor.points - origin) @ axes.T / d
+    half, above, below, behind = HEAD_BOX
+    return (np.abs(q[:, 0]) <= half) & (q[:, 1] <= above) & (q[:, 1] >= -below) & (q[:, 2] >= -behind)
 
 
 def crop_head(actor: Actor, landmarks: FaceLandmarks | None = None) -> tuple[Actor, np.ndarray]:

@@ -3,6 +3,8 @@ worker, --resume (issue: batch work beyond one machine)."""
 import json
 import os
 import signal
+import urllib.request
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -91,29 +93,70 @@ def test_cli_dry_run_counts_without_a_cluster(tmp_path, capsys):
     assert "the batch spec" in capsys.readouterr().err
 
 
+def test_items_name_the_facecore_data_they_use(tmp_path):
+    """The built-in template, the face space, the expression library and the landmark models
+    are among an item's inputs (their files' checksums go into the manifest)."""
+    from facecore.batch.data import data_checksum, data_files
+    from facecore.batch.jobs import register, render, synthesize
+
+    (tmp_path / "scan.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    spec = parse_spec({"job": "register", "output": "o", "register": {"inputs": "*.obj"}}, tmp_path)
+    [item] = register.plan(spec)
+    assert item.inputs == (str((tmp_path / "scan.obj").resolve()), "data:builtin:ict", "data:facespace", "data:landmarks")
+    spec = parse_spec({"job": "register", "output": "o", "register": {"inputs": "*.obj", "template": "lee"}}, tmp_path)
+    assert register.plan(spec)[0].inputs[1:] == ("data:builtin:lee", "data:landmarks")
+    assert synthesize.plan(synth_spec(tmp_path, 1))[0].inputs == ("data:facespace", "data:expressions", "data:landmarks")
+    table = {"job": "render", "output": "o", "render": {"actors": ["builtin:nora", "scan.obj"], "takes": [{"name": "t", "text": "hi"}]}}
+    items = render.plan(parse_spec(table, tmp_path))
+    assert [i.inputs for i in items] == [("data:builtin:nora", "data:expressions"),
+                                         (str((tmp_path / "scan.obj").resolve()), "data:landmarks", "data:expressions")]
+    # nora is ICT's head at her weights: ICT's data and the modes; ada is her own file
+    assert set(data_files("builtin:ict")) < set(data_files("builtin:nora")) and data_files("builtin:ada") == ("actors/ada.hfp",)
+    assert len({data_checksum(n) for n in ("builtin:ict", "builtin:nora", "facespace", "expressions", "landmarks")}) == 5
+    with pytest.raises(fc.FaceError, match="no facecore data named 'builtin:zed'"):
+        data_checksum("builtin:zed")
+
+
 # register ----------------------------------------------------------------------------------
+# every real face of ../shared/data/faces, each topology once (ICT's identity000 is one of ICT's
+# meshes; MakeHuman's is a whole body, cut to its head by the job)
+SHARED_SCANS = ("ict-facekit/identity000.obj", "lee-perry-smith-head/LeePerrySmith.glb", "makehuman-hm08/base.obj",
+                "mediapipe-face-geometry/canonical_face_model.obj", "mediapipe-face-geometry/face_model_with_iris.obj",
+                "vtk-fran-face/fran_cut.vtk")
+HEADS = {"identity000", "LeePerrySmith", "base", "face_sample", "ada"}      # whole heads: the face covered
+MASKS = {"canonical_face_model", "face_model_with_iris", "fran_cut"}        # a face's front only
+
+
 @pytest.mark.slow
-@pytest.mark.timeout(900)   # two dense fits onto ICT's 26,719 vertices: ~20 s on 2 idle cores, minutes on a busy one
-def test_register_scans_and_a_non_face(client, tmp_path):
+@pytest.mark.timeout(1200)  # eight dense fits onto ICT's 26,719 vertices: ~1.5 min on 2 idle cores, more on a busy one
+def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path):
     import trimesh
+    from PIL import Image
 
     scans = tmp_path / "scans"
     scans.mkdir()
-    # the two smallest real faces (468 and 478 vertices) keep the dense fits to seconds
-    for relative in ("mediapipe-face-geometry/canonical_face_model.obj", "mediapipe-face-geometry/face_model_with_iris.obj"):
+    for relative in SHARED_SCANS:
         source = shared_face(relative)
         (scans / source.name).write_bytes(source.read_bytes())
+    # generated faces: one drawn from the face space (ICT's mesh: its weights are the known
+    # answer) and the generator's ada (a mesh of her own)
+    space = fc.FaceSpace()
+    drawn = space.sample_weights(7)
+    fc.save_actor(space.at(drawn, name="face_sample"), scans / "face_sample.obj")
+    fc.save_actor(fc.builtin_actor("ada"), scans / "ada.obj")
     sphere = trimesh.creation.icosphere(subdivisions=3, radius=80.0)
     fc.save_actor(fc.Actor(sphere.vertices, sphere.faces, name="ball"), scans / "ball.obj")
     spec = parse_spec({"job": "register", "output": "registered", "register": {
-        "inputs": ["scans/*.obj"], "preview_size": [96, 96], "formats": ["obj"]}}, tmp_path)
+        "inputs": ["scans/*.obj", "scans/*.glb", "scans/*.vtk"], "preview_size": [96, 96], "formats": ["obj"]}},
+        tmp_path)
     summary = fc.batch.run(spec, client=client, progress=False)
-    assert (summary.planned, summary.done, summary.failed) == (3, 2, 1)
-    ict = fc.builtin_actor("ict")
     records = {r["id"]: r for r in lines(spec.output / "manifest.jsonl")}
-    assert set(records) == {"canonical_face_model", "face_model_with_iris", "ball"}
+    assert set(records) == HEADS | MASKS | {"ball"}
     assert records["ball"]["status"] == "failed" and "face" in records["ball"]["error"].lower()
-    for name in ("canonical_face_model", "face_model_with_iris"):
+    assert (summary.planned, summary.done, summary.failed) == (9, 8, 1), {k: r["error"] for k, r in records.items()}
+    ict = fc.builtin_actor("ict")
+    fits = {}
+    for name in HEADS | MASKS:
         folder = spec.output / name
         for output in ("registered.obj", "registered.hfp", "weights.json", "fit.json", "preview.png"):
             assert (folder / output).is_file(), (name, output)
@@ -121,17 +164,29 @@ def test_register_scans_and_a_non_face(client, tmp_path):
         assert registered.n_vertices == ict.n_vertices and np.array_equal(registered.faces, ict.faces)
         project = fc.load_project(folder / "registered.hfp")
         assert set(next(iter(project.actors.values())).regions) == set(ict.regions)
-        fit = json.loads((folder / "fit.json").read_text())
-        # the dense-morph issue's bounds: mean <= 0.5 mm, 95th percentile <= 2 mm over the covered part
-        assert fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and fit["covered_vertices"] > 500, fit
-        assert len(json.loads((folder / "weights.json").read_text())["identity"]) == fc.FaceSpace().n_modes
-        from PIL import Image
-
+        assert len(json.loads((folder / "weights.json").read_text())["identity"]) == space.n_modes
         assert Image.open(folder / "preview.png").size == (192, 96)     # front and profile
+        fits[name] = fit = json.loads((folder / "fit.json").read_text())
+        # the dense-morph issue's bounds, over the covered part: mean <= 0.5 mm, 95th percentile
+        # <= 2 mm, the landmarks within 2 % of the scan's interocular distance, and (where the
+        # scan has the whole face) 95 % of the template's face covered
+        assert fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and fit["covered_vertices"] > 500, (name, fit)
+        if "landmark_gap_median_mm" in fit:
+            assert fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"], (name, fit)
+        if name in HEADS:
+            assert fit["covered_face"] >= 0.95, (name, fit)
+        assert 80 <= fit["interocular_mm"] <= 110, (name, fit)         # every face in millimetres
+    # the body was cut to its head and neck, nothing else was
+    assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]
+    assert fits["base"]["scan_vertices"] < 0.6 * 19158
+    # the face-space sample is on ICT's mesh: registered vertex by vertex, its weights found again
+    assert fits["face_sample"]["max_mm"] == 0.0
+    found = np.array(json.loads((spec.output / "face_sample" / "weights.json").read_text())["identity"])
+    assert np.abs(found - drawn).max() < 0.05, np.abs(found - drawn).max()
     csv = (spec.output / "report.csv").read_text().splitlines()
-    assert len(csv) == 4 and csv[0].startswith("id,status,seconds,error,thumbnail")
+    assert len(csv) == 10 and csv[0].startswith("id,status,seconds,error,thumbnail")
     assert "ball,failed" in (spec.output / "report.csv").read_text()
-    assert 'src="face_model_with_iris/preview.png"' in (spec.output / "report.html").read_text()
+    assert 'src="LeePerrySmith/preview.png"' in (spec.output / "report.html").read_text()
 
 
 # synthesize --------------------------------------------------------------------------------
@@ -152,10 +207,24 @@ def _depth_mismatch(records, maps, du: float, dv: float) -> float:
 
 
 @pytest.mark.slow
-def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path):
+def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path, capsys):
+    from facecore.batch.plugin import NAME
+    from facecore.batch.worker import render_contexts
+
+    def contexts():
+        return {c["pid"]: c for c in client.run(render_contexts).values()}
+
     spec = synth_spec(tmp_path, 5)
+    before = contexts()
     summary = fc.batch.run(spec, client=client, progress=False)
     assert (summary.planned, summary.done, summary.failed) == (40, 40, 0)
+    # one render context per worker process, made by its first item and reused by the rest
+    after = contexts()
+    ran = Counter(r["pid"] for r in summary.records)
+    assert sum(ran.values()) == 40 and max(ran.values()) > 1
+    for pid, n in ran.items():
+        created, reused = (after[pid][k] - before[pid][k] for k in ("created", "reused"))
+        assert created <= 1 and created + reused == n, (pid, n, before[pid], after[pid])
     out = spec.output
     ids = sorted(p.stem for p in (out / "images").glob("*.png"))
     assert len(ids) == 40
@@ -172,8 +241,10 @@ def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path):
         with np.load(out / "maps" / f"{item}.npz") as npz:
             depth, normals = npz["depth"], npz["normals"]
         assert depth.shape == (64, 64) and normals.shape == (64, 64, 3)
-        face = np.isfinite(normals).all(axis=2)
+        # a normal on every face pixel (silhouettes too), (0, 0, 0) on the background: no NaN
+        face = np.isfinite(depth)
         seen = normals[face]
+        assert np.isfinite(normals).all() and not normals[~face].any()
         assert face.sum() > 500 and np.allclose(np.linalg.norm(seen, axis=1), 1, atol=1e-4)
         assert np.median(seen[:, 2]) < -0.5             # the face looks back at the camera (z forward)
         assert sum(record["mediapipe_468"]["visible"]) > 150
@@ -196,11 +267,72 @@ def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path):
     # the same seed gives the same bytes (another run, other worker processes' order)
     again = synth_spec(tmp_path / "again", 1, views=("front",))
     (tmp_path / "again").mkdir()
-    assert fc.batch.run(again, client=client, progress=False).done == 4
+    summary = fc.batch.run(again, client=client, progress=True)
+    assert summary.done == 4
+    assert all(c["created"] == after[pid]["created"] for pid, c in contexts().items())    # none new
+    # the Dask dashboard (bokeh) is served and its address printed
+    assert summary.dashboard and f"dask dashboard: {summary.dashboard}\n" in capsys.readouterr().err
+    with urllib.request.urlopen(summary.dashboard, timeout=30) as page:
+        assert page.status == 200 and b"bokeh" in page.read().lower()
+    # the worker plugin closes the contexts when a worker closes (here: when it is removed)
+    client.unregister_worker_plugin(NAME)
+    closed = contexts()
+    assert all(c["open"] == 0 and c["closed"] == after[pid]["closed"] + after[pid]["open"] for pid, c in closed.items())
     for item in (p.stem for p in (again.output / "images").glob("*.png")):
         for folder, suffix in (("images", ".png"), ("landmarks", ".json"), ("maps", ".npz"), ("weights", ".json")):
             a = (out / folder / f"{item}{suffix}").read_bytes()
             assert a == (again.output / folder / f"{item}{suffix}").read_bytes(), (item, folder)
+
+
+def _rays(camera: PinholeCamera) -> np.ndarray:
+    """(H, W, 3) the pixel centres' rays in camera coordinates, scaled to depth 1 (z = 1)."""
+    f, w, h = camera.focal_pixels, camera.width, camera.height
+    u = (np.arange(w) + 0.5 - w / 2) / f
+    v = -(np.arange(h) + 0.5 - h / 2) / f
+    return np.stack(np.broadcast_arrays(u[None, :], v[:, None], np.ones((h, 1))), axis=2)
+
+
+def test_normals_from_depth_known_answers():
+    """Two tilted planes, one in front of the other, and a sphere: the normals are the surfaces'
+    own, also on the silhouettes and along the step, never NaN; the background is (0, 0, 0)."""
+    from facecore.batch.jobs.synthesize import normals_from_depth
+
+    camera = PinholeCamera((0, 0, 0), (0, 0, 1), (0, 1, 0), 30.0, 80, 60)
+    d = _rays(camera)
+    # plane z = a x + b y + c: along a ray t d, t (1 - a dx - b dy) = c; its normal (a, b, -1) faces the camera
+    back, front = (0.3, -0.2, 700.0), (-0.4, 0.25, 600.0)
+    t_back = back[2] / (1 - back[0] * d[..., 0] - back[1] * d[..., 1])
+    t_front = front[2] / (1 - front[0] * d[..., 0] - front[1] * d[..., 1])
+    disc = np.hypot(d[..., 0], d[..., 1] - 0.02) < 0.09            # the front plane's patch, off-centre
+    depth = np.where(disc, t_front, t_back)
+    depth[:, :7] = np.nan                                           # background on the left
+    n = normals_from_depth(depth.astype(np.float32), camera)
+    assert n.dtype == np.float32 and np.isfinite(n).all()
+    np.testing.assert_array_equal(n[:, :7], 0.0)
+    for (a, b, _), where in ((back, ~disc), (front, disc)):
+        expected = np.array([a, b, -1.0]) / np.linalg.norm([a, b, -1.0])
+        where = where.copy()
+        where[:, :7] = False
+        assert where[:, 7].any()                                    # silhouette pixels are checked too
+        np.testing.assert_allclose(n[where], np.broadcast_to(expected, n[where].shape), atol=2e-4)
+
+    # a sphere of radius 60 mm at 700 mm: n = (p - centre) / r
+    centre, r = np.array([10.0, -5.0, 700.0]), 60.0
+    dc = d @ centre
+    dd = (d * d).sum(axis=2)
+    disc2 = dc ** 2 - dd * (centre @ centre - r ** 2)
+    with np.errstate(invalid="ignore"):
+        t = (dc - np.sqrt(disc2)) / dd
+    sphere = np.where(disc2 > 0, t, np.nan)
+    n = normals_from_depth(sphere.astype(np.float32), camera)
+    face = np.isfinite(sphere)
+    assert np.isfinite(n).all() and np.allclose(n[~face], 0.0)
+    truth = (t[..., None] * d - centre) / r
+    angle = np.degrees(np.arccos(np.clip((n * truth).sum(axis=2), -1, 1)))
+    edge = face & ~(np.roll(face, 1, 0) & np.roll(face, -1, 0) & np.roll(face, 1, 1) & np.roll(face, -1, 1))
+    np.testing.assert_allclose(np.linalg.norm(n[face], axis=1), 1.0, atol=1e-5)
+    assert angle[face & ~edge].max() < 3.0, angle[face & ~edge].max()
+    assert edge.sum() > 20 and np.median(angle[edge]) < 15.0 and angle[edge].max() < 40.0, angle[edge]
 
 
 # faults ------------------------------------------------------------------------------------
@@ -231,7 +363,7 @@ def test_a_killed_worker_loses_nothing(client, tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_redoes_only_what_is_missing(client, tmp_path):
+def test_resume_redoes_only_what_is_missing(client, tmp_path, monkeypatch):
     spec = synth_spec(tmp_path, 2)       # 16 items
 
     class Stop(Exception):
@@ -257,6 +389,29 @@ def test_resume_redoes_only_what_is_missing(client, tmp_path):
     summary = fc.batch.run(moved, client=client, progress=False, resume=True)
     assert (summary.skipped, summary.done) == (8, 8)
     assert all(r["id"].endswith("-three-quarter-studio") for r in summary.records)
+
+    # facecore's data is an input too: rebuilt built-ins redo the items that use them, only those
+    from facecore.resources import resources_folder
+
+    real = resources_folder()
+    copy = tmp_path / "resources"
+    for path in real.rglob("*"):
+        if path.is_file():
+            (copy / path.relative_to(real)).parent.mkdir(parents=True, exist_ok=True)
+            (copy / path.relative_to(real)).symlink_to(path)
+    monkeypatch.setenv("HUMANFACTORY_RESOURCES", str(copy))
+    assert fc.batch.run(moved, progress=False, resume=True, dry_run=True).skipped == 16    # same bytes elsewhere
+
+    def rebuilt(relative):
+        target = copy / relative
+        data = target.read_bytes()
+        target.unlink()
+        target.write_bytes(data + b"\0")
+
+    rebuilt("actors/ada.hfp")             # not used by synthesize
+    assert fc.batch.run(moved, progress=False, resume=True, dry_run=True).skipped == 16
+    rebuilt("ict/identity_modes.npy")     # the face space's modes
+    assert fc.batch.run(moved, progress=False, resume=True, dry_run=True).skipped == 0
 
 
 # render ------------------------------------------------------------------------------------

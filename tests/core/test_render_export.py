@@ -141,3 +141,23 @@ def test_a_failed_render_leaves_nothing_behind(ada, tmp_path, suffix):
     with pytest.raises(KeyboardInterrupt):
         fc.render(ada, short_script(), tmp_path / f"x{suffix}", fps=10, size=(64, 64), progress=fail)
     assert list(tmp_path.iterdir()) == []   # neither the video nor its .part file
+
+
+def test_a_renderer_shows_another_mesh_in_its_window(ada, bruno):
+    """``FrameRenderer.show`` swaps the mesh in the same window (batch workers keep one render
+    context for many items): the picture is the one a new renderer of that mesh draws."""
+    pytest.importorskip("pyvista")
+    from facecore.rendering import FrameRenderer
+
+    with FrameRenderer(bruno, (64, 48), ("front", "profile")) as fresh:
+        expected = fresh.frame()
+    with FrameRenderer(ada, (64, 48), ("front", "profile")) as renderer:
+        window = renderer.plotter.render_window
+        first = renderer.frame()
+        renderer.show(bruno)
+        assert renderer.plotter.render_window is window
+        shown = renderer.frame()
+        with pytest.raises(fc.FaceError, match="points must have shape"):
+            renderer.frame(ada.points)              # ada's mesh is gone: bruno's vertex count now
+    assert np.abs(first.astype(int) - expected).mean() > 5          # ada and bruno look different
+    assert np.abs(shown.astype(int) - expected).max() <= 2, np.abs(shown.astype(int) - expected).max()

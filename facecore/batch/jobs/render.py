@@ -20,9 +20,13 @@ def plan(spec: Spec) -> list[Item]:
     for actor in spec.job.actors:
         stem = safe_name(actor.removeprefix("builtin:") if actor.startswith("builtin:") else Path(actor).stem)
         for take in spec.job.takes:
-            inputs = tuple(p for p in (take.audio, take.script, take.arkit) if p)
-            if not actor.startswith("builtin:"):
+            inputs = tuple(p for p in (take.audio, take.script, take.arkit) if p) + ("data:expressions",)
+            if actor.startswith("builtin:"):
+                inputs = (f"data:{actor}",) + inputs       # the built-in's resources (see batch.data)
+            elif Path(actor).suffix.lower() == ".hfp":
                 inputs = (actor,) + inputs
+            else:
+                inputs = (actor, "data:landmarks") + inputs   # a mesh is normalised: its face found
             items.append(Item(f"{stem}-{take.name}", {"actor": actor, "take": take.__dict__, "fps": spec.job.fps,
                                                        "size": list(spec.job.size), "gltf": spec.job.gltf}, inputs))
     return items
@@ -72,13 +76,16 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     """Render one take on one actor into ID.mp4 (and ID.glb)."""
     from ... import render
     from ...animation.export import export_gltf
+    from ..worker import renderer
 
     p = item.params
     actor = open_actor(p["actor"])
     script = take_script(p["take"], actor)
     output.mkdir(parents=True, exist_ok=True)
     outputs = [f"{item.id}.mp4"]
-    render(actor, script, output / outputs[0], fps=p["fps"], size=tuple(p["size"]), progress=False)
+    # this worker's render context at the job's size (``worker.renderer``), shown the take's actor
+    view = renderer(f"render:{p['actor']}", actor, p["size"])
+    render(actor, script, output / outputs[0], fps=p["fps"], progress=False, renderer=view)
     if p["gltf"]:
         export_gltf(actor, output / f"{item.id}.glb", script, fps=p["fps"])
         outputs.append(f"{item.id}.glb")

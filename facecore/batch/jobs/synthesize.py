@@ -12,7 +12,8 @@ on any worker, in any order. Outputs, under the outputs folder:
   2D points are ``camera.project`` of the 3D ones);
 - ``maps/ID.npz``: ``depth`` (H, W) float32 mm along the view axis (NaN: background) and
   ``normals`` (H, W, 3) float32 unit normals in camera coordinates (x right, y up, z forward),
-  from the depth map's back-projected points;
+  from the depth map's back-projected points, (0, 0, 0) on the background (no NaN: silhouette
+  pixels get one-sided differences, see ``normals_from_depth``);
 - ``weights/ID.json``: identity weights (M,) and the expression's parameters.
 
 The landmarks are the ones detected once on ICT's neutral head (surface coordinates: triangle
@@ -31,6 +32,9 @@ from ..items import Item, write_json, write_npz, write_png
 from ..shared import SharedSpace
 from ..spec import Spec
 
+# what every item is made from besides its parameters: the face space (mesh, modes, shapes),
+# the expression library, and the landmark models run once on the neutral head (see ``shared``)
+DATA = ("data:facespace", "data:expressions", "data:landmarks")
 VISIBLE_MM = 1.5   # a landmark is visible when the depth map at its pixel is this close to its depth
 
 
@@ -51,7 +55,7 @@ def plan(spec: Spec) -> list[Item]:
                     params = {"identity": i, "seed": s.seed, "sigma": s.sigma, "size": list(s.size),
                               "view": [view.azimuth, view.elevation], "lights": light.lights,
                               "distance": s.distance, "fov": s.fov, **pose_params}
-                    items.append(Item(f"{i:06d}-{pose}-{view.name}-{light.name}", params))
+                    items.append(Item(f"{i:06d}-{pose}-{view.name}-{light.name}", params, DATA))
     ids = [item.id for item in items]
     if len(set(ids)) != len(ids):
         raise FaceError("[synthesize]: two items get one id (a name with '-' meets another's parts): rename one")
@@ -94,22 +98,58 @@ def _identity(space, seed: int, i: int, sigma: float):
 
 def normals_from_depth(depth: np.ndarray, camera: PinholeCamera) -> np.ndarray:
     """(H, W, 3) float32 unit normals (camera coordinates, facing the camera: z < 0) of the
-    surface whose depth map (H, W) is ``depth``; NaN where a neighbour is background."""
+    surface whose depth map (H, W) mm is ``depth`` (NaN: background); background pixels are
+    (0, 0, 0), so the map holds no NaN and ``|n| == 0`` marks the background as ``depth``'s NaN does.
+
+    The surface's tangents along the rows and columns are differences of the back-projected
+    pixel centres: central where both neighbours lie on the same surface; at a silhouette (a
+    background neighbour) or an occlusion edge (one neighbour's depth jumps, more than twice the
+    other's step plus a pixel's footprint z / f), the one-sided difference towards the neighbour
+    nearer in depth. A face pixel with no face neighbour along an axis (a one-pixel sliver) gets
+    the direction back to the camera.
+    """
     h, w = depth.shape
     f = camera.focal_pixels
     u = np.arange(w) + 0.5 - w / 2
     v = np.arange(h) + 0.5 - h / 2
     z = depth.astype(np.float64)
-    x = u[None, :] * z / f
-    y = -v[:, None] * z / f
-    p = np.stack([x, y, z], axis=2)
-    du = np.gradient(p, axis=1)
-    dv = np.gradient(p, axis=0)
+    p = np.stack([u[None, :] * z / f, -v[:, None] * z / f, z], axis=2)
+    face = np.isfinite(z)
+    du, ok_u = _tangent(p, z, 1, z / f)
+    dv, ok_v = _tangent(p, z, 0, z / f)
     n = np.cross(du, dv)    # columns go right (+x), rows down (-y): x cross -y = -z faces the camera
     length = np.linalg.norm(n, axis=2, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        n = n / length
-    return n.astype(np.float32)
+    good = face & ok_u & ok_v & (length[..., 0] > 0)
+    out = np.zeros((h, w, 3))
+    out[good] = n[good] / length[good]
+    sliver = face & ~good
+    out[sliver] = -p[sliver] / np.linalg.norm(p[sliver], axis=1, keepdims=True)
+    return out.astype(np.float32)
+
+
+def _tangent(p: np.ndarray, z: np.ndarray, axis: int, footprint: np.ndarray):
+    """((H, W, 3) difference of ``p`` along ``axis`` per the rule of ``normals_from_depth``,
+    (H, W) bool where it has one)."""
+    def shifted(a, k):   # a moved by k along axis, NaN where it runs off the picture
+        out = np.full_like(a, np.nan)
+        src = [slice(None)] * a.ndim
+        dst = [slice(None)] * a.ndim
+        src[axis], dst[axis] = (slice(None, -k), slice(k, None)) if k > 0 else (slice(-k, None), slice(None, k))
+        out[tuple(dst)] = a[tuple(src)]
+        return out
+
+    forward = shifted(p, -1) - p          # p[i + 1] - p[i]
+    backward = p - shifted(p, 1)          # p[i] - p[i - 1]
+    jump_f = np.abs(forward[..., 2])
+    jump_b = np.abs(backward[..., 2])
+    jump_f[~np.isfinite(jump_f)] = np.inf
+    jump_b[~np.isfinite(jump_b)] = np.inf
+    small, large = np.minimum(jump_f, jump_b), np.maximum(jump_f, jump_b)
+    with np.errstate(invalid="ignore"):
+        central = np.isfinite(large) & (large <= 2.0 * small + footprint)
+    one_side = np.where((jump_f <= jump_b)[..., None], forward, backward)
+    tangent = np.where(central[..., None], 0.5 * (forward + backward), one_side)
+    return tangent, np.isfinite(small)
 
 
 def pose_points(face, params: dict) -> np.ndarray:
