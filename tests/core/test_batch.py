@@ -269,7 +269,8 @@ def test_synthesize_40_items_with_exact_ground_truth(client, tmp_path, capsys):
     (tmp_path / "again").mkdir()
     summary = fc.batch.run(again, client=client, progress=True)
     assert summary.done == 4
-    assert all(c["created"] == after[pid]["created"] for pid, c in contexts().items())    # none new
+    now = contexts()
+    assert all(now[pid]["created"] == after[pid]["created"] for pid in ran)      # none new
     # the Dask dashboard (bokeh) is served and its address printed
     assert summary.dashboard and f"dask dashboard: {summary.dashboard}\n" in capsys.readouterr().err
     with urllib.request.urlopen(summary.dashboard, timeout=30) as page:

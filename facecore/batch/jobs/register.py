@@ -2,9 +2,11 @@
 
 Per scan (outputs folder / ID /): ``registered.hfp`` (the template's mesh, regions, landmarks
 and rig with the scan's shape) and ``registered.obj`` / ``.ply``; ``weights.json`` (the face-space
-weights, when the template is ICT's head); ``fit.json`` (the fit error figures); ``preview.png``
-(front and profile). The scan is read with ``load_actor(path, normalize=True)`` (its face found,
-brought into the face frame, in mm), so a mesh with no face fails with that FaceError.
+weights, when the template is ICT's head, and the pose that places that face on the scan);
+``fit.json`` (the fit error figures); ``preview.png`` (front and profile). The scan is read with
+``load_actor(path, normalize=True)`` (its face found, brought into the face frame, in mm), so a
+mesh with no face fails with that FaceError; a mesh that holds more than a head (a body) is cut
+to its head and neck first (``open_scan``).
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...errors import FaceError
 from ..items import Item, safe_name, write_json, write_png
 from ..shared import SharedActor, SharedSpace
 from ..spec import Spec
@@ -74,11 +77,87 @@ def open_scan(path: str):
     return crop_head(scan)[0], True
 
 
-def fit_figures(template, correspondence, space=None, weights=None) -> dict:
+def fit_weights(space, correspondence, rounds: int = 8):
+    """(weights (M,), rotation (3, 3), translation (3,)): the face-space face and the rigid
+    pose ``x = R p + t`` that put it nearest the scan, over ICT's covered skin (every vertex on
+    ICT's own mesh).
+
+    The scan was normalised on its own landmarks, the face space's mean on its own: the two
+    frames differ by the eyes' height and depth (a face with wider-set eyes sits deeper) and a
+    little turn, and weights fitted across them absorb that shift (``FaceSpace.fit`` gave a
+    face-space sample on ICT's mesh back 17 sigma off, 9 mm rms from its own face). So the
+    weights and the pose are fitted together: Gauss-Newton on
+    ``sum |mean + A w - y|^2 + lambda |w|^2`` with ``y = R^T (x - t)`` the scan brought into
+    the space's frame, the pose's change linearised as a small turn and shift (the modes A
+    (M, 3K); lambda the ridge of ``ict.identity_fit`` on a registration, 0 on ICT's own mesh).
+    Each round solves (M + 6) normal equations; A's Gram matrix is formed once.
+    """
+    from ... import ict
+    from ...transforms import rotation_matrix
+
+    c = correspondence
+    mean = space.mean
+    if c.identity:
+        rows, ridge = np.arange(mean.n_vertices), 0.0
+        modes = ict._mode_matrix().astype(np.float64)            # (M, 3V), its Gram cached
+        gram = ict._gram()
+        x = np.asarray(c.fitted)
+    else:
+        skin = np.zeros(mean.n_vertices, dtype=bool)
+        for part in ("face", "head_and_neck"):
+            skin[mean.regions[part].indices] = True
+        rows, ridge = np.flatnonzero(skin & c.covered), ict.FIT_NOISE_MM ** 2
+        if len(rows) < 100:
+            raise FaceError(f"the registration covers only {len(rows)} skin vertices of ICT's face: too few "
+                            "to fit the face space")
+        modes = np.asarray(ict.identity_modes()[:, rows], dtype=np.float64).reshape(len(ict.identity_modes()), -1)
+        gram = modes @ modes.T
+        x = np.asarray(c.points_on_b)[rows]
+    m = len(modes)
+    base = np.asarray(mean.points)[rows]
+    # the pose as y = x @ turn.T + shift (the scan in the space's frame), from a rigid fit first
+    rotation, translation = rigid(base, x)
+    turn, shift = rotation.T, -rotation.T @ translation
+    weights = np.zeros(m)
+    top = gram + ridge * np.eye(m)
+    for _ in range(rounds):
+        y = x @ turn.T + shift
+        # the columns of a small turn (e_a x y) and shift (e_a) of y, (3K, 6)
+        b = np.zeros((len(y), 3, 6))
+        b[:, 1, 0], b[:, 2, 0] = -y[:, 2], y[:, 1]
+        b[:, 0, 1], b[:, 2, 1] = y[:, 2], -y[:, 0]
+        b[:, 0, 2], b[:, 1, 2] = -y[:, 1], y[:, 0]
+        b[:, [0, 1, 2], [3, 4, 5]] = 1.0
+        b = b.reshape(-1, 6)
+        r = (y - base).reshape(-1)
+        ab = modes @ b
+        lhs = np.block([[top, ab], [ab.T, b.T @ b]])
+        solution = np.linalg.solve(lhs, np.r_[modes @ r, b.T @ r])
+        weights, step = solution[:m], solution[m:]
+        # y' = y - step_turn x y - step_shift ~ exp(-step_turn) y - step_shift
+        undo = rotation_matrix(-step[:3])
+        turn, shift = undo @ turn, undo @ shift - step[3:]
+        if np.abs(step).max() < 1e-7:
+            break
+    rotation = turn.T
+    return weights, rotation, -rotation @ shift
+
+
+def rigid(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(R (3, 3), t (3,)): the rotation and translation with ``target ≈ source @ R.T + t``
+    in least squares over (K, 3) pairs (Kabsch)."""
+    mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
+    u, _, vt = np.linalg.svd((target - mu_t).T @ (source - mu_s))
+    d = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
+    rotation = u @ d @ vt
+    return rotation, mu_t - rotation @ mu_s
+
+
+def fit_figures(template, correspondence, space=None, weights=None, pose=None) -> dict:
     """The fit errors (mm): distance from the fitted template to the scan's surface over the
     covered vertices (mean, 95th percentile, max), the covered share of the template's outer
     skin (and of its face part, the template's "face" region, where it has one), the landmark
-    gaps, and how far the face space's best face is from the fit."""
+    gaps, and how far the face space's best face (placed by ``pose`` (R, t)) is from the scan."""
     from ...interpolation.correspondence import outer_skin
 
     c = correspondence
@@ -96,8 +175,10 @@ def fit_figures(template, correspondence, space=None, weights=None) -> dict:
         figures["landmark_gap_median_mm"] = float(np.median(c.landmark_gaps))
         figures["landmark_gap_max_mm"] = float(np.max(c.landmark_gaps))
     if space is not None and weights is not None:
+        rotation, translation = pose if pose is not None else (np.eye(3), np.zeros(3))
         rows = np.flatnonzero(skin & c.covered)
-        residual = np.linalg.norm(space.points(weights)[rows] - c.points_on_b[rows], axis=1)
+        placed = space.points(weights)[rows] @ rotation.T + translation
+        residual = np.linalg.norm(placed - c.points_on_b[rows], axis=1)
         figures["face_space_rms_mm"] = float(np.sqrt(np.mean(residual ** 2))) if len(rows) else None
     return {k: (round(v, 5) if isinstance(v, float) else v) for k, v in figures.items()}
 
@@ -117,8 +198,8 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     scan, cropped = open_scan(p["path"])
     correspondence = correspond(template, scan)
     registered = template.evolve(points=frozen(correspondence.fitted), name=item.id, history=(), base_points=None)
-    weights = space.fit(scan, correspondence) if space is not None else None
-    figures = fit_figures(template, correspondence, space, weights)
+    weights, *pose = fit_weights(space, correspondence) if space is not None else (None, None, None)
+    figures = fit_figures(template, correspondence, space, weights, pose if weights is not None else None)
     figures.update(scan_vertices=scan.n_vertices, head_cropped=cropped,
                    interocular_mm=round(float(detect_landmarks(scan).interocular()), 5))
 
@@ -131,7 +212,10 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     save_project(Project([registered]), folder / "registered.hfp")
     outputs.append(f"{item.id}/registered.hfp")
     if weights is not None:
-        write_json(folder / "weights.json", {"identity": np.round(weights, 8).tolist(), "template": p["template"]})
+        # the pose takes the face space's face (its frame) onto the registered mesh (the scan's)
+        write_json(folder / "weights.json", {"identity": np.round(weights, 8).tolist(), "template": p["template"],
+                                             "rotation": np.round(pose[0], 8).tolist(),
+                                             "translation_mm": np.round(pose[1], 5).tolist()})
         outputs.append(f"{item.id}/weights.json")
     write_json(folder / "fit.json", {"scan": p["path"], "template": p["template"], **figures})
     outputs.append(f"{item.id}/fit.json")
