@@ -178,6 +178,10 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         # 53 %, ada 57 %; identity000's uncovered face vertices lie a median 0.9 mm from it)
         if name in HEADS:
             assert fit["covered_face"] >= 0.5, (name, fit)
+        # nor its 0.05 % of flipped triangles everywhere: measured, identity000 0, Lee 0.049 %,
+        # MakeHuman 0.12 %, fran 0.52 %, ada 0.91 %, the MediaPipe masks 0.80 and 1.58 % (folds
+        # by the mouth corner, seen in their previews); the sample 0.022 % (its own face's)
+        assert fit["flipped_skin_triangles"] <= 0.02, (name, fit)
         assert 80 <= fit["interocular_mm"] <= 110, (name, fit)         # every face in millimetres
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed

@@ -183,8 +183,9 @@ def rigid(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarra
 def fit_figures(template, correspondence, space=None, weights=None, pose=None) -> dict:
     """The fit errors (mm): distance from the fitted template to the scan's surface over the
     covered vertices (mean, 95th percentile, max), the covered share of the template's outer
-    skin (and of its face part, the template's "face" region, where it has one), the landmark
-    gaps, and how far the face space's best face (placed by ``pose`` (R, t)) is from the scan."""
+    skin (and of its face part, the template's "face" region, where it has one), the share of
+    the skin's triangles the fit turned over (folds), the landmark gaps, and how far the face
+    space's best face (placed by ``pose`` (R, t)) is from the scan."""
     from ...interpolation.correspondence import outer_skin
 
     c = correspondence
@@ -197,6 +198,13 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None) -
                "covered_vertices": int(c.covered.sum())}
     if "face" in template.regions:
         figures["covered_face"] = float(c.covered[skin & template.regions["face"].mask()].mean())
+    # triangles of the template's skin turned against their direction on the template (a fold)
+    f = np.asarray(template.faces)
+    f = f[skin[f].all(axis=1)]
+    p0, p1 = np.asarray(template.points), np.asarray(c.fitted)
+    before = np.cross(p0[f[:, 1]] - p0[f[:, 0]], p0[f[:, 2]] - p0[f[:, 0]])
+    after = np.cross(p1[f[:, 1]] - p1[f[:, 0]], p1[f[:, 2]] - p1[f[:, 0]])
+    figures["flipped_skin_triangles"] = float(((before * after).sum(axis=1) < 0).mean()) if len(f) else 0.0
     if c.landmark_gaps is not None and len(c.landmark_gaps):
         figures["landmark_gap_mean_mm"] = float(np.mean(c.landmark_gaps))
         figures["landmark_gap_median_mm"] = float(np.median(c.landmark_gaps))
