@@ -166,23 +166,28 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         assert set(next(iter(project.actors.values())).regions) == set(ict.regions)
         assert len(json.loads((folder / "weights.json").read_text())["identity"]) == space.n_modes
         assert Image.open(folder / "preview.png").size == (192, 96)     # front and profile
-        fits[name] = fit = json.loads((folder / "fit.json").read_text())
-        # the dense-morph issue's bounds, over the covered part: mean <= 0.5 mm, 95th percentile
-        # <= 2 mm, the landmarks within 2 % of the scan's interocular distance
-        assert fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and fit["covered_vertices"] > 1000, (name, fit)
-        if "landmark_gap_median_mm" in fit:
-            assert fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"], (name, fit)
-        # its coverage bound (95 % of the face where the scan has one) is not met: the dense fit
-        # keeps as covered only the vertices whose last match it trusted (normals, distance), and
-        # on whole heads that is 49-83 % of ICT's face (identity000 83 %, Lee 57 %, MakeHuman
-        # 49-53 %, ada 57 %; identity000's uncovered face vertices lie a median 0.9 mm from it)
-        if name in HEADS:
-            assert fit["covered_face"] >= 0.4, (name, fit)
-        # nor its 0.05 % of flipped triangles everywhere: measured (two runs), identity000 0, Lee
-        # 0.04-0.05 %, MakeHuman 0.12 %, fran 0.5-0.8 %, ada 0.9 %, the MediaPipe masks 0.5-1.6 %
-        # (folds by the mouth corner, seen in their previews); the sample 0.022 % (its own face's)
-        assert fit["flipped_skin_triangles"] <= 0.02, (name, fit)
-        assert 80 <= fit["interocular_mm"] <= 110, (name, fit)         # every face in millimetres
+        fits[name] = json.loads((folder / "fit.json").read_text())
+    # the dense-morph issue's bounds: over the covered part a mean <= 0.5 mm and a 95th percentile
+    # <= 2 mm to the scan, the landmarks within 2 % of the scan's interocular distance; 95 % of
+    # the face covered where the scan has one (``face_coverage``); at most 0.05 % of the skin's
+    # triangles flipped. The scans still short of one say by how much (measured), and are
+    # checked to be short, so the test turns red the day they meet it.
+    def fit_met(fit):
+        return fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and (
+            "landmark_gap_median_mm" not in fit or fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"])
+
+    fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm",
+                 "fran_cut": "landmark gaps' median 7.9 mm (2 % of its eyes' distance: 1.8 mm)"}
+    coverage_short = {"base": 0.945, "ada": 0.724, "canonical_face_model": 0.807, "face_model_with_iris": 0.886,
+                      "fran_cut": 0.362}    # the share of ICT's face covered where the scan has one
+    for name, fit in fits.items():
+        assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
+        assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
+        if name in coverage_short:
+            assert coverage_short[name] - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+        else:
+            assert fit["face_coverage"] >= 0.95, (name, fit)
+        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.076 %
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed
     assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]

@@ -180,10 +180,12 @@ def rigid(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return rotation, mu_t - rotation @ mu_s
 
 
-def fit_figures(template, correspondence, space=None, weights=None, pose=None) -> dict:
+def fit_figures(template, correspondence, space=None, weights=None, pose=None, scan=None) -> dict:
     """The fit errors (mm): distance from the fitted template to the scan's surface over the
     covered vertices (mean, 95th percentile, max), the covered share of the template's outer
-    skin (and of its face part, the template's "face" region, where it has one), the share of
+    skin (and of its face part, the template's "face" region, where it has one; and, given the
+    ``scan``, ``face_coverage``: the share covered where the scan has a face, the dense-morph
+    measure, ``interpolation.coverage.face_coverage``), the share of
     the skin's triangles the fit turned over (folds), the landmark gaps, and how far the face
     space's best face (placed by ``pose`` (R, t)) is from the scan."""
     from ...interpolation.correspondence import outer_skin
@@ -198,6 +200,13 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None) -
                "covered_vertices": int(c.covered.sum())}
     if "face" in template.regions:
         figures["covered_face"] = float(c.covered[skin & template.regions["face"].mask()].mean())
+    if scan is not None:
+        from ...interpolation.coverage import face_coverage
+
+        try:
+            figures["face_coverage"] = face_coverage(template, scan, c)
+        except FaceError:           # no skin of the template where the scan has a face
+            figures["face_coverage"] = None
     # triangles of the template's skin turned against their direction on the template (a fold)
     f = np.asarray(template.faces)
     f = f[skin[f].all(axis=1)]
@@ -234,7 +243,7 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     correspondence = correspond(template, scan)
     registered = template.evolve(points=frozen(correspondence.fitted), name=item.id, history=(), base_points=None)
     weights, *pose = fit_weights(space, correspondence) if space is not None else (None, None, None)
-    figures = fit_figures(template, correspondence, space, weights, pose if weights is not None else None)
+    figures = fit_figures(template, correspondence, space, weights, pose if weights is not None else None, scan)
     figures.update(scan_vertices=scan.n_vertices, head_cropped=cropped, turned_outward=flipped,
                    interocular_mm=round(float(detect_landmarks(scan).interocular()), 5))
 
