@@ -12,6 +12,7 @@ import facecore as fc
 
 from . import dialogs
 from .autosave import QtAutosave, autosave_minutes
+from .collector import collect_on_gui_thread
 from .compare import CompareView
 from .document import FaceDocument
 from .importface import ImportedMesh, QtImportFaceDialog, read_for_import
@@ -64,6 +65,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         super().__init__(parent)
         self.setObjectName("mainWindow")
         self.setWindowTitle("Human Factory")
+        collect_on_gui_thread()   # background jobs must never destroy VTK objects (a freeze)
         self.setDockOptions(QtWidgets.QMainWindow.AnimatedDocks | QtWidgets.QMainWindow.AllowTabbedDocks)
         self.document = FaceDocument(self)
         self.autosave = QtAutosave(self.document, autosave_minutes(), self)
