@@ -21,6 +21,7 @@ import shiboken6
 from PySide6 import QtCore
 
 INTERVAL_MS = 500
+FULL_EVERY = 20   # ticks: a full collection every 10 s whatever the counts say
 
 _collector: "QtMainThreadCollector | None" = None
 
@@ -31,6 +32,7 @@ class QtMainThreadCollector(QtCore.QObject):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.collections = 0
+        self.ticks = 0
         self.timer = QtCore.QTimer(self)
         self.timer.timeout.connect(self.collect)
         gc.disable()
@@ -38,8 +40,12 @@ class QtMainThreadCollector(QtCore.QObject):
 
     @QtCore.Slot()
     def collect(self) -> None:
-        """Collect the oldest generation whose count passed its threshold (as Python would)."""
+        """Collect the oldest generation whose count passed its threshold (as Python would), and
+        everything every ``FULL_EVERY`` ticks."""
+        self.ticks += 1
         counts, thresholds = gc.get_count(), gc.get_threshold()
+        if self.ticks % FULL_EVERY == 0:
+            counts = (counts[0], counts[1], thresholds[2] + 1)
         for generation in (2, 1, 0):
             if counts[generation] > thresholds[generation]:
                 gc.collect(generation)

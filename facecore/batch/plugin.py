@@ -20,6 +20,7 @@ class RenderContexts(WorkerPlugin):
     idempotent = True     # registering it again (every run) keeps the workers' contexts
 
     async def teardown(self, worker) -> None:
+        """Close the worker's offscreen windows on the thread that made them."""
         from .worker import close_renderers
 
         # an OpenGL context belongs to the thread that made it current: close the windows on

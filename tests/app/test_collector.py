@@ -16,7 +16,12 @@ class _Cycle:
 
 
 def test_background_threads_leave_cycles_to_the_gui_thread(window, qtbot):
+    from app.collector import FULL_EVERY, INTERVAL_MS, collect_on_gui_thread
+
+    collector = collect_on_gui_thread()
     assert not gc.isenabled()
+    assert collector.timer.isActive() and collector.timer.interval() == INTERVAL_MS
+    assert collector.thread() == window.thread()
     seen: list = []
 
     def job():
@@ -29,5 +34,7 @@ def test_background_threads_leave_cycles_to_the_gui_thread(window, qtbot):
     worker.start()
     worker.join()
     assert seen == []                     # nothing was collected in the background thread
-    qtbot.waitUntil(lambda: len(seen) == 5000, timeout=10000)
+    collector.ticks = FULL_EVERY - 1      # the timer's next tick: its full collection, here on the GUI thread
+    collector.collect()
+    assert len(seen) == 5000
     assert set(seen) == {threading.main_thread().name}
