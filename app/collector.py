@@ -31,7 +31,6 @@ class QtMainThreadCollector(QtCore.QObject):
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        self.collections = 0
         self.ticks = 0
         self.timer = QtCore.QTimer(self)
         self.timer.timeout.connect(self.collect)
@@ -43,13 +42,13 @@ class QtMainThreadCollector(QtCore.QObject):
         """Collect the oldest generation whose count passed its threshold (as Python would), and
         everything every ``FULL_EVERY`` ticks."""
         self.ticks += 1
-        counts, thresholds = gc.get_count(), gc.get_threshold()
         if self.ticks % FULL_EVERY == 0:
-            counts = (counts[0], counts[1], thresholds[2] + 1)
+            gc.collect()
+            return
+        counts, thresholds = gc.get_count(), gc.get_threshold()
         for generation in (2, 1, 0):
             if counts[generation] > thresholds[generation]:
                 gc.collect(generation)
-                self.collections += 1
                 return
 
 

@@ -159,7 +159,7 @@ def _arrow_table(data: bytes, lo: int, hi: int, n: int, k: int, dtype) -> np.nda
     return out if rows == n else None
 
 
-def _uniform_rows(data: bytes, buf: np.ndarray, starts, ends, lines, dtype) -> np.ndarray | None:
+def _uniform_rows(data: bytes, starts, ends, lines, dtype) -> np.ndarray | None:
     """(L, k) the numbers of ``lines`` read by a C reader when they are one run of lines and
     the first has k numbers; None when that does not apply (other lines between, fewer numbers
     on a later line, a '/' in a face corner, a token the reader refuses): the general path
@@ -189,7 +189,7 @@ def _uniform_rows(data: bytes, buf: np.ndarray, starts, ends, lines, dtype) -> n
 def _line_numbers(data: bytes, buf: np.ndarray, starts, ends, lines, dtype, what: str):
     """(flat values, starts, counts) of ``lines`` as ``_ragged_numbers`` gives them, through a C
     reader when the lines are uniform (``_uniform_rows``)."""
-    table = _uniform_rows(data, buf, starts, ends, lines, dtype)
+    table = _uniform_rows(data, starts, ends, lines, dtype)
     if table is None:
         return _ragged_numbers(buf, starts, ends, lines, dtype, what)
     k = table.shape[1]
