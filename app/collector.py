@@ -53,8 +53,11 @@ class QtMainThreadCollector(QtCore.QObject):
 
 
 def collect_on_gui_thread() -> QtMainThreadCollector:
-    """Start the process's one collector (idempotent); call it on the GUI thread."""
+    """Start the process's one collector (idempotent); call it on the GUI thread. Automatic
+    collection is turned off each time, in case something turned it back on (the test suite
+    does between windows, for the headless tests that follow in the same process)."""
     global _collector
     if _collector is None or not shiboken6.isValid(_collector):   # none yet, or its application is gone
         _collector = QtMainThreadCollector(QtCore.QCoreApplication.instance())
+    gc.disable()
     return _collector

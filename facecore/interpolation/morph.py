@@ -70,7 +70,14 @@ class Morph:
             mesh, other, landmarks=landmarks, progress=progress, cancel=cancel)
         self._mesh, self._other = mesh, other
         self._start = mesh.points
-        self._delta = self.correspondence.fitted - mesh.points
+        # every t (and per-part t) lies in [-L, 1 + L]: |A + t (B' - A)| <= |A| + (1 + L) |B' - A|,
+        # so ends far from float64's limit make every inbetween finite, with no check per call;
+        # near it (an overflow here included), ``at`` checks each result
+        with np.errstate(over="ignore", invalid="ignore"):
+            self._delta = self.correspondence.fitted - mesh.points
+            reach = float(np.abs(self._start).max(initial=0.0)) + (1 + CARICATURE_LIMIT) * float(
+                np.abs(self._delta).max(initial=0.0))
+        self._always_finite = bool(reach < 1e300)
         self._colors_end = frozen(_end_colors(mesh, other, self.correspondence))
         self._colors_delta = self._colors_end - mesh.colors
         self._parts = None
@@ -147,7 +154,8 @@ class Morph:
         own t (composition by parts)."""
         if self.topology == "a" and t == 0.0 and not weights and name is None:
             return self.actor_a
-        points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
+        with np.errstate(over="ignore", invalid="ignore"):   # overflow is reported below, by name
+            points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
         points.setflags(write=False)
         tc = min(max(float(t) if self.topology == "a" else 1.0 - float(t), 0.0), 1.0)  # np.clip costs µs
         start = self._mesh.colors
@@ -158,7 +166,8 @@ class Morph:
             colors += start
             colors.setflags(write=False)
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
-        v.finite_result(points, f"the morph at t = {t}")   # one pass: huge coordinates times a caricature t
+        if not self._always_finite:
+            v.finite_result(points, f"the morph at t = {t}")
         return self._mesh.evolve(points=points, colors=colors, name=label, history=(), base_points=None)
 
     def correspondence_error(self) -> np.ndarray:

@@ -2,6 +2,7 @@
 tests run under a virtual X display (the README's test command starts Xvfb)."""
 from __future__ import annotations
 
+import gc
 import os
 
 import pytest
@@ -42,3 +43,6 @@ def window(qtbot, monkeypatch):
     assert win.close()
     assert win.viewport.plotter._closed, "the VTK interactor outlived the window"
     win.deleteLater()
+    # the editor turned automatic collection off (app/collector.py); the headless tests that
+    # follow in this process run as facecore does outside the editor, with it on
+    gc.enable()

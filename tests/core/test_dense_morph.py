@@ -97,6 +97,23 @@ def test_same_mesh_blends_vertex_by_vertex():
     assert q["flipped"] == 0.0 and q["new_degenerate"] == 0
 
 
+@pytest.mark.parametrize("scale_a, scale_b, t", [(1e308, 1.7e308, 1.5),     # the ends finite, a caricature overflows
+                                                 (1.7e308, -1.7e308, 0.5),  # B' - A itself overflows
+                                                 (1e300, 1.2e300, 1.5)])    # far from the limit: finite, no check
+def test_an_inbetween_is_finite_or_a_clear_error(scale_a, scale_b, t):
+    # morph.at checks finiteness only when the ends come near float64's limit
+    tri = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    a, b = fc.Actor(tri * scale_a, [[0, 1, 2]]), fc.Actor(tri * scale_b, [[0, 1, 2]])
+    morph = fc.Morph(a, b)
+    with np.errstate(over="ignore", invalid="ignore"):
+        finite = np.isfinite(tri * scale_a + t * (tri * scale_b - tri * scale_a)).all()
+    if finite:
+        assert np.isfinite(morph.at(t).points).all()
+    else:
+        with pytest.raises(fc.FaceError, match="non-finite"):
+            morph.at(t)
+
+
 def test_correspondence_round_trip_and_reuse(ada_bruno):
     ada, bruno, morph = ada_bruno
     back = Correspondence.from_arrays(morph.correspondence.to_arrays(), bruno)
