@@ -17,6 +17,7 @@ with the best score wins.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -29,7 +30,7 @@ from ..errors import FaceError
 from . import models
 from .mediapipe import GROUPS, MULTIPIE_PAIRS, N_POINTS
 from .fit import face_axes, shape_error
-from .raster import Camera, Raster, barycentric_in, rasterize, vertex_normals
+from .raster import Camera, Raster, barycentric_in, rasterize, triangle_reach, vertex_normals
 
 log = logging.getLogger(__name__)
 
@@ -263,37 +264,52 @@ def _resample(image: np.ndarray, centre: np.ndarray, side: float, n: int, flip: 
 
 
 def _downsample(image: np.ndarray, factor: int) -> np.ndarray:
+    """(S / factor, S / factor, 3) means of factor x factor blocks of an (S, S, 3) picture (sums
+    of strided slices: several times faster than a mean over the axes of a reshape)."""
     s = image.shape[0] // factor
-    return image[: s * factor, : s * factor].reshape(s, factor, s, factor, 3).mean(axis=(1, 3))
+    total = np.zeros((s, s, image.shape[2]))
+    for dy in range(factor):
+        for dx in range(factor):
+            total += image[dy: s * factor: factor, dx: s * factor: factor]
+    return total * (1.0 / (factor * factor))
 
 
 class _Scene:
     """The actor's arrays and normals, computed once for every picture of one detection.
 
     keep : (F,) bool, the triangles to render (all by default); ``face_ids`` maps the scene's
-    triangles back to the actor's.
+    triangles back to the actor's. normals : (V, 3) the actor's vertex normals when already
+    computed (a scene of whole connected parts has the same normals as the whole mesh).
     """
 
-    def __init__(self, actor: Actor, keep: np.ndarray | None = None):
+    def __init__(self, actor: Actor, keep: np.ndarray | None = None, normals: np.ndarray | None = None):
         self.points = actor.points
         self.face_ids = np.arange(len(actor.faces)) if keep is None else np.flatnonzero(keep)
         self.faces = actor.faces[self.face_ids]
         self.colors = actor.colors
-        self.normals = vertex_normals(self.points, self.faces)
+        self.normals = vertex_normals(self.points, self.faces) if normals is None else normals
         self._components = _components(actor)[self.face_ids]
+        self._reach = None
 
     def components(self) -> np.ndarray:
         """(F,) the connected part of the mesh each rendered triangle belongs to."""
         return self._components
 
-    def tree(self, part: int):
-        """(k-d tree, vertex numbers) of the vertices of one connected part (built on first use)."""
-        if getattr(self, "_tree_part", None) != part:
-            from scipy.spatial import cKDTree
-
-            vertices = np.unique(self.faces[self.components() == part])
-            self._tree, self._tree_vertices, self._tree_part = cKDTree(self.points[vertices]), vertices, part
-        return self._tree, self._tree_vertices
+    def nearest_vertices(self, part: int, targets: np.ndarray) -> np.ndarray:
+        """(K,) for (K, 3) targets the nearest vertex of one connected part. A few points
+        against every vertex (|p|^2 - 2 p.t, chunked): cheaper than building a k-d tree of a
+        dense mesh for them."""
+        mask = np.zeros(len(self.points), dtype=bool)
+        mask[self.faces[self.components() == part].ravel()] = True
+        vertices = np.flatnonzero(mask)
+        p = self.points[vertices]
+        squared = np.einsum("ij,ij->i", p, p)
+        targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
+        best = np.empty(len(targets), dtype=np.int64)
+        for lo in range(0, len(targets), 64):  # chunks of targets bound the (V, 64) distances
+            t = targets[lo: lo + 64]
+            best[lo: lo + 64] = np.argmin(squared[:, None] - 2.0 * (p @ t.T), axis=0)
+        return vertices[best]
 
     def vertex_triangle(self) -> np.ndarray:
         """(V,) one rendered triangle at each vertex (0 for vertices in none)."""
@@ -303,8 +319,13 @@ class _Scene:
             self._vertex_triangle = owner
         return self._vertex_triangle
 
-    def render(self, camera: Camera, layers: bool = False) -> Raster:
-        return rasterize(self.points, self.faces, camera, self.colors, self.normals, BACKGROUND, layers)
+    def render(self, camera: Camera, layers: bool = False, crop: bool = False) -> Raster:
+        """The raster of a camera; ``crop`` for a window on part of the mesh, where triangles
+        outside it are dropped first."""
+        if crop and self._reach is None:
+            self._reach = triangle_reach(self.points, self.faces)
+        return rasterize(self.points, self.faces, camera, self.colors, self.normals, BACKGROUND, layers,
+                         reach=self._reach if crop else None)
 
 
 def _components(actor: Actor) -> np.ndarray:
@@ -411,7 +432,7 @@ def _convexity(mask: np.ndarray) -> float:
 def _mesh_on(scene: _Scene, camera: Camera, layers: bool = False):
     """Render the crop and run Face Mesh: the raster, (468, 2) pixels of the raster's picture,
     (468,) the model's depth in world units (larger = nearer), presence."""
-    raster = scene.render(camera, layers)
+    raster = scene.render(camera, layers, crop=True)
     factor = camera.size // 192
     picture = raster.image if factor == 1 else _downsample(raster.image, factor)
     mesh, presence = models.face_mesh(picture.astype(np.float32))
@@ -507,8 +528,7 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
     lost = missed | ~agreeing
     if lost.any():  # no hit where the model sees the point: the surface vertex nearest its 3D guess
         guess = camera.world_of_plane(plane[lost]) + np.outer(expected[lost], camera.rotation[2])
-        tree, vertices = scene.tree(skin)
-        vertex = vertices[tree.query(guess)[1]]
+        vertex = scene.nearest_vertices(skin, guess)
         triangle[lost] = scene.vertex_triangle()[vertex]
         corner = scene.faces[triangle[lost]] == vertex[:, None]
         weights[lost] = corner / corner.sum(axis=1, keepdims=True)
@@ -586,15 +606,20 @@ def _plausible(result: FaceLandmarks) -> bool:
 
 
 def _detect(actor: Actor, view: str | None) -> FaceLandmarks:
-    scenes = [_Scene(actor)]
+    whole = _Scene(actor)
     parts = np.bincount(_components(actor))
+    scenes = [lambda: whole]
     if len(parts) > 1:  # helper geometry may hide the face (a body's clothes helpers): the largest part alone
-        scenes.append(_Scene(actor, _components(actor) == parts.argmax()))
+        # built only when needed; whole parts keep the whole mesh's vertex normals
+        largest = functools.lru_cache(maxsize=1)(
+            lambda: _Scene(actor, _components(actor) == parts.argmax(), whole.normals))
+        scenes.append(largest)
     tried = []
     orders = [[view]] if view is not None else [["+Z"], [v for v in VIEWS if v != "+Z"]]
     best = None
     for views in orders:  # the front first, with and without helpers, then the other views
-        for scene in scenes:
+        for make_scene in scenes:
+            scene = make_scene()
             candidates = _search(scene, views)
             tried += [v for v in views if v not in tried]
             for candidate in candidates[:3]:

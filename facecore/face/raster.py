@@ -99,75 +99,144 @@ def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.divide(out, length, out=np.zeros_like(out), where=length > 0)
 
 
+def triangle_reach(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F,) how far each of (F, 3) triangles reaches from its first corner: the longer of its two
+    edges there (world units). Its projection lies within that distance of the corner's in any
+    orthographic view, which lets ``rasterize`` drop triangles outside the picture by one corner."""
+    a = points[faces[:, 0]]
+    return np.sqrt(np.maximum(((points[faces[:, 1]] - a) ** 2).sum(axis=1), ((points[faces[:, 2]] - a) ** 2).sum(axis=1)))
+
+
+# Triangles whose pixel box is at most 8 x 8 pixels (nearly all of a dense mesh's) are tested in
+# groups of one box shape, against all the box's pixel centres at once; larger ones are expanded
+# one pixel centre each.
+_SMALL = 8
+_EPS = np.float32(-1e-6)  # pixel centres on a shared edge belong to both triangles: no cracks
+
+
+def _hits_in_boxes(width, height, ids, lo_x, lo_y, u0, v0, e0x, e0y, e1x, e1y, inv, z0, z1, z2):
+    """The pixel centres inside triangles ``ids`` (K,) whose boxes are all ``width`` x ``height``
+    pixels: (owner, px, py, b0, b1, b2, depth) of the hits."""
+    ox = np.tile(np.arange(width, dtype=np.int32), height)
+    oy = np.repeat(np.arange(height, dtype=np.int32), width)
+    x, y = lo_x[ids, None] + ox, lo_y[ids, None] + oy
+    dx = x.astype(np.float32) + np.float32(0.5) - u0[ids, None]
+    dy = y.astype(np.float32) + np.float32(0.5) - v0[ids, None]
+    b1 = (dx * e1y[ids, None] - dy * e1x[ids, None]) * inv[ids, None]
+    b2 = (e0x[ids, None] * dy - e0y[ids, None] * dx) * inv[ids, None]
+    b0 = np.float32(1.0) - b1 - b2
+    inside = np.flatnonzero((b0 >= _EPS) & (b1 >= _EPS) & (b2 >= _EPS))
+    row = inside // len(ox)
+    b0, b1, b2 = b0.ravel()[inside], b1.ravel()[inside], b2.ravel()[inside]
+    owner = ids[row]
+    z = b0 * z0[owner] + b1 * z1[owner] + b2 * z2[owner]
+    return owner, x.ravel()[inside], y.ravel()[inside], b0, b1, b2, z
+
+
+def _hits_expanded(ids, wx, wy, lo_x, lo_y, u0, v0, e0x, e0y, e1x, e1y, inv, z0, z1, z2):
+    """The pixel centres inside triangles ``ids`` (K,), each box expanded into its pixel centres."""
+    counts = (wx[ids] * wy[ids]).astype(np.int64)
+    total = int(counts.sum())
+    owner = np.repeat(ids, counts)
+    local = (np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)).astype(np.int32)
+    width = wx[owner]
+    px = lo_x[owner] + local % width
+    py = lo_y[owner] + local // width
+    dx = px.astype(np.float32) + np.float32(0.5) - u0[owner]
+    dy = py.astype(np.float32) + np.float32(0.5) - v0[owner]
+    b1 = (dx * e1y[owner] - dy * e1x[owner]) * inv[owner]
+    b2 = (e0x[owner] * dy - e0y[owner] * dx) * inv[owner]
+    b0 = np.float32(1.0) - b1 - b2
+    inside = np.flatnonzero((b0 >= _EPS) & (b1 >= _EPS) & (b2 >= _EPS))
+    owner, b0, b1, b2 = owner[inside], b0[inside], b1[inside], b2[inside]
+    z = b0 * z0[owner] + b1 * z1[owner] + b2 * z2[owner]
+    return owner, px[inside], py[inside], b0, b1, b2, z
+
+
+def _front_first(pixel: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The order that sorts hits by pixel, nearest (largest z) first within a pixel: one sort of
+    an int64 key, the pixel in the high 32 bits and -z's float32 bits made order-preserving in
+    the low ones (exact, and several times faster than a two-key lexsort)."""
+    bits = (-z).astype(np.float32).view(np.int32).astype(np.int64)
+    bits ^= (bits >> 31) & 0x7FFFFFFF  # negative floats: larger bits are smaller values
+    return np.argsort((pixel << 32) + (bits + 2 ** 31))
+
+
 def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.ndarray | None = None,
-              normals: np.ndarray | None = None, background: float = 0.0, layers: bool = True) -> Raster:
+              normals: np.ndarray | None = None, background: float = 0.0, layers: bool = True,
+              reach: np.ndarray | None = None) -> Raster:
     """Render (V, 3) points / (F, 3) triangles through ``camera`` with a z-buffer.
 
     Shading is Lambert from a light near the camera, two-sided (scans are not consistently
-    oriented), times the vertex colours (V, 3) in [0, 1] when given. Every triangle is
-    expanded into the pixel centres of its bounding box at once (float32: the pixel tests are
-    the cost). With ``layers`` one sort by (pixel, depth) gives every hit of every pixel; without,
-    a scatter-maximum finds the front-most only (faster) and the layers hold just those.
+    oriented), times the vertex colours (V, 3) in [0, 1] when given. Each triangle is tested
+    against the pixel centres of its bounding box (float32 edge functions; a centre on an edge,
+    within 1e-6, belongs to it), small boxes as fixed blocks at once. One sort by (pixel, depth)
+    gives every hit of every pixel (``layers``) or, without, the front-most only, with the
+    layers holding just those. ``reach`` (F,) (``triangle_reach``), when given, lets triangles
+    outside the picture be dropped before any of that (a crop of a large mesh).
     """
     size = int(camera.size)
     if size < 8 or size > 4096:
         raise FaceError(f"camera size must be between 8 and 4096 pixels, got {size}")
     points = np.asarray(points, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
-    projected = camera.project(points).astype(np.float32)
-    tri = projected[faces]  # (F, 3, 3)
-    uv = tri[:, :, :2]
-    lo = np.floor(np.minimum(np.minimum(uv[:, 0], uv[:, 1]), uv[:, 2]) - 0.5).astype(np.int32) + 1
-    hi = np.floor(np.maximum(np.maximum(uv[:, 0], uv[:, 1]), uv[:, 2]) - 0.5).astype(np.int32)
-    np.maximum(lo, 0, out=lo)
-    np.minimum(hi, size - 1, out=hi)
-    extent = hi - lo + 1
-    e0 = uv[:, 1] - uv[:, 0]
-    e1 = uv[:, 2] - uv[:, 0]
-    area = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]
-    keep = np.flatnonzero((extent[:, 0] > 0) & (extent[:, 1] > 0) & (np.abs(area) > 1e-9))
+    # pixel u, v and depth in one product: the camera's rows scaled, v pointing down
+    s, half = camera.scale, 0.5 * size
+    axes = camera.rotation * np.array([[s], [-s], [1.0]])
+    projected = ((points - camera.center) @ axes.T + np.array([half, half, 0.0])).astype(np.float32)
+    u, v, depth_of = (np.ascontiguousarray(projected[:, k]) for k in range(3))
+    ids, tri = np.arange(len(faces)), faces
+    if reach is not None and len(faces):
+        # a triangle touching the picture has its first corner within its reach of the picture
+        margin = np.asarray(reach, dtype=np.float32) * np.float32(camera.scale) + np.float32(1.0)
+        u0, v0 = u[faces[:, 0]], v[faces[:, 0]]
+        inside = (u0 > -margin) & (u0 < size + margin) & (v0 > -margin) & (v0 < size + margin)
+        if inside.mean() < 0.75:  # copying the rest costs more than a few outside triangles
+            ids = np.flatnonzero(inside)
+            tri = faces[ids]
+    u0, u1, u2 = u[tri[:, 0]], u[tri[:, 1]], u[tri[:, 2]]
+    v0, v1, v2 = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
+    lo_x = np.maximum(np.floor(np.minimum(np.minimum(u0, u1), u2) - np.float32(0.5)).astype(np.int32) + 1, 0)
+    lo_y = np.maximum(np.floor(np.minimum(np.minimum(v0, v1), v2) - np.float32(0.5)).astype(np.int32) + 1, 0)
+    wx = np.minimum(np.floor(np.maximum(np.maximum(u0, u1), u2) - np.float32(0.5)).astype(np.int32), size - 1) - lo_x + 1
+    wy = np.minimum(np.floor(np.maximum(np.maximum(v0, v1), v2) - np.float32(0.5)).astype(np.int32), size - 1) - lo_y + 1
+    e0x, e0y, e1x, e1y = u1 - u0, v1 - v0, u2 - u0, v2 - v0
+    area = e0x * e1y - e0y * e1x
     n_pixels = size * size
-    if len(keep):
-        counts = (extent[keep, 0] * extent[keep, 1]).astype(np.int64)
-        total = int(counts.sum())
-        if total > 40_000_000:
-            raise FaceError(f"rasterising needs {total} pixel tests: the picture is too large for the mesh")
-        owner = np.repeat(keep, counts)
-        local = (np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)).astype(np.int32)
-        width = extent[owner, 0]
-        px = lo[owner, 0] + local % width
-        py = lo[owner, 1] + local // width
-        # barycentric coordinates of the pixel centres by the 2D edge functions
-        corner = uv[owner, 0]
-        dx = px.astype(np.float32) + np.float32(0.5) - corner[:, 0]
-        dy = py.astype(np.float32) + np.float32(0.5) - corner[:, 1]
-        f0, f1 = e0[owner], e1[owner]
-        inv = np.float32(1.0) / area[owner]
-        b1 = (dx * f1[:, 1] - dy * f1[:, 0]) * inv
-        b2 = (f0[:, 0] * dy - f0[:, 1] * dx) * inv
-        b0 = np.float32(1.0) - b1 - b2
-        eps = np.float32(-1e-6)
-        inside = np.flatnonzero((b0 >= eps) & (b1 >= eps) & (b2 >= eps))
-        owner, b0, b1, b2 = owner[inside], b0[inside], b1[inside], b2[inside]
-        pixel = py[inside].astype(np.int64) * size + px[inside]
-        zs = tri[owner, :, 2]
-        z = b0 * zs[:, 0] + b1 * zs[:, 1] + b2 * zs[:, 2]
-        if layers:
-            order = np.lexsort((-z, pixel))  # by pixel, nearest first
-        else:
-            front = np.full(n_pixels, -np.inf, dtype=z.dtype)
-            np.maximum.at(front, pixel, z)
-            order = np.flatnonzero(z >= front[pixel])
-            order = order[np.unique(pixel[order], return_index=True)[1]]  # one winner per pixel
-        pixel, owner, z = pixel[order], owner[order], z[order]
-        bary = np.stack([b0[order], b1[order], b2[order]], axis=1)
-        first = np.flatnonzero(np.r_[True, pixel[1:] != pixel[:-1]])
+    live = np.flatnonzero((wx > 0) & (wy > 0) & (np.abs(area) > 1e-9))
+    total = int((wx[live].astype(np.int64) * wy[live]).sum())
+    if total > 40_000_000:
+        raise FaceError(f"rasterising needs {total} pixel tests: the picture is too large for the mesh")
+    with np.errstate(divide="ignore"):
+        inv = np.float32(1.0) / area
+    arrays = (lo_x, lo_y, u0, v0, e0x, e0y, e1x, e1y, inv, depth_of[tri[:, 0]], depth_of[tri[:, 1]],
+              depth_of[tri[:, 2]])
+    small = (wx[live] <= _SMALL) & (wy[live] <= _SMALL)
+    shape = ((wx[live] - 1) * _SMALL + (wy[live] - 1)).astype(np.int8)  # one number per box shape
+    grouped = live[small][np.argsort(shape[small], kind="stable")]  # radix sort: small integers
+    bounds = np.r_[0, np.cumsum(np.bincount(shape[small], minlength=_SMALL * _SMALL))]
+    parts = []
+    for k in np.flatnonzero(np.diff(bounds)):
+        parts.append(_hits_in_boxes(k // _SMALL + 1, k % _SMALL + 1, grouped[bounds[k]: bounds[k + 1]], *arrays))
+    large = live[~small]
+    if len(large):
+        parts.append(_hits_expanded(large, wx, wy, *arrays))
+    if parts:
+        local, px, py, b0, b1, b2, z = (np.concatenate(column) for column in zip(*parts))
     else:
-        pixel = owner = np.zeros(0, dtype=np.int64)
-        z = np.zeros(0, dtype=np.float32)
-        bary = np.zeros((0, 3), dtype=np.float32)
-        first = np.zeros(0, dtype=np.int64)
-    layer_start = np.searchsorted(pixel, np.arange(n_pixels + 1))
+        local = px = py = np.zeros(0, dtype=np.int64)
+        b0 = b1 = b2 = z = np.zeros(0, dtype=np.float32)
+    pixel = py.astype(np.int64) * size + px
+    order = _front_first(pixel, z)
+    pixel, z = pixel[order], z[order]
+    first = np.flatnonzero(np.r_[True, pixel[1:] != pixel[:-1]]) if len(pixel) else np.zeros(0, dtype=np.int64)
+    if not layers:  # the z-buffer only: the front-most hit of each pixel
+        order, pixel, z = order[first], pixel[first], z[first]
+        first = np.arange(len(first))
+    owner = ids[local[order]]
+    bary = np.stack([b0[order], b1[order], b2[order]], axis=1)
+    layer_start = np.zeros(n_pixels + 1, dtype=np.int64)
+    np.cumsum(np.bincount(pixel, minlength=n_pixels), out=layer_start[1:])
     triangle = np.full(n_pixels, -1, dtype=np.int64)
     depth = np.full(n_pixels, -np.inf)
     flat = pixel[first]
@@ -180,17 +249,23 @@ def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.
             normals = vertex_normals(points, faces)
         corners = faces[owner[first]]
         w = bary[first].astype(np.float64)
-        n = np.einsum("kj,kjd->kd", w, normals[corners])
+        n = _interpolate(w, normals, corners)
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
         view = camera.rotation[2]
         light = view + 0.35 * camera.rotation[1] - 0.2 * camera.rotation[0]
         light /= np.linalg.norm(light)
         shade = 0.25 + 0.75 * np.abs(n @ light)
-        base = np.einsum("kj,kjd->kd", w, colors[corners]) if colors is not None else np.full((len(w), 3), 0.8)
+        base = _interpolate(w, colors, corners) if colors is not None else np.full((len(w), 3), 0.8)
         image[flat] = np.clip(base * shade[:, None], 0.0, 1.0)
         normal_dot[flat] = np.abs(n @ view)
     return Raster(camera, image.reshape(size, size, 3), triangle.reshape(size, size), depth.reshape(size, size),
                   normal_dot.reshape(size, size), layer_start, owner, z.astype(np.float64))
+
+
+def _interpolate(weights: np.ndarray, values: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(K, D) the (K, 3) barycentric weights applied to (V, D) per-vertex values at (K, 3) corners."""
+    return (weights[:, 0:1] * values[corners[:, 0]] + weights[:, 1:2] * values[corners[:, 1]]
+            + weights[:, 2:3] * values[corners[:, 2]])
 
 
 def barycentric_in(points: np.ndarray, faces: np.ndarray, camera: Camera, triangles: np.ndarray,
