@@ -298,7 +298,7 @@ class _Scene:
     def nearest_vertices(self, part: int, targets: np.ndarray) -> np.ndarray:
         """(K,) for (K, 3) targets the nearest vertex of one connected part. A few points
         against every vertex (|p|^2 - 2 p.t, chunked): cheaper than building a k-d tree of a
-        dense mesh for them."""
+        dense mesh for them (a few dozen lost points a detection)."""
         mask = np.zeros(len(self.points), dtype=bool)
         mask[self.faces[self.components() == part].ravel()] = True
         vertices = np.flatnonzero(mask)
@@ -306,9 +306,9 @@ class _Scene:
         squared = np.einsum("ij,ij->i", p, p)
         targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
         best = np.empty(len(targets), dtype=np.int64)
-        for lo in range(0, len(targets), 64):  # chunks of targets bound the (V, 64) distances
+        for lo in range(0, len(targets), 64):  # chunks of targets bound the (64, V) distances
             t = targets[lo: lo + 64]
-            best[lo: lo + 64] = np.argmin(squared[:, None] - 2.0 * (p @ t.T), axis=0)
+            best[lo: lo + 64] = np.argmin(squared[None, :] - 2.0 * (t @ p.T), axis=1)
         return vertices[best]
 
     def vertex_triangle(self) -> np.ndarray:
@@ -322,10 +322,14 @@ class _Scene:
     def render(self, camera: Camera, layers: bool = False, crop: bool = False) -> Raster:
         """The raster of a camera; ``crop`` for a window on part of the mesh, where triangles
         outside it are dropped first."""
-        if crop and self._reach is None:
-            self._reach = triangle_reach(self.points, self.faces)
         return rasterize(self.points, self.faces, camera, self.colors, self.normals, BACKGROUND, layers,
-                         reach=self._reach if crop else None)
+                         reach=self.reach if crop else None)
+
+    def reach(self) -> np.ndarray:
+        """(F,) ``triangle_reach`` of the rendered triangles (computed on first use)."""
+        if self._reach is None:
+            self._reach = triangle_reach(self.points, self.faces)
+        return self._reach
 
 
 def _components(actor: Actor) -> np.ndarray:

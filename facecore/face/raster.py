@@ -164,7 +164,7 @@ def _front_first(pixel: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.ndarray | None = None,
               normals: np.ndarray | None = None, background: float = 0.0, layers: bool = True,
-              reach: np.ndarray | None = None) -> Raster:
+              reach=None) -> Raster:
     """Render (V, 3) points / (F, 3) triangles through ``camera`` with a z-buffer.
 
     Shading is Lambert from a light near the camera, two-sided (scans are not consistently
@@ -172,8 +172,9 @@ def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.
     against the pixel centres of its bounding box (float32 edge functions; a centre on an edge,
     within 1e-6, belongs to it), small boxes as fixed blocks at once. One sort by (pixel, depth)
     gives every hit of every pixel (``layers``) or, without, the front-most only, with the
-    layers holding just those. ``reach`` (F,) (``triangle_reach``), when given, lets triangles
-    outside the picture be dropped before any of that (a crop of a large mesh).
+    layers holding just those. ``reach`` (F,) (``triangle_reach``), or a function giving it,
+    lets triangles outside the picture be dropped before any of that when the picture shows a
+    small part of the mesh (a head's crop on a body; it is asked for only then).
     """
     size = int(camera.size)
     if size < 8 or size > 4096:
@@ -186,14 +187,13 @@ def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.
     projected = ((points - camera.center) @ axes.T + np.array([half, half, 0.0])).astype(np.float32)
     u, v, depth_of = (np.ascontiguousarray(projected[:, k]) for k in range(3))
     ids, tri = np.arange(len(faces)), faces
-    if reach is not None and len(faces):
+    if reach is not None and len(faces) and ((u > 0) & (u < size) & (v > 0) & (v < size)).mean() < 0.5:
         # a triangle touching the picture has its first corner within its reach of the picture
+        reach = reach() if callable(reach) else reach
         margin = np.asarray(reach, dtype=np.float32) * np.float32(camera.scale) + np.float32(1.0)
         u0, v0 = u[faces[:, 0]], v[faces[:, 0]]
-        inside = (u0 > -margin) & (u0 < size + margin) & (v0 > -margin) & (v0 < size + margin)
-        if inside.mean() < 0.75:  # copying the rest costs more than a few outside triangles
-            ids = np.flatnonzero(inside)
-            tri = faces[ids]
+        ids = np.flatnonzero((u0 > -margin) & (u0 < size + margin) & (v0 > -margin) & (v0 < size + margin))
+        tri = faces[ids]
     u0, u1, u2 = u[tri[:, 0]], u[tri[:, 1]], u[tri[:, 2]]
     v0, v1, v2 = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
     lo_x = np.maximum(np.floor(np.minimum(np.minimum(u0, u1), u2) - np.float32(0.5)).astype(np.int32) + 1, 0)
