@@ -50,10 +50,15 @@ for _index in GROUPS.values():
     _index.setflags(write=False)
 
 # The usual MediaPipe -> 68-point (Multi-PIE / dlib / iBUG) correspondence, 0-based: each of the
-# 68 is one Face Mesh point or the mean of two (as in PeizhiYan's mediapipe2dlib table).
+# 68 is one Face Mesh point or the mean of two. Brows, nose, eyes and lips as in PeizhiYan's
+# mediapipe2dlib table; the jaw as in the "MediaPipe 468 landmark to dlib 68 landmark maps"
+# table (LM68_FACE), which face_alignment-style conversions share: 17 face-oval points spaced
+# evenly from ear to ear. Against ICT FaceKit's own 68 it measured closer than PeizhiYan's jaw
+# (127, 234, 93, 132/58, 58/172, 136, 150, 176, 152, ...) on the neutral and on each of its
+# three identities: mean 5.3 / 5.1 / 5.4 / 5.5 % of the interocular against 5.7 / 5.4 / 6.0 / 5.9.
 MULTIPIE_68 = (
-    (127,), (234,), (93,), (132, 58), (58, 172), (136,), (150,), (176,), (152,), (400,), (379,), (365,),
-    (397, 288), (361,), (323,), (454,), (356,),                       # 0-16 jaw, right to left
+    (127,), (234,), (132,), (58,), (172,), (150,), (149,), (148,), (152,), (377,), (378,), (379,),
+    (397,), (288,), (361,), (454,), (356,),                           # 0-16 jaw, right to left
     (70,), (63,), (105,), (66,), (107,),                              # 17-21 right brow
     (336,), (296,), (334,), (293,), (300,),                           # 22-26 left brow
     (168, 6), (197, 195), (5,), (4,),                                 # 27-30 bridge to tip

@@ -54,25 +54,33 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68)[17:].mean() <= 0.05
 
 
-# Why the jaw (Multi-PIE 0-16) is 12 % of the interocular from ICT's jaw vertices, measured per
-# point in the detection view: on the side of the jaw (0-4, 12-16) the error is depth (9-20 %;
-# 1-7 % in the picture), at the chin (5-7, 9-11) the picture (7-12 % outward). Both come from
-# the correspondence, not the rays: on MediaPipe's own canonical face the table's jaw points lie
-# 11-23 % deeper (behind the eyes) and at the chin 9-12 % wider than ICT's jaw (17 % in all, where
-# the inner face differs by 5 %: the test below); the model's depth is the canonical's, and a
-# grazing ray lands up to 20 % either way. Putting the oval on the
-# occluding contour measured worse (jaw 12.5 %: ICT's jaw vertices face the camera by cos 0.07
-# to 0.67 and lie 17-36 % from the contour), and so did oblique views (11-21 %).
+# Why the jaw (Multi-PIE 0-16) is 10.5 % of the interocular from ICT's jaw vertices, measured per
+# point in the detection view: on the side of the jaw (0-4, 12-16) the error is depth (9-13 %
+# behind ICT's jaw) and height (6-13 % low), at the chin 1-5 %. It comes from the correspondence,
+# not the rays: on MediaPipe's own canonical face the table's jaw points lie 15-17 % deeper on the
+# sides and 10-19 % lower than ICT's jaw (16 % in all, where the inner face differs by 5 %: the
+# test below); the model's depth is the canonical's, and the side points, grazing from the front,
+# are placed by that depth. Tried and not kept:
+# - the jaw of PeizhiYan's table (93, 132/58, 136, 176, ...; the rest of the table is its): jaw 12.0 %,
+#   mean 5.69 / 5.35 / 5.97 / 5.92 % on the neutral and identities 000-002 (5.31 / 5.10 / 5.43 / 5.54 now);
+# - ROS4HRI's jaw (inner profile points 227, 137, 177, 215, ...): jaw 12.4 %, mean 5.8 %;
+# - the oval put on the occluding contour: jaw 12.5 % (ICT's jaw vertices face the camera by cos
+#   0.07 to 0.67 and lie 17-36 % from the contour); oblique views: 11-21 %;
+# - Face Mesh on each crop and its mirror image, averaged (test-time augmentation through the
+#   canonical face's left/right symmetry): better on some faces, worse on others (neutral 5.57,
+#   identity000 5.55 against 5.35, the canonical face 4.56 against 4.54 %; with either pass alone
+#   the same mix).
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="MediaPipe's face oval is not ICT's 68-point jaw: the jaw is 12 % of the "
-                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.7 %")
+@pytest.mark.xfail(strict=True, reason="MediaPipe's face oval is not ICT's 68-point jaw: the jaw is 10.5 % of the "
+                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.3 %")
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68).mean() <= 0.05
 
 
 def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
     # no detection: MediaPipe's canonical face through the 68 table against ICT's own 68, each in
-    # the frame of its outer eye corners; the inner face agrees, the jaw's sides lie deeper
+    # the frame of its outer eye corners; the inner face agrees, the jaw's sides lie deeper and the
+    # jaw lower
     from facecore.face.fit import canonical_points
     from facecore.face.mediapipe import MULTIPIE_PAIRS
 
@@ -85,9 +93,9 @@ def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
 
     gap = framed(canonical_68) - framed(ict_68)
     assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.7 %
-    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.15                # 17 %: more than detection's 12 %
-    assert (gap[[2, 3, 4, 5, 11, 12, 13, 14], 2] < -0.1).all()            # 14-23 % behind ICT's jaw
-    assert (np.abs(gap[[6, 7, 9, 10], 0]) > 0.08).all()                   # the chin 9-12 % wider
+    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.15                # 16 %: more than detection's 10.5 %
+    assert (gap[[2, 3, 4, 12, 13, 14], 2] < -0.14).all()                  # 15-17 % behind ICT's jaw
+    assert (gap[2:15, 1] < -0.09).all()                                   # 10-19 % below it
 
 
 @pytest.mark.slow
