@@ -49,21 +49,22 @@ GROUPS = MappingProxyType({name: np.array(index, dtype=np.int64) for name, index
 for _index in GROUPS.values():
     _index.setflags(write=False)
 
-# The usual MediaPipe -> 68-point (Multi-PIE / dlib / iBUG) correspondence, 0-based: each of the
-# 68 is one Face Mesh point or the mean of two. Brows, nose, eyes and lips as in PeizhiYan's
-# mediapipe2dlib table; the jaw as in the "MediaPipe 468 landmark to dlib 68 landmark maps"
-# table (LM68_FACE), which face_alignment-style conversions share: 17 face-oval points spaced
-# evenly from ear to ear. Against ICT FaceKit's own 68 it measured closer than PeizhiYan's jaw
-# (127, 234, 93, 132/58, 58/172, 136, 150, 176, 152, ...) on the neutral and on each of its
-# three identities: mean 5.3 / 5.1 / 5.4 / 5.5 % of the interocular against 5.7 / 5.4 / 6.0 / 5.9.
+# A published MediaPipe -> 68-point (Multi-PIE / dlib / iBUG) correspondence, 0-based: the
+# "MediaPipe 468 landmark to dlib 68 landmark maps" table (LM68_FACE, LM68_EYEBROW_*, LM68_NOSE_*,
+# LM68_EYE_*, LM68_MOUTH_*), one Face Mesh point for each of the 68. Its jaw is 17 face-oval
+# points spaced from ear to ear (face_alignment-style conversions share it), its right eye's
+# outer corner the lid ring's 130 (beside 33). Against ICT FaceKit's own 68 points it measured
+# closer than PeizhiYan's mediapipe2dlib table (jaw 127, 234, 93, 132/58, ..., means of pairs) on
+# the neutral and on each of ICT's three identities: 5.3 / 5.1 / 5.4 / 5.5 % of the interocular
+# against 5.7 / 5.4 / 6.0 / 5.9 (tests/core/test_landmarks.py).
 MULTIPIE_68 = (
     (127,), (234,), (132,), (58,), (172,), (150,), (149,), (148,), (152,), (377,), (378,), (379,),
     (397,), (288,), (361,), (454,), (356,),                           # 0-16 jaw, right to left
     (70,), (63,), (105,), (66,), (107,),                              # 17-21 right brow
     (336,), (296,), (334,), (293,), (300,),                           # 22-26 left brow
-    (168, 6), (197, 195), (5,), (4,),                                 # 27-30 bridge to tip
-    (75,), (97,), (2,), (326,), (305,),                               # 31-35 nose base
-    (33,), (160,), (158,), (133,), (153,), (144,),                    # 36-41 right eye
+    (168,), (197,), (5,), (4,),                                       # 27-30 bridge to tip
+    (98,), (97,), (2,), (326,), (327,),                               # 31-35 nose base
+    (130,), (160,), (158,), (133,), (153,), (144,),                   # 36-41 right eye
     (362,), (385,), (387,), (263,), (373,), (380,),                   # 42-47 left eye
     (61,), (39,), (37,), (0,), (267,), (269,), (291,),                # 48-54 outer upper lip
     (321,), (314,), (17,), (84,), (91,),                              # 55-59 outer lower lip

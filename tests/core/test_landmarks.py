@@ -57,12 +57,13 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
 # Why the jaw (Multi-PIE 0-16) is 10.5 % of the interocular from ICT's jaw vertices, measured per
 # point in the detection view: on the side of the jaw (0-4, 12-16) the error is depth (9-13 %
 # behind ICT's jaw) and height (6-13 % low), at the chin 1-5 %. It comes from the correspondence,
-# not the rays: on MediaPipe's own canonical face the table's jaw points lie 15-17 % deeper on the
-# sides and 10-19 % lower than ICT's jaw (16 % in all, where the inner face differs by 5 %: the
+# not the rays: on MediaPipe's own canonical face the table's jaw points lie 13-15 % deeper on the
+# sides and 7-17 % lower than ICT's jaw (14 % in all, where the inner face differs by 5 %: the
 # test below); the model's depth is the canonical's, and the side points, grazing from the front,
-# are placed by that depth. Tried and not kept:
-# - the jaw of PeizhiYan's table (93, 132/58, 136, 176, ...; the rest of the table is its): jaw 12.0 %,
-#   mean 5.69 / 5.35 / 5.97 / 5.92 % on the neutral and identities 000-002 (5.31 / 5.10 / 5.43 / 5.54 now);
+# are placed by that depth. Tried and not kept (mean of the 68 on the neutral and identities
+# 000-002, 5.26 / 5.05 / 5.39 / 5.47 % with the table in facecore.face.mediapipe):
+# - PeizhiYan's mediapipe2dlib table (jaw 93, 132/58, 136, 176, ...): jaw 12.0 %, 5.69 / 5.35 /
+#   5.97 / 5.92 %; its brows, nose, eyes and lips with the jaw kept: 5.31 / 5.10 / 5.43 / 5.54 %;
 # - ROS4HRI's jaw (inner profile points 227, 137, 177, 215, ...): jaw 12.4 %, mean 5.8 %;
 # - the oval put on the occluding contour: jaw 12.5 % (ICT's jaw vertices face the camera by cos
 #   0.07 to 0.67 and lie 17-36 % from the contour); oblique views: 11-21 %;
@@ -72,7 +73,7 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
 #   the same mix).
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="MediaPipe's face oval is not ICT's 68-point jaw: the jaw is 10.5 % of the "
-                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.3 %")
+                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.26 %")
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68).mean() <= 0.05
 
@@ -92,10 +93,10 @@ def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
         return (p - eyes) / np.linalg.norm(p[45] - p[36])
 
     gap = framed(canonical_68) - framed(ict_68)
-    assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.7 %
-    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.15                # 16 %: more than detection's 10.5 %
-    assert (gap[[2, 3, 4, 12, 13, 14], 2] < -0.14).all()                  # 15-17 % behind ICT's jaw
-    assert (gap[2:15, 1] < -0.09).all()                                   # 10-19 % below it
+    assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.8 %
+    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.12                # 14 %: more than detection's 10.5 %
+    assert (gap[[2, 3, 4, 12, 13, 14], 2] < -0.12).all()                  # 13-15 % behind ICT's jaw
+    assert (gap[2:15, 1] < -0.06).all()                                   # 7-17 % below it
 
 
 @pytest.mark.slow
