@@ -285,10 +285,12 @@ class _Scene:
     def __init__(self, actor: Actor, keep: np.ndarray | None = None, normals: np.ndarray | None = None):
         self.points = actor.points
         self.face_ids = np.arange(len(actor.faces)) if keep is None else np.flatnonzero(keep)
-        self.faces = actor.faces[self.face_ids]
+        # the whole mesh's arrays as they are (a copy of every row costs as much as a picture)
+        self.faces = actor.faces if keep is None else np.take(actor.faces, self.face_ids, axis=0)
         self.colors = actor.colors
         self.normals = vertex_normals(self.points, self.faces) if normals is None else normals
-        self._components = _components(actor)[self.face_ids]
+        self._components = _components(actor) if keep is None else _components(actor)[self.face_ids]
+        self._vertex_components = _vertex_components(actor)
         self._reach = None
 
     def components(self) -> np.ndarray:
@@ -299,10 +301,8 @@ class _Scene:
         """(K,) for (K, 3) targets the nearest vertex of one connected part. A few points
         against every vertex (|p|^2 - 2 p.t, chunked): cheaper than building a k-d tree of a
         dense mesh for them (a few dozen lost points a detection)."""
-        mask = np.zeros(len(self.points), dtype=bool)
-        mask[self.faces[self.components() == part].ravel()] = True
-        vertices = np.flatnonzero(mask)
-        p = self.points[vertices]
+        vertices = np.flatnonzero(self._vertex_components == part)  # a part is whole in every scene
+        p = np.take(self.points, vertices, axis=0)
         squared = np.einsum("ij,ij->i", p, p)
         targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
         best = np.empty(len(targets), dtype=np.int64)
@@ -332,8 +332,9 @@ class _Scene:
         return self._reach
 
 
-def _components(actor: Actor) -> np.ndarray:
-    """(F,) the connected part of the actor's mesh each triangle belongs to (cached)."""
+def _vertex_components(actor: Actor) -> np.ndarray:
+    """(V,) the connected part of the actor's mesh each vertex belongs to (cached; a vertex in
+    no triangle is a part of its own)."""
     def compute():
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import connected_components
@@ -341,9 +342,14 @@ def _components(actor: Actor) -> np.ndarray:
         f = actor.faces
         n = actor.n_vertices
         graph = coo_matrix((np.ones(2 * len(f)), (np.r_[f[:, 0], f[:, 1]], np.r_[f[:, 1], f[:, 2]])), shape=(n, n))
-        return connected_components(graph, directed=False)[1][f[:, 0]]
+        return connected_components(graph, directed=False)[1]
 
-    return derived(actor, "triangle_components", compute)
+    return derived(actor, "vertex_components", compute)
+
+
+def _components(actor: Actor) -> np.ndarray:
+    """(F,) the connected part of the actor's mesh each triangle belongs to (cached)."""
+    return derived(actor, "triangle_components", lambda: _vertex_components(actor)[actor.faces[:, 0]])
 
 
 # ---------------------------------------------------------------------------------------------

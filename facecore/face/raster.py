@@ -90,7 +90,7 @@ class Raster:
 
 def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(V, 3) unit area-weighted vertex normals of (F, 3) triangles (zero for lone vertices)."""
-    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    a, b, c = (np.take(points, faces[:, k], axis=0) for k in range(3))  # np.take: rows several times faster
     n = np.cross(b - a, c - a)
     out = np.zeros_like(points)
     for axis in range(3):  # sparse sums by bincount: no Python loop over faces
@@ -103,8 +103,8 @@ def triangle_reach(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(F,) how far each of (F, 3) triangles reaches from its first corner: the longer of its two
     edges there (world units). Its projection lies within that distance of the corner's in any
     orthographic view, which lets ``rasterize`` drop triangles outside the picture by one corner."""
-    a = points[faces[:, 0]]
-    return np.sqrt(np.maximum(((points[faces[:, 1]] - a) ** 2).sum(axis=1), ((points[faces[:, 2]] - a) ** 2).sum(axis=1)))
+    a, b, c = (np.take(points, faces[:, k], axis=0) for k in range(3))
+    return np.sqrt(np.maximum(((b - a) ** 2).sum(axis=1), ((c - a) ** 2).sum(axis=1)))
 
 
 # Triangles whose pixel box is at most 8 x 8 pixels (nearly all of a dense mesh's) are tested in
@@ -193,7 +193,7 @@ def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.
         margin = np.asarray(reach, dtype=np.float32) * np.float32(camera.scale) + np.float32(1.0)
         u0, v0 = u[faces[:, 0]], v[faces[:, 0]]
         ids = np.flatnonzero((u0 > -margin) & (u0 < size + margin) & (v0 > -margin) & (v0 < size + margin))
-        tri = faces[ids]
+        tri = np.take(faces, ids, axis=0)
     u0, u1, u2 = u[tri[:, 0]], u[tri[:, 1]], u[tri[:, 2]]
     v0, v1, v2 = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
     lo_x = np.maximum(np.floor(np.minimum(np.minimum(u0, u1), u2) - np.float32(0.5)).astype(np.int32) + 1, 0)
@@ -247,25 +247,32 @@ def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.
     if len(first):
         if normals is None:
             normals = vertex_normals(points, faces)
-        corners = faces[owner[first]]
-        w = bary[first].astype(np.float64)
-        n = _interpolate(w, normals, corners)
-        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-        view = camera.rotation[2]
-        light = view + 0.35 * camera.rotation[1] - 0.2 * camera.rotation[0]
-        light /= np.linalg.norm(light)
-        shade = 0.25 + 0.75 * np.abs(n @ light)
-        base = _interpolate(w, colors, corners) if colors is not None else np.full((len(w), 3), 0.8)
-        image[flat] = np.clip(base * shade[:, None], 0.0, 1.0)
-        normal_dot[flat] = np.abs(n @ view)
+        _shade(image, normal_dot, flat, bary[first], np.take(faces, owner[first], axis=0), normals, colors, camera)
     return Raster(camera, image.reshape(size, size, 3), triangle.reshape(size, size), depth.reshape(size, size),
                   normal_dot.reshape(size, size), layer_start, owner, z.astype(np.float64))
 
 
+def _shade(image, normal_dot, flat, bary, corners, normals, colors, camera) -> None:
+    """Fill the (S*S, 3) image and (S*S,) normal_dot at the (K,) flat pixels whose front hits
+    have (K, 3) barycentric weights in triangles of (K, 3) corners: Lambert two-sided from a
+    light near the camera, times the colours."""
+    w = bary.astype(np.float64)
+    n = _interpolate(w, normals, corners)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    view = camera.rotation[2]
+    light = view + 0.35 * camera.rotation[1] - 0.2 * camera.rotation[0]
+    light /= np.linalg.norm(light)
+    shade = 0.25 + 0.75 * np.abs(n @ light)
+    base = _interpolate(w, colors, corners) if colors is not None else np.full((len(w), 3), 0.8)
+    image[flat] = np.clip(base * shade[:, None], 0.0, 1.0)
+    normal_dot[flat] = np.abs(n @ view)
+
+
 def _interpolate(weights: np.ndarray, values: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """(K, D) the (K, 3) barycentric weights applied to (V, D) per-vertex values at (K, 3) corners."""
-    return (weights[:, 0:1] * values[corners[:, 0]] + weights[:, 1:2] * values[corners[:, 1]]
-            + weights[:, 2:3] * values[corners[:, 2]])
+    """(K, D) the (K, 3) barycentric weights applied to (V, D) per-vertex values at (K, 3) corners
+    (rows gathered by np.take: several times faster than indexing with an array)."""
+    row = [np.take(values, corners[:, k], axis=0) for k in range(3)]
+    return weights[:, 0:1] * row[0] + weights[:, 1:2] * row[1] + weights[:, 2:3] * row[2]
 
 
 def barycentric_in(points: np.ndarray, faces: np.ndarray, camera: Camera, triangles: np.ndarray,
