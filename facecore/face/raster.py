@@ -16,6 +16,7 @@ pixel (i, j) (row i, column j) has its centre at (j + 0.5, i + 0.5).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -164,7 +165,7 @@ def _front_first(pixel: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 def rasterize(points: np.ndarray, faces: np.ndarray, camera: Camera, colors: np.ndarray | None = None,
               normals: np.ndarray | None = None, background: float = 0.0, layers: bool = True,
-              reach=None) -> Raster:
+              reach: np.ndarray | Callable[[], np.ndarray] | None = None) -> Raster:
     """Render (V, 3) points / (F, 3) triangles through ``camera`` with a z-buffer.
 
     Shading is Lambert from a light near the camera, two-sided (scans are not consistently
