@@ -458,19 +458,29 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     exact = median_edge(target.index.points, target.index.faces) > \
         COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
     smooth_x0 = ltl @ x0
+    landmark_rhs = (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+    fixed = (LANDMARK_WEIGHT ** 2) * rtr
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
+        smooth = ((stiffness ** 2) * ltl + fixed).tocsr()
+        factor = None
         for _ in range(iterations):
             on_b = np.zeros_like(x)
             on_b[skin_ids], distance, normal_b, border = _matches(target, x[skin_ids], exact)
             normal_a = vertex_normals(x, faces)[skin_ids]
             ok = np.zeros(n, dtype=bool)
             ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-            w = sparse.diags(ok.astype(np.float64))
-            system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
-            rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
+            system = smooth + sparse.diags(ok.astype(np.float64), format="csr")
+            rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + landmark_rhs
             step.check()
-            x = conjugate_gradients(system.tocsr(), rhs, x)
+            if factor is None:
+                # one sparse factorisation per stiffness: exact here, and within the level (where
+                # only a few matches come and go) the preconditioner that makes conjugate
+                # gradients converge in a few steps; Jacobi took hundreds on the bi-Laplacian
+                factor = _factorize(system)
+                x = factor(np.asarray(rhs))
+            else:
+                x = conjugate_gradients(system, rhs, x, rtol=1e-6, maxiter=40, precondition=factor)
             done += 1
             step(0.05 + 0.9 * done / total)
     # folds and torn edges come from matches B's surface cannot give A's detail (the wing of a nose
@@ -495,6 +505,9 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         step.check()
         x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
+    import os
+    if loose.any() and os.environ.get('PULL', '1') == '1':
+        x = _pull_back(lap, x, start[idx], loose, skin_ids, target, faces, a.points[idx], size, step)
     # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
     ok &= ~loose
@@ -509,6 +522,70 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     matched = np.zeros(a.n_vertices, dtype=bool)
     matched[idx] = ok
     return out, matched
+
+
+PULL_SCHEDULE = ((3.0, 2), (1.0, 2), (0.3, 2), (0.1, 2))   # (stiffness, iterations) of the pull back
+PULL_TRIES = 3   # times a pull-back step holds the vertices round its new folds and solves the rest again
+
+
+def _pull_back(lap, x, rest_shape, loose, skin_ids, target, faces, home, size, step):
+    """(n, 3) ``x`` with its ``loose`` (n,) patches (solved toward A's own shape ``rest_shape``,
+    (n, 3)) pulled back onto B's skin: the patches alone are fitted again, their stiffness
+    annealed from high to low, everything else held. Where a step folds or tears a triangle
+    that was whole, the vertices round it keep the previous step's place and are held from then
+    on, and the step is solved again; a step that cannot be made whole so is not taken (and
+    the pull back ends): no triangle is worse than after the relax passes."""
+    n = len(x)
+    skin = np.zeros(n, dtype=bool)
+    skin[skin_ids] = True
+    lap = lap.tocsc()
+    ring = (abs(lap) > 0).astype(np.float64)
+    rest_lap = lap @ rest_shape
+    already = _bad_triangles(home, rest_shape, x, faces)   # what the relax passes left
+    free = loose.copy()
+
+    def solve(points, free, stiffness):
+        patch, held = np.flatnonzero(free), np.flatnonzero(~free)
+        on_b, ok = np.zeros((len(patch), 3)), np.zeros(len(patch), dtype=bool)
+        on_skin = skin[patch]
+        if on_skin.any():
+            found, distance, normal_b, border = _matches(target, points[patch[on_skin]], True)
+            normal_a = vertex_normals(points, faces)[patch[on_skin]]
+            on_b[on_skin] = found
+            ok[on_skin] = (distance < 0.02 * size) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+        lp, lo = lap[:, patch], lap[:, held]
+        system = (stiffness ** 2) * (lp.T @ lp) + sparse.diags(ok + 1e-8)
+        rhs = (stiffness ** 2) * (lp.T @ (rest_lap - lo @ points[held])) + ok[:, None] * on_b + 1e-8 * points[patch]
+        out = points.copy()
+        out[patch] = _factorize(system)(rhs)
+        return out
+
+    for level, (stiffness, iterations) in enumerate(PULL_SCHEDULE):
+        trial, trial_free = x, free.copy()
+        for _ in range(iterations):
+            step.check()
+            trial = solve(trial, trial_free, stiffness)
+        for _ in range(PULL_TRIES):
+            bad = _bad_triangles(home, rest_shape, trial, faces) & ~already
+            if not bad.any():
+                break
+            grow = np.zeros(n)
+            grow[faces[bad].reshape(-1)] = 1.0
+            for _ in range(2):   # rings, not vertices
+                grow = ring @ grow
+            back = (grow > 0) & trial_free
+            trial = trial.copy()
+            trial[back] = x[back]
+            trial_free &= ~back
+            if not trial_free.any():
+                break
+            trial = solve(trial, trial_free, stiffness)
+        if (_bad_triangles(home, rest_shape, trial, faces) & ~already).any():
+            log.debug("pull back stops before stiffness %g", stiffness)
+            break
+        x, free = trial, trial_free
+        log.debug("pull back at stiffness %g: %d of %d loose vertices still free", stiffness, free.sum(), loose.sum())
+    return x
 
 
 def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -577,27 +654,49 @@ def _triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.cross(points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]])
 
 
+def _factorize(matrix: sparse.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
+    """The solver ``rhs (n, k) -> matrix⁻¹ rhs`` of an SPD (n, n) sparse matrix: SuperLU with a
+    symmetric ordering and no pivoting (an SPD matrix needs none), which fills in a quarter
+    less than the default column ordering and factors several times faster."""
+    from scipy.sparse.linalg import splu
+
+    lu = splu(sparse.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+              options={"SymmetricMode": True})
+    return lambda rhs: lu.solve(np.asarray(rhs, dtype=np.float64))
+
+
+def _column_dots(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(k,) the dot products of the columns of two (n, k) arrays (einsum: no (n, k) temporary)."""
+    return np.einsum("ij,ij->j", u, v)
+
+
 def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarray, rtol: float = 1e-5,
-                        maxiter: int = 300) -> np.ndarray:
+                        maxiter: int = 300, precondition: Callable[[np.ndarray], np.ndarray] | None = None
+                        ) -> np.ndarray:
     """Solve ``matrix @ x = rhs`` for an SPD (n, n) matrix and (n, k) right-hand sides at once,
-    by Jacobi-preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
-    serves every column, so the three coordinates cost little more than one."""
-    inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
+    by preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
+    serves every column, so the three coordinates cost little more than one. ``precondition``
+    (n, k) -> (n, k) applies an approximate inverse (a nearby matrix's factorisation); Jacobi
+    (the inverse diagonal) without it."""
+    if precondition is None:
+        inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
+        precondition = inv_diag.__mul__
     x = x.copy()
     r = rhs - matrix @ x
-    z = inv_diag * r
+    z = precondition(r)
     p = z.copy()
-    rz = (r * z).sum(axis=0)
+    rz = _column_dots(r, z)
     limit = (rtol * np.linalg.norm(rhs, axis=0)) ** 2
     for _ in range(maxiter):   # iterations of the solver, not a loop over vertices
-        if np.all((r * r).sum(axis=0) <= limit):
+        if np.all(_column_dots(r, r) <= limit):
             break
         q = matrix @ p
-        alpha = rz / np.where((p * q).sum(axis=0) != 0, (p * q).sum(axis=0), 1.0)
+        pq = _column_dots(p, q)
+        alpha = rz / np.where(pq != 0, pq, 1.0)
         x += alpha * p
         r -= alpha * q
-        z = inv_diag * r
-        rz_new = (r * z).sum(axis=0)
+        z = precondition(r)
+        rz_new = _column_dots(r, z)
         p = z + (rz_new / np.where(rz != 0, rz, 1.0)) * p
         rz = rz_new
     return x

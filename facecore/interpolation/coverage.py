@@ -19,6 +19,7 @@ A's contours onto B's, so it is B's face area as A's mesh has it):
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from ..actor import Actor
 from ..errors import FaceError
@@ -58,8 +59,13 @@ def face_area(actor: Actor) -> np.ndarray:
     area = outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & _seen_from_front(actor, axes)
     for upper, lower in (("right_upper_lid", "right_lower_lid"), ("left_upper_lid", "left_lower_lid"),
                          ("inner_upper_lip", "inner_lower_lip")):
-        opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]]]
-        area &= ~inside_polygon(frame[:, :2], opening[:, :2])
+        opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]], :2]
+        if upper.endswith("lid"):
+            # an eye's opening is convex: its contour's hull. On a mesh with bare eye holes (the
+            # MakeHuman head) the detector can trace half the upper lid along the lower one, and
+            # the socket's inside, 35 mm behind the lids, was counted as face
+            opening = opening[ConvexHull(opening).vertices]
+        area &= ~inside_polygon(frame[:, :2], opening)
     return area
 
 
