@@ -505,18 +505,16 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         step.check()
         x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
-    import os
-    if loose.any() and os.environ.get('PULL', '1') == '1':
-        x = _pull_back(lap, x, start[idx], loose, skin_ids, target, faces, a.points[idx], size, step)
     # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
     ok &= ~loose
     if loose.any():
+        limit = RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
         patch = np.flatnonzero(loose & np.isin(np.arange(n), skin_ids))
-        _, distance, normal_b, border = _matches(target, x[patch], True)
-        normal_a = vertex_normals(x, faces)[patch]
-        near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
-        ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+        off = patch[~_lies_on(target, x, faces, patch, limit)]
+        if len(off):
+            x = _pull_back(lap, ring, x, start[idx], loose, off, skin_ids, target, faces, a.points[idx], size, step)
+        ok[patch] = _lies_on(target, x, faces, patch, limit)
     out = warped.copy()
     out[idx] = x
     matched = np.zeros(a.n_vertices, dtype=bool)
@@ -525,24 +523,40 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
 
 
 PULL_SCHEDULE = ((3.0, 2), (1.0, 2), (0.3, 2), (0.1, 2))   # (stiffness, iterations) of the pull back
+PULL_RINGS = 4   # the pull back moves the relaxed vertices this many rings round those off B's surface
 PULL_TRIES = 3   # times a pull-back step holds the vertices round its new folds and solves the rest again
 
 
-def _pull_back(lap, x, rest_shape, loose, skin_ids, target, faces, home, size, step):
+def _lies_on(target: _Target, x: np.ndarray, faces: np.ndarray, patch: np.ndarray, limit: float) -> np.ndarray:
+    """(P,) bool: whether the vertices ``patch`` (P,) of ``x`` (n, 3) (triangles ``faces``) lie on
+    B's skin: within ``limit`` of it, with compatible normals, not on its open border."""
+    _, distance, normal_b, border = _matches(target, x[patch], True)
+    normal_a = vertex_normals(x, faces)[patch]
+    return (distance < limit) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+
+
+def _pull_back(lap, ring, x, rest_shape, loose, off, skin_ids, target, faces, home, size, step):
     """(n, 3) ``x`` with its ``loose`` (n,) patches (solved toward A's own shape ``rest_shape``,
-    (n, 3)) pulled back onto B's skin: the patches alone are fitted again, their stiffness
-    annealed from high to low, everything else held. Where a step folds or tears a triangle
-    that was whole, the vertices round it keep the previous step's place and are held from then
-    on, and the step is solved again; a step that cannot be made whole so is not taken (and
-    the pull back ends): no triangle is worse than after the relax passes."""
+    (n, 3)) pulled back onto B's skin round the vertices ``off`` it (indices): those patches
+    alone (PULL_RINGS round them) are fitted again, their stiffness annealed from high to low,
+    everything else held. Where a step folds or tears a triangle that was whole, the vertices
+    round it keep the previous step's place and are held from then on, and the step is solved
+    again; a step that cannot be made whole so is not taken (and the pull back ends): no
+    triangle is worse than after the relax passes. ``ring`` (n, n) is the adjacency with the
+    diagonal (one ring per product)."""
     n = len(x)
     skin = np.zeros(n, dtype=bool)
     skin[skin_ids] = True
+    grow = np.zeros(n)
+    grow[off] = 1.0
+    for _ in range(PULL_RINGS):   # rings, not vertices
+        grow = ring @ grow
+    free = loose & (grow > 0)
     lap = lap.tocsc()
-    ring = (abs(lap) > 0).astype(np.float64)
     rest_lap = lap @ rest_shape
-    already = _bad_triangles(home, rest_shape, x, faces)   # what the relax passes left
-    free = loose.copy()
+    near = faces[free[faces].any(axis=1)]   # only triangles with a free corner can change
+    min_edge = 0.1 * _median_placed_edge(rest_shape, faces)
+    already = _bad_triangles(home, rest_shape, x, near, min_edge)   # what the relax passes left
 
     def solve(points, free, stiffness):
         patch, held = np.flatnonzero(free), np.flatnonzero(~free)
@@ -560,17 +574,17 @@ def _pull_back(lap, x, rest_shape, loose, skin_ids, target, faces, home, size, s
         out[patch] = _factorize(system)(rhs)
         return out
 
-    for level, (stiffness, iterations) in enumerate(PULL_SCHEDULE):
+    for stiffness, iterations in PULL_SCHEDULE:
         trial, trial_free = x, free.copy()
         for _ in range(iterations):
             step.check()
             trial = solve(trial, trial_free, stiffness)
         for _ in range(PULL_TRIES):
-            bad = _bad_triangles(home, rest_shape, trial, faces) & ~already
+            bad = _bad_triangles(home, rest_shape, trial, near, min_edge) & ~already
             if not bad.any():
                 break
             grow = np.zeros(n)
-            grow[faces[bad].reshape(-1)] = 1.0
+            grow[near[bad].reshape(-1)] = 1.0
             for _ in range(2):   # rings, not vertices
                 grow = ring @ grow
             back = (grow > 0) & trial_free
@@ -580,7 +594,7 @@ def _pull_back(lap, x, rest_shape, loose, skin_ids, target, faces, home, size, s
             if not trial_free.any():
                 break
             trial = solve(trial, trial_free, stiffness)
-        if (_bad_triangles(home, rest_shape, trial, faces) & ~already).any():
+        if (_bad_triangles(home, rest_shape, trial, near, min_edge) & ~already).any():
             log.debug("pull back stops before stiffness %g", stiffness)
             break
         x, free = trial, trial_free
@@ -588,11 +602,18 @@ def _pull_back(lap, x, rest_shape, loose, skin_ids, target, faces, home, size, s
     return x
 
 
-def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def _median_placed_edge(placed: np.ndarray, faces: np.ndarray) -> float:
+    """The median length of all the (F, 3) triangles' edges on ``placed`` (n, 3)."""
+    return float(np.median(np.linalg.norm(placed[faces] - placed[np.roll(faces, -1, axis=1)], axis=2)))
+
+
+def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray,
+                   min_edge: float | None = None) -> np.ndarray:
     """(F,) bool: the triangles that turn over on the way from ``home`` (A's points) to ``x`` (the
     fit) at t = 0.25, 0.5, 0.75 or 1, against the same triangle on the way to ``placed`` (A
     rigidly in B's frame), or that have an edge longer than RELAX_STRETCH times its placed length
-    (slivers' edges, under a tenth of the median, aside). All (n, 3) points, (F, 3) faces."""
+    (slivers' edges, under ``min_edge``, by default a tenth of these triangles' median edge,
+    aside). All (n, 3) points, (F, 3) faces."""
     bad = np.zeros(len(faces), dtype=bool)
     tiny = 1e-10 * float(np.ptp(placed, axis=0).max()) ** 2   # A's own degenerate triangles have no side
     for t in (0.25, 0.5, 0.75, 1.0):   # four steps of the morph, not a loop over triangles
@@ -602,7 +623,7 @@ def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: n
         bad |= live & ((_triangle_normals(moved, faces) * reference).sum(axis=1) <= 0)
     rest = np.stack([np.linalg.norm(placed[faces[:, k]] - placed[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
     now = np.stack([np.linalg.norm(x[faces[:, k]] - x[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
-    real = rest > 0.1 * np.median(rest)
+    real = rest > (0.1 * np.median(rest) if min_edge is None else min_edge)
     return bad | ((now > RELAX_STRETCH * rest) & real).any(axis=1)
 
 
@@ -610,15 +631,13 @@ def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: n
     """(n, 3) ``x`` with its ``loose`` (n,) vertices solved exactly for the Laplacian coordinates of
     ``x0``, every other vertex held: min |L x - L x0|^2 over the loose ones (a direct sparse solve;
     a tiny pull to where they are keeps a patch that is a whole piece determined)."""
-    from scipy.sparse.linalg import splu
-
     patch, rest = np.flatnonzero(loose), np.flatnonzero(~loose)
     lap = lap.tocsc()
     lp, lo = lap[:, patch], lap[:, rest]
     system = (lp.T @ lp + 1e-8 * sparse.identity(len(patch))).tocsc()
     rhs = lp.T @ (lap @ x0 - lo @ x[rest]) + 1e-8 * x[patch]
     out = x.copy()
-    out[patch] = splu(system).solve(np.asarray(rhs))
+    out[patch] = _factorize(system)(rhs)
     return out
 
 
