@@ -10,9 +10,13 @@ tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
 4. a fit of A's skin onto B: closest points on B's skin with normal compatibility and distance
    rejection, pulled against a Laplacian smoothness term whose stiffness goes from high to low,
    with the landmarks kept as soft constraints (a target much coarser than A, such as
-   MediaPipe's 468-point mask, is matched on its triangles);
+   MediaPipe's 468-point mask, is matched on its triangles); each stiffness factors its sparse
+   system once (SuperLU, symmetric ordering): an exact solve, and the preconditioner of the
+   level's later steps;
 5. the patches that fold at some t of the morph, or tear an edge, let go of their matches and
-   are solved exactly toward A's own shape carried by their surroundings, growing until none does.
+   are solved exactly toward A's own shape carried by their surroundings, growing until none does;
+6. where those patches then stand off B's surface they are pulled back onto it, fitted again with
+   the stiffness annealed from high to low, held wherever a step would fold or tear a triangle.
 
 The skin (what is fitted) is the outer surface: a "skin" region when the actor has one, else
 the parts of its largest connected piece that face outwards. Inner parts (mouth socket, a
@@ -69,9 +73,10 @@ class Correspondence:
     points_on_b : (V_A, 3) the corresponding points on B's surface
     distance : (V_A,) |fitted - points_on_b| in B's unit
     covered : (V_A,) bool, True where the vertex found its counterpart on B: it was fitted onto a
-        trusted match (compatible normals, not past B's border), or was re-solved (step 5) and lies
-        on B's surface all the same, and ends within two of B's edge lengths of B's surface; False where B has no such part (a neck B lacks, the back of a
-        mask's head, A's inner parts, lids open on A and closed on B)
+        trusted match (compatible normals, not past B's border), or was re-solved (steps 5 and 6)
+        and lies on B's surface all the same, and ends within two of B's edge lengths of B's
+        surface; False where B has no such part (a neck B lacks, the back of a mask's head, A's
+        inner parts, lids open on A and closed on B)
     identity : True when A and B share one mesh (fitted is B's points, vertex by vertex)
     landmark_gaps : (K,) how far each landmark pair the fit used ends apart (B's unit), or None
     """

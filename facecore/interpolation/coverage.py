@@ -9,7 +9,8 @@ A's contours onto B's, so it is B's face area as A's mesh has it):
   surface a front view shows (not the back of the head, nor pockets behind the visible face: a
   mouth's cavity, an eye socket behind the lids, the inside of the nostrils);
 - outside the eye and mouth openings (inside the lid contours and the inner lip contour there is
-  no skin of B's to meet: eyeballs, a mouth's slit);
+  no skin of B's to meet: eyeballs, a mouth's slit); an eye's opening is the hull of its lid
+  contour, which a detector tracing one lid along the other (bare eye holes) does not shrink;
 - whose counterpart on B is not on B's open border (a scan cut off above the chin has no face
   below its cut; a vertex that ends on the cut has no counterpart by construction);
 - and not round an eye or the mouth that is open on one face and closed on the other (Lee

@@ -182,6 +182,34 @@ def test_cancel_stops_the_registration():
     assert seen and seen[0] <= 0.1
 
 
+def test_the_fits_solvers_solve_its_systems():
+    """The fit's sparse solves: the symmetric factorisation, and conjugate gradients
+    preconditioned by a nearby matrix's factorisation (the level's first step), solve a
+    Laplacian-regularised least-squares system like the fit's (residuals at rounding level)."""
+    import trimesh
+    from scipy import sparse
+
+    from facecore.interpolation.correspondence import _factorize, _laplacian, conjugate_gradients
+
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=80.0)
+    actor = fc.Actor(sphere.vertices, sphere.faces, name="ball")
+    lap = _laplacian(actor, np.ones(actor.n_vertices, dtype=bool))
+    rng = np.random.default_rng(3)
+    data = (rng.random(actor.n_vertices) < 0.7).astype(float)
+    smooth = (9.0 * (lap.T @ lap)).tocsr()
+    system = (smooth + sparse.diags(data)).tocsr()
+    rhs = smooth @ actor.points + data[:, None] * (actor.points + rng.normal(0, 1.0, actor.points.shape))
+    scale = np.abs(rhs).max()
+    assert np.abs(system @ _factorize(system)(rhs) - rhs).max() < 1e-10 * scale
+    nearby = (smooth + sparse.diags(np.roll(data, 5))).tocsr()         # a few matches came and went
+    steps, nearby_solve = [], _factorize(nearby)
+    found = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-12, maxiter=30,
+                                precondition=lambda r: steps.append(1) or nearby_solve(r))
+    assert np.abs(system @ found - rhs).max() < 1e-8 * scale and len(steps) < 30
+    jacobi = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-12, maxiter=30)
+    assert np.abs(system @ jacobi - rhs).max() > 1e3 * np.abs(system @ found - rhs).max()   # what it replaced
+
+
 def test_grid_method_is_the_designs_pipeline():
     ada, bruno = fc.builtin_actor("ada"), fc.builtin_actor("bruno")
     morph = fc.Morph(ada, bruno, method="grid", planes=24, m=40)
@@ -258,9 +286,10 @@ def test_real_pairs_fit_and_stay_clean(pair):
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
 COVERAGE_SHORT = {
-    ("ict_face", "mediapipe"): "92 % covered: ICT's wider nose and lips, re-solved toward their own shape where "
-                               "they folded on MediaPipe's 898 triangles, stay over 2 mm off its surface",
-    ("makehuman_head", "ict"): "94 % covered: MakeHuman's jaw sides at mouth height end 3-30 mm off ICT's surface",
+    ("ict_face", "mediapipe"): "93.6 % covered: ICT's nose wings and mouth corners, re-solved toward their own "
+                               "shape where they folded on MediaPipe's 898 triangles, are pulled back onto it only "
+                               "as far as they stay unfolded and end 2-8 mm off; its lid margins and lip line turn "
+                               "too far from the mask's surface for their normals to match",
 }
 
 
