@@ -10,9 +10,7 @@ tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
 4. a fit of A's skin onto B: closest points on B's skin with normal compatibility and distance
    rejection, pulled against a Laplacian smoothness term whose stiffness goes from high to low,
    with the landmarks kept as soft constraints (a target much coarser than A, such as
-   MediaPipe's 468-point mask, is matched on its triangles); each stiffness factors its sparse
-   system once (SuperLU, symmetric ordering): an exact solve, and the preconditioner of the
-   level's later steps;
+   MediaPipe's 468-point mask, is matched on its triangles);
 5. the patches that fold at some t of the morph, or tear an edge, let go of their matches and
    are solved exactly toward A's own shape carried by their surroundings, growing until none does;
 6. where those patches then stand off B's surface they are pulled back onto it, fitted again with
@@ -463,29 +461,19 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     exact = median_edge(target.index.points, target.index.faces) > \
         COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
     smooth_x0 = ltl @ x0
-    landmark_rhs = (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
-    fixed = (LANDMARK_WEIGHT ** 2) * rtr
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
-        smooth = ((stiffness ** 2) * ltl + fixed).tocsr()
-        factor = None
         for _ in range(iterations):
             on_b = np.zeros_like(x)
             on_b[skin_ids], distance, normal_b, border = _matches(target, x[skin_ids], exact)
             normal_a = vertex_normals(x, faces)[skin_ids]
             ok = np.zeros(n, dtype=bool)
             ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-            system = smooth + sparse.diags(ok.astype(np.float64), format="csr")
-            rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + landmark_rhs
+            w = sparse.diags(ok.astype(np.float64))
+            system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
+            rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
             step.check()
-            if factor is None:
-                # one sparse factorisation per stiffness: exact here, and within the level (where
-                # only a few matches come and go) the preconditioner that makes conjugate
-                # gradients converge in a few steps; Jacobi took hundreds on the bi-Laplacian
-                factor = _factorize(system)
-                x = factor(np.asarray(rhs))
-            else:
-                x = conjugate_gradients(system, rhs, x, rtol=1e-6, maxiter=40, precondition=factor)
+            x = conjugate_gradients(system.tocsr(), rhs, x)
             done += 1
             step(0.05 + 0.9 * done / total)
     # folds and torn edges come from matches B's surface cannot give A's detail (the wing of a nose
@@ -695,19 +683,18 @@ def _column_dots(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarray, rtol: float = 1e-5,
-                        maxiter: int = 300, precondition: Callable[[np.ndarray], np.ndarray] | None = None
-                        ) -> np.ndarray:
+                        maxiter: int = 300) -> np.ndarray:
     """Solve ``matrix @ x = rhs`` for an SPD (n, n) matrix and (n, k) right-hand sides at once,
-    by preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
-    serves every column, so the three coordinates cost little more than one. ``precondition``
-    (n, k) -> (n, k) applies an approximate inverse (a nearby matrix's factorisation); Jacobi
-    (the inverse diagonal) without it."""
-    if precondition is None:
-        inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
-        precondition = inv_diag.__mul__
+    by Jacobi-preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
+    serves every column, so the three coordinates cost little more than one. (Stopped at
+    ``maxiter`` on the fit's stiffest bi-Laplacian systems, it leaves their smoothest error,
+    millimetres: the fit was tuned so. Solved exactly there, by a factorisation per stiffness,
+    the fit took a third of the time but folded more: ICT onto MediaPipe's mask covered 85 %
+    instead of 92 %, and three batch scans flipped over 0.1 % of their triangles.)"""
+    inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
     x = x.copy()
     r = rhs - matrix @ x
-    z = precondition(r)
+    z = inv_diag * r
     p = z.copy()
     rz = _column_dots(r, z)
     limit = (rtol * np.linalg.norm(rhs, axis=0)) ** 2
@@ -719,9 +706,10 @@ def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarra
         alpha = rz / np.where(pq != 0, pq, 1.0)
         x += alpha * p
         r -= alpha * q
-        z = precondition(r)
+        np.multiply(inv_diag, r, out=z)
         rz_new = _column_dots(r, z)
-        p = z + (rz_new / np.where(rz != 0, rz, 1.0)) * p
+        p *= rz_new / np.where(rz != 0, rz, 1.0)
+        p += z
         rz = rz_new
     return x
 

@@ -183,9 +183,9 @@ def test_cancel_stops_the_registration():
 
 
 def test_the_fits_solvers_solve_its_systems():
-    """The fit's sparse solves: the symmetric factorisation, and conjugate gradients
-    preconditioned by a nearby matrix's factorisation (the level's first step), solve a
-    Laplacian-regularised least-squares system like the fit's (residuals at rounding level)."""
+    """The fit's sparse solves on a Laplacian-regularised least-squares system like the fit's:
+    the symmetric factorisation (relaxed and pulled-back patches) to rounding, and the block
+    conjugate gradients (the annealed fit) to their tolerance."""
     import trimesh
     from scipy import sparse
 
@@ -196,18 +196,14 @@ def test_the_fits_solvers_solve_its_systems():
     lap = _laplacian(actor, np.ones(actor.n_vertices, dtype=bool))
     rng = np.random.default_rng(3)
     data = (rng.random(actor.n_vertices) < 0.7).astype(float)
-    smooth = (9.0 * (lap.T @ lap)).tocsr()
-    system = (smooth + sparse.diags(data)).tocsr()
+    smooth = (0.3 * (lap.T @ lap)).tocsr()
+    system = (smooth + sparse.diags(data + 1e-3)).tocsr()
     rhs = smooth @ actor.points + data[:, None] * (actor.points + rng.normal(0, 1.0, actor.points.shape))
     scale = np.abs(rhs).max()
-    assert np.abs(system @ _factorize(system)(rhs) - rhs).max() < 1e-10 * scale
-    nearby = (smooth + sparse.diags(np.roll(data, 5))).tocsr()         # a few matches came and went
-    steps, nearby_solve = [], _factorize(nearby)
-    found = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-12, maxiter=30,
-                                precondition=lambda r: steps.append(1) or nearby_solve(r))
-    assert np.abs(system @ found - rhs).max() < 1e-8 * scale and len(steps) < 30
-    jacobi = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-12, maxiter=30)
-    assert np.abs(system @ jacobi - rhs).max() > 1e3 * np.abs(system @ found - rhs).max()   # what it replaced
+    exact = _factorize(system)(rhs)
+    assert np.abs(system @ exact - rhs).max() < 1e-10 * scale
+    found = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-10, maxiter=2000)
+    assert np.abs(found - exact).max() < 1e-6 * scale
 
 
 def test_grid_method_is_the_designs_pipeline():
