@@ -12,9 +12,7 @@ tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
    with the landmarks kept as soft constraints (a target much coarser than A, such as
    MediaPipe's 468-point mask, is matched on its triangles);
 5. the patches that fold at some t of the morph, or tear an edge, let go of their matches and
-   are solved exactly toward A's own shape carried by their surroundings, growing until none does;
-6. where those patches then stand off B's surface they are pulled back onto it, fitted again with
-   the stiffness annealed from high to low, held wherever a step would fold or tear a triangle.
+   are solved exactly toward A's own shape carried by their surroundings, growing until none does.
 
 The skin (what is fitted) is the outer surface: a "skin" region when the actor has one, else
 the parts of its largest connected piece that face outwards. Inner parts (mouth socket, a
@@ -71,7 +69,7 @@ class Correspondence:
     points_on_b : (V_A, 3) the corresponding points on B's surface
     distance : (V_A,) |fitted - points_on_b| in B's unit
     covered : (V_A,) bool, True where the vertex found its counterpart on B: it was fitted onto a
-        trusted match (compatible normals, not past B's border), or was re-solved (steps 5 and 6)
+        trusted match (compatible normals, not past B's border), or was re-solved (step 5)
         and lies on B's surface all the same, and ends within two of B's edge lengths of B's
         surface; False where B has no such part (a neck B lacks, the back of a mask's head, A's
         inner parts, lids open on A and closed on B)
@@ -502,12 +500,11 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
     ok &= ~loose
     if loose.any():
-        limit = RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
         patch = np.flatnonzero(loose & np.isin(np.arange(n), skin_ids))
-        off = patch[~_lies_on(target, x, faces, patch, limit)]
-        if len(off):
-            x = _pull_back(lap, ring, x, start[idx], loose, off, skin_ids, target, faces, a.points[idx], size, step)
-        ok[patch] = _lies_on(target, x, faces, patch, limit)
+        _, distance, normal_b, border = _matches(target, x[patch], True)
+        normal_a = vertex_normals(x, faces)[patch]
+        near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
+        ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
     out = warped.copy()
     out[idx] = x
     matched = np.zeros(a.n_vertices, dtype=bool)
@@ -515,98 +512,11 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     return out, matched
 
 
-PULL_SCHEDULE = ((3.0, 2), (1.0, 2), (0.3, 2), (0.1, 2))   # (stiffness, iterations) of the pull back
-PULL_RINGS = 4   # the pull back moves the relaxed vertices this many rings round those off B's surface
-PULL_TRIES = 3   # times a pull-back step holds the vertices round its new folds and solves the rest again
-
-
-def _lies_on(target: _Target, x: np.ndarray, faces: np.ndarray, patch: np.ndarray, limit: float) -> np.ndarray:
-    """(P,) bool: whether the vertices ``patch`` (P,) of ``x`` (n, 3) (triangles ``faces``) lie on
-    B's skin: within ``limit`` of it, with compatible normals, not on its open border."""
-    _, distance, normal_b, border = _matches(target, x[patch], True)
-    normal_a = vertex_normals(x, faces)[patch]
-    return (distance < limit) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-
-
-def _pull_back(lap, ring, x, rest_shape, loose, off, skin_ids, target, faces, home, size, step):
-    """(n, 3) ``x`` with its ``loose`` (n,) patches (solved toward A's own shape ``rest_shape``,
-    (n, 3)) pulled back onto B's skin round the vertices ``off`` it (indices): those patches
-    alone (PULL_RINGS round them) are fitted again, their stiffness annealed from high to low,
-    everything else held. Where a step folds or tears a triangle that was whole, the vertices
-    round it keep the previous step's place and are held from then on, and the step is solved
-    again; a step that cannot be made whole so is not taken (and the pull back ends): no
-    triangle is worse than after the relax passes. ``ring`` (n, n) is the adjacency with the
-    diagonal (one ring per product)."""
-    n = len(x)
-    skin = np.zeros(n, dtype=bool)
-    skin[skin_ids] = True
-    grow = np.zeros(n)
-    grow[off] = 1.0
-    for _ in range(PULL_RINGS):   # rings, not vertices
-        grow = ring @ grow
-    free = loose & (grow > 0)
-    lap = lap.tocsc()
-    rest_lap = lap @ rest_shape
-    near = faces[free[faces].any(axis=1)]   # only triangles with a free corner can change
-    min_edge = 0.1 * _median_placed_edge(rest_shape, faces)
-    already = _bad_triangles(home, rest_shape, x, near, min_edge)   # what the relax passes left
-
-    def solve(points, free, stiffness):
-        patch, held = np.flatnonzero(free), np.flatnonzero(~free)
-        on_b, ok = np.zeros((len(patch), 3)), np.zeros(len(patch), dtype=bool)
-        on_skin = skin[patch]
-        if on_skin.any():
-            found, distance, normal_b, border = _matches(target, points[patch[on_skin]], True)
-            normal_a = vertex_normals(points, faces)[patch[on_skin]]
-            on_b[on_skin] = found
-            ok[on_skin] = (distance < 0.02 * size) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-        lp, lo = lap[:, patch], lap[:, held]
-        system = (stiffness ** 2) * (lp.T @ lp) + sparse.diags(ok + 1e-8)
-        rhs = (stiffness ** 2) * (lp.T @ (rest_lap - lo @ points[held])) + ok[:, None] * on_b + 1e-8 * points[patch]
-        out = points.copy()
-        out[patch] = _factorize(system)(rhs)
-        return out
-
-    for stiffness, iterations in PULL_SCHEDULE:
-        trial, trial_free = x, free.copy()
-        for _ in range(iterations):
-            step.check()
-            trial = solve(trial, trial_free, stiffness)
-        for _ in range(PULL_TRIES):
-            bad = _bad_triangles(home, rest_shape, trial, near, min_edge) & ~already
-            if not bad.any():
-                break
-            grow = np.zeros(n)
-            grow[near[bad].reshape(-1)] = 1.0
-            for _ in range(2):   # rings, not vertices
-                grow = ring @ grow
-            back = (grow > 0) & trial_free
-            trial = trial.copy()
-            trial[back] = x[back]
-            trial_free &= ~back
-            if not trial_free.any():
-                break
-            trial = solve(trial, trial_free, stiffness)
-        if (_bad_triangles(home, rest_shape, trial, near, min_edge) & ~already).any():
-            log.debug("pull back stops before stiffness %g", stiffness)
-            break
-        x, free = trial, trial_free
-        log.debug("pull back at stiffness %g: %d of %d loose vertices still free", stiffness, free.sum(), loose.sum())
-    return x
-
-
-def _median_placed_edge(placed: np.ndarray, faces: np.ndarray) -> float:
-    """The median length of all the (F, 3) triangles' edges on ``placed`` (n, 3)."""
-    return float(np.median(np.linalg.norm(placed[faces] - placed[np.roll(faces, -1, axis=1)], axis=2)))
-
-
-def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray,
-                   min_edge: float | None = None) -> np.ndarray:
+def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(F,) bool: the triangles that turn over on the way from ``home`` (A's points) to ``x`` (the
     fit) at t = 0.25, 0.5, 0.75 or 1, against the same triangle on the way to ``placed`` (A
     rigidly in B's frame), or that have an edge longer than RELAX_STRETCH times its placed length
-    (slivers' edges, under ``min_edge``, by default a tenth of these triangles' median edge,
-    aside). All (n, 3) points, (F, 3) faces."""
+    (slivers' edges, under a tenth of the median, aside). All (n, 3) points, (F, 3) faces."""
     bad = np.zeros(len(faces), dtype=bool)
     tiny = 1e-10 * float(np.ptp(placed, axis=0).max()) ** 2   # A's own degenerate triangles have no side
     for t in (0.25, 0.5, 0.75, 1.0):   # four steps of the morph, not a loop over triangles
@@ -616,7 +526,7 @@ def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: n
         bad |= live & ((_triangle_normals(moved, faces) * reference).sum(axis=1) <= 0)
     rest = np.stack([np.linalg.norm(placed[faces[:, k]] - placed[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
     now = np.stack([np.linalg.norm(x[faces[:, k]] - x[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
-    real = rest > (0.1 * np.median(rest) if min_edge is None else min_edge)
+    real = rest > 0.1 * np.median(rest)
     return bad | ((now > RELAX_STRETCH * rest) & real).any(axis=1)
 
 
@@ -690,7 +600,7 @@ def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarra
     ``maxiter`` on the fit's stiffest bi-Laplacian systems, it leaves their smoothest error,
     millimetres: the fit was tuned so. Solved exactly there, by a factorisation per stiffness,
     the fit took a third of the time but folded more: ICT onto MediaPipe's mask covered 85 %
-    instead of 92 %, and three batch scans flipped over 0.1 % of their triangles.)"""
+    instead of 92 %, and three of the batch's scans flipped over 0.1 % of their triangles.)"""
     inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
     x = x.copy()
     r = rhs - matrix @ x
