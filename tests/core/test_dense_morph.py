@@ -189,7 +189,11 @@ def test_the_fits_solvers_solve_its_systems():
     import trimesh
     from scipy import sparse
 
-    from facecore.interpolation.correspondence import _factorize, _laplacian, conjugate_gradients
+    from facecore.interpolation.correspondence import (
+        _factorize,
+        _laplacian,
+        conjugate_gradients,
+    )
 
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=80.0)
     actor = fc.Actor(sphere.vertices, sphere.faces, name="ball")
