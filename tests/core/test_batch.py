@@ -178,7 +178,7 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
 
     fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm",
                  "fran_cut": "landmark gaps' median 7.9 mm (2 % of its eyes' distance: 1.8 mm)"}
-    coverage_short = {"base": 0.945, "ada": 0.724, "canonical_face_model": 0.807, "face_model_with_iris": 0.886,
+    coverage_short = {"base": 0.945, "ada": 0.724, "canonical_face_model": 0.809, "face_model_with_iris": 0.888,
                       "fran_cut": 0.362}    # the share of ICT's face covered where the scan has one
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)

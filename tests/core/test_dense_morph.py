@@ -286,10 +286,10 @@ def test_real_pairs_fit_and_stay_clean(pair):
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
 COVERAGE_SHORT = {
-    ("ict_face", "mediapipe"): "93.6 % covered: ICT's nose wings and mouth corners, re-solved toward their own "
-                               "shape where they folded on MediaPipe's 898 triangles, are pulled back onto it only "
-                               "as far as they stay unfolded and end 2-8 mm off; its lid margins and lip line turn "
-                               "too far from the mask's surface for their normals to match",
+    ("ict_face", "mediapipe"): "92.5 % covered: ICT's wider nose wings and mouth corners, re-solved toward their "
+                               "own shape where they folded on MediaPipe's 898 triangles, stay 2-4 mm off its "
+                               "surface; its lid margins turn too far from the mask's surface for their normals "
+                               "to match",
 }
 
 
