@@ -69,9 +69,10 @@ class Correspondence:
     points_on_b : (V_A, 3) the corresponding points on B's surface
     distance : (V_A,) |fitted - points_on_b| in B's unit
     covered : (V_A,) bool, True where the vertex found its counterpart on B: it was fitted onto a
-        trusted match (compatible normals, not past B's border), or was re-solved (step 5) and lies
-        on B's surface all the same, and ends within two of B's edge lengths of B's surface; False where B has no such part (a neck B lacks, the back of a
-        mask's head, A's inner parts, lids open on A and closed on B)
+        trusted match (compatible normals, not past B's border), or was re-solved (step 5)
+        and lies on B's surface all the same, and ends within two of B's edge lengths of B's
+        surface; False where B has no such part (a neck B lacks, the back of a mask's head, A's
+        inner parts, lids open on A and closed on B)
     identity : True when A and B share one mesh (fitted is B's points, vertex by vertex)
     landmark_gaps : (K,) how far each landmark pair the fit used ends apart (B's unit), or None
     """
@@ -533,15 +534,13 @@ def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: n
     """(n, 3) ``x`` with its ``loose`` (n,) vertices solved exactly for the Laplacian coordinates of
     ``x0``, every other vertex held: min |L x - L x0|^2 over the loose ones (a direct sparse solve;
     a tiny pull to where they are keeps a patch that is a whole piece determined)."""
-    from scipy.sparse.linalg import splu
-
     patch, rest = np.flatnonzero(loose), np.flatnonzero(~loose)
     lap = lap.tocsc()
     lp, lo = lap[:, patch], lap[:, rest]
     system = (lp.T @ lp + 1e-8 * sparse.identity(len(patch))).tocsc()
     rhs = lp.T @ (lap @ x0 - lo @ x[rest]) + 1e-8 * x[patch]
     out = x.copy()
-    out[patch] = splu(system).solve(np.asarray(rhs))
+    out[patch] = _factorize(system)(rhs)
     return out
 
 
@@ -577,28 +576,50 @@ def _triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.cross(points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]])
 
 
+def _factorize(matrix: sparse.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
+    """The solver ``rhs (n, k) -> matrix⁻¹ rhs`` of an SPD (n, n) sparse matrix: SuperLU with a
+    symmetric ordering and no pivoting (an SPD matrix needs none), which fills in a quarter
+    less than the default column ordering and factors several times faster."""
+    from scipy.sparse.linalg import splu
+
+    lu = splu(sparse.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+              options={"SymmetricMode": True})
+    return lambda rhs: lu.solve(np.asarray(rhs, dtype=np.float64))
+
+
+def _column_dots(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(k,) the dot products of the columns of two (n, k) arrays (einsum: no (n, k) temporary)."""
+    return np.einsum("ij,ij->j", u, v)
+
+
 def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarray, rtol: float = 1e-5,
                         maxiter: int = 300) -> np.ndarray:
     """Solve ``matrix @ x = rhs`` for an SPD (n, n) matrix and (n, k) right-hand sides at once,
     by Jacobi-preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
-    serves every column, so the three coordinates cost little more than one."""
+    serves every column, so the three coordinates cost little more than one. (Stopped at
+    ``maxiter`` on the fit's stiffest bi-Laplacian systems, it leaves their smoothest error,
+    millimetres: the fit was tuned so. Solved exactly there, by a factorisation per stiffness,
+    the fit took a third of the time but folded more: ICT onto MediaPipe's mask covered 85 %
+    instead of 92 %, and three of the batch's scans flipped over 0.1 % of their triangles.)"""
     inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
     x = x.copy()
     r = rhs - matrix @ x
     z = inv_diag * r
     p = z.copy()
-    rz = (r * z).sum(axis=0)
+    rz = _column_dots(r, z)
     limit = (rtol * np.linalg.norm(rhs, axis=0)) ** 2
     for _ in range(maxiter):   # iterations of the solver, not a loop over vertices
-        if np.all((r * r).sum(axis=0) <= limit):
+        if np.all(_column_dots(r, r) <= limit):
             break
         q = matrix @ p
-        alpha = rz / np.where((p * q).sum(axis=0) != 0, (p * q).sum(axis=0), 1.0)
+        pq = _column_dots(p, q)
+        alpha = rz / np.where(pq != 0, pq, 1.0)
         x += alpha * p
         r -= alpha * q
-        z = inv_diag * r
-        rz_new = (r * z).sum(axis=0)
-        p = z + (rz_new / np.where(rz != 0, rz, 1.0)) * p
+        np.multiply(inv_diag, r, out=z)
+        rz_new = _column_dots(r, z)
+        p *= rz_new / np.where(rz != 0, rz, 1.0)
+        p += z
         rz = rz_new
     return x
 

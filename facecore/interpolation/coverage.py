@@ -9,7 +9,8 @@ A's contours onto B's, so it is B's face area as A's mesh has it):
   surface a front view shows (not the back of the head, nor pockets behind the visible face: a
   mouth's cavity, an eye socket behind the lids, the inside of the nostrils);
 - outside the eye and mouth openings (inside the lid contours and the inner lip contour there is
-  no skin of B's to meet: eyeballs, a mouth's slit);
+  no skin of B's to meet: eyeballs, a mouth's slit); an eye's opening is the hull of its lid
+  contour, which a detector tracing one lid along the other (bare eye holes) does not shrink;
 - whose counterpart on B is not on B's open border (a scan cut off above the chin has no face
   below its cut; a vertex that ends on the cut has no counterpart by construction);
 - and not round an eye or the mouth that is open on one face and closed on the other (Lee
@@ -19,6 +20,7 @@ A's contours onto B's, so it is B's face area as A's mesh has it):
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from ..actor import Actor
 from ..errors import FaceError
@@ -58,8 +60,13 @@ def face_area(actor: Actor) -> np.ndarray:
     area = outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & _seen_from_front(actor, axes)
     for upper, lower in (("right_upper_lid", "right_lower_lid"), ("left_upper_lid", "left_lower_lid"),
                          ("inner_upper_lip", "inner_lower_lip")):
-        opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]]]
-        area &= ~inside_polygon(frame[:, :2], opening[:, :2])
+        opening = lm[np.r_[GROUPS[upper], GROUPS[lower][::-1]], :2]
+        if upper.endswith("lid"):
+            # an eye's opening is convex: its contour's hull. On a mesh with bare eye holes (the
+            # MakeHuman head) the detector can trace half the upper lid along the lower one, and
+            # the socket's inside, 35 mm behind the lids, was counted as face
+            opening = opening[ConvexHull(opening).vertices]
+        area &= ~inside_polygon(frame[:, :2], opening)
     return area
 
 

@@ -182,6 +182,34 @@ def test_cancel_stops_the_registration():
     assert seen and seen[0] <= 0.1
 
 
+def test_the_fits_solvers_solve_its_systems():
+    """The fit's sparse solves on a Laplacian-regularised least-squares system like the fit's:
+    the symmetric factorisation (relaxed and pulled-back patches) to rounding, and the block
+    conjugate gradients (the annealed fit) to their tolerance."""
+    import trimesh
+    from scipy import sparse
+
+    from facecore.interpolation.correspondence import (
+        _factorize,
+        _laplacian,
+        conjugate_gradients,
+    )
+
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=80.0)
+    actor = fc.Actor(sphere.vertices, sphere.faces, name="ball")
+    lap = _laplacian(actor, np.ones(actor.n_vertices, dtype=bool))
+    rng = np.random.default_rng(3)
+    data = (rng.random(actor.n_vertices) < 0.7).astype(float)
+    smooth = (0.3 * (lap.T @ lap)).tocsr()
+    system = (smooth + sparse.diags(data + 1e-3)).tocsr()
+    rhs = smooth @ actor.points + data[:, None] * (actor.points + rng.normal(0, 1.0, actor.points.shape))
+    scale = np.abs(rhs).max()
+    exact = _factorize(system)(rhs)
+    assert np.abs(system @ exact - rhs).max() < 1e-10 * scale
+    found = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-10, maxiter=2000)
+    assert np.abs(found - exact).max() < 1e-6 * scale
+
+
 def test_grid_method_is_the_designs_pipeline():
     ada, bruno = fc.builtin_actor("ada"), fc.builtin_actor("bruno")
     morph = fc.Morph(ada, bruno, method="grid", planes=24, m=40)
@@ -258,9 +286,10 @@ def test_real_pairs_fit_and_stay_clean(pair):
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
 COVERAGE_SHORT = {
-    ("ict_face", "mediapipe"): "92 % covered: ICT's wider nose and lips, re-solved toward their own shape where "
-                               "they folded on MediaPipe's 898 triangles, stay over 2 mm off its surface",
-    ("makehuman_head", "ict"): "94 % covered: MakeHuman's jaw sides at mouth height end 3-30 mm off ICT's surface",
+    ("ict_face", "mediapipe"): "92.5 % covered: ICT's wider nose wings and mouth corners, re-solved toward their "
+                               "own shape where they folded on MediaPipe's 898 triangles, stay 2-4 mm off its "
+                               "surface; its lid margins turn too far from the mask's surface for their normals "
+                               "to match",
 }
 
 
