@@ -10,6 +10,7 @@ an index is read from the input points.
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -77,10 +78,49 @@ def _rewrite(points: np.ndarray, region: Region, move, gather: bool = True, pass
     return out
 
 
-def _move_by(selected: np.ndarray, scale: np.ndarray, vector: np.ndarray, dest: np.ndarray) -> None:
-    """dest (K, 3) = selected + scale[:, None] * vector."""
-    np.copyto(dest, selected)
-    rows.add_outer(dest, scale, vector, in_place=True)
+def _kernels():
+    """The compiled row kernels (``_kernels``), imported on the first transform: numba takes
+    a few tenths of a second to import, which facecore's own import does not pay."""
+    from . import _kernels as kernels
+    return kernels
+
+
+def _vector(x) -> np.ndarray:
+    """A (3,) float64 array of its own: the kernels are compiled for one array type (a view of
+    read-only points would be another, and cost another compilation)."""
+    return np.array(x, dtype=np.float64)
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
+def _source_and_output(points: np.ndarray, region: Region) -> tuple[np.ndarray, np.ndarray]:
+    """The rows a kernel reads and the (V, 3) array it writes. For a full selection: the points
+    (contiguous) and a new array; for a part of the mesh the output is a copy of the points and
+    the kernel reads the selected rows from that copy and rewrites them in place (one cache line
+    read and written per row, not two). The source is a read-only view either way, so that every
+    call has the same argument types."""
+    if region.is_full:
+        return _read_only(np.ascontiguousarray(points, dtype=np.float64)), np.empty((len(points), 3))
+    out = np.array(points, dtype=np.float64, order="C", copy=True)
+    return _read_only(out), out
+
+
+def _finish(bad: bool, out: np.ndarray) -> np.ndarray:
+    if bad:   # numpy's errstate would have raised; _finite_checked names the transform
+        raise FloatingPointError("a non-finite weight or coordinate")
+    return out
+
+
+def _compiled(kernel: str, points: np.ndarray, region: Region, *args) -> np.ndarray:
+    """The new (V, 3) points from one of ``_kernels``' row kernels (its arguments after the
+    region's rows, weights and flags: ``args``)."""
+    src, out = _source_and_output(points, region)
+    function = getattr(_kernels(), kernel)
+    return _finish(function(src, region.indices, region.is_full, region.weights, region.is_hard, *args, out), out)
 
 
 def weighted_centroid(points, region) -> np.ndarray:
@@ -100,19 +140,9 @@ def percentage_to_vertex(points, region, reference, percent) -> np.ndarray:
     percent : float, 0 = no move, 1 = onto R, negative = away from R.
     """
     pts = _check(points, region)
-    target = v.vertex_or_point(reference, pts, "reference")
+    target = _vector(v.vertex_or_point(reference, pts, "reference"))
     percent = v.number(percent, "percent")
-    weights = region.weights
-
-    def move(selected, k0, k1, dest):
-        if region.is_hard:  # v' = (1 - p) v + p R
-            np.multiply(selected, 1.0 - percent, out=dest)
-            rows.add_vector(dest, percent * target, out=dest)
-        else:
-            amount = weights[k0:k1] * percent  # v' = (1 - w p) v + w p R
-            rows.add_outer(rows.scale_rows(selected, 1.0 - amount, out=dest), amount, target, in_place=True)
-
-    return _rewrite(pts, region, move, passes=2 if region.is_hard else 3)
+    return _compiled("percentage_rows", pts, region, percent, target, percent * target)
 
 
 def guided_translation(points, region, a, b, percent) -> np.ndarray:
@@ -124,16 +154,7 @@ def guided_translation(points, region, a, b, percent) -> np.ndarray:
     pa = v.vertex_or_point(a, pts, "a")
     pb = v.vertex_or_point(b, pts, "b")
     percent = v.number(percent, "percent")
-    step = percent * (pb - pa)
-    weights = region.weights
-
-    def move(selected, k0, k1, dest):
-        if region.is_hard:
-            rows.add_vector(selected, step, out=dest)
-        else:
-            _move_by(selected, weights[k0:k1], step, dest)
-
-    return _rewrite(pts, region, move, passes=1 if region.is_hard else 3)
+    return _compiled("translate_rows", pts, region, _vector(percent * (pb - pa)))
 
 
 def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
@@ -147,18 +168,7 @@ def scale_to_plane(points, region, origin, normal, factor) -> np.ndarray:
     n = v.vector3(normal, "normal", nonzero=True)
     n = n / np.linalg.norm(n)
     factor = v.number(factor, "factor")
-    weights = region.weights
-    level = o @ n
-
-    def move(selected, k0, k1, dest):
-        amount = rows.dot(selected, n)
-        amount -= level
-        amount *= factor - 1.0
-        if not region.is_hard:
-            amount *= weights[k0:k1]
-        _move_by(selected, amount, n, dest)
-
-    return _rewrite(pts, region, move)
+    return _compiled("plane_rows", pts, region, _vector(n), float(o @ n), factor)
 
 
 def ease(r, acceleration: float) -> np.ndarray:
@@ -188,98 +198,48 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     t = v.vector3(translation, "translation")
     variation = v.number(variation, "variation", 0.0, 1.0)
     acceleration = v.number(acceleration, "acceleration", -ACCELERATION_LIMIT, ACCELERATION_LIMIT)
-    selected = pts if region.is_full else np.take(pts, region.indices, axis=0)
+    src, out = _source_and_output(pts, region)
+    gathered = False
     if center is None:
         if len(region) == 0:
-            return pts.copy()
+            return out
+        if not region.is_full:   # the selected rows, in order: the passes below read them again
+            src, gathered = _read_only(np.take(pts, region.indices, axis=0)), True
         # a hard region's centroid is its mean, summed along rows of 64 points (the weighted
         # sum's matrix product makes one BLAS call per 4096 rows, a third slower)
-        c = rows.mean_rows(selected) if region.is_hard else \
-            rows.weighted_sum(region.weights, selected) / region.weights.sum()
+        c = rows.mean_rows(src) if region.is_hard else rows.weighted_sum(region.weights, src) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
-    # first pass, block by block: s = sum_j v_j (v_j - 2 c_j), so that r^2 = |v - c|^2 =
-    # |v|^2 - 2 v.c + |c|^2 needs no (K, 3) temporary of v - c and only two operations over
-    # the whole (contiguous) block
-    s = _centred_squares(selected, c)
+    # r^2 = |v - c|^2 = s + |c|^2 with s = sum_j v_j (v_j - 2 c_j), computed from each row as
+    # it is read; rounding is monotone, so the largest r^2 is the one of the largest s: a first
+    # pass finds it, the second moves the rows
+    twice = _vector(2.0 * c)
     cc = float(c @ c)
-    # rounding is monotone, so the largest r^2 is the one of the largest s
-    r2_max = max(float(s.max()) + cc, 0.0) if s.size else 0.0
-    weights = region.weights
-    falloff = _falloff(cc, r2_max, variation, acceleration)
-
-    def move(_, k0, k1, dest):  # second pass: the falloff and the move
-        w = falloff(s[k0:k1])
-        if not region.is_hard:
-            w *= weights[k0:k1]
-        _move_by(selected[k0:k1], w, t, dest)
-
-    return _rewrite(pts, region, move, gather=False)
-
-
-def _falloff(cc: float, r2_max: float, variation: float, acceleration: float):
-    """The function of the rows' s (k,) (see ``_centred_squares``) giving their new (k,)
-    w = 1 - variation * ease(r / r_max). For a = 1 the ease is r^2 / r_max^2, so w is
-    1 + k (s + |c|^2) with k = -variation / r_max^2, at most 1 (r^2 is clipped at 0): four
-    operations instead of five, and no division."""
-    if acceleration == 1.0:
-        k = -variation / r2_max if r2_max > 0 else 0.0
-
-        def linear(s):
-            w = s + cc   # (s + |c|^2 first: a folded offset 1 + k |c|^2 cancels badly when r_max is tiny)
-            w *= k
-            w += 1.0
-            return np.minimum(w, 1.0, out=w)
-        return linear
-
-    def eased(s):
-        w = _eased_radii(s, cc, r2_max, acceleration)
-        w *= -variation
-        w += 1.0
-        return w
-    return eased
-
-
-def _centred_squares(selected: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """(K,) s = sum_j v_j (v_j - 2 c_j) of the (K, 3) rows v, block by block."""
-    s = np.empty(len(selected))
-    twice = np.tile(2.0 * c, BLOCK)
-    work = np.empty(3 * BLOCK)
-    for k0 in range(0, len(selected), BLOCK):
-        part = selected[k0:k0 + BLOCK].reshape(-1)
-        q = work[:len(part)]
-        np.subtract(part, twice[:len(part)], out=q)
-        q *= part
-        q = q.reshape(-1, 3)
-        out = s[k0:k0 + BLOCK]
-        np.add(q[:, 0], q[:, 1], out=out)
-        out += q[:, 2]
-    return s
-
-
-def _eased_radii(s: np.ndarray, cc: float, r2_max: float, acceleration: float) -> np.ndarray:
-    """(k,) ease(r / r_max) from the rows' s (see ``_centred_squares``): r^2 = max(s + |c|^2, 0).
-
-    A rising ease is (r / r_max)^(1 + a) = (r^2 / r_max^2)^((1 + a) / 2): one power and no
-    square root (none at all for a = 1). 0 everywhere when r_max is 0.
-    """
-    x = s + cc
-    if r2_max <= 0:
-        x[:] = 0.0
-        return x
-    np.maximum(x, 0.0, out=x)
-    if acceleration > 0:
-        x /= r2_max
-        if acceleration != 1.0:
-            np.power(x, 0.5 * (1.0 + acceleration), out=x)
-        return x
-    np.sqrt(x, out=x)
-    x /= np.sqrt(r2_max)
-    if acceleration < 0:  # 1 - (1 - r)^(1 - a)
-        np.subtract(1.0, x, out=x)
-        np.power(x, 1.0 - acceleration, out=x)
-        np.subtract(1.0, x, out=x)
-    return x
+    t = _vector(t)
+    kernels = _kernels()
+    rows_of = (src, region.indices, region.is_full, gathered)
+    r2_max = max(kernels.largest_centred_square(src, region.indices, region.is_full or gathered, twice) + cc, 0.0) \
+        if len(region) else 0.0
+    if not math.isfinite(r2_max):   # as numpy's overflow in the squares would have raised
+        raise FloatingPointError("the distances overflow")
+    weights = (region.weights, region.is_hard)
+    if acceleration in (0.0, 1.0) or r2_max <= 0:   # one pass: no power to take
+        root = acceleration == 0.0 and r2_max > 0
+        scale = math.sqrt(r2_max) if root else (-variation / r2_max if r2_max > 0 else 0.0)
+        if not math.isfinite(scale):
+            raise FloatingPointError("the falloff's slope overflows")
+        kernels.falloff_rows(*rows_of, *weights, twice, cc, scale, root, variation, t, out)
+    else:   # the ease's power by numpy's vectorised one, between two passes
+        bases = np.empty(len(region))
+        rising = acceleration > 0
+        kernels.eased_bases(*rows_of, twice, cc, r2_max, math.sqrt(r2_max), rising, bases)
+        np.power(bases, 0.5 * (1.0 + acceleration) if rising else 1.0 - acceleration, out=bases)
+        kernels.eased_rows(*rows_of, *weights, bases, not rising, variation, t, out)
+    # the weights lie in [0, 1] and the squares did not overflow, so the rows moved by a
+    # translation below 1e308 are finite; a larger one is checked
+    if np.abs(t).max() >= 1e308 and not np.isfinite(out).all():
+        raise FloatingPointError("the translation overflows")
+    return out
 
 
 def rotation_matrix(rotation_vector) -> np.ndarray:

@@ -49,6 +49,16 @@ def test_batch_loads_neither_dask_nor_vtk_on_import():
     assert result.stdout.strip() == "[]"
 
 
+def test_numba_loads_only_with_the_first_transform():
+    """numba costs about half a second to import: facecore's import does not pay it, the first
+    transform does (and then runs its compiled kernel)."""
+    code = ("import sys, numpy as np, facecore as fc, facecore.cli; before = 'numba' in sys.modules; "
+            "out = fc.guided_translation(np.zeros((4, 3)), fc.Region([1, 2], 4), [0, 0, 0], [1, 2, 3], 0.5); "
+            "print(before, 'numba' in sys.modules, out[1].tolist())")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.split() == ["False", "True", "[0.5,", "1.0,", "1.5]"]
+
+
 def test_render_loads_vtk_only_when_called():
     code = ("import sys, facecore as fc; assert callable(fc.render); "
             "print('vtkmodules' in sys.modules or 'pyvista' in sys.modules)")

@@ -136,3 +136,31 @@ def test_weighted_centroid_is_the_weighted_mean():
     np.testing.assert_allclose(weighted_centroid(points, region), [1.0, 2.0, 0.0])   # (0 + 2 + 0, 0 + 0 + 4) / 2
     with pytest.raises(fc.FaceError, match="empty"):
         weighted_centroid(points, fc.Region([], 4))
+
+
+HUGE = np.array([[1e308, 0, 0], [1.5e308, 1, 0], [0, 0, 1], [2, 2, 2], [-1e308, 5, 5]])
+
+
+@pytest.mark.parametrize("region", [fc.Region([0, 1, 3], 5), fc.Region.full(5), fc.Region([0, 1, 4], 5, [1, 0.9, 0.7])],
+                         ids=["part", "full", "soft"])
+@pytest.mark.parametrize("call", [
+    lambda p, r: fc.guided_translation(p, r, [0, 0, 0], [1e308, 0, 0], 1.0),
+    lambda p, r: fc.percentage_to_vertex(p, r, [-1.7e308, 0, 0], -1.5),
+    lambda p, r: fc.scale_to_plane(p, r, [0, 0, 0], [1, 0, 0], 1.9),
+    lambda p, r: fc.variable_translation(p, r, [1, 0, 0], 0.5),   # |v - c|^2 overflows
+], ids=["guided", "percentage", "plane", "variable"])
+def test_results_that_overflow_raise_face_error(call, region):
+    """Each kernel reports a non-finite coordinate it wrote (numpy's errstate raised before)."""
+    with pytest.raises(fc.FaceError, match="non-finite coordinates"):
+        call(HUGE, region)
+
+
+def test_a_falloff_too_steep_raises_face_error():
+    """Vertices within 1e-161 of their centroid: r_max^2 is subnormal and the slope
+    -variation / r_max^2 overflows."""
+    points = np.array([[0, 0, 0], [1e-161, 0, 0], [0, 1e-161, 0], [5, 5, 5]])
+    with pytest.raises(fc.FaceError, match="non-finite coordinates"):
+        fc.variable_translation(points, fc.Region([0, 1, 2], 4), [1, 0, 0], 0.8, 1.0)
+    # acceleration 0 takes r_max itself (about 1e-161): finite, the move goes ahead
+    moved = fc.variable_translation(points, fc.Region([0, 1, 2], 4), [1, 0, 0], 0.8, 0.0)
+    assert np.isfinite(moved).all() and moved[3].tolist() == [5, 5, 5]

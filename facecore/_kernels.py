@@ -1,0 +1,248 @@
+"""Compiled row kernels for the local transformations (numba), one pass over the moved rows.
+
+numpy evaluates a transform as several whole-array passes (a product, a sum, the ease, the
+move), each reading and writing main memory; here each kernel reads a row, computes its new
+value and writes it in one pass. The arithmetic is numpy's, operation by operation and in the
+same order (no fastmath: no reassociation, no fused multiply-add), so the results are the same
+bit for bit (the ease's power may differ in its last bit: numpy may use its own SIMD power).
+
+Every kernel moves the rows ``rows`` of ``src`` into ``dst`` (K = len(rows); all V rows, in
+order, when ``full``): ``dst`` may be ``src``'s copy, updated in place. The variable
+translation's kernels may also read the K rows ``gathered`` into ``src`` (K, 3) in order. ``weights`` (K,) are the
+region's (read only when not ``hard``). Each returns True when a weight or a coordinate it wrote
+is not finite (inf or NaN), which numpy's errstate would have raised: the caller raises.
+
+This module imports numba: ``facecore.transforms`` loads it on a transform's first call, so
+that importing facecore does not pay for numba. Compiled code is cached next to this file
+(``__pycache__``), or in the user's cache directory when that is read-only.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+
+
+def _compiled(function):
+    """``function`` compiled lazily for the types of its first call, cached on disk when possible."""
+    try:
+        return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    except RuntimeError:  # no writable cache directory: compile in each process
+        return numba.njit(nogil=True, error_model="numpy")(function)
+
+
+@numba.njit(inline="always")
+def _not_finite(x):
+    """1 when x is inf or NaN, else 0 (x - x is NaN exactly then); summed as integers, which
+    the compiler vectorises (a running boolean or a float sum would serialise the loop)."""
+    return 1 if x - x != 0.0 else 0
+
+
+@_compiled
+def percentage_rows(src, rows, full, weights, hard, percent, target, scaled_target, dst):
+    """v' = v (1 - p) + p R (hard: ``scaled_target`` = p R, every component added) or
+    v' = v (1 - w p) + (w p) R (soft: a zero component of R adds nothing)."""
+    bad = 0
+    n = len(src) if full else len(rows)
+    keep = 1.0 - percent
+    for k in range(n):
+        i = k if full else rows[k]
+        if hard:
+            x = src[i, 0] * keep + scaled_target[0]
+            y = src[i, 1] * keep + scaled_target[1]
+            z = src[i, 2] * keep + scaled_target[2]
+        else:
+            amount = weights[k] * percent
+            rest = 1.0 - amount
+            x = src[i, 0] * rest
+            y = src[i, 1] * rest
+            z = src[i, 2] * rest
+            if target[0] != 0:
+                x += amount * target[0]
+            if target[1] != 0:
+                y += amount * target[1]
+            if target[2] != 0:
+                z += amount * target[2]
+        dst[i, 0] = x
+        dst[i, 1] = y
+        dst[i, 2] = z
+        bad += _not_finite(x) + _not_finite(y) + _not_finite(z)
+    return bad > 0
+
+
+@_compiled
+def translate_rows(src, rows, full, weights, hard, step, dst):
+    """v' = v + step (hard, every component added) or v' = v + w step (soft: a zero
+    component of step adds nothing)."""
+    bad = 0
+    n = len(src) if full else len(rows)
+    for k in range(n):
+        i = k if full else rows[k]
+        x = src[i, 0]
+        y = src[i, 1]
+        z = src[i, 2]
+        if hard:
+            x += step[0]
+            y += step[1]
+            z += step[2]
+        else:
+            w = weights[k]
+            if step[0] != 0:
+                x += w * step[0]
+            if step[1] != 0:
+                y += w * step[1]
+            if step[2] != 0:
+                z += w * step[2]
+        dst[i, 0] = x
+        dst[i, 1] = y
+        dst[i, 2] = z
+        bad += _not_finite(x) + _not_finite(y) + _not_finite(z)
+    return bad > 0
+
+
+@_compiled
+def plane_rows(src, rows, full, weights, hard, normal, level, factor, dst):
+    """v' = v + a n, a = w (factor - 1) (((x n0 + y n1) + z n2) - level); a zero component of
+    n adds nothing."""
+    bad = 0
+    n = len(src) if full else len(rows)
+    stretch = factor - 1.0
+    for k in range(n):
+        i = k if full else rows[k]
+        x = src[i, 0]
+        y = src[i, 1]
+        z = src[i, 2]
+        amount = x * normal[0]
+        amount += y * normal[1]
+        amount += z * normal[2]
+        amount -= level
+        amount *= stretch
+        if not hard:
+            amount *= weights[k]
+        if normal[0] != 0:
+            x += amount * normal[0]
+        if normal[1] != 0:
+            y += amount * normal[1]
+        if normal[2] != 0:
+            z += amount * normal[2]
+        dst[i, 0] = x
+        dst[i, 1] = y
+        dst[i, 2] = z
+        bad += _not_finite(amount) + _not_finite(x) + _not_finite(y) + _not_finite(z)
+    return bad > 0
+
+
+# variable translation -------------------------------------------------------------------------
+# Its weights w = 1 - variation * ease(r / r_max) lie in [0, 1] once r_max is finite (r <= r_max
+# by monotone rounding), so a finite r_max, a finite slope and a translation below 1e308 make
+# every result finite: the caller checks those scalars and these kernels check nothing.
+@_compiled
+def largest_centred_square(src, rows, full, twice):
+    """The largest s = (x - 2 c0) x + (y - 2 c1) y + (z - 2 c2) z of the rows (so that
+    |v - c|^2 = s + |c|^2), -inf when there are none; two running maxima, so that the
+    comparisons do not wait for each other (a maximum is exact in any order)."""
+    n = len(src) if full else len(rows)
+    m0 = m1 = -math.inf
+    for k in range(n):
+        i = k if full else rows[k]
+        s = (src[i, 0] - twice[0]) * src[i, 0]
+        s += (src[i, 1] - twice[1]) * src[i, 1]
+        s += (src[i, 2] - twice[2]) * src[i, 2]
+        if k & 1:
+            m1 = max(m1, s)
+        else:
+            m0 = max(m0, s)
+    return max(m0, m1)
+
+
+@_compiled
+def falloff_rows(src, rows, full, gathered, weights, hard, twice, cc, scale, root, variation, t, dst):
+    """v' = v + w t (w times the region weight), in one pass. ``root`` (acceleration 0):
+    w = 1 - variation * r / r_max, ``scale`` = r_max; else (acceleration 1, or r_max = 0
+    with ``scale`` 0): w = min(1 + k (s + |c|^2), 1), ``scale`` = k = -variation / r_max^2.
+    r^2 = max(s + |c|^2, 0), as ``transforms`` computed it step by step."""
+    n = len(src) if full else len(rows)
+    for k in range(n):
+        i = k if full else rows[k]
+        j = k if full or gathered else i
+        x = src[j, 0]
+        y = src[j, 1]
+        z = src[j, 2]
+        w = (x - twice[0]) * x
+        w += (y - twice[1]) * y
+        w += (z - twice[2]) * z
+        w += cc
+        if root:
+            if w < 0.0:   # np.maximum(w, 0): NaN stays NaN
+                w = 0.0
+            w = math.sqrt(w)
+            w /= scale
+            w *= -variation
+            w += 1.0
+        else:
+            w *= scale
+            w += 1.0
+            if w > 1.0:   # np.minimum(w, 1): NaN stays NaN
+                w = 1.0
+        if not hard:
+            w *= weights[k]
+        if t[0] != 0:
+            x += w * t[0]
+        if t[1] != 0:
+            y += w * t[1]
+        if t[2] != 0:
+            z += w * t[2]
+        dst[i, 0] = x
+        dst[i, 1] = y
+        dst[i, 2] = z
+
+
+@_compiled
+def eased_bases(src, rows, full, gathered, twice, cc, r2_max, r_max, rising, out):
+    """What the ease raises to a power, (K,) into ``out``: rising (acceleration > 0)
+    r^2 / r_max^2, else 1 - r / r_max. numpy's own (vectorised) power follows."""
+    n = len(src) if full else len(rows)
+    for k in range(n):
+        i = k if full or gathered else rows[k]
+        x = (src[i, 0] - twice[0]) * src[i, 0]
+        x += (src[i, 1] - twice[1]) * src[i, 1]
+        x += (src[i, 2] - twice[2]) * src[i, 2]
+        x += cc
+        if x < 0.0:
+            x = 0.0
+        if rising:
+            x /= r2_max
+        else:
+            x = math.sqrt(x)
+            x /= r_max
+            x = 1.0 - x
+        out[k] = x
+
+
+@_compiled
+def eased_rows(src, rows, full, gathered, weights, hard, powers, falling, variation, t, dst):
+    """v' = v + w t with w = 1 - variation * ease, the ease the (K,) ``powers`` (rising) or
+    1 - ``powers`` (falling), times the region weight."""
+    n = len(src) if full else len(rows)
+    for k in range(n):
+        i = k if full else rows[k]
+        j = k if full or gathered else i
+        x = src[j, 0]
+        y = src[j, 1]
+        z = src[j, 2]
+        w = powers[k]
+        if falling:
+            w = 1.0 - w
+        w *= -variation
+        w += 1.0
+        if not hard:
+            w *= weights[k]
+        if t[0] != 0:
+            x += w * t[0]
+        if t[1] != 0:
+            y += w * t[1]
+        if t[2] != 0:
+            z += w * t[2]
+        dst[i, 0] = x
+        dst[i, 1] = y
+        dst[i, 2] = z
