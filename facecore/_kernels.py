@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 
 def _compiled(function):
@@ -246,3 +247,137 @@ def eased_rows(src, rows, full, gathered, weights, hard, powers, falling, variat
         dst[i, 0] = x
         dst[i, 1] = y
         dst[i, 2] = z
+
+
+# profiles ---------------------------------------------------------------------------------------
+@numba.njit(cache=True, nogil=True)
+def rank_chains(succ, pred, head, position, cycle):
+    """Lay out a successor graph of N nodes, each with at most one successor and one
+    predecessor (``succ``, ``pred`` (N,) int, -1 for none): linked lists and cycles. Writes
+    each node's chain head, its distance from it and whether its chain is a cycle into
+    ``head``, ``position`` (N,) int64 and ``cycle`` (N,) bool. A list starts at its node
+    without a predecessor; a cycle is broken at its smallest node (nodes are visited in
+    ascending order, so the first one met of a cycle is its smallest). One walk per chain:
+    O(N), where pointer jumping in numpy took log2(N) passes over all nodes."""
+    n = len(succ)
+    head[:] = -1
+    for v in range(n):
+        if pred[v] < 0:
+            u = v
+            p = 0
+            while u >= 0:
+                head[u] = v
+                position[u] = p
+                cycle[u] = False
+                p += 1
+                u = succ[u]
+    for v in range(n):
+        if head[v] < 0:
+            u = v
+            p = 0
+            while head[u] < 0:
+                head[u] = v
+                position[u] = p
+                cycle[u] = True
+                p += 1
+                u = succ[u]
+
+
+@numba.njit(cache=True, nogil=True)
+def cut_edges(edges, below, s, offsets, columns):
+    """Where parallel planes cross the mesh's edges, as ``profiles.parallel_pieces`` computes
+    it in numpy, in one pass. ``edges`` (E, 2); ``below`` (V,) how many of the sorted plane
+    ``offsets`` (P,) lie at or below each vertex's height ``s`` (V,); ``columns`` (3, V) the
+    points by coordinate. Edge e crosses the planes first[e] <= r < last[e] (its ends' counts).
+    Nodes (one per crossing) are numbered by plane, then edge. Returns first, last (E,); run
+    (E,), the position of edge e's first crossing among all crossings in edge order, and
+    node_of, each crossing's node; plane_start (P + 1,) every plane's first node; the nodes'
+    edges (N, 2), t (N,) = d0 / (d0 - d1) and points (N, 3) = (b - a) t + a."""
+    n_edges = len(edges)
+    n_planes = len(offsets)
+    first = np.empty(n_edges, dtype=np.int64)
+    last = np.empty(n_edges, dtype=np.int64)
+    run = np.empty(n_edges, dtype=np.int64)
+    per_plane = np.zeros(n_planes + 1, dtype=np.int64)
+    total = 0
+    for e in range(n_edges):
+        b0 = below[edges[e, 0]]
+        b1 = below[edges[e, 1]]
+        lo = min(b0, b1)
+        hi = max(b0, b1)
+        first[e] = lo
+        last[e] = hi
+        run[e] = total
+        total += hi - lo
+        for r in range(lo, hi):
+            per_plane[r + 1] += 1
+    plane_start = np.cumsum(per_plane)
+    filled = plane_start[:-1].copy()
+    node_of = np.empty(total, dtype=np.int64)
+    node_edges = np.empty((total, 2), dtype=edges.dtype)
+    t = np.empty(total)
+    points = np.empty((total, 3))
+    for e in range(n_edges):
+        v0 = edges[e, 0]
+        v1 = edges[e, 1]
+        for r in range(first[e], last[e]):
+            node = filled[r]
+            filled[r] += 1
+            node_of[run[e] + r - first[e]] = node
+            node_edges[node, 0] = v0
+            node_edges[node, 1] = v1
+            d0 = s[v0] - offsets[r]
+            d1 = s[v1] - offsets[r]
+            u = d0 / (d0 - d1)
+            t[node] = u
+            for j in range(3):
+                a = columns[j, v0]
+                points[node, j] = (columns[j, v1] - a) * u + a
+    return first, last, run, node_of, plane_start, node_edges, t, points
+
+
+@numba.njit(cache=True, nogil=True)
+def link_crossings(faces, face_edges, below, first, last, run, node_of, s, offsets, succ, pred):
+    """Link the crossings through the triangles, as ``profiles`` did in numpy:
+    every triangle between two planes' heights has two crossed edges there; it enters the
+    positive side (s >= offset) through one and leaves through the other, in winding order
+    (edge k of a triangle runs from its corner k). Writes succ[entry] = leave and
+    pred[leave] = entry ((N,) int64, -1 elsewhere). Returns False when the winding is not
+    consistent (a triangle both enters and leaves through its edges, or a node is entered or
+    left twice): the caller then chains each plane as an undirected graph."""
+    succ[:] = -1
+    pred[:] = -1
+    for f in range(len(faces)):
+        c0 = below[faces[f, 0]]
+        c1 = below[faces[f, 1]]
+        c2 = below[faces[f, 2]]
+        lo = min(min(c0, c1), c2)
+        hi = max(max(c0, c1), c2)
+        for r in range(lo, hi):
+            k0 = -1
+            k1 = -1
+            crossed = 0
+            for k in range(3):
+                e = face_edges[f, k]
+                if first[e] <= r and r < last[e]:
+                    crossed += 1
+                    if k0 < 0:
+                        k0 = k
+                    else:
+                        k1 = k
+            if crossed != 2:
+                continue
+            e0 = face_edges[f, k0]
+            e1 = face_edges[f, k1]
+            n0 = node_of[run[e0] + r - first[e0]]
+            n1 = node_of[run[e1] + r - first[e1]]
+            leaves0 = s[faces[f, k0]] >= offsets[r]
+            leaves1 = s[faces[f, k1]] >= offsets[r]
+            if leaves0 == leaves1:
+                return False
+            entry, leave = (n1, n0) if leaves0 else (n0, n1)
+            if succ[entry] >= 0 or pred[leave] >= 0:
+                return False
+            succ[entry] = leave
+            pred[leave] = entry
+    return True

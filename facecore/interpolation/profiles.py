@@ -147,60 +147,6 @@ def _two_true_columns(crosses: np.ndarray) -> np.ndarray:
     return np.array([[1, 2], [0, 2], [0, 1]])[missing]
 
 
-def _ranked_chains(tri_faces, cols, s, offsets, node_ids, n_nodes):
-    """Order every plane's crossing nodes at once, without a graph search.
-
-    Each crossed triangle enters the positive side through one crossed edge and leaves it
-    through the other, in its winding order; on a consistently wound mesh that makes every node
-    the successor of at most one node, so the cuts are linked lists (or cycles, broken at their
-    smallest node). Pointer jumping ranks them in log2(N) vectorised steps.
-    Returns (head (N,), position (N,), cycle (N,) bool), or None if the winding is inconsistent.
-    """
-    rows = np.arange(len(cols))[:, None]
-    first_vertex = tri_faces[rows, cols]            # the edge's first vertex in winding order
-    leaves = s[first_vertex] >= offsets[:, None]    # positive -> negative: leaving the positive side
-    if np.any(leaves[:, 0] == leaves[:, 1]):
-        return None
-    exit_col = np.where(leaves[:, 0], 0, 1)
-    entry = node_ids[rows[:, 0], 1 - exit_col]
-    leave = node_ids[rows[:, 0], exit_col]
-    succ = np.full(n_nodes, -1)
-    pred = np.full(n_nodes, -1)
-    if len(entry) and (np.bincount(entry, minlength=n_nodes).max() > 1
-                       or np.bincount(leave, minlength=n_nodes).max() > 1):
-        return None
-    succ[entry] = leave
-    pred[leave] = entry
-    rounds = int(np.ceil(np.log2(max(n_nodes, 2)))) + 1
-    ids = np.arange(n_nodes)
-    # each chain or cycle is one weakly connected piece of the successor graph; a cycle is a
-    # piece without an end, broken at its smallest node
-    has = np.flatnonzero(succ >= 0)
-    graph = sparse.csr_matrix((np.ones(len(has), dtype=np.int8), (has, succ[has])), shape=(n_nodes, n_nodes))
-    _, label = csgraph.connected_components(graph, directed=True, connection="weak")
-    open_piece = np.zeros(label.max() + 1 if n_nodes else 0, dtype=bool)
-    open_piece[label[succ < 0]] = True
-    pieces, smallest = np.unique(label, return_index=True)   # node ids ascend: the first is the smallest
-    breakers = smallest[~open_piece[pieces]]
-    cycle_start = np.zeros(n_nodes, dtype=bool)
-    cycle_start[breakers] = True
-    pred = pred.copy()
-    pred[breakers] = -1
-    # list ranking: every node's chain head and its distance from it
-    head = np.where(pred >= 0, pred, ids)
-    position = (pred >= 0).astype(np.int64)
-    back = pred.copy()
-    for _ in range(rounds):
-        ok = np.flatnonzero(back >= 0)
-        if not len(ok):
-            break
-        target = back[ok]
-        position[ok] += position[target]
-        head[ok] = head[target]
-        back[ok] = back[target]
-    return head, position, cycle_start[head]
-
-
 def _planes_at_or_below(offsets: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``np.searchsorted(offsets, x, side="right")`` for sorted ``offsets``: how many planes lie
     at or below each value. Evenly spaced planes (``parallel_planes``) are counted by arithmetic
@@ -216,6 +162,27 @@ def _planes_at_or_below(offsets: np.ndarray, x: np.ndarray) -> np.ndarray:
     k -= (k > 0) & (offsets[np.maximum(k - 1, 0)] > x)
     k += (k < n) & (offsets[np.minimum(k, n - 1)] <= x)
     return k
+
+
+def _triangle_links(faces, face_edges, below, first, last, run, node_of):
+    """Each crossed triangle's plane rank (L,) and its two crossed edges' nodes (L, 2), in
+    numpy (for a mesh whose winding is not consistent; ``_kernels.link_crossings`` otherwise)."""
+    # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
+    c0, c1, c2 = below[faces[:, 0]], below[faces[:, 1]], below[faces[:, 2]]
+    tf = np.minimum(np.minimum(c0, c1), c2)
+    tl = np.maximum(np.maximum(c0, c1), c2)
+    tcount = tl - tf
+    tri_of = np.repeat(np.arange(len(face_edges)), tcount)
+    trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
+    fe = face_edges[tri_of]
+    r = trank[:, None]
+    crosses = (first[fe] <= r) & (r < last[fe])
+    two = (crosses[:, 0].astype(np.int8) + crosses[:, 1] + crosses[:, 2]) == 2
+    fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
+    pick = _two_true_columns(crosses)
+    pair_edges = np.take_along_axis(fe, pick, axis=1)
+    node_ids = node_of[run[pair_edges] + (trank[:, None] - first[pair_edges])]
+    return trank, node_ids
 
 
 def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = None) -> list[list[tuple]]:
@@ -234,51 +201,18 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     # triangle's) are the least and the most of its corners': counted once per vertex, not
     # four times per edge and triangle
     below = _planes_at_or_below(sorted_offsets, s)
-    b0, b1 = below[edges[:, 0]], below[edges[:, 1]]
-    first, last = np.minimum(b0, b1), np.maximum(b0, b1)  # column-wise: a reduce over an axis of 2 is slow
-    count = last - first
-    edge_of = np.repeat(np.arange(len(edges)), count)
-    rank = np.arange(len(edge_of)) - np.repeat(np.cumsum(count) - count, count) + np.repeat(first, count)
-    # nodes sorted by (plane, edge): a node id is its position in that order
-    key = rank * len(edges) + edge_of
-    sort = np.argsort(key, kind="stable")
-    key, edge_of, rank = key[sort], edge_of[sort], rank[sort]
-    # node_of[u]: the node id of the u-th (edge, plane) pair in edge order (edge e's pairs are
-    # at run[e] + plane rank - first[e]), so a pair's node is two look-ups, not a binary search
-    node_of = np.empty(len(sort), dtype=np.int64)
-    node_of[sort] = np.arange(len(sort))
-    run = np.cumsum(count) - count
-    e = edges[edge_of]
-    d0 = s[e[:, 0]] - sorted_offsets[rank]
-    d1 = s[e[:, 1]] - sorted_offsets[rank]
-    t = d0 / (d0 - d1)
-    # a + t (b - a) coordinate by coordinate from contiguous columns: the same arithmetic as
-    # on rows, without gathering (N, 3) rows and broadcasting t over rows of three
+    # the crossings (nodes, numbered by plane, then edge) and their links through the triangles,
+    # each in one compiled pass over the edges and the triangles
+    from .. import _kernels   # numba: loaded with the first slicing, not with facecore
     columns = derived(actor, "points_by_coordinate", lambda: np.ascontiguousarray(p.T))
-    points = np.empty((len(t), 3))
-    for j in range(3):
-        a, b = columns[j][e[:, 0]], columns[j][e[:, 1]]
-        b -= a
-        b *= t
-        b += a
-        points[:, j] = b
-    # triangles: the planes strictly between their lowest and highest corner, two crossed edges each
-    c0, c1, c2 = below[faces[:, 0]], below[faces[:, 1]], below[faces[:, 2]]
-    tf = np.minimum(np.minimum(c0, c1), c2)
-    tl = np.maximum(np.maximum(c0, c1), c2)
-    tcount = tl - tf
-    tri_of = np.repeat(np.arange(len(face_edges)), tcount)
-    trank = np.arange(len(tri_of)) - np.repeat(np.cumsum(tcount) - tcount, tcount) + np.repeat(tf, tcount)
-    fe = face_edges[tri_of]
-    r = trank[:, None]
-    crosses = (first[fe] <= r) & (r < last[fe])
-    two = (crosses[:, 0].astype(np.int8) + crosses[:, 1] + crosses[:, 2]) == 2
-    fe, trank, crosses, tri_of = fe[two], trank[two], crosses[two], tri_of[two]
-    pick = _two_true_columns(crosses)
-    pair_edges = np.take_along_axis(fe, pick, axis=1)
-    node_ids = node_of[run[pair_edges] + (trank[:, None] - first[pair_edges])]
-    node_bounds = np.searchsorted(rank, np.arange(len(planes) + 1))
-    chained = _ranked_chains(faces[tri_of], pick, s, sorted_offsets[trank], node_ids, len(key))
+    first, last, run, node_of, node_bounds, e, t, points = _kernels.cut_edges(edges, below, s, sorted_offsets,
+                                                                              columns)
+    n_nodes = len(t)
+    succ, pred = np.empty(n_nodes, dtype=np.int64), np.empty(n_nodes, dtype=np.int64)
+    chained = None
+    if _kernels.link_crossings(faces, face_edges, below, first, last, run, node_of, s, sorted_offsets, succ, pred):
+        chained = (np.empty(n_nodes, dtype=np.int64), np.empty(n_nodes, dtype=np.int64), np.empty(n_nodes, dtype=bool))
+        _kernels.rank_chains(succ, pred, *chained)
     result = [None] * len(planes)
     if chained is not None:
         head, position, cycle = chained
@@ -307,6 +241,7 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
             result[order[k]] = pieces_by_plane[k]
         return result
     # the mesh's winding is not consistent: chain each plane as an undirected graph
+    trank, node_ids = _triangle_links(faces, face_edges, below, first, last, run, node_of)
     link_order = np.argsort(trank, kind="stable")
     trank, node_ids = trank[link_order], node_ids[link_order]
     link_bounds = np.searchsorted(trank, np.arange(len(planes) + 1))
@@ -317,58 +252,84 @@ def parallel_pieces(actor: Actor, planes: list[Plane], region: Region | None = N
     return result
 
 
-def _arrange(pieces: list[tuple], normal: np.ndarray, start: np.ndarray) -> tuple[list[tuple], bool]:
-    """Order and orient the pieces of one profile; returns (pieces, is_ring).
+def _arrange_all(cuts: list[list[tuple]], normals: np.ndarray, start: np.ndarray) -> list[tuple[list[tuple], bool]]:
+    """Order and orient the pieces of each plane's profile; returns [(pieces, is_ring)].
 
+    cuts : one list of pieces (points, edges, t, is_cycle) per plane;  normals : (P, 3).
     Angles are measured about the plane's normal around the centroid of the cut, with angle 0
     towards the start point. A ring (a closed loop, or pieces that together go most of the way
     round, e.g. a head cut through its eye holes) runs counter-clockwise about the normal from
     its point nearest the start, so that neighbouring profiles run the same way. An arc (an
     open face mask) runs from its end nearest the start.
+
+    Every plane's points are laid end to end, so that the angles, the distances to the start
+    and the angle steps are a few calls over all of them; per plane remain its centroid, its
+    two in-plane axes and the projections on them, per piece the sum of its angle steps.
     """
-    # one pass over every point of the cut: angles about the normal, distances to the start
-    sizes = [len(p[0]) for p in pieces]
-    allpts = np.concatenate([p[0] for p in pieces])
-    centre = allpts.mean(axis=0)
-    u = (start - centre) - ((start - centre) @ normal) * normal
-    if np.sqrt(u @ u) < 1e-12:
-        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
-    u = u / np.sqrt(u @ u)
-    w = np.array([normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
-                  normal[0] * u[1] - normal[1] * u[0]])   # normal x u (np.cross costs more for one pair)
-    rel = allpts - centre
-    raw = np.arctan2(rel @ w, rel @ u)
+    pieces_flat = [q for pieces in cuts for q in pieces]
+    sizes = np.array([len(q[0]) for q in pieces_flat])
+    piece_start = np.cumsum(sizes) - sizes
+    allpts = np.concatenate([q[0] for q in pieces_flat])
+    plane_end = np.cumsum([len(pieces) for pieces in cuts])
+    row_end = np.cumsum(sizes)
+    across, along = np.empty(len(allpts)), np.empty(len(allpts))
+    a = 0
+    for k, normal in enumerate(normals):
+        b = int(row_end[plane_end[k] - 1])
+        cut = allpts[a:b]
+        centre = cut.mean(axis=0)
+        u = (start - centre) - ((start - centre) @ normal) * normal
+        if np.sqrt(u @ u) < 1e-12:
+            u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
+        u = u / np.sqrt(u @ u)
+        w = np.array([normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
+                      normal[0] * u[1] - normal[1] * u[0]])   # normal x u (np.cross costs more for one pair)
+        rel = cut - centre
+        across[a:b] = rel @ w
+        along[a:b] = rel @ u
+        a = b
+    raw = np.arctan2(across, along)
     far = allpts - start
     distance = np.einsum("ij,ij->i", far, far)
-    bounds = np.cumsum([0] + sizes)
-    oriented, turn = [], 0.0
-    for (pts, es, ts, cycle), a, b in zip(pieces, bounds[:-1], bounds[1:]):
-        step = np.diff(raw[a:b])
-        angle = raw[a] + np.concatenate([[0.0], np.cumsum((step + np.pi) % (2 * np.pi) - np.pi)])  # unwrapped
-        d = distance[a:b]
-        if len(pts) > 1 and angle[-1] < angle[0]:
-            pts, es, ts, angle, d = pts[::-1], es[::-1], ts[::-1], angle[::-1], d[::-1]
-        turn += (angle[-1] - angle[0]) if len(pts) > 1 else 0.0
-        oriented.append((pts, es, ts, cycle, angle[0] % (2 * np.pi), d))
-    ring = any(p[3] for p in oriented) or turn > 0.85 * 2 * np.pi
-    oriented.sort(key=lambda p: p[4])
-    ordered = [p[:4] for p in oriented]
-    if ring:
-        # start at the point nearest the start point, splitting its piece there
-        k = int(np.argmin([p[5].min() for p in oriented]))
-        pts, es, ts, cycle = ordered[k]
-        q = int(np.argmin(oriented[k][5]))
-        if cycle:
-            turn_to = np.concatenate((np.arange(q, len(pts)), np.arange(q)))
-            ordered[k] = (pts[turn_to], es[turn_to], ts[turn_to], cycle)
-            ordered = ordered[k:] + ordered[:k]
+    turned = (np.diff(raw) + np.pi) % (2 * np.pi) - np.pi   # turned[i]: the unwrapped step from point i to i + 1
+    nearest = np.minimum.reduceat(distance, piece_start) if len(sizes) else distance
+    result = []
+    first_piece = 0
+    for k in range(len(cuts)):
+        oriented, turn = [], 0.0
+        for j in range(first_piece, int(plane_end[k])):
+            pts, es, ts, cycle = pieces_flat[j]
+            a, n = int(piece_start[j]), len(pts)
+            d = distance[a:a + n]
+            start_angle = end_angle = raw[a] + 0.0
+            if n > 1:
+                end_angle = raw[a] + np.cumsum(turned[a:a + n - 1])[-1]
+                if end_angle < start_angle:
+                    pts, es, ts, d = pts[::-1], es[::-1], ts[::-1], d[::-1]
+                    start_angle, end_angle = end_angle, start_angle
+                turn += end_angle - start_angle
+            oriented.append((pts, es, ts, cycle, start_angle % (2 * np.pi), d, nearest[j]))
+        first_piece = int(plane_end[k])
+        ring = any(p[3] for p in oriented) or turn > 0.85 * 2 * np.pi
+        oriented.sort(key=lambda p: p[4])
+        ordered = [p[:4] for p in oriented]
+        if ring:
+            # start at the point nearest the start point, splitting its piece there
+            m = int(np.argmin([p[6] for p in oriented]))
+            pts, es, ts, cycle = ordered[m]
+            q = int(np.argmin(oriented[m][5]))
+            if cycle:
+                turn_to = np.concatenate((np.arange(q, len(pts)), np.arange(q)))
+                ordered[m] = (pts[turn_to], es[turn_to], ts[turn_to], cycle)
+                ordered = ordered[m:] + ordered[:m]
+            else:
+                head, tail = (pts[q:], es[q:], ts[q:], False), (pts[:q], es[:q], ts[:q], False)
+                ordered = [head] + ordered[m + 1:] + ordered[:m] + ([tail] if q > 0 else [])
         else:
-            head, tail = (pts[q:], es[q:], ts[q:], False), (pts[:q], es[:q], ts[:q], False)
-            ordered = [head] + ordered[k + 1:] + ordered[:k] + ([tail] if q > 0 else [])
-    else:
-        if oriented[-1][5][-1] < oriented[0][5][0]:   # the last end is nearer the start
-            ordered = [(p[::-1], e[::-1], t[::-1], c) for p, e, t, c in ordered[::-1]]
-    return ordered, ring
+            if oriented[-1][5][-1] < oriented[0][5][0]:   # the last end is nearer the start
+                ordered = [(p[::-1], e[::-1], t[::-1], c) for p, e, t, c in ordered[::-1]]
+        result.append((ordered, ring))
+    return result
 
 
 def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> list[Profile]:
@@ -412,7 +373,7 @@ def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> 
         for pl in planes:
             stop_if_cancelled(cancel, "slicing the profiles")
             all_pieces.append(plane_pieces(actor, pl, region))
-    result = []
+    kept = []
     for k, (plane, pieces) in enumerate(zip(planes, all_pieces)):
         stop_if_cancelled(cancel, "slicing the profiles")
         if not pieces:
@@ -431,7 +392,9 @@ def profiles(actor, planes, start, threshold=None, region=None, cancel=None) -> 
             # a mouth cavity) seen through holes; the face's own cut is the longest loop
             longest = max(cycles, key=lambda q: float(np.linalg.norm(np.diff(q[0], axis=0), axis=1).sum()))
             pieces = [q for q in pieces if not q[3] or q is longest]
-        ordered, ring = _arrange(pieces, np.asarray(plane.normal), a)
+        kept.append(pieces)
+    result = []
+    for plane, (ordered, ring) in zip(planes, _arrange_all(kept, normals, a)):
         if threshold is None:
             closed = ring
         else:
