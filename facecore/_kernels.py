@@ -381,3 +381,87 @@ def link_crossings(faces, face_edges, below, first, last, run, node_of, s, offse
             succ[entry] = leave
             pred[leave] = entry
     return True
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_means(points, ends):
+    """The mean row of each run of (N, 3) ``points`` ending at ``ends`` (S,) (run s is
+    ends[s - 1]:ends[s], the first from 0; none empty), as numpy's ``points[a:b].mean(axis=0)``
+    computes it: each column summed from its first row down, then divided by the count."""
+    out = np.empty((len(ends), 3))
+    a = 0
+    for k in range(len(ends)):
+        b = ends[k]
+        s0 = points[a, 0]
+        s1 = points[a, 1]
+        s2 = points[a, 2]
+        for i in range(a + 1, b):
+            s0 += points[i, 0]
+            s1 += points[i, 1]
+            s2 += points[i, 2]
+        count = b - a
+        out[k, 0] = s0 / count
+        out[k, 1] = s1 / count
+        out[k, 2] = s2 / count
+        a = b
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_totals(values, starts, counts):
+    """The running sum's last value of each run values[starts[s]:starts[s] + counts[s]], as
+    ``np.cumsum(run)[-1]`` gives it (added from the first value on); 0 for an empty run."""
+    out = np.zeros(len(starts))
+    for k in range(len(starts)):
+        total = 0.0
+        first = starts[k]
+        for i in range(first, first + counts[k]):
+            total = values[i] if i == first else total + values[i]
+        out[k] = total
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _pairwise(values, first, n):
+    """numpy's pairwise summation of values[first:first + n] (``np.add.reduce`` over a
+    contiguous run): below 8 values one by one from 0, up to 128 in eight running sums, beyond
+    that the two halves (the first a multiple of 8 long) summed apart."""
+    if n < 8:
+        total = 0.0
+        for i in range(first, first + n):
+            total += values[i]
+        return total
+    if n <= 128:
+        r0, r1, r2, r3 = values[first], values[first + 1], values[first + 2], values[first + 3]
+        r4, r5, r6, r7 = values[first + 4], values[first + 5], values[first + 6], values[first + 7]
+        i = 8
+        whole = n - n % 8
+        while i < whole:
+            j = first + i
+            r0 += values[j]
+            r1 += values[j + 1]
+            r2 += values[j + 2]
+            r3 += values[j + 3]
+            r4 += values[j + 4]
+            r5 += values[j + 5]
+            r6 += values[j + 6]
+            r7 += values[j + 7]
+            i += 8
+        total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            total += values[first + i]
+            i += 1
+        return total
+    half = n // 2
+    half -= half % 8
+    return _pairwise(values, first, half) + _pairwise(values, first + half, n - half)
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_sums(values, starts, counts):
+    """``values[starts[s]:starts[s] + counts[s]].sum()`` for every run s, bit for bit as numpy
+    sums a contiguous run (0 plus its pairwise sum)."""
+    out = np.empty(len(starts))
+    for k in range(len(starts)):
+        out[k] = 0.0 + _pairwise(values, starts[k], counts[k])
+    return out

@@ -92,6 +92,24 @@ class Grid:
         return Actor(flat, self.triangles(kind), colors, regions=regions, name=name)
 
 
+def _lengths(cuts: list[Profile]) -> np.ndarray:
+    """(n,) every profile's ``length``, bit for bit: the segments of all pieces in one pass,
+    each piece's summed as numpy sums it (``_kernels.segment_sums``)."""
+    from .. import _kernels   # numba: loaded with the first slicing, not with facecore
+    pieces = [q for profile in cuts for q in profile.pieces]
+    sizes = np.array([len(q) for q in pieces])
+    seg = np.linalg.norm(np.diff(np.concatenate(pieces), axis=0), axis=1)   # the last of a piece runs to the next
+    sums = _kernels.segment_sums(seg, np.cumsum(sizes) - sizes, sizes - 1).tolist()
+    out, j = [], 0
+    for profile in cuts:
+        total = sum(sums[j:j + len(profile.pieces)])
+        j += len(profile.pieces)
+        if profile.closed:
+            total += float(np.linalg.norm(profile.pieces[-1][-1] - profile.pieces[0][0]))
+        out.append(total)
+    return np.array(out)
+
+
 def _resample_all(cuts: list[Profile], targets: np.ndarray, span_holes: bool = False):
     """Points at arc lengths ``targets`` (n, m) along each of the n profiles, with sources.
 
@@ -100,21 +118,30 @@ def _resample_all(cuts: list[Profile], targets: np.ndarray, span_holes: bool = F
     fall in it get piece -1 (no surface there).
     Returns points (n, m, 3), piece (n, m), sources (n, m, 4), weights (n, m, 4).
     """
-    parts_p, parts_e, parts_t, parts_piece = [], [], [], []
+    # every piece of every profile (and a closed profile's first point again, closing it) in one
+    # list, concatenated once: per profile only lists are built
+    parts_p, parts_e, parts_t, piece_of, counts, sizes = [], [], [], [], [], []
     for profile in cuts:
-        pts, edges, t = profile.points, np.vstack(profile.edges), np.concatenate(profile.t)
-        piece = np.repeat(np.arange(len(profile.pieces)), [len(p) for p in profile.pieces])
+        pieces = list(profile.pieces)
+        parts_p += pieces
+        parts_e += profile.edges
+        parts_t += profile.t
+        piece_of += range(len(pieces))
+        lengths = [len(q) for q in pieces]
+        counts += lengths
+        size = sum(lengths)
         if profile.closed:  # the closing segment back to the start
-            pts, edges, t = np.vstack([pts, pts[:1]]), np.vstack([edges, edges[:1]]), np.r_[t, t[:1]]
-            piece = np.r_[piece, piece[:1] if len(profile.pieces) == 1 else piece[-1:]]
-        parts_p.append(pts)
-        parts_e.append(edges)
-        parts_t.append(t)
-        parts_piece.append(piece)
-    sizes = np.array([len(p) for p in parts_p])
+            parts_p.append(pieces[0][:1])
+            parts_e.append(profile.edges[0][:1])
+            parts_t.append(profile.t[0][:1])
+            piece_of.append(0 if len(pieces) == 1 else len(pieces) - 1)
+            counts.append(1)
+            size += 1
+        sizes.append(size)
+    sizes = np.array(sizes)
     first = np.cumsum(sizes) - sizes
-    pts, edges, t, piece = (np.vstack(parts_p), np.vstack(parts_e), np.concatenate(parts_t),
-                            np.concatenate(parts_piece))
+    pts, edges, t = np.concatenate(parts_p), np.concatenate(parts_e), np.concatenate(parts_t)
+    piece = np.repeat(np.array(piece_of, dtype=np.int64), counts)
     owner = np.repeat(np.arange(len(cuts)), sizes)
     seg = np.r_[np.linalg.norm(np.diff(pts, axis=0), axis=1), 0.0]   # seg[k]: from point k to k + 1
     seg[np.r_[owner[1:] != owner[:-1], True]] = 0.0                  # no segment between profiles
@@ -176,10 +203,10 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
         raise FaceError(f"spacing must be one of {', '.join(SPACINGS)}, got {spacing!r}")
     cuts = profiles(actor, planes, start, threshold, region, cancel)
     stop_if_cancelled(cancel, "the grid")
-    lengths = np.array([p.length for p in cuts])
+    lengths = _lengths(cuts)
     l_max = float(lengths.max())
     if spacing == "spanning":   # each profile's own length, holes included
-        lengths = np.array([p.length + p.gap_length for p in cuts])
+        lengths = np.array([length + p.gap_length for length, p in zip(lengths.tolist(), cuts)])
     totals = np.full(len(cuts), l_max) if spacing == "paper" else lengths
     points, piece, sources, weights = _resample_all(cuts, totals[:, None] * np.arange(m)[None, :] / (m - 1),
                                                     span_holes=spacing == "spanning")

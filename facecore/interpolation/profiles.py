@@ -262,37 +262,41 @@ def _arrange_all(cuts: list[list[tuple]], normals: np.ndarray, start: np.ndarray
     its point nearest the start, so that neighbouring profiles run the same way. An arc (an
     open face mask) runs from its end nearest the start.
 
-    Every plane's points are laid end to end, so that the angles, the distances to the start
-    and the angle steps are a few calls over all of them; per plane remain its centroid, its
-    two in-plane axes and the projections on them, per piece the sum of its angle steps.
+    Every plane's points are laid end to end, so that the centroids, angles, distances to the
+    start and angle steps are a few calls over all of them; per plane remain its two in-plane
+    axes and the projections on them.
     """
+    from .. import _kernels
     pieces_flat = [q for pieces in cuts for q in pieces]
     sizes = np.array([len(q[0]) for q in pieces_flat])
     piece_start = np.cumsum(sizes) - sizes
     allpts = np.concatenate([q[0] for q in pieces_flat])
     plane_end = np.cumsum([len(pieces) for pieces in cuts])
-    row_end = np.cumsum(sizes)
+    row_end = np.cumsum(sizes)[plane_end - 1]             # each plane's points end there
+    centres = _kernels.segment_means(allpts, row_end)      # (P, 3), as cut.mean(axis=0)
+    rel = allpts - np.repeat(centres, np.diff(row_end, prepend=0), axis=0)
     across, along = np.empty(len(allpts)), np.empty(len(allpts))
     a = 0
     for k, normal in enumerate(normals):
-        b = int(row_end[plane_end[k] - 1])
-        cut = allpts[a:b]
-        centre = cut.mean(axis=0)
+        b = int(row_end[k])
+        centre = centres[k]
         u = (start - centre) - ((start - centre) @ normal) * normal
         if np.sqrt(u @ u) < 1e-12:
             u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
         u = u / np.sqrt(u @ u)
         w = np.array([normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
                       normal[0] * u[1] - normal[1] * u[0]])   # normal x u (np.cross costs more for one pair)
-        rel = cut - centre
-        across[a:b] = rel @ w
-        along[a:b] = rel @ u
+        # one product per plane: BLAS's rounding of a row depends on where the plane's rows begin
+        across[a:b] = rel[a:b] @ w
+        along[a:b] = rel[a:b] @ u
         a = b
     raw = np.arctan2(across, along)
     far = allpts - start
     distance = np.einsum("ij,ij->i", far, far)
     turned = (np.diff(raw) + np.pi) % (2 * np.pi) - np.pi   # turned[i]: the unwrapped step from point i to i + 1
-    nearest = np.minimum.reduceat(distance, piece_start) if len(sizes) else distance
+    nearest = np.minimum.reduceat(distance, piece_start)
+    # each piece's unwrapped turning, summed as np.cumsum does (the last angle is raw[a] plus it)
+    turning = _kernels.segment_totals(turned, piece_start, sizes - 1)
     result = []
     first_piece = 0
     for k in range(len(cuts)):
@@ -303,7 +307,7 @@ def _arrange_all(cuts: list[list[tuple]], normals: np.ndarray, start: np.ndarray
             d = distance[a:a + n]
             start_angle = end_angle = raw[a] + 0.0
             if n > 1:
-                end_angle = raw[a] + np.cumsum(turned[a:a + n - 1])[-1]
+                end_angle = raw[a] + turning[j]
                 if end_angle < start_angle:
                     pts, es, ts, d = pts[::-1], es[::-1], ts[::-1], d[::-1]
                     start_angle, end_angle = end_angle, start_angle
