@@ -7,6 +7,8 @@ between two pieces (a hole) is not counted.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -104,8 +106,9 @@ def _lengths(cuts: list[Profile]) -> np.ndarray:
     for profile in cuts:
         total = sum(sums[j:j + len(profile.pieces)])
         j += len(profile.pieces)
-        if profile.closed:
-            total += float(np.linalg.norm(profile.pieces[-1][-1] - profile.pieces[0][0]))
+        if profile.closed:   # as np.linalg.norm of a vector: the square root of its dot product
+            gap = profile.pieces[-1][-1] - profile.pieces[0][0]
+            total += math.sqrt(gap @ gap)
         out.append(total)
     return np.array(out)
 
