@@ -1,20 +1,23 @@
-"""Compiled row kernels for the local transformations (numba), one pass over the moved rows.
+"""Compiled kernels (numba): the local transformations' rows and the slicing's crossings, in
+single passes where numpy needs many whole-array passes or a call per plane.
 
-numpy evaluates a transform as several whole-array passes (a product, a sum, the ease, the
-move), each reading and writing main memory; here each kernel reads a row, computes its new
-value and writes it in one pass. The arithmetic is numpy's, operation by operation and in the
-same order (no fastmath: no reassociation, no fused multiply-add), so the results are the same
-bit for bit (the ease's power may differ in its last bit: numpy may use its own SIMD power).
+The arithmetic is numpy's, operation by operation and in the same order (no fastmath: no
+reassociation, no fused multiply-add), and where numpy sums (a mean down a column, a cumulative
+sum, the pairwise sum of a contiguous run) its order is reproduced, so the results are the
+same bit for bit. What numpy does better stays in numpy: the ease's power (its own SIMD power)
+and BLAS's products (whose rounding depends on where a block of rows begins).
 
-Every kernel moves the rows ``rows`` of ``src`` into ``dst`` (K = len(rows); all V rows, in
-order, when ``full``): ``dst`` may be ``src``'s copy, updated in place. The variable
-translation's kernels may also read the K rows ``gathered`` into ``src`` (K, 3) in order. ``weights`` (K,) are the
-region's (read only when not ``hard``). Each returns True when a weight or a coordinate it wrote
-is not finite (inf or NaN), which numpy's errstate would have raised: the caller raises.
+Transforms: every kernel moves the rows ``rows`` of ``src`` into ``dst`` (K = len(rows); all
+V rows, in order, when ``full``): ``dst`` may be ``src``'s copy, updated in place. The variable
+translation's kernels may also read the K rows ``gathered`` into ``src`` (K, 3) in order.
+``weights`` (K,) are the region's (read only when not ``hard``). The kernels that can overflow
+return True when a coordinate they wrote is not finite (inf or NaN), where numpy's errstate
+would have raised: the caller raises.
 
-This module imports numba: ``facecore.transforms`` loads it on a transform's first call, so
-that importing facecore does not pay for numba. Compiled code is cached next to this file
-(``__pycache__``), or in the user's cache directory when that is read-only.
+This module imports numba (half a second): ``transforms`` and ``interpolation.profiles`` load it
+on their first call, so that importing facecore does not pay for it. Compiled code is cached
+next to this file (``__pycache__``), else in the user's cache directory (~/.cache/numba); with
+neither writable each process compiles again (a few seconds).
 """
 from __future__ import annotations
 
@@ -250,7 +253,7 @@ def eased_rows(src, rows, full, gathered, weights, hard, powers, falling, variat
 
 
 # profiles ---------------------------------------------------------------------------------------
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def rank_chains(succ, pred, head, position, cycle):
     """Lay out a successor graph of N nodes, each with at most one successor and one
     predecessor (``succ``, ``pred`` (N,) int, -1 for none): linked lists and cycles. Writes
@@ -283,7 +286,7 @@ def rank_chains(succ, pred, head, position, cycle):
                 u = succ[u]
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def cut_edges(edges, below, s, offsets, columns):
     """Where parallel planes cross the mesh's edges, as ``profiles.parallel_pieces`` computes
     it in numpy, in one pass. ``edges`` (E, 2); ``below`` (V,) how many of the sorted plane
@@ -336,7 +339,7 @@ def cut_edges(edges, below, s, offsets, columns):
     return first, last, run, node_of, plane_start, node_edges, t, points
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def link_crossings(faces, face_edges, below, first, last, run, node_of, s, offsets, succ, pred):
     """Link the crossings through the triangles, as ``profiles`` did in numpy:
     every triangle between two planes' heights has two crossed edges there; it enters the
@@ -383,7 +386,7 @@ def link_crossings(faces, face_edges, below, first, last, run, node_of, s, offse
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def segment_means(points, ends):
     """The mean row of each run of (N, 3) ``points`` ending at ``ends`` (S,) (run s is
     ends[s - 1]:ends[s], the first from 0; none empty), as numpy's ``points[a:b].mean(axis=0)``
@@ -407,7 +410,7 @@ def segment_means(points, ends):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def segment_totals(values, starts, counts):
     """The running sum's last value of each run values[starts[s]:starts[s] + counts[s]], as
     ``np.cumsum(run)[-1]`` gives it (added from the first value on); 0 for an empty run."""
@@ -421,7 +424,7 @@ def segment_totals(values, starts, counts):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def _pairwise(values, first, n):
     """numpy's pairwise summation of values[first:first + n] (``np.add.reduce`` over a
     contiguous run): below 8 values one by one from 0, up to 128 in eight running sums, beyond
@@ -457,7 +460,7 @@ def _pairwise(values, first, n):
     return _pairwise(values, first, half) + _pairwise(values, first + half, n - half)
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def segment_sums(values, starts, counts):
     """``values[starts[s]:starts[s] + counts[s]].sum()`` for every run s, bit for bit as numpy
     sums a contiguous run (0 plus its pairwise sum)."""

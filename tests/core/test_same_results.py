@@ -279,6 +279,19 @@ def test_profiles_and_grids_as_before(which):
     same_grids(generate_grid(actor, series[0], 50, start), grid_v0.generate_grid(actor, series[0], 50, start))  # paper
 
 
+def test_profiles_of_an_inconsistently_wound_mesh_as_before():
+    """Every seventh triangle turned over: the compiled linking reports the inconsistent winding
+    and each plane is chained as an undirected graph, as before."""
+    actor = fc.builtin_actor("ada")
+    faces = np.array(actor.faces)
+    faces[::7] = faces[::7, ::-1]
+    flipped = fc.Actor(actor.points, faces, actor.colors, name="flipped")
+    lo, hi = flipped.bounds()
+    start = [lo[0], 0.5 * (lo[1] + hi[1]), lo[2]]
+    planes = parallel_planes(flipped, (0.2, 1, 0.1), 30)
+    same_profiles(profiles(flipped, planes, start), profiles_v0.profiles(flipped, planes, start))
+
+
 # normals and the offscreen frame ---------------------------------------------------------------
 def test_vertex_normals_as_before(ada):
     from reference import topology_v0
