@@ -29,41 +29,40 @@ def main(argv=None) -> int:
 
     from .demo import show_demo
     from .mainwindow import QtMainWindow
+    from .startup import QtStartup
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
     app.setApplicationName("Human Factory")
     app.setOrganizationName("HumanFactory")
     window = QtMainWindow()
-    # the window first: its 3D view imports pyvista (most of the start-up) when the face is shown
     window.show()
-    app.processEvents()
-    log = logging.getLogger(__name__)
-    log.info("window shown after %.2f s", time.perf_counter() - started)
-    window.new_project()
-    if not args.screenshot and not args.file:   # a file to open wins; the offer waits for the next start
-        from .autosave import offer_recovery
+    status = {"code": 0}
 
-        offer_recovery(window)   # after a crash: the autosaved work, with when it was saved
-    if args.file:
-        window.open_file(args.file, wait=bool(args.screenshot))
-    if args.workspace != "sculpt":
-        show_demo(window, args.workspace)
-    app.processEvents()
-    log.info("interactive after %.2f s (the face shown)", time.perf_counter() - started)
-    if args.screenshot:
-        status = {"code": 1}
+    def then(window):
+        """Once the built-ins are shown: what the command line asked for."""
+        if not args.screenshot and not args.file:   # a file to open wins; the offer waits for the next start
+            from .autosave import offer_recovery
 
-        def shoot():
-            ok = window.save_window_screenshot(args.screenshot)
-            status["code"] = 0 if ok else 1
-            window.document.undo_stack.setClean()
-            window.close()
-            app.quit()
+            offer_recovery(window)   # after a crash: the autosaved work, with when it was saved
+        if args.file:
+            window.open_file(args.file, wait=bool(args.screenshot))
+        if args.workspace != "sculpt":
+            show_demo(window, args.workspace)
+        if args.screenshot:
+            status["code"] = 1
+            QtCore.QTimer.singleShot(300, shoot)
 
-        QtCore.QTimer.singleShot(300, shoot)
-        app.exec()
-        return status["code"]
-    return app.exec()
+    def shoot():
+        ok = window.save_window_screenshot(args.screenshot)
+        status["code"] = 0 if ok else 1
+        window.document.undo_stack.setClean()
+        window.close()
+        app.quit()
+
+    # the window answers input from here on; the 3D view's modules and the face load behind it
+    startup = QtStartup(window, started, then)   # noqa: F841  (kept until the event loop ends)
+    code = app.exec()
+    return status["code"] if args.screenshot else code
 
 
 if __name__ == "__main__":

@@ -47,7 +47,14 @@ class QtViewKeyRouter(QtCore.QObject):
     def __init__(self, viewport: "QtViewport"):
         super().__init__(viewport)
         self.viewport = viewport
-        QtWidgets.QApplication.instance().installEventFilter(self)
+        self.attached = False
+
+    def attach(self) -> None:
+        """Filter the application's events from now on (the viewport calls it when first shown:
+        while the window is built, thousands of events passed through this filter for nothing)."""
+        if not self.attached:
+            QtWidgets.QApplication.instance().installEventFilter(self)
+            self.attached = True
 
     def eventFilter(self, watched, event) -> bool:
         kind = event.type()
@@ -75,8 +82,9 @@ class QtViewKeyRouter(QtCore.QObject):
 
     def detach(self) -> None:
         app = QtWidgets.QApplication.instance()
-        if app is not None:
+        if app is not None and self.attached:
             app.removeEventFilter(self)
+        self.attached = False
 
 
 def influence_colours(weights: np.ndarray) -> np.ndarray:
@@ -142,6 +150,10 @@ class QtViewport(QtWidgets.QWidget):
         self.orbit_about_selection = False   # View ▸ Orbit about selection
         self.key_router = QtViewKeyRouter(self)
 
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
+        self.key_router.attach()
+
     @property
     def plotter(self):
         """The pyvistaqt QtInteractor, made (and pyvista imported) on first use."""
@@ -179,6 +191,10 @@ class QtViewport(QtWidgets.QWidget):
     # showing an actor --------------------------------------------------------------------------
     def show_actor(self, actor: fc.Actor | None, reset_camera: bool = True) -> None:
         """Build the mesh for a new actor (topology changed), or clear the view."""
+        if actor is None and self._plotter is None:
+            # nothing drawn yet (the interactor comes with the first face): nothing to clear
+            self.actor, self.mesh, self._mesh_actor = None, None, None
+            return
         import pyvista as pv
 
         self.plotter.clear_actors()
@@ -273,6 +289,8 @@ class QtViewport(QtWidgets.QWidget):
 
     def set_camera(self, preset: str) -> None:
         """A preset of ``facecore.cameras.CAMERAS`` (the video's table too); "reset": the front."""
+        if self._plotter is None:
+            return   # no face yet: showing one frames it from the front
         if preset == "reset" or preset not in CAMERAS:
             preset = "front"
         self.plotter.camera_position = camera_position(preset, (0.0, 0.0, 0.0), 1.0)   # the direction; reset fits
@@ -293,13 +311,15 @@ class QtViewport(QtWidgets.QWidget):
 
     def set_show_landmarks(self, on: bool) -> None:
         self.show_landmarks = on
-        self._refresh_overlays()
-        self.plotter.render()
+        if self._plotter is not None:   # else the first face is shown with them
+            self._refresh_overlays()
+            self.plotter.render()
 
     def set_show_numbers(self, on: bool) -> None:
         self.show_numbers = on
-        self._refresh_overlays()
-        self.plotter.render()
+        if self._plotter is not None:
+            self._refresh_overlays()
+            self.plotter.render()
 
     def set_move_landmarks(self, on: bool) -> None:
         """View ▸ Move landmarks: presses on a landmark drag it (shows the landmarks when on)."""
@@ -760,7 +780,8 @@ class QtViewport(QtWidgets.QWidget):
         return face_length(self.actor, MARKER_MM) if self.actor is not None else MARKER_MM
 
     def hide_marker(self, name: str) -> None:
-        self.plotter.remove_actor(f"marker-{name}")
+        if self._plotter is not None:   # none drawn before the interactor exists
+            self._plotter.remove_actor(f"marker-{name}")
 
     def show_legend(self, title: str | None, low: float = 0.0, high: float = 1.0) -> None:
         """A colour bar of the influence ramp from ``low`` to ``high`` (the error map's mm), or

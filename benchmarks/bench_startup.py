@@ -1,6 +1,8 @@
-"""Start-up of the editor: ``python -m app`` until its window shows and until the face is
-shown, next to a bare PySide6 window and to importing pyvista alone, each in a fresh process
-in the same run (needs a display: Xvfb).
+"""Start-up of the editor: ``python -m app`` until its window shows (on screen, its event loop
+answering input) and until the face is shown, next to a bare PySide6 window, to importing pyvista
+alone and to importing the window's module, each in a fresh process in the same run (needs a
+display: Xvfb). The editor also logs the longest pause of its event loop while the 3D view's
+modules and the face load behind the window: how well it answers meanwhile.
 
 Goal (performance issue): the window interactive within 1.2 s.
 """
@@ -22,39 +24,46 @@ BARE = ("import time; start = time.perf_counter()\n"
         "window.show(); app.processEvents()\n"
         "print(time.perf_counter() - start)\n")
 PYVISTA = "import time; start = time.perf_counter(); import pyvista; print(time.perf_counter() - start)"
+WINDOW_MODULE = "import time; start = time.perf_counter(); import app.mainwindow; print(time.perf_counter() - start)"
 
 
-def _seconds(code: str) -> float:
+def _seconds(code: str, cwd: str | None = None) -> float:
     return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                                timeout=300).stdout.split()[-1])
+                                timeout=300, cwd=cwd).stdout.split()[-1])
 
 
-def _editor(folder: str) -> tuple[float, float]:
-    """(window shown, face shown) seconds, from the editor's own log."""
+def _editor(folder: str, cwd: str | None = None) -> tuple[float, float, float]:
+    """(window shown, face shown) seconds and the event loop's longest pause while the view
+    loaded (NaN when not logged), from the editor's own log; ``cwd`` a checkout to run instead."""
     env = dict(os.environ, HUMANFACTORY_SETTINGS=os.path.join(folder, "settings.ini"))
     log = subprocess.run([sys.executable, "-m", "app", "--verbose", "--screenshot", os.path.join(folder, "s.png")],
-                         env=env, capture_output=True, text=True, timeout=300).stderr
+                         env=env, capture_output=True, text=True, timeout=300, cwd=cwd).stderr
     shown = re.search(r"window shown after ([\d.]+) s", log)
     ready = re.search(r"interactive after ([\d.]+) s", log)
+    pause = re.search(r"longest pause while the view loaded: ([\d.]+) ms", log)
     if not (shown and ready):
         raise RuntimeError(f"the editor did not log its start-up:\n{log}")
-    return float(shown.group(1)), float(ready.group(1))
+    return float(shown.group(1)), float(ready.group(1)), float(pause.group(1)) / 1000 if pause else float("nan")
 
 
 def run(repeat: int = 3) -> str:
     folder = tempfile.mkdtemp()
-    rows = {"bare": [], "pyvista": [], "shown": [], "ready": []}
+    rows = {"bare": [], "pyvista": [], "module": [], "shown": [], "ready": [], "pause": []}
+    load = os.getloadavg()[0]
     for _ in range(repeat):   # alternated, so that each sees the same machine state
         rows["bare"].append(_seconds(BARE))
         rows["pyvista"].append(_seconds(PYVISTA))
-        shown, ready = _editor(folder)
+        rows["module"].append(_seconds(WINDOW_MODULE))
+        shown, ready, pause = _editor(folder)
         rows["shown"].append(shown)
         rows["ready"].append(ready)
+        rows["pause"].append(pause)
     med = {k: float(np.median(v)) for k, v in rows.items()}
-    return table(f"Start-up, median of {repeat} fresh processes (s)",
-                 ["editor window shown", "editor face shown", "bare PySide6 window", "import pyvista alone",
-                  "window goal", "met"],
-                 [[med["shown"], med["ready"], med["bare"], med["pyvista"], "<= 1.2",
+    load = (load + os.getloadavg()[0]) / 2
+    return table(f"Start-up, median of {repeat} fresh processes (s), load average {load:.1f}",
+                 ["editor window shown", "editor face shown", "longest pause meanwhile", "bare PySide6 window",
+                  "import pyvista alone", "import app.mainwindow", "window goal", "met"],
+                 [[med["shown"], med["ready"], med["pause"], med["bare"], med["pyvista"], med["module"], "<= 1.2",
                    "yes" if med["shown"] <= 1.2 else "NO"]])
 
 

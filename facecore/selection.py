@@ -9,9 +9,8 @@ from __future__ import annotations
 import re
 
 import numpy as np
-from scipy.sparse import csgraph
-from scipy.spatial import cKDTree
 
+from ._lazy import lazy_callable, lazy_module
 from . import _rows as rows
 from . import _validate as v
 from .actor import Actor
@@ -25,6 +24,10 @@ from .topology import (
     actor_edge_graph,
     actor_mirror_map,
 )
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+csgraph = lazy_module("scipy.sparse.csgraph")
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 # Blender's proportional-editing curves (and Maya's soft-selection presets), in Blender's order
 FALLOFFS = ("smooth", "sphere", "root", "linear", "sharp", "constant")

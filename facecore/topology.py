@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse import csgraph
-from scipy.spatial import cKDTree
 
+from ._lazy import lazy_callable, lazy_module
 from .actor import Actor, derived
 from .errors import FaceError
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
+csgraph = lazy_module("scipy.sparse.csgraph")
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 
 def edges(faces: np.ndarray) -> np.ndarray:

@@ -102,6 +102,13 @@ class QtExpressionsPanel(QtWidgets.QWidget):
                 if found:
                     self.list.setCurrentItem(found[0])
         self._pending = [n for n, e in library.items() if self._thumb_key(n, e) not in self._thumbs]
+        if self._pending and self.document.actor is not None and self.isVisible():
+            self._timer.start()
+
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
+        # thumbnails are rendered once the list is seen: at start-up, in the Sculpt workspace, a
+        # render per turn of the event loop for the hidden Animate dock made the window sluggish
         if self._pending and self.document.actor is not None:
             self._timer.start()
 

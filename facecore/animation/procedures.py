@@ -30,8 +30,8 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-from scipy import sparse
 
+from .._lazy import lazy_module
 from .. import _validate as v
 from .._rows import add_vector, matrix_times, times_matrix
 from ..actor import Actor, derived
@@ -41,6 +41,9 @@ from ..targets import SparseTargets
 from ..topology import border_vertices
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES, default_basic_parameters, face_scale, lid_margins, sphere_centre
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
 
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
 LID_BAND = math.radians(0.3)   # the angle (about the eye's centre) a shut eye's opening keeps

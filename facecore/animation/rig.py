@@ -35,8 +35,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import csgraph
 
+from .._lazy import lazy_module
 from ..actor import Actor
 from ..easing import smooth_between
 from ..errors import FaceError
@@ -44,6 +44,9 @@ from ..landmarks import detected_landmarks, estimate_landmarks
 from ..regions import Region
 from ..selection import falloff_weights
 from ..topology import actor_components, actor_edge_graph
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+csgraph = lazy_module("scipy.sparse.csgraph")
 
 SIDES = (("right", -1.0), ("left", 1.0))
 INNER_LIP_POINTS = 11   # points per detected inner lip contour (landmarks inner_{upper,lower}_lip_{0..10})

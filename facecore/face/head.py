@@ -7,14 +7,17 @@ above the eyes and 1.4 d below them to the chin, and is 2.3 d deep.
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
+from .._lazy import lazy_callable
 from ..actor import Actor, derived
 from ..errors import FaceError
 from ..regions import Region
 from .detect import FaceLandmarks, detect_landmarks
 from .fit import face_axes
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+coo_matrix = lazy_callable("scipy.sparse", "coo_matrix")
+connected_components = lazy_callable("scipy.sparse.csgraph", "connected_components")
 
 # the head-and-neck box in the face frame, in interocular distances from the eyes' mid point:
 # (x half width, y above the eyes, y below the eyes (the neck's cut), z behind the eyes)

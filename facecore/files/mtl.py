@@ -13,10 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import sparse
 
+from .._lazy import lazy_module
 from ..errors import FaceError
 from .obj_ply import block_numbers, fan_polygons
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
 
 log = logging.getLogger(__name__)
 

@@ -25,8 +25,8 @@ import dataclasses
 
 import numpy as np
 import triangle
-from scipy.interpolate import CubicSpline, PchipInterpolator
 
+from .._lazy import lazy_callable
 from ..actor import Actor
 from ..animation.rig import auto_rig
 from ..easing import smooth_between, smoothstep
@@ -34,6 +34,10 @@ from ..errors import FaceError
 from ..regions import Region
 from ..topology import mirror_map
 from .conformation import Conformation
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+CubicSpline = lazy_callable("scipy.interpolate", "CubicSpline")
+PchipInterpolator = lazy_callable("scipy.interpolate", "PchipInterpolator")
 
 ALPHA_MAX = np.radians(172.0)   # polar angle of the neck's rim, from the crown
 SUPER = 2.4                      # super-ellipse exponent of the head's rings (2 = ellipse)

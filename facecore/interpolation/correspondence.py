@@ -27,9 +27,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy import sparse
-from scipy.spatial import cKDTree
 
+from .._lazy import lazy_callable, lazy_module
 from ..actor import Actor
 from ..errors import Cancelled, FaceError
 from ..face.detect import detect_landmarks
@@ -37,6 +36,10 @@ from ..face.mediapipe import GROUPS
 from ..face.raster import Camera, rasterize
 from ..topology import actor_adjacency, actor_components, border_vertices, vertex_normals
 from .nearest import SurfaceIndex
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 log = logging.getLogger(__name__)
 

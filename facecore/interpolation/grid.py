@@ -10,13 +10,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from .._lazy import lazy_callable
 from .. import _validate as v
 from ..actor import Actor
 from ..errors import FaceError, stop_if_cancelled
 from ..regions import Region
 from .profiles import Profile, profiles
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 SPACINGS = ("paper", "normalized", "spanning")
 

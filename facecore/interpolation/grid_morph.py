@@ -8,8 +8,8 @@ for comparison); the default morph is the dense correspondence of ``morph.py``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from .._lazy import lazy_callable
 from .. import _validate as v
 from ..actor import Actor, frozen
 from ..errors import FaceError, stop_if_cancelled
@@ -19,6 +19,9 @@ from ..selection import resolve_anchor, select_connected
 from .bands import BANDS, band_levels, band_planes, checked_levels
 from .grid import Grid, default_start, generate_grid
 from .planes import MAX_PLANES
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 CARICATURE_LIMIT = 0.5  # t may go this far beyond [0, 1] (exaggeration, "caricature")
 

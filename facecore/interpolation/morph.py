@@ -10,8 +10,8 @@ pipeline of profiles and grids (``grid_morph.py``), kept for its figures and for
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
 
+from .._lazy import lazy_module
 from .. import _validate as v
 from ..actor import Actor, frozen
 from ..errors import FaceError
@@ -26,6 +26,9 @@ from .correspondence import (
     surface_points,
 )
 from .grid_morph import CARICATURE_LIMIT, GridMorph
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
 
 
 class Morph:

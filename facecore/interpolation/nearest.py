@@ -8,9 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from .._lazy import lazy_callable
 from ..errors import FaceError
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+cKDTree = lazy_callable("scipy.spatial", "cKDTree")
 
 
 @dataclass(frozen=True)

@@ -15,14 +15,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse import csgraph
 
+from .._lazy import lazy_module
 from .. import _validate as v
 from ..actor import Actor, derived
 from ..errors import FaceError, stop_if_cancelled
 from ..regions import Region
 from .planes import Plane
+
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
+csgraph = lazy_module("scipy.sparse.csgraph")
 
 CANCEL_BATCH = 6   # parallel planes sliced together between two checks of ``cancel``
 

@@ -64,3 +64,38 @@ def test_render_loads_vtk_only_when_called():
             "print('vtkmodules' in sys.modules or 'pyvista' in sys.modules)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "False"
+
+
+# what importing the model must not load: each costs from a few tenths of a second to seconds,
+# and the editor's window waits for ``import facecore`` (scipy alone was a second of it)
+HEAVY = ("scipy", "trimesh", "matplotlib", "pyvista", "vtkmodules", "ai_edge_litert", "tensorflow", "dask",
+         "distributed", "bokeh", "PIL", "imageio_ffmpeg", "pocketsphinx")
+
+
+def test_importing_facecore_loads_no_heavy_library():
+    """scipy and the rest load on first use (facecore._lazy, imports inside functions), in a fresh
+    process so that nothing imported by other tests hides one."""
+    code = ("import sys, facecore, facecore.cli; "
+            f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "", f"import facecore loaded {result.stdout.strip()}"
+
+
+def test_lazy_scipy_is_imported_on_first_use_and_gives_the_same_results():
+    code = ("import sys, numpy as np, facecore as fc\n"
+            "from facecore import topology\n"
+            "assert 'scipy' not in sys.modules\n"
+            "points = np.random.default_rng(0).random((500, 3))\n"
+            "tree = topology.cKDTree(points)\n"
+            "assert 'scipy.spatial' in sys.modules\n"
+            "from scipy.spatial import cKDTree\n"
+            "from scipy import sparse\n"
+            "assert type(tree) is cKDTree and topology.sparse.csr_matrix is sparse.csr_matrix\n"
+            "assert 'not imported' not in repr(topology.sparse)\n"
+            "queries = np.random.default_rng(1).random((50, 3))\n"
+            "near = tree.query(queries)[1]\n"
+            "brute = np.argmin(((queries[:, None] - points[None]) ** 2).sum(axis=2), axis=1)\n"
+            "print(np.array_equal(near, brute))\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "True"

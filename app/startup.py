@@ -1,0 +1,124 @@
+"""The editor's start: the window first, answering input, then the 3D view and the face.
+
+pyvista (with the matplotlib its colours import) and VTK's modules take seconds to import on a
+loaded machine, and the built-in actors take a while to build. So the window is built and shown
+without them; once it is on screen and its event loop runs, a background job imports the view's
+modules and builds the actors, and back on the GUI thread (Qt widgets are made there only) the
+viewport makes its interactor, the project opens and the face is rendered. Until then the
+viewport is a plain area in the background's colour, and menus, docks and workspaces answer.
+
+With ``--verbose`` the start logs "window shown after" (on screen, the event loop running),
+"interactive after" (the face shown and pickable) and the event loop's longest pause while the
+background job ran (how well the window answered meanwhile).
+"""
+from __future__ import annotations
+
+import importlib
+import logging
+import time
+
+from PySide6 import QtCore
+
+import facecore as fc
+
+log = logging.getLogger(__name__)
+
+# what the viewport's interactor and its tools import, and the scipy modules that showing the
+# first face uses (facecore imports them on first use): all of it off the GUI thread
+VIEW_MODULES = ("pyvista", "pyvistaqt", "vtkmodules.vtkRenderingCore", "vtkmodules.vtkInteractionStyle",
+                "vtkmodules.vtkRenderingAnnotation", "vtkmodules.vtkCommonCore",
+                "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial")
+TICK_MS = 10   # the pause meter's timer
+
+
+def import_view_modules() -> None:
+    """Import what the 3D view and the first face need (safe off the GUI thread: imports make
+    no Qt widgets)."""
+    for name in VIEW_MODULES:
+        importlib.import_module(name)
+
+
+def load_builtins(cancelled=lambda: False) -> list[fc.Actor]:
+    """The view's modules imported, then the built-in actors of a new project (a background job)."""
+    import_view_modules()
+    return [fc.builtin_actor(name) for name in fc.builtin_actors()]
+
+
+class QtPauseMeter(QtCore.QObject):
+    """The longest gap between the ticks of a ``TICK_MS`` timer, less the interval: how long the
+    event loop could not answer input."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.longest = 0.0
+        self._last = time.perf_counter()
+        self.timer = QtCore.QTimer(self)
+        self.timer.setTimerType(QtCore.Qt.PreciseTimer)
+        self.timer.timeout.connect(self._tick)
+        self.timer.start(TICK_MS)
+
+    @QtCore.Slot()
+    def _tick(self) -> None:
+        now = time.perf_counter()
+        self.longest = max(self.longest, now - self._last - TICK_MS / 1000.0)
+        self._last = now
+
+    def stop(self) -> float:
+        """Stop measuring; the longest pause in seconds."""
+        self._tick()
+        self.timer.stop()
+        return self.longest
+
+
+class QtStartup(QtCore.QObject):
+    """Runs the start of ``window`` (a QtMainWindow, shown) from its event loop: ``then(window)``
+    is called once the first project (the built-ins) is open and its face rendered; ``started``
+    is the process's ``time.perf_counter()`` at launch, for the log."""
+
+    face_shown = QtCore.Signal()
+
+    def __init__(self, window, started: float, then=None):
+        super().__init__(window)
+        self.window, self.started, self.then = window, started, then
+        self.meter: QtPauseMeter | None = None
+        self.shown_after: float | None = None
+        self.pause: float | None = None
+        QtCore.QTimer.singleShot(0, self._wait_exposed)
+
+    def _wait_exposed(self) -> None:
+        handle = self.window.windowHandle()
+        if handle is None or not handle.isExposed():
+            QtCore.QTimer.singleShot(5, self._wait_exposed)
+            return
+        # exposed means painted (Qt paints a widget window as it is exposed); this runs from the
+        # event loop, which from now on is free for input
+        self.shown_after = time.perf_counter() - self.started
+        log.info("window shown after %.2f s (on screen, answering input)", self.shown_after)
+        self.meter = QtPauseMeter(self)
+        self.window.document.jobs.start(load_builtins, self._loaded, self._failed)
+
+    def _loaded(self, actors: list[fc.Actor]) -> None:
+        self._background_done()
+        window = self.window
+        window.viewport.plotter   # the interactor, on the GUI thread, its modules imported
+        document = window.document
+        if not document.project.actors and document.path is None:   # unless the user opened something
+            document.new_project(actors)
+        self._finish()
+
+    def _failed(self, message: str) -> None:
+        self._background_done()
+        self.window.show_error("Cannot load the built-in actors", message)
+        self.window.viewport.plotter   # the view still works for files opened later
+        self._finish()
+
+    def _background_done(self) -> None:
+        self.pause = self.meter.stop()
+        log.info("the event loop's longest pause while the view loaded: %.0f ms", 1000 * self.pause)
+
+    def _finish(self) -> None:
+        if self.then is not None:
+            self.then(self.window)
+        QtCore.QCoreApplication.processEvents()
+        log.info("interactive after %.2f s (the face shown)", time.perf_counter() - self.started)
+        self.face_shown.emit()
