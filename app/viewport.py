@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
+from PySide6.QtOpenGLWidgets import QOpenGLWidget
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
@@ -92,6 +93,27 @@ def influence_colours(weights: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(weights, RAMP_WEIGHTS, RAMP_COLOURS[:, c]) for c in range(3)], axis=1)
 
 
+class QtViewPlaceholder(QOpenGLWidget):
+    """Holds the interactor's place until it exists, cleared to the background's colour. An
+    OpenGL widget, so that the window is composited with OpenGL from its first show: the
+    interactor (a QOpenGLWidget too) arriving in a window shown without one made Qt recreate the
+    window's surface, and the whole window was black until the face's first frame (seconds with
+    a software renderer)."""
+
+    def __init__(self, colour: str, parent=None):
+        super().__init__(parent)
+        self.colour = QtGui.QColor(colour)
+
+    def set_colour(self, colour: str) -> None:
+        self.colour = QtGui.QColor(colour)
+        self.update()
+
+    def paintGL(self) -> None:
+        gl = self.context().functions()
+        gl.glClearColor(self.colour.redF(), self.colour.greenF(), self.colour.blueF(), 1.0)
+        gl.glClear(0x4000)   # GL_COLOR_BUFFER_BIT
+
+
 class QtViewport(QtWidgets.QWidget):
     """The face in 3D. Tools: navigate; vertex (click / shift-add / ctrl-remove); brush;
     rubber (drag a rectangle over visible vertices); anchor (one pick for a tool's point).
@@ -115,9 +137,8 @@ class QtViewport(QtWidgets.QWidget):
         layout = QtWidgets.QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         self._plotter = None
-        # until the interactor exists, a plain widget in the background's colour holds its place
-        self._placeholder = QtWidgets.QWidget(self)
-        self._placeholder.setStyleSheet("background: #30343b")
+        # until the interactor exists, an area in the background's colour holds its place
+        self._placeholder = QtViewPlaceholder("#30343b", self)
         layout.addWidget(self._placeholder)
         self.background = ("#30343b", "#596273")
         self.actor: fc.Actor | None = None
@@ -283,7 +304,7 @@ class QtViewport(QtWidgets.QWidget):
         """A vertical gradient behind the face, ``bottom`` to ``top`` (colour names or #rrggbb)."""
         self.background = (bottom, top)
         if self._plotter is None:
-            self._placeholder.setStyleSheet(f"background: {bottom}")
+            self._placeholder.set_colour(bottom)
         else:
             self._plotter.set_background(bottom, top=top)
 

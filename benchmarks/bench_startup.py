@@ -4,6 +4,10 @@ alone and to importing the window's module, each in a fresh process in the same 
 display: Xvfb). The editor also logs the longest pause of its event loop while the 3D view's
 modules and the face load behind the window: how well it answers meanwhile.
 
+Every process runs with its bytecode cached, as an installed editor has it (a warm-up round
+fills a cache of its own in a temporary folder, not counted): with PYTHONDONTWRITEBYTECODE set,
+each start would compile the sources again.
+
 Goal (performance issue): the window interactive within 1.2 s.
 """
 from __future__ import annotations
@@ -27,17 +31,23 @@ PYVISTA = "import time; start = time.perf_counter(); import pyvista; print(time.
 WINDOW_MODULE = "import time; start = time.perf_counter(); import app.mainwindow; print(time.perf_counter() - start)"
 
 
-def _seconds(code: str, cwd: str | None = None) -> float:
+def _environment(folder: str) -> dict:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    return dict(env, PYTHONPYCACHEPREFIX=os.path.join(folder, "bytecode"),
+                HUMANFACTORY_SETTINGS=os.path.join(folder, "settings.ini"),
+                HUMANFACTORY_RECOVERY=os.path.join(folder, "recovery"))
+
+
+def _seconds(code: str, folder: str, cwd: str | None = None) -> float:
     return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                                timeout=300, cwd=cwd).stdout.split()[-1])
+                                timeout=300, cwd=cwd, env=_environment(folder)).stdout.split()[-1])
 
 
 def _editor(folder: str, cwd: str | None = None) -> tuple[float, float, float]:
     """(window shown, face shown) seconds and the event loop's longest pause while the view
     loaded (NaN when not logged), from the editor's own log; ``cwd`` a checkout to run instead."""
-    env = dict(os.environ, HUMANFACTORY_SETTINGS=os.path.join(folder, "settings.ini"))
     log = subprocess.run([sys.executable, "-m", "app", "--verbose", "--screenshot", os.path.join(folder, "s.png")],
-                         env=env, capture_output=True, text=True, timeout=300, cwd=cwd).stderr
+                         env=_environment(folder), capture_output=True, text=True, timeout=300, cwd=cwd).stderr
     shown = re.search(r"window shown after ([\d.]+) s", log)
     ready = re.search(r"interactive after ([\d.]+) s", log)
     pause = re.search(r"longest pause while the view loaded: ([\d.]+) ms", log)
@@ -49,11 +59,12 @@ def _editor(folder: str, cwd: str | None = None) -> tuple[float, float, float]:
 def run(repeat: int = 3) -> str:
     folder = tempfile.mkdtemp()
     rows = {"bare": [], "pyvista": [], "module": [], "shown": [], "ready": [], "pause": []}
+    _editor(folder)   # the warm-up: fills the bytecode cache
     load = os.getloadavg()[0]
     for _ in range(repeat):   # alternated, so that each sees the same machine state
-        rows["bare"].append(_seconds(BARE))
-        rows["pyvista"].append(_seconds(PYVISTA))
-        rows["module"].append(_seconds(WINDOW_MODULE))
+        rows["bare"].append(_seconds(BARE, folder))
+        rows["pyvista"].append(_seconds(PYVISTA, folder))
+        rows["module"].append(_seconds(WINDOW_MODULE, folder))
         shown, ready, pause = _editor(folder)
         rows["shown"].append(shown)
         rows["ready"].append(ready)

@@ -36,7 +36,7 @@ def test_importing_the_window_loads_no_heavy_library(tmp_path):
 
 CHILD = """
 import sys, time
-from PySide6 import QtCore, QtWidgets
+from PySide6 import QtCore, QtGui, QtWidgets
 qapp = QtWidgets.QApplication(sys.argv[:1])
 from app.mainwindow import QtMainWindow
 from app.startup import QtStartup
@@ -45,8 +45,16 @@ window = QtMainWindow()
 window.show()
 seen = {}
 
+def brightness(widget):   # mean grey level of what the screen shows where the widget is
+    corner = widget.mapToGlobal(QtCore.QPoint(0, 0))
+    image = QtGui.QGuiApplication.primaryScreen().grabWindow(0, corner.x(), corner.y(), widget.width(),
+                                                             widget.height()).toImage().convertToFormat(
+        QtGui.QImage.Format_Grayscale8)
+    return sum(image.bits().tobytes()) / max(1, image.sizeInBytes())
+
 def then(window):
-    seen["then"] = (window.workspace, list(window.document.project.actors))
+    # the interactor is in and the face set, not yet rendered: the rest of the window still shows
+    seen["then"] = (window.workspace, list(window.document.project.actors), brightness(window.menuBar()) > 60)
 
 startup = QtStartup(window, time.perf_counter(), then)
 
@@ -82,12 +90,14 @@ print(repr(seen))
 def test_the_window_answers_while_the_view_and_the_face_load(tmp_path):
     """In a fresh process (pyvista not imported yet): once the window is shown, with no interactor
     and no project yet, a workspace switch, a view option and a menu work without waiting for the
-    view; the built-ins then open in the workspace chosen, with the option applied."""
+    view; the built-ins then open in the workspace chosen, with the option applied, and the
+    window never goes black meanwhile (an OpenGL widget arriving in a window shown without one
+    made Qt recreate its surface: black until the face's first frame)."""
     seen = ast.literal_eval(_run(CHILD, tmp_path))
     assert seen["shown"] == (False, 0, False)
     assert seen["switched"] == ("morph", True, False)
     assert seen["menu"] == ("&View", True, False)
-    assert seen["then"] == ("morph", fc.builtin_actors())
+    assert seen["then"] == ("morph", fc.builtin_actors(), True)
     assert seen["face"] == (True, "morph", True, True)
 
 
