@@ -6,12 +6,15 @@ tick each player is compared with where the clock says it should be; a player mo
 ``TOLERANCE`` off is moved there. With no audio device (a headless machine) the players still
 run and keep their positions, so the frames play and the sync can be checked, just silently;
 ``available`` is False and ``message`` says why.
+
+Qt Multimedia (its FFmpeg backend, the audio devices) is loaded with the first sound, not with
+the window: most sessions play none, and the window shows sooner without it.
 """
 from __future__ import annotations
 
 import logging
 
-from PySide6 import QtCore, QtMultimedia
+from PySide6 import QtCore
 
 import facecore as fc
 
@@ -31,12 +34,24 @@ class QtSoundPlayer(QtCore.QObject):
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        self.available = bool(QtMultimedia.QMediaDevices.audioOutputs())
-        self.message = "" if self.available else "no audio device: frames play without sound"
         self.sounds: tuple = ()
-        self._players: list[tuple[fc.Sound, QtMultimedia.QMediaPlayer, QtCore.QBuffer]] = []
-        self._output = QtMultimedia.QAudioOutput(self)
+        self._players: list[tuple] = []   # (fc.Sound, QMediaPlayer, QBuffer) per sound
+        self._output = None      # made with the first sound
+        self._available: bool | None = None
         self.seeks = 0     # corrections made (the status bar and tests read it)
+
+    @property
+    def available(self) -> bool:
+        """Whether there is an audio device to play on (asked once)."""
+        if self._available is None:
+            from PySide6 import QtMultimedia
+
+            self._available = bool(QtMultimedia.QMediaDevices.audioOutputs())
+        return self._available
+
+    @property
+    def message(self) -> str:
+        return "" if self.available else "no audio device: frames play without sound"
 
     def set_sounds(self, sounds) -> None:
         """Play these sounds from now on (players are made once per sound, not per frame)."""
@@ -50,6 +65,12 @@ class QtSoundPlayer(QtCore.QObject):
             buffer.deleteLater()
         self._players = []
         self.sounds = sounds
+        if not sounds:
+            return
+        from PySide6 import QtMultimedia
+
+        if self._output is None:
+            self._output = QtMultimedia.QAudioOutput(self)
         for sound in sounds:
             buffer = QtCore.QBuffer(self)
             buffer.setData(QtCore.QByteArray(sound.data))
@@ -67,6 +88,10 @@ class QtSoundPlayer(QtCore.QObject):
     def sync(self, time: float, playing: bool) -> None:
         """Every sound where script time ``time`` puts it: playing from there (``playing``),
         or paused there; a playing sound is moved only when it drifted past TOLERANCE."""
+        if not self._players:
+            return
+        from PySide6 import QtMultimedia   # loaded by set_sounds already
+
         for sound, player, _ in self._players:
             at = sound_position(sound, time)
             if at is None:
