@@ -28,7 +28,7 @@ log = logging.getLogger(__name__)
 VIEW_MODULES = ("pyvista", "pyvistaqt", "vtkmodules.vtkRenderingCore", "vtkmodules.vtkInteractionStyle",
                 "vtkmodules.vtkRenderingAnnotation", "vtkmodules.vtkCommonCore",
                 "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial")
-TICK_MS = 10   # the pause meter's timer
+TICK_MS = 50   # the pause meter's timer: coarse, as each tick takes the interpreter from the background job
 
 
 def import_view_modules() -> None:

@@ -3,6 +3,7 @@ load (app.startup), and importing the window loads none of the heavy libraries."
 from __future__ import annotations
 
 import ast
+import gc
 import os
 import subprocess
 import sys
@@ -115,6 +116,7 @@ def fresh_window(qtbot, monkeypatch):
     assert win.close()
     assert not win.viewport.has_plotter or win.viewport.plotter._closed, "the VTK interactor outlived the window"
     win.deleteLater()
+    gc.enable()   # as the window fixture does: the editor turned automatic collection off
 
 
 def test_a_project_opened_while_the_builtins_load_stays_open(fresh_window, qtbot, monkeypatch):
