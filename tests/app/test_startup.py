@@ -17,7 +17,7 @@ import facecore as fc
 ROOT = Path(__file__).resolve().parents[2]
 # loaded by the background job or on first use, never by importing the window
 HEAVY = ("scipy", "trimesh", "matplotlib", "pyvista", "pyvistaqt", "vtkmodules", "ai_edge_litert", "dask",
-         "distributed", "bokeh", "PySide6.QtMultimedia")
+         "distributed", "bokeh", "numba", "PySide6.QtMultimedia")
 
 
 def _run(code: str, tmp_path) -> str:

@@ -68,7 +68,7 @@ def test_render_loads_vtk_only_when_called():
 
 # what importing the model must not load: each costs from a few tenths of a second to seconds,
 # and the editor's window waits for ``import facecore`` (scipy alone was a second of it)
-HEAVY = ("scipy", "trimesh", "matplotlib", "pyvista", "vtkmodules", "ai_edge_litert", "tensorflow", "dask",
+HEAVY = ("scipy", "trimesh", "matplotlib", "pyvista", "vtkmodules", "ai_edge_litert", "tensorflow", "dask", "numba",
          "distributed", "bokeh", "PIL", "imageio_ffmpeg", "pocketsphinx")
 
 
