@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
+from PySide6.QtOpenGLWidgets import QOpenGLWidget
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
@@ -47,7 +48,14 @@ class QtViewKeyRouter(QtCore.QObject):
     def __init__(self, viewport: "QtViewport"):
         super().__init__(viewport)
         self.viewport = viewport
-        QtWidgets.QApplication.instance().installEventFilter(self)
+        self.attached = False
+
+    def attach(self) -> None:
+        """Filter the application's events from now on (the viewport calls it when first shown:
+        while the window is built, thousands of events passed through this filter for nothing)."""
+        if not self.attached:
+            QtWidgets.QApplication.instance().installEventFilter(self)
+            self.attached = True
 
     def eventFilter(self, watched, event) -> bool:
         kind = event.type()
@@ -75,13 +83,35 @@ class QtViewKeyRouter(QtCore.QObject):
 
     def detach(self) -> None:
         app = QtWidgets.QApplication.instance()
-        if app is not None:
+        if app is not None and self.attached:
             app.removeEventFilter(self)
+        self.attached = False
 
 
 def influence_colours(weights: np.ndarray) -> np.ndarray:
     """(K,) weights in (0, 1] -> (K, 3) RGB 0-255 on the influence ramp (blue, cyan, yellow, orange)."""
     return np.stack([np.interp(weights, RAMP_WEIGHTS, RAMP_COLOURS[:, c]) for c in range(3)], axis=1)
+
+
+class QtViewPlaceholder(QOpenGLWidget):
+    """Holds the interactor's place until it exists, cleared to the background's colour. An
+    OpenGL widget, so that the window is composited with OpenGL from its first show: the
+    interactor (a QOpenGLWidget too) arriving in a window shown without one made Qt recreate the
+    window's surface, and the whole window was black until the face's first frame (seconds with
+    a software renderer)."""
+
+    def __init__(self, colour: str, parent=None):
+        super().__init__(parent)
+        self.colour = QtGui.QColor(colour)
+
+    def set_colour(self, colour: str) -> None:
+        self.colour = QtGui.QColor(colour)
+        self.update()
+
+    def paintGL(self) -> None:
+        gl = self.context().functions()
+        gl.glClearColor(self.colour.redF(), self.colour.greenF(), self.colour.blueF(), 1.0)
+        gl.glClear(0x4000)   # GL_COLOR_BUFFER_BIT
 
 
 class QtViewport(QtWidgets.QWidget):
@@ -107,9 +137,8 @@ class QtViewport(QtWidgets.QWidget):
         layout = QtWidgets.QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         self._plotter = None
-        # until the interactor exists, a plain widget in the background's colour holds its place
-        self._placeholder = QtWidgets.QWidget(self)
-        self._placeholder.setStyleSheet("background: #30343b")
+        # until the interactor exists, an area in the background's colour holds its place
+        self._placeholder = QtViewPlaceholder("#30343b", self)
         layout.addWidget(self._placeholder)
         self.background = ("#30343b", "#596273")
         self.actor: fc.Actor | None = None
@@ -141,6 +170,10 @@ class QtViewport(QtWidgets.QWidget):
         self._hovered = False
         self.orbit_about_selection = False   # View ▸ Orbit about selection
         self.key_router = QtViewKeyRouter(self)
+
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
+        self.key_router.attach()
 
     @property
     def plotter(self):
@@ -179,6 +212,10 @@ class QtViewport(QtWidgets.QWidget):
     # showing an actor --------------------------------------------------------------------------
     def show_actor(self, actor: fc.Actor | None, reset_camera: bool = True) -> None:
         """Build the mesh for a new actor (topology changed), or clear the view."""
+        if actor is None and self._plotter is None:
+            # nothing drawn yet (the interactor comes with the first face): nothing to clear
+            self.actor, self.mesh, self._mesh_actor = None, None, None
+            return
         import pyvista as pv
 
         self.plotter.clear_actors()
@@ -267,12 +304,14 @@ class QtViewport(QtWidgets.QWidget):
         """A vertical gradient behind the face, ``bottom`` to ``top`` (colour names or #rrggbb)."""
         self.background = (bottom, top)
         if self._plotter is None:
-            self._placeholder.setStyleSheet(f"background: {bottom}")
+            self._placeholder.set_colour(bottom)
         else:
             self._plotter.set_background(bottom, top=top)
 
     def set_camera(self, preset: str) -> None:
         """A preset of ``facecore.cameras.CAMERAS`` (the video's table too); "reset": the front."""
+        if self._plotter is None:
+            return   # no face yet: showing one frames it from the front
         if preset == "reset" or preset not in CAMERAS:
             preset = "front"
         self.plotter.camera_position = camera_position(preset, (0.0, 0.0, 0.0), 1.0)   # the direction; reset fits
@@ -293,13 +332,15 @@ class QtViewport(QtWidgets.QWidget):
 
     def set_show_landmarks(self, on: bool) -> None:
         self.show_landmarks = on
-        self._refresh_overlays()
-        self.plotter.render()
+        if self._plotter is not None:   # else the first face is shown with them
+            self._refresh_overlays()
+            self.plotter.render()
 
     def set_show_numbers(self, on: bool) -> None:
         self.show_numbers = on
-        self._refresh_overlays()
-        self.plotter.render()
+        if self._plotter is not None:
+            self._refresh_overlays()
+            self.plotter.render()
 
     def set_move_landmarks(self, on: bool) -> None:
         """View ▸ Move landmarks: presses on a landmark drag it (shows the landmarks when on)."""
@@ -760,7 +801,8 @@ class QtViewport(QtWidgets.QWidget):
         return face_length(self.actor, MARKER_MM) if self.actor is not None else MARKER_MM
 
     def hide_marker(self, name: str) -> None:
-        self.plotter.remove_actor(f"marker-{name}")
+        if self._plotter is not None:   # none drawn before the interactor exists
+            self._plotter.remove_actor(f"marker-{name}")
 
     def show_legend(self, title: str | None, low: float = 0.0, high: float = 1.0) -> None:
         """A colour bar of the influence ramp from ``low`` to ``high`` (the error map's mm), or
