@@ -242,6 +242,26 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     return out
 
 
+def warm_up(cancelled=lambda: False) -> None:
+    """Load every transform's compiled kernels now (from numba's cache, or compiling them: a few
+    seconds the first time) by running each transform once on a 4-vertex mesh, for a part, a
+    soft part and the whole of it, so that a user's first edit does not wait for them. The
+    editor calls this in a background job once its face is shown; ``cancelled()`` is checked
+    between the transforms (the editor closing stops it)."""
+    points = np.eye(4, 3)
+    for region in (Region([0, 1], 4), Region([0, 1], 4, weights=[0.5, 1.0]), Region(np.arange(4), 4)):
+        calls = [lambda: percentage_to_vertex(points, region, 3, 0.5),
+                 lambda: guided_translation(points, region, 2, 3, 0.5),
+                 lambda: scale_to_plane(points, region, 3, (0.0, 0.0, 1.0), 1.5),
+                 lambda: variable_translation(points, region, (1.0, 0.0, 0.0), 0.5, 0.5, center=3)]
+        calls += [functools.partial(variable_translation, points, region, (1.0, 0.0, 0.0), 0.5, acceleration)
+                  for acceleration in (0.0, 1.0, 0.5, -0.5)]   # the one-pass falloffs and the eased ones
+        for call in calls:
+            if cancelled():
+                return
+            call()
+
+
 def rotation_matrix(rotation_vector) -> np.ndarray:
     """(3, 3) the rotation by |r| radians about the axis r / |r| (Rodrigues); r : (3,)."""
     r = v.vector3(rotation_vector, "rotation")

@@ -164,3 +164,33 @@ def test_a_falloff_too_steep_raises_face_error():
     # acceleration 0 takes r_max itself (about 1e-161): finite, the move goes ahead
     moved = fc.variable_translation(points, fc.Region([0, 1, 2], 4), [1, 0, 0], 0.8, 0.0)
     assert np.isfinite(moved).all() and moved[3].tolist() == [5, 5, 5]
+
+
+TRANSFORM_KERNELS = ("percentage_rows", "translate_rows", "plane_rows", "largest_centred_square", "falloff_rows",
+                     "eased_bases", "eased_rows")
+
+
+def test_warm_up_compiles_what_the_edits_on_a_real_face_run():
+    """The editor warms the kernels up in the background; an edit afterwards finds its compiled
+    code loaded (numba compiles once per argument types: a type the warm-up missed would compile
+    again on the user's first edit, seconds on this machine)."""
+    from facecore import _kernels
+
+    fc.transforms.warm_up()
+    compiled = {name: len(getattr(_kernels, name).signatures) for name in TRANSFORM_KERNELS}
+    assert all(compiled.values()), compiled
+    face = fc.builtin_actor("ada")
+    nose = fc.select_sphere(face, face.landmarks["nose_tip"], 20.0)
+    for region in (nose, nose.with_weights(np.linspace(0.2, 1.0, len(nose))), fc.Region.full(face.n_vertices)):
+        fc.percentage_to_vertex(face.points, region, face.landmarks["nose_tip"], 0.3)
+        fc.guided_translation(face.points, region, (0, 0, 0), (0, 0, 5), 0.5)
+        fc.scale_to_plane(face.points, region, (0, 0, 0), (1, 0, 0), 1.2)
+        for acceleration in (0, 1, 2.5, -1.5):
+            fc.variable_translation(face.points, region, (0, 0, 5), 0.8, acceleration)
+    assert {name: len(getattr(_kernels, name).signatures) for name in TRANSFORM_KERNELS} == compiled
+
+
+def test_warm_up_stops_when_cancelled():
+    calls = []
+    fc.transforms.warm_up(cancelled=lambda: calls.append(1) or True)
+    assert calls == [1]
