@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import grid_v0, obj_ply_v0, procedures_v0, profiles_v0, transforms_v0
+from reference import grid_v0, obj_ply_v0, procedures_v0, procedures_v1, profiles_v0, transforms_v0
 
 import facecore as fc
 from facecore.animation.procedures import parameter_ranges
@@ -94,7 +94,7 @@ def test_transforms_in_small_chunks_as_before(monkeypatch, name, args):
 def test_rig_sin_cos_as_numpy():
     """The rig's series sin and cos agree with numpy's to 4e-15 up to 1.5 rad, and are
     numpy's beyond."""
-    from facecore.animation.procedures import _sin_cos
+    from facecore.animation.turns import _sin_cos
 
     for x in (np.linspace(-1.5, 1.5, 30001), np.geomspace(1e-300, 1.5, 2000), np.zeros(3), np.zeros(0)):
         s, c = _sin_cos(x)
@@ -157,6 +157,57 @@ def test_apply_parameters_as_before(which):
     # clamped values as scripts give them
     wild = {name: 3.0 * (hi if hi else 1.0) for name, (lo, hi) in parameter_ranges(actor).items()}
     close(fc.apply_parameters(actor, wild, clamp=True), procedures_v0.apply_parameters(actor, wild, clamp=True), scale)
+
+
+def with_arkit_targets(actor):
+    """The actor with ICT/ARKit-named shapes driving its procedures (the jaw, the lips' closing,
+    a blink and a wide eye, the eyes' looks, which also turn the eyeball)."""
+    rng = np.random.default_rng(5)
+    targets = {}
+    for name in ("jawOpen", "mouthClose", "eyeBlink_L", "eyeWide_L", "eyeLookUp_L", "eyeLookDown_L"):
+        delta = np.zeros_like(actor.points)
+        rows = rng.choice(actor.n_vertices, 200, replace=False)
+        delta[rows] = rng.normal(0, 1.0, (200, 3))
+        targets[name] = delta
+    return actor.replace(targets=targets)
+
+
+def with_head(actor, kind):
+    """The actor with another head region: one fading over the whole face (its moving rows turn
+    by their own angles), or one over the top half only (not most of the mesh)."""
+    y = actor.points[:, 1]
+    if kind == "fading":
+        weights = np.clip((y - y.min()) / np.ptp(y), 0.05, 0.97)
+        head = fc.Region(np.arange(actor.n_vertices), actor.n_vertices, weights)
+    else:
+        top = np.flatnonzero(y > np.median(y))
+        head = fc.Region(top, actor.n_vertices, np.where(y[top] > np.quantile(y, 0.75), 1.0, 0.5))
+    return actor.replace(regions={**actor.regions, "head": head})
+
+
+@pytest.mark.parametrize("which", ["ada", "bruno", "ada with targets", "ada with arkit targets",
+                                   "bruno with a fading head", "ada with half a head", "generated"])
+def test_apply_parameters_as_the_unplanned_evaluation(which):
+    """The frame plan (the support's block, one output pass) computes what the rig's evaluation
+    over the whole mesh computed, on the current compiled rig: detected lid contours, targets
+    of every kind, heads of every layout."""
+    actor = fc.generate_face(vertices=6000, name="small") if which == "generated" else \
+        fc.builtin_actor(which.split()[0])
+    if "arkit" in which:
+        actor = with_arkit_targets(actor)
+    elif "targets" in which:
+        actor = with_targets(actor)
+    if "head" in which:
+        actor = with_head(actor, "fading" if "fading" in which else "half")
+    scale = float(np.abs(actor.points).max())
+    rng = np.random.default_rng(17)
+    for values in parameter_sets(actor, rng):
+        new = fc.apply_parameters(actor, values)
+        close(new, procedures_v1.apply_parameters(actor, values), scale)
+        assert not np.shares_memory(new, actor.points)
+    wild = {name: 3.0 * (hi if hi else 1.0) for name, (lo, hi) in parameter_ranges(actor).items()}
+    close(fc.apply_parameters(actor, wild, clamp=True), procedures_v1.apply_parameters(actor, wild, clamp=True),
+          scale)
 
 
 # the OBJ reader ------------------------------------------------------------------------------

@@ -1,0 +1,455 @@
+"""One frame of the compiled rig, evaluated on the vertices that move (``CompiledRig.apply``).
+
+``FramePlan(rig)`` gathers, once per rig, the rows that any procedure before the head's turn
+moves (the support S: jaw, lips, mouth corners, cheeks, lids, eyeballs, brows, the shape
+targets) into one compact block of coordinates, (3, S): coordinates as rows keep every product
+a long contiguous loop. The block's columns are ordered so that the large groups are slices of
+it (the translations before the lids, the jaw, the head's fading rows among them, each
+eyeball, ...), so most steps index nothing. A frame then
+
+1. copies the rest coordinates of S, and takes the sines and cosines of every per-row angle of
+   the frame (the jaw's, the lids', the head's fading rows') in one series evaluation: they
+   depend on the parameter values only;
+2. runs the procedures in their fixed order (``procedures`` module docstring) on the block: the
+   jaw's turn; the lips' closing and every translation before the lids as one sparse product;
+   the lids' turns; the eyes' turns; the brows as a second product; the shape targets;
+3. writes the (V, 3) result in one pass: the rest points, turned by the head when it turns
+   (block by block from the rest points; the rows below the head put back, its fading rows
+   turned by their own angles), then the block, turned with the head, over its rows.
+
+The arithmetic is the procedures', step for step, with two exceptions that round differently
+in the last bits: the 3x3 products of the eyes' and the head's turns multiply columns here
+(rows before), and a frame with any per-row angle beyond the series' 1.5 rad takes numpy's sine
+and cosine for all of them.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+
+from .._rows import matrix_times
+from .arkit import ALSO_GEOMETRIC, target_weights
+from .rig import SIDES
+from .turns import HEAD_ROWS, _axis_angle, _cross_matrix, _flat_by_coordinate, _sin_cos, rotation_matrix
+
+_NOTHING = np.zeros(0, dtype=np.int64)
+# the procedures that are sums of translation fields, in their order, each with the fields it sets
+_TRANSLATIONS = (("COMPRESSED_LIP", ("COMPRESSED_LIP.upper_lip", "COMPRESSED_LIP.lower_lip")),
+                 ("MOUTH_BEAK", ("MOUTH_BEAK.push", "MOUTH_BEAK.pucker")),
+                 *((name, (name, name + ".cheek")) for name in (
+                     "LEFT_LIP_RAISER", "RIGHT_LIP_RAISER", "LEFT_ZYGOMATIC", "RIGHT_ZYGOMATIC",
+                     "LEFT_RISORIUS", "RIGHT_RISORIUS", "LEFT_DEPRESSOR", "RIGHT_DEPRESSOR")))
+_CLOSING = (("CLOSE_UPPER_LIP", "upper_lip"), ("CLOSE_LOWER_LIP", "lower_lip"))
+
+
+def _columns(positions: np.ndarray):
+    """The block's columns ``positions`` (K,), increasing: a slice when they are contiguous
+    (indexing by a slice is a view, by an array a gather), else the array."""
+    if len(positions) and positions[-1] - positions[0] + 1 == len(positions):
+        return slice(int(positions[0]), int(positions[-1]) + 1)
+    return positions
+
+
+class _Group:
+    """The rows ``indices`` (K,) of a procedure located in the block: ``at`` (a slice or (K,)
+    positions) and the permutation of the procedure's per-row data into the block's order."""
+
+    def __init__(self, local: np.ndarray, indices: np.ndarray):
+        positions = local[indices]
+        self.order = np.argsort(positions, kind="stable")
+        self.at = _columns(positions[self.order])
+
+    def rows(self, data: np.ndarray) -> np.ndarray:
+        """(..., K) per-row data (last axis) in the block's order, contiguous."""
+        return np.ascontiguousarray(data[..., self.order])
+
+
+class _Sum:
+    """Displacement fields added in one sparse product: delta = M @ c on the block's columns
+    that any field moves, M (3R, C) holding field j's (K, 3) unit displacement in column j,
+    coordinate-major (row i * R + r), c (C,) the frame's coefficients. ``column``: field key ->
+    column."""
+
+    def __init__(self, fields: list, local: np.ndarray):
+        self.column = {key: j for j, (key, _, _) in enumerate(fields)}
+        positions = np.unique(np.concatenate([local[idx] for _, idx, _ in fields])) if fields else _NOTHING
+        n = len(positions)
+        rows, cols, vals = [_NOTHING], [_NOTHING], [np.zeros(0)]
+        for j, (_, idx, unit) in enumerate(fields):
+            at = np.searchsorted(positions, local[idx])
+            rows.append((np.arange(3)[:, None] * n + at).ravel())
+            cols.append(np.full(3 * len(idx), j))
+            vals.append(np.asarray(unit, dtype=np.float64).T.ravel())
+        # a row's entries stay in field order, the order the rig summed them in before
+        self.matrix = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                                        shape=(3 * n, len(fields)))
+        self.matrix.eliminate_zeros()
+        self.at, self.n = _columns(positions), n
+
+    def add_to(self, block: np.ndarray, coefficients: np.ndarray) -> None:
+        """block (3, S) += the fields scaled by ``coefficients`` (C,), in place."""
+        if coefficients.any():
+            block[:, self.at] += (self.matrix @ coefficients).reshape(3, self.n)
+
+
+def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
+    """(3, K) base + cos ortho + sin cross (Rodrigues' parts, ``turns._rodrigues_terms``)."""
+    out = ortho * cos
+    out += base
+    out += cross * sin
+    return out
+
+
+def _turn_about(columns: np.ndarray, centre: np.ndarray, axis: np.ndarray, sin: np.ndarray,
+                cos: np.ndarray) -> np.ndarray:
+    """(3, K) ``columns`` turned about the axis through ``centre`` by per-row angles given by
+    their ``sin`` and ``cos`` (K,): ``turns._turn_rows`` with the sines known."""
+    r = columns - centre[:, None]
+    parts = matrix_times(np.vstack([axis[:, None] * axis, _cross_matrix(axis)]), r)   # k k^T r and k x r
+    along = parts[:3]
+    ortho = r - along
+    along += centre[:, None]
+    return _combine(along, ortho, parts[3:], sin, cos)
+
+
+def _turn_about_x(columns: np.ndarray, centre: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
+    """``_turn_about`` the x axis, the products with the axis's zeros and ones left out (the
+    same operations on what remains, so the same numbers)."""
+    out = np.empty_like(columns)
+    np.subtract(columns[0], centre[0], out=out[0])
+    out[0] += centre[0]
+    ry, rz = columns[1] - centre[1], columns[2] - centre[2]
+    y, z = out[1], out[2]
+    np.multiply(ry, cos, out=y)
+    y += centre[1]
+    y -= rz * sin
+    np.multiply(rz, cos, out=z)
+    z += centre[2]
+    z += ry * sin
+    return out
+
+
+class FramePlan:
+    """The compiled rig ``rig`` (``procedures.CompiledRig``) laid out for one frame's evaluation
+    (module docstring); ``apply`` gives the frame's points."""
+
+    def __init__(self, rig):
+        self.rig, self.n = rig, rig.n
+        self.rest = np.asarray(rig.rest, dtype=np.float64)
+        local = self._order(rig)
+        self.rest_block = np.ascontiguousarray(self.rest[self.support].T)   # (3, S)
+        self.flat_support = _flat_by_coordinate(self.support).ravel()
+        self.early = _Sum(rig.early_fields, local)
+        self.late = _Sum(rig.late_fields, local)
+        column = {**{k: (self.early, j) for k, j in self.early.column.items()},
+                  **{k: (self.late, j) for k, j in self.late.column.items()}}
+        # field name -> (sum, column, basic parameter)
+        self.fields = {name: (*column[name], basic) for name, (_, _, basic) in rig.fields.items()}
+        # CLOSE_*_LIP -> its three columns in the early sum (None: the rig has no such lip)
+        self.closing = [(name, [self.early.column[name, j] for j in range(3)] if region in rig.closing else None)
+                        for name, region in _CLOSING]
+        # per-row angles: one buffer of the frame's angles, a slice of it per turn
+        angles = 0
+
+        def span(k):
+            nonlocal angles
+            angles += k
+            return slice(angles - k, angles)
+
+        self.jaw = None
+        if rig.jaw is not None:
+            g = _Group(local, rig.regions["jaw"].indices)
+            _, along, ortho, cross, weights = rig.jaw
+            self.jaw = (g.at, g.rows(along), g.rows(ortho), g.rows(cross), g.rows(weights), span(len(weights)))
+        if rig.closing:
+            self.lip_marks = (local[rig.marks["upper_lip"]], local[rig.marks["lower_lip"]])
+        self.lids = {}
+        for tag, _ in SIDES:
+            lids = rig.lids[tag]
+            self.lids[tag] = None
+            if lids is None:
+                continue
+            entry = {"centre": lids["centre"], "lift": None}
+            for part in ("upper", "lower"):
+                idx, closing, weights, _ = lids[part]
+                g = _Group(local, idx)
+                entry[part] = (g.at, g.rows(closing), g.rows(weights), span(len(idx)))
+            if lids["lift"] is not None:
+                rows, stretch, _ = lids["lift"]
+                g = _Group(local, rows)
+                entry["lift"] = (g.at, g.rows(stretch))
+            self.lids[tag] = entry
+        self.balls = {}
+        for tag, _ in SIDES:
+            ball = rig.regions.get(f"{tag}_eyeball")
+            if ball is not None and tag in rig.eye_centre:
+                self.balls[tag] = (_Group(local, ball.indices).at, rig.eye_centre[tag])
+        self.targets = {}
+        for name, (rows, delta) in rig.targets.items():
+            g = _Group(local, rows)
+            self.targets[name] = (g.at, g.rows(np.asarray(delta, dtype=np.float64).T))
+        self._head(rig, local, span)
+        self.n_angles = angles
+
+    def _order(self, rig) -> np.ndarray:
+        """Set ``support`` (S,), the rows any procedure before the head's turn moves, in the
+        block's order; returns (V,) each row's column in the block (-1: not in it).
+
+        The order: the early translations' rows outside the jaw, those in it, the jaw's other
+        rows, then each further group's rows not in one before (a group disjoint from those
+        before is a slice). The head's fading rows go where the early translations meet the
+        jaw (last of the one, first of the other), where a soft jaw runs down the neck."""
+        n = rig.n
+        early_idx = [idx for _, idx, _ in rig.early_fields]
+        jaw_idx = [rig.regions["jaw"].indices] if rig.jaw is not None else []
+        others = [idx for _, idx, _ in rig.late_fields]
+        for tag, _ in SIDES:
+            lids = rig.lids[tag]
+            if lids is not None:
+                others += [lids["upper"][0], lids["lower"][0]] + ([lids["lift"][0]] if lids["lift"] else [])
+            ball = rig.regions.get(f"{tag}_eyeball")
+            if ball is not None and tag in rig.eye_centre:
+                others.append(ball.indices)
+        others += [rows for rows, _ in rig.targets.values()]
+        if rig.closing:
+            others.append(np.array([rig.marks["upper_lip"], rig.marks["lower_lip"]]))
+        support = np.unique(np.concatenate(early_idx + jaw_idx + others + [_NOTHING]))
+        rank = np.zeros(n, dtype=np.int64)
+        for k in range(len(others) - 1, -1, -1):   # the first group a row is in wins
+            rank[others[k]] = 3 + k
+        in_early, in_jaw = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        for idx in early_idx:
+            in_early[idx] = True
+        for idx in jaw_idx:
+            in_jaw[idx] = True
+        rank[in_jaw & ~in_early] = 2
+        rank[in_early & in_jaw] = 1
+        rank[in_early & ~in_jaw] = 0
+        head = rig.regions.get("head")
+        fading = np.zeros(n, dtype=bool)
+        if head is not None:
+            fading[head.part] = True
+        place = np.where(rank == 1, fading.astype(np.int64), np.where(rank == 2, 1 - fading, 0))
+        support = support[np.lexsort((support, place[support], rank[support]))]
+        local = np.full(n, -1, dtype=np.int64)
+        local[support] = np.arange(len(support))
+        self.support = support
+        return local
+
+    def _head(self, rig, local: np.ndarray, span) -> None:
+        """The head's turn laid out: the support's rows fading and outside the head, and the
+        other rows by kind (turned from the rest points in the output pass)."""
+        head = self.head = rig.regions.get("head")
+        if head is None:
+            return
+        n = self.n
+        weight = np.zeros(n)
+        weight[head.part] = head.part_w
+        fading, inside = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        fading[head.part] = inside[head.indices] = True
+        in_support = local >= 0
+        s_part = np.flatnonzero(fading[self.support])
+        self.head_support_part = (_columns(s_part), weight[self.support[s_part]], span(len(s_part)))
+        self.head_support_outside = _columns(np.flatnonzero(~inside[self.support]))
+        self.head_mostly = head.mostly
+        # the other rows: the fading ones turned from their rest offsets from the pivot, the ones
+        # outside the head put back (after a turn of the whole mesh) or the ones at weight 1 turned
+        part = head.part[~in_support[head.part]]
+        self.head_part = (_flat_by_coordinate(part).ravel(), np.ascontiguousarray(self.rest[part].T),
+                          weight[part], span(len(part)))
+        if self.head_mostly:
+            rows = head.outside[~in_support[head.outside]]
+            self.head_outside = (_flat_by_coordinate(rows).ravel(), np.ascontiguousarray(self.rest[rows].T).ravel())
+        else:
+            rows = head.full[~in_support[head.full]]
+            self.head_full = (_flat_by_coordinate(rows).ravel(), np.ascontiguousarray(self.rest[rows].T))
+
+    # a frame -----------------------------------------------------------------------------
+    def apply(self, values: dict, basics: dict) -> np.ndarray:
+        """(V, 3) float64 points at ``values`` {parameter: value} with ``basics`` {name: mm or
+        degrees} (``procedures.CompiledRig.apply``)."""
+        rig = self.rig
+        value = values.get
+        targets = self.targets
+        block = self.rest_block.copy()
+        early, late = np.zeros(len(self.early.column)), np.zeros(len(self.late.column))
+        sums = {self.early: early, self.late: late}
+
+        def field(name, amount):  # sets the field's coefficient in its sum
+            entry = self.fields.get(name)
+            if entry is not None and amount:
+                group, j, basic = entry
+                sums[group][j] = amount * basics[basic]
+
+        def add_target(name, amount):
+            if amount:
+                at, delta = targets[name]
+                block[:, at] += amount * delta
+
+        def target(name, amount) -> bool:
+            """Apply the procedure as its target(s); False when it keeps (also) its geometric form."""
+            if not targets:
+                return False
+            if name in targets:
+                add_target(name, amount)
+                return True
+            weights = target_weights(name, amount, targets, basics, values)
+            if weights is None:
+                return False
+            for shape, weight in weights:
+                add_target(shape, weight)
+            return name not in ALSO_GEOMETRIC
+
+        # the frame's angles first (the targets of the procedures that have them are applied
+        # later, in their place in the order)
+        angles = np.zeros(self.n_angles)
+        jaw = value("VERTICAL_JAW", 0.0)
+        jaw_turns = jaw and self.jaw is not None and not self._as_target("VERTICAL_JAW")
+        if jaw_turns:
+            np.multiply(self.jaw[4], jaw * np.radians(basics["JAW_MAX"]), out=angles[self.jaw[5]])
+        blinks = []
+        for tag, _ in SIDES:
+            name = f"{tag.upper()}_EYELID"
+            amount = value(name, 0.0)
+            lids = self.lids[tag]
+            if not amount or lids is None or self._as_target(name):
+                continue
+            blinks.append((tag, amount))
+            open_wide = np.radians(basics["EYELID_OPEN_MAX"])
+            for part, sign in (("upper", 1.0), ("lower", -1.0)):
+                _, closing, weights, where = lids[part]
+                # sign * (amount * closing), as the rows' turn took it (negation is exact)
+                a = angles[where]
+                if amount > 0:
+                    np.multiply(closing, sign * amount, out=a)
+                else:
+                    np.multiply(weights, sign * amount, out=a)
+                    a *= open_wide
+                    if part != "upper":
+                        a *= 0.4
+        head_turn = None
+        if self.head is not None:
+            nod, turn_, roll = (0.0 if self._as_target(name) else value(name, 0.0)
+                                for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"))
+            if nod or turn_ or roll:
+                head_turn = (rotation_matrix([0, 0, 1], -np.radians(roll * basics["ROLL_MAX"]))
+                             @ rotation_matrix([0, 1, 0], np.radians(turn_ * basics["TURN_MAX"]))
+                             @ rotation_matrix([1, 0, 0], np.radians(nod * basics["NOD_MAX"])))
+                axis, angle = _axis_angle(head_turn)
+                for _, weights, where in (self.head_support_part, self.head_part[1:]):
+                    np.multiply(weights, angle, out=angles[where])
+        sin, cos = _sin_cos(angles)
+
+        if not target("VERTICAL_JAW", jaw) and jaw_turns:
+            at, along, ortho, cross, _, where = self.jaw
+            block[:, at] = _combine(along, ortho, cross, sin[where], cos[where])
+        if rig.closing:   # the gap the jaw left, measured before either lip moves
+            upper, lower = self.lip_marks
+            opened = block[:, lower] - block[:, upper]
+        for name, columns in self.closing:
+            amount = value(name, 0.0)
+            if target(name, amount) or not amount or columns is None:
+                continue
+            for j in range(3):
+                early[columns[j]] = amount * opened[j]
+        for name, names in _TRANSLATIONS:
+            amount = value(name, 0.0)
+            if not target(name, amount):
+                for f in names:
+                    field(f, amount)
+        self.early.add_to(block, early)
+        for tag, _ in SIDES:
+            name = f"{tag.upper()}_EYELID"
+            amount = value(name, 0.0)
+            if target(name, amount) or (tag, amount) not in blinks:
+                continue
+            lids = self.lids[tag]
+            centre = lids["centre"]
+            for part in ("upper", "lower"):
+                at, _, _, where = lids[part]
+                block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
+            if amount > 0 and lids["lift"] is not None:   # the margins meet, over the eyeball
+                at, stretch = lids["lift"]
+                moved = block[1:, at]
+                moved += (moved - centre[1:, None]) * (amount * stretch)
+                block[1:, at] = moved
+        for tag, _ in SIDES:
+            h_name, v_name = f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL"
+            h, vv = value(h_name, 0.0), value(v_name, 0.0)
+            h = 0.0 if target(h_name, h) else h
+            vv = 0.0 if target(v_name, vv) else vv
+            ball = self.balls.get(tag)
+            if (h or vv) and ball is not None:
+                at, centre = ball
+                turn = (rotation_matrix([0, 1, 0], np.radians(h * basics["H_MAX"]))
+                        @ rotation_matrix([1, 0, 0], -np.radians(vv * basics["V_MAX"])))
+                turned = matrix_times(turn, block[:, at])
+                turned += (centre - turn @ centre)[:, None]
+                block[:, at] = turned
+        for tag, _ in SIDES:
+            name = f"MOVE_{tag.upper()}_EYEBROW"
+            amount = value(name, 0.0)
+            if not target(name, amount):
+                field(name, amount)
+        self.late.add_to(block, late)
+        for name in rig.free_targets:
+            target(name, value(name, 0.0))
+        # the head turns last; a head parameter given as a target is that target instead
+        for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"):
+            target(name, value(name, 0.0))
+        if head_turn is None:
+            out = self.rest.copy()
+            out.reshape(-1)[self.flat_support] = block.ravel()
+            return out
+        return self._turn_head(block, head_turn, axis, sin, cos)
+
+    def _as_target(self, name: str) -> bool:
+        """Whether the procedure ``name`` is its shape target(s) alone, with no geometric form
+        (what ``target`` in ``apply`` returns), without applying them."""
+        targets = self.targets
+        if not targets:
+            return False
+        # a procedure's targets are used when the actor has all of them, whatever its value
+        return name in targets or (target_weights(name, 0.0, targets, {}, {}) is not None
+                                   and name not in ALSO_GEOMETRIC)
+
+    def _turn_head(self, block: np.ndarray, turn: np.ndarray, axis: np.ndarray, sin: np.ndarray,
+                   cos: np.ndarray) -> np.ndarray:
+        """(V, 3): the rest points with ``block`` (3, S) over the support, turned by the head's
+        ``turn`` (3, 3) (about ``axis`` (3,)) about the pivot, its fading rows by their weight's
+        share of the angle (sines and cosines in ``sin``, ``cos``)."""
+        c = self.rig.pivot
+        shift = c - turn @ c
+        if self.head_mostly:
+            # the whole mesh turned from the rest points, block by block; the rows outside the
+            # head put back
+            out = np.empty_like(self.rest)
+            transposed = np.ascontiguousarray(turn.T)   # numpy multiplies by a transposed view 3x slower
+            tiled = np.tile(shift, min(HEAD_ROWS, len(out)))
+            for a in range(0, len(out), HEAD_ROWS):
+                turned = out[a:a + HEAD_ROWS]
+                np.matmul(self.rest[a:a + HEAD_ROWS], transposed, out=turned)
+                turned = turned.reshape(-1)
+                np.add(turned, tiled[:len(turned)], out=turned)
+            flat, rows = self.head_outside
+            out.reshape(-1)[flat] = rows
+        else:
+            out = self.rest.copy()
+            flat, rows = self.head_full
+            turned = matrix_times(turn, rows)
+            turned += shift[:, None]
+            out.reshape(-1)[flat] = turned.ravel()
+        flat, rows, _, where = self.head_part
+        if len(rows[0]):
+            out.reshape(-1)[flat] = _turn_about(rows, c, axis, sin[where], cos[where]).ravel()
+        # the support: turned whole, then its fading rows by their own angles and the rows outside
+        # the head as they were
+        turned = matrix_times(turn, block)
+        turned += shift[:, None]
+        at, _, where = self.head_support_part
+        if where.stop > where.start:
+            turned[:, at] = _turn_about(block[:, at], c, axis, sin[where], cos[where])
+        at = self.head_support_outside
+        turned[:, at] = block[:, at]
+        out.reshape(-1)[self.flat_support] = turned.ravel()
+        return out

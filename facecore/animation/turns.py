@@ -1,0 +1,143 @@
+"""Turns of row sets, the arithmetic of the rig's rotations (``procedures``, ``frame_plan``).
+
+Rows are (K, 3) points, or their coordinates as (3, K) columns where every product is a long
+contiguous loop; angles in radians; axes unit (3,) vectors. Each helper says which layout it
+takes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._rows import add_vector, matrix_times, times_matrix
+
+def rotation_matrix(axis, angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` radians about the unit ``axis`` (right-handed)."""
+    x, y, z = (float(a) for a in axis)
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1 - c
+    # c I + s [k]x + (1 - c) k k^T, entry by entry: a frame builds seven of these, and numpy's
+    # small-array calls cost more than the arithmetic
+    return np.array([[c + t * (x * x), t * (x * y) - s * z, t * (x * z) + s * y],
+                     [t * (y * x) + s * z, c + t * (y * y), t * (y * z) - s * x],
+                     [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]])
+
+
+def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """(K, 3) rows turned by ``matrix`` about ``centre``: one BLAS product and a blocked add
+    (a column-by-column product makes a dozen passes over the rows)."""
+    out = times_matrix(rows, np.ascontiguousarray(matrix.T))   # a transposed view is 3x slower
+    return add_vector(out, centre - matrix @ centre, out=out)
+
+
+# rows per block of the head's turn: the product of 8192 rows still runs on one OpenBLAS thread,
+# and half as many blocks as PRODUCT_ROWS's cost a fifth less on a whole head
+HEAD_ROWS = 8192
+
+
+def _turn_in_place(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> None:
+    """(K, 3) C-contiguous ``rows`` turned by ``matrix`` about ``centre``, in place, block by block: the same
+    products as ``_turned`` without a second (K, 3) array (its page faults cost as much as the
+    products on a whole head)."""
+    shift = centre - matrix @ centre
+    transposed = np.ascontiguousarray(matrix.T)   # numpy multiplies by a transposed view 3x slower
+    work = np.empty((min(HEAD_ROWS, len(rows)), 3))
+    # the shift added to the whole block as one flat run (a (3,) vector broadcast over rows of
+    # 3 runs several times slower)
+    tiled = np.tile(shift, len(work))
+    for a in range(0, len(rows), HEAD_ROWS):
+        block = rows[a:a + HEAD_ROWS]
+        turned = work[:len(block)]
+        np.matmul(block, transposed, out=turned)
+        np.add(turned.reshape(-1), tiled[:3 * len(block)], out=block.reshape(-1))
+
+
+def _cross_matrix(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) [k]x: [k]x @ r = k x r."""
+    return np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+
+
+def _rodrigues_terms(r: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The parts of a turn of (3, K) offsets ``r`` about the unit ``axis`` (Rodrigues):
+    R(phi) r = along + cos(phi) ortho + sin(phi) cross, with along = k (k . r), ortho = r - along
+    and cross = k x r, each (3, K). Coordinates as rows keep every product a long contiguous loop."""
+    along = matrix_times(axis[:, None] * axis, r)
+    return along, r - along, matrix_times(_cross_matrix(axis), r)
+
+
+# sin x = sum_k (-1)^k x^(2k+1) / (2k+1)!, to x^21: for |x| <= 1.5 the first term left out is
+# below 5e-19, under the rounding of the sum
+_SIN_SERIES = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(11))
+_SERIES_LIMIT = 1.5
+
+
+def _sin_cos(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) sin and cos of ``angles`` (K,) radians. Up to 1.5 rad (every turn of the rig at
+    its basic parameters) sin is its Taylor series by Horner's rule and cos = sqrt(1 - sin^2)
+    (cos > 0 there): two dozen vectorised multiply-adds cost a tenth of numpy's sin and cos
+    per row on this workload, and agree with them to a few 1e-16. Beyond, numpy's."""
+    x2 = angles * angles
+    if not len(angles) or float(x2.max()) > _SERIES_LIMIT ** 2:
+        return np.sin(angles), np.cos(angles)
+    s = x2 * _SIN_SERIES[-1]
+    for c in _SIN_SERIES[-2:0:-1]:
+        s += c
+        s *= x2
+    s += 1.0
+    s *= angles
+    c = np.multiply(s, s, out=x2)
+    np.subtract(1.0, c, out=c)
+    return s, np.sqrt(c, out=c)
+
+
+def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """(3, K) base + cos(angles) ortho + sin(angles) cross."""
+    sin, cos = _sin_cos(angles)
+    out = ortho * cos
+    out += base
+    out += cross * sin
+    return out
+
+
+def _turn_rows(rows: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """(3, K): (K, 3) ``rows`` turned about the axis through ``centre`` by per-row ``angles`` (K,)."""
+    r = rows.T - centre[:, None]
+    along, ortho, cross = _rodrigues_terms(r, axis)
+    along += centre[:, None]
+    return _combine(along, ortho, cross, angles)
+
+
+def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray,
+                 flat: np.ndarray | None = None):
+    """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues),
+    in place; ``flat`` = ``_flat_by_coordinate(idx)`` when known."""
+    turned = _turn_rows(np.take(points, idx, axis=0), centre, axis, angles)
+    _put_coordinates(points, _flat_by_coordinate(idx) if flat is None else flat, turned)
+
+
+def _put_coordinates(points: np.ndarray, flat: np.ndarray, coordinates: np.ndarray) -> None:
+    """points (V, 3): the rows ``flat`` (3, K) (``_flat_by_coordinate``) set to ``coordinates``
+    (3, K), one coordinate at a time: flat fancy assignments run several times faster than a row
+    assignment, and this way the (3, K) values need no transposed copy."""
+    target = points.reshape(-1)
+    for j in range(3):
+        target[flat[j]] = coordinates[j]
+
+
+def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
+    angle = float(np.arccos(np.clip((np.trace(matrix) - 1) / 2, -1, 1)))
+    if angle < 1e-12:
+        return np.array([1.0, 0, 0]), 0.0
+    axis = np.array([matrix[2, 1] - matrix[1, 2], matrix[0, 2] - matrix[2, 0], matrix[1, 0] - matrix[0, 1]])
+    return axis / np.linalg.norm(axis), angle
+
+
+def _flat(indices: np.ndarray) -> np.ndarray:
+    """(3K,) the coordinates of rows ``indices`` in a flattened (V, 3) array."""
+    return (3 * indices[:, None] + np.arange(3)).ravel()
+
+
+def _flat_by_coordinate(indices: np.ndarray) -> np.ndarray:
+    """(3, K) the x, y and z coordinates of rows ``indices`` in a flattened (V, 3) array."""
+    return 3 * indices[None, :] + np.arange(3)[:, None]
