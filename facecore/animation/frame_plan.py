@@ -24,6 +24,8 @@ and cosine for all of them.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy import sparse
 
@@ -40,6 +42,18 @@ _TRANSLATIONS = (("COMPRESSED_LIP", ("COMPRESSED_LIP.upper_lip", "COMPRESSED_LIP
                      "LEFT_LIP_RAISER", "RIGHT_LIP_RAISER", "LEFT_ZYGOMATIC", "RIGHT_ZYGOMATIC",
                      "LEFT_RISORIUS", "RIGHT_RISORIUS", "LEFT_DEPRESSOR", "RIGHT_DEPRESSOR")))
 _CLOSING = (("CLOSE_UPPER_LIP", "upper_lip"), ("CLOSE_LOWER_LIP", "lower_lip"))
+_EYELIDS = tuple((tag, f"{tag.upper()}_EYELID") for tag, _ in SIDES)
+_EYES = tuple((tag, f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL") for tag, _ in SIDES)
+_BROWS = tuple(f"MOVE_{tag.upper()}_EYEBROW" for tag, _ in SIDES)
+_HEAD = ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")
+
+
+def _joined(parts: list):
+    """One slice for consecutive slices ``parts`` (each starting where the one before stops),
+    else None."""
+    if not all(isinstance(p, slice) for p in parts) or any(a.stop != b.start for a, b in zip(parts, parts[1:])):
+        return None
+    return slice(parts[0].start, parts[-1].stop)
 
 
 def _columns(positions: np.ndarray):
@@ -169,16 +183,30 @@ class FramePlan:
             self.lids[tag] = None
             if lids is None:
                 continue
-            entry = {"centre": lids["centre"], "lift": None}
+            entry = {"centre": lids["centre"], "lift": None, "parts": []}
             for part in ("upper", "lower"):
                 idx, closing, weights, _ = lids[part]
                 g = _Group(local, idx)
-                entry[part] = (g.at, g.rows(closing), g.rows(weights), span(len(idx)))
+                entry["parts"].append((g.at, g.rows(closing), g.rows(weights), span(len(idx)),
+                                       1.0 if part == "upper" else -1.0, 1.0 if part == "upper" else 0.4))
             if lids["lift"] is not None:
                 rows, stretch, _ = lids["lift"]
                 g = _Group(local, rows)
                 entry["lift"] = (g.at, g.rows(stretch))
             self.lids[tag] = entry
+        # the lids' turns in as few products as the block allows: (tags, columns, centres, angles)
+        self.lid_turns = {}
+        for tags in [(tag,) for tag, _ in SIDES] + [tuple(tag for tag, _ in SIDES)]:
+            parts = [(self.lids[tag], part) for tag in tags if self.lids[tag] for part in self.lids[tag]["parts"]]
+            if len(parts) < 2 * len(tags):
+                continue
+            joined = _joined([part[0] for _, part in parts]), _joined([part[3] for _, part in parts])
+            if joined[0] is None or joined[1] is None:
+                self.lid_turns[tags] = [(part[0], lids["centre"], part[3]) for lids, part in parts]
+                continue
+            centres = np.concatenate([np.repeat(lids["centre"][:, None], part[3].stop - part[3].start, axis=1)
+                                      for lids, part in parts], axis=1)
+            self.lid_turns[tags] = [(joined[0], centres if len(tags) > 1 else parts[0][0]["centre"], joined[1])]
         self.balls = {}
         for tag, _ in SIDES:
             ball = rig.regions.get(f"{tag}_eyeball")
@@ -202,11 +230,14 @@ class FramePlan:
         n = rig.n
         early_idx = [idx for _, idx, _ in rig.early_fields]
         jaw_idx = [rig.regions["jaw"].indices] if rig.jaw is not None else []
-        others = [idx for _, idx, _ in rig.late_fields]
+        # both eyes' lids side by side (one turn for a blink of both), then the brows (which
+        # may share rows with the lids: turned twice a frame, the lids gain more from a slice),
+        # the eyeballs
+        others = [rig.lids[tag][part][0] for tag, _ in SIDES if rig.lids[tag] is not None
+                  for part in ("upper", "lower")]
+        others += [idx for _, idx, _ in rig.late_fields]
+        others += [rig.lids[tag]["lift"][0] for tag, _ in SIDES if rig.lids[tag] and rig.lids[tag]["lift"]]
         for tag, _ in SIDES:
-            lids = rig.lids[tag]
-            if lids is not None:
-                others += [lids["upper"][0], lids["lower"][0]] + ([lids["lift"][0]] if lids["lift"] else [])
             ball = rig.regions.get(f"{tag}_eyeball")
             if ball is not None and tag in rig.eye_centre:
                 others.append(ball.indices)
@@ -249,14 +280,19 @@ class FramePlan:
         fading[head.part] = inside[head.indices] = True
         in_support = local >= 0
         s_part = np.flatnonzero(fading[self.support])
-        self.head_support_part = (_columns(s_part), weight[self.support[s_part]], span(len(s_part)))
         self.head_support_outside = _columns(np.flatnonzero(~inside[self.support]))
         self.head_mostly = head.mostly
-        # the other rows: the fading ones turned from their rest offsets from the pivot, the ones
-        # outside the head put back (after a turn of the whole mesh) or the ones at weight 1 turned
+        # the fading rows, the support's (from the block) and the others (from the rest points)
+        # turned together: (3, K) with the others' rest coordinates in place, the support's
+        # columns in the block, the others' coordinates in the output, the weights, the angles
         part = head.part[~in_support[head.part]]
-        self.head_part = (_flat_by_coordinate(part).ravel(), np.ascontiguousarray(self.rest[part].T),
-                          weight[part], span(len(part)))
+        fading_rows = np.zeros((3, len(s_part) + len(part)))
+        fading_rows[:, len(s_part):] = self.rest[part].T
+        self.head_fading = (fading_rows, _columns(s_part), _flat_by_coordinate(part).ravel(),
+                            np.concatenate([weight[self.support[s_part]], weight[part]]),
+                            span(len(s_part) + len(part)))
+        # the other rows outside the head put back (after a turn of the whole mesh), or the
+        # ones at weight 1 turned
         if self.head_mostly:
             rows = head.outside[~in_support[head.outside]]
             self.head_outside = (_flat_by_coordinate(rows).ravel(), np.ascontiguousarray(self.rest[rows].T).ravel())
@@ -306,18 +342,16 @@ class FramePlan:
         jaw = value("VERTICAL_JAW", 0.0)
         jaw_turns = jaw and self.jaw is not None and not self._as_target("VERTICAL_JAW")
         if jaw_turns:
-            np.multiply(self.jaw[4], jaw * np.radians(basics["JAW_MAX"]), out=angles[self.jaw[5]])
-        blinks = []
-        for tag, _ in SIDES:
-            name = f"{tag.upper()}_EYELID"
+            np.multiply(self.jaw[4], jaw * math.radians(basics["JAW_MAX"]), out=angles[self.jaw[5]])
+        blinks = {}
+        for tag, name in _EYELIDS:
             amount = value(name, 0.0)
             lids = self.lids[tag]
             if not amount or lids is None or self._as_target(name):
                 continue
-            blinks.append((tag, amount))
-            open_wide = np.radians(basics["EYELID_OPEN_MAX"])
-            for part, sign in (("upper", 1.0), ("lower", -1.0)):
-                _, closing, weights, where = lids[part]
+            blinks[tag] = amount
+            open_wide = math.radians(basics["EYELID_OPEN_MAX"])
+            for _, closing, weights, where, sign, share in lids["parts"]:
                 # sign * (amount * closing), as the rows' turn took it (negation is exact)
                 a = angles[where]
                 if amount > 0:
@@ -325,19 +359,18 @@ class FramePlan:
                 else:
                     np.multiply(weights, sign * amount, out=a)
                     a *= open_wide
-                    if part != "upper":
-                        a *= 0.4
+                    if share != 1.0:
+                        a *= share
         head_turn = None
         if self.head is not None:
             nod, turn_, roll = (0.0 if self._as_target(name) else value(name, 0.0)
-                                for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"))
+                                for name in _HEAD)
             if nod or turn_ or roll:
-                head_turn = (rotation_matrix([0, 0, 1], -np.radians(roll * basics["ROLL_MAX"]))
-                             @ rotation_matrix([0, 1, 0], np.radians(turn_ * basics["TURN_MAX"]))
-                             @ rotation_matrix([1, 0, 0], np.radians(nod * basics["NOD_MAX"])))
+                head_turn = (rotation_matrix([0, 0, 1], -math.radians(roll * basics["ROLL_MAX"]))
+                             @ rotation_matrix([0, 1, 0], math.radians(turn_ * basics["TURN_MAX"]))
+                             @ rotation_matrix([1, 0, 0], math.radians(nod * basics["NOD_MAX"])))
                 axis, angle = _axis_angle(head_turn)
-                for _, weights, where in (self.head_support_part, self.head_part[1:]):
-                    np.multiply(weights, angle, out=angles[where])
+                np.multiply(self.head_fading[3], angle, out=angles[self.head_fading[4]])
         sin, cos = _sin_cos(angles)
 
         if not target("VERTICAL_JAW", jaw) and jaw_turns:
@@ -358,36 +391,34 @@ class FramePlan:
                 for f in names:
                     field(f, amount)
         self.early.add_to(block, early)
-        for tag, _ in SIDES:
-            name = f"{tag.upper()}_EYELID"
-            amount = value(name, 0.0)
-            if target(name, amount) or (tag, amount) not in blinks:
-                continue
-            lids = self.lids[tag]
-            centre = lids["centre"]
-            for part in ("upper", "lower"):
-                at, _, _, where = lids[part]
-                block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
-            if amount > 0 and lids["lift"] is not None:   # the margins meet, over the eyeball
-                at, stretch = lids["lift"]
-                moved = block[1:, at]
-                moved += (moved - centre[1:, None]) * (amount * stretch)
-                block[1:, at] = moved
-        for tag, _ in SIDES:
-            h_name, v_name = f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL"
+        both = self.lid_turns.get(tuple(blinks))
+        if len(blinks) == len(_EYELIDS) and both is not None and len(both) == 1:
+            # a blink of both eyes (no lid is a target then) in one turn: their rows are apart
+            at, centre, where = both[0]
+            block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
+            for tag, amount in blinks.items():
+                self._lift(block, tag, amount)
+        else:
+            for tag, name in _EYELIDS:
+                if tag not in blinks:
+                    target(name, value(name, 0.0))
+                    continue
+                for at, centre, where in self.lid_turns[tag,]:
+                    block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
+                self._lift(block, tag, blinks[tag])
+        for tag, h_name, v_name in _EYES:
             h, vv = value(h_name, 0.0), value(v_name, 0.0)
             h = 0.0 if target(h_name, h) else h
             vv = 0.0 if target(v_name, vv) else vv
             ball = self.balls.get(tag)
             if (h or vv) and ball is not None:
                 at, centre = ball
-                turn = (rotation_matrix([0, 1, 0], np.radians(h * basics["H_MAX"]))
-                        @ rotation_matrix([1, 0, 0], -np.radians(vv * basics["V_MAX"])))
+                turn = (rotation_matrix([0, 1, 0], math.radians(h * basics["H_MAX"]))
+                        @ rotation_matrix([1, 0, 0], -math.radians(vv * basics["V_MAX"])))
                 turned = matrix_times(turn, block[:, at])
                 turned += (centre - turn @ centre)[:, None]
                 block[:, at] = turned
-        for tag, _ in SIDES:
-            name = f"MOVE_{tag.upper()}_EYEBROW"
+        for name in _BROWS:
             amount = value(name, 0.0)
             if not target(name, amount):
                 field(name, amount)
@@ -395,13 +426,22 @@ class FramePlan:
         for name in rig.free_targets:
             target(name, value(name, 0.0))
         # the head turns last; a head parameter given as a target is that target instead
-        for name in ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL"):
+        for name in _HEAD:
             target(name, value(name, 0.0))
         if head_turn is None:
             out = self.rest.copy()
             out.reshape(-1)[self.flat_support] = block.ravel()
             return out
         return self._turn_head(block, head_turn, axis, sin, cos)
+
+    def _lift(self, block: np.ndarray, tag: str, amount: float) -> None:
+        """The lids of a closing eye ``tag`` meet over the eyeball (``CompiledRig._lid_lift``)."""
+        lids = self.lids[tag]
+        if amount > 0 and lids["lift"] is not None:
+            at, stretch = lids["lift"]
+            moved = block[1:, at]
+            moved += (moved - lids["centre"][1:, None]) * (amount * stretch)
+            block[1:, at] = moved
 
     def _as_target(self, name: str) -> bool:
         """Whether the procedure ``name`` is its shape target(s) alone, with no geometric form
@@ -439,16 +479,18 @@ class FramePlan:
             turned = matrix_times(turn, rows)
             turned += shift[:, None]
             out.reshape(-1)[flat] = turned.ravel()
-        flat, rows, _, where = self.head_part
-        if len(rows[0]):
-            out.reshape(-1)[flat] = _turn_about(rows, c, axis, sin[where], cos[where]).ravel()
-        # the support: turned whole, then its fading rows by their own angles and the rows outside
-        # the head as they were
+        # the support turned whole, then its fading rows (with the others) by their own angles
+        # and its rows outside the head as they were
         turned = matrix_times(turn, block)
         turned += shift[:, None]
-        at, _, where = self.head_support_part
+        rows, at, flat, _, where = self.head_fading
         if where.stop > where.start:
-            turned[:, at] = _turn_about(block[:, at], c, axis, sin[where], cos[where])
+            rows = rows.copy()
+            n = rows.shape[1] - len(flat) // 3
+            rows[:, :n] = block[:, at]
+            rows = _turn_about(rows, c, axis, sin[where], cos[where])
+            turned[:, at] = rows[:, :n]
+            out.reshape(-1)[flat] = rows[:, n:].ravel()
         at = self.head_support_outside
         turned[:, at] = block[:, at]
         out.reshape(-1)[self.flat_support] = turned.ravel()

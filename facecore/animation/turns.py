@@ -70,18 +70,24 @@ def _rodrigues_terms(r: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.nd
 # below 5e-19, under the rounding of the sum
 _SIN_SERIES = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(11))
 _SERIES_LIMIT = 1.5
+# the largest x^2 for which the first n terms leave out less than 2^-60 of x (the term after
+# them, x^(2n+1) / (2n+1)!, is the most left out): smaller angles take fewer terms
+_TERMS_UP_TO = {n: (math.factorial(2 * n + 1) * 2.0 ** -60) ** (1 / n) for n in range(2, 12)}
 
 
 def _sin_cos(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(K,) sin and cos of ``angles`` (K,) radians. Up to 1.5 rad (every turn of the rig at
-    its basic parameters) sin is its Taylor series by Horner's rule and cos = sqrt(1 - sin^2)
-    (cos > 0 there): two dozen vectorised multiply-adds cost a tenth of numpy's sin and cos
-    per row on this workload, and agree with them to a few 1e-16. Beyond, numpy's."""
+    its basic parameters) sin is its Taylor series by Horner's rule, to the term the largest
+    angle needs, and cos = sqrt(1 - sin^2) (cos > 0 there): two dozen vectorised multiply-adds
+    at most cost a tenth of numpy's sin and cos per row on this workload, and agree with them
+    to a few 1e-16. Beyond, numpy's."""
     x2 = angles * angles
-    if not len(angles) or float(x2.max()) > _SERIES_LIMIT ** 2:
+    largest = float(x2.max()) if len(angles) else np.inf
+    if largest > _SERIES_LIMIT ** 2:
         return np.sin(angles), np.cos(angles)
-    s = x2 * _SIN_SERIES[-1]
-    for c in _SIN_SERIES[-2:0:-1]:
+    terms = next(n for n, limit in _TERMS_UP_TO.items() if largest <= limit or n == len(_SIN_SERIES))
+    s = x2 * _SIN_SERIES[terms - 1]
+    for c in _SIN_SERIES[terms - 2:0:-1]:
         s += c
         s *= x2
     s += 1.0
@@ -126,10 +132,12 @@ def _put_coordinates(points: np.ndarray, flat: np.ndarray, coordinates: np.ndarr
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
-    angle = float(np.arccos(np.clip((np.trace(matrix) - 1) / 2, -1, 1)))
+    """(unit axis (3,), angle in radians) of the rotation ``matrix`` (3, 3)."""
+    m = matrix.tolist()   # the trace and arccos of Python floats: numpy's scalar calls cost more
+    angle = math.acos(min(max((m[0][0] + m[1][1] + m[2][2] - 1) / 2, -1.0), 1.0))
     if angle < 1e-12:
         return np.array([1.0, 0, 0]), 0.0
-    axis = np.array([matrix[2, 1] - matrix[1, 2], matrix[0, 2] - matrix[2, 0], matrix[1, 0] - matrix[0, 1]])
+    axis = np.array([m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]])
     return axis / np.linalg.norm(axis), angle
 
 
