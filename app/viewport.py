@@ -277,7 +277,9 @@ class QtViewport(QtWidgets.QWidget):
         if self.mesh is None:
             return
         self.mesh.points[:] = points
-        self.mesh.point_data["Normals"][:] = vertex_normals(np.asarray(points), self.actor.faces, self._incidence)
+        # straight into VTK's array (its numpy view): no (V, 3) temporary, no second copy
+        vertex_normals(np.asarray(points), self.actor.faces, self._incidence,
+                       out=self.mesh.point_data["Normals"])
         self.mesh.GetPoints().Modified()
         self.mesh.GetPointData().GetNormals().Modified()
         self._refresh_overlays()
