@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._rows import add_vector, matrix_times, times_matrix
+from .._rows import matrix_times
 
 def rotation_matrix(axis, angle: float) -> np.ndarray:
     """(3, 3) rotation by ``angle`` radians about the unit ``axis`` (right-handed)."""
@@ -24,33 +24,9 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
                      [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]])
 
 
-def _turned(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """(K, 3) rows turned by ``matrix`` about ``centre``: one BLAS product and a blocked add
-    (a column-by-column product makes a dozen passes over the rows)."""
-    out = times_matrix(rows, np.ascontiguousarray(matrix.T))   # a transposed view is 3x slower
-    return add_vector(out, centre - matrix @ centre, out=out)
-
-
 # rows per block of the head's turn: the product of 8192 rows still runs on one OpenBLAS thread,
 # and half as many blocks as PRODUCT_ROWS's cost a fifth less on a whole head
 HEAD_ROWS = 8192
-
-
-def _turn_in_place(rows: np.ndarray, matrix: np.ndarray, centre: np.ndarray) -> None:
-    """(K, 3) C-contiguous ``rows`` turned by ``matrix`` about ``centre``, in place, block by block: the same
-    products as ``_turned`` without a second (K, 3) array (its page faults cost as much as the
-    products on a whole head)."""
-    shift = centre - matrix @ centre
-    transposed = np.ascontiguousarray(matrix.T)   # numpy multiplies by a transposed view 3x slower
-    work = np.empty((min(HEAD_ROWS, len(rows)), 3))
-    # the shift added to the whole block as one flat run (a (3,) vector broadcast over rows of
-    # 3 runs several times slower)
-    tiled = np.tile(shift, len(work))
-    for a in range(0, len(rows), HEAD_ROWS):
-        block = rows[a:a + HEAD_ROWS]
-        turned = work[:len(block)]
-        np.matmul(block, transposed, out=turned)
-        np.add(turned.reshape(-1), tiled[:3 * len(block)], out=block.reshape(-1))
 
 
 def _cross_matrix(axis: np.ndarray) -> np.ndarray:
@@ -112,23 +88,6 @@ def _turn_rows(rows: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: n
     along, ortho, cross = _rodrigues_terms(r, axis)
     along += centre[:, None]
     return _combine(along, ortho, cross, angles)
-
-
-def _rotate_rows(points: np.ndarray, idx: np.ndarray, centre: np.ndarray, axis: np.ndarray, angles: np.ndarray,
-                 flat: np.ndarray | None = None):
-    """Turn points[idx] about the axis through ``centre`` by per-row ``angles`` (K,) (Rodrigues),
-    in place; ``flat`` = ``_flat_by_coordinate(idx)`` when known."""
-    turned = _turn_rows(np.take(points, idx, axis=0), centre, axis, angles)
-    _put_coordinates(points, _flat_by_coordinate(idx) if flat is None else flat, turned)
-
-
-def _put_coordinates(points: np.ndarray, flat: np.ndarray, coordinates: np.ndarray) -> None:
-    """points (V, 3): the rows ``flat`` (3, K) (``_flat_by_coordinate``) set to ``coordinates``
-    (3, K), one coordinate at a time: flat fancy assignments run several times faster than a row
-    assignment, and this way the (3, K) values need no transposed copy."""
-    target = points.reshape(-1)
-    for j in range(3):
-        target[flat[j]] = coordinates[j]
 
 
 def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
