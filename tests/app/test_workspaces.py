@@ -10,6 +10,7 @@ from test_screenshots import assert_not_blank, image_array
 
 import facecore as fc
 from app.demo import show_demo
+from facecore.topology import vertex_normals
 
 
 def _morph_workspace(window, method):
@@ -130,6 +131,9 @@ def test_parameter_sliders_deform_like_apply_parameters(animating):
     panel.spins["LEFT_ZYGOMATIC"].setValue(0.8)
     expected = fc.apply_parameters(ada, {"VERTICAL_JAW": 0.5, "LEFT_ZYGOMATIC": 0.8})
     np.testing.assert_allclose(np.asarray(animating.viewport.mesh.points), expected, atol=1e-5)
+    # the step's normals, written straight into VTK's array, are the deformed mesh's
+    mesh = animating.viewport.mesh
+    np.testing.assert_array_equal(mesh.point_data["Normals"], vertex_normals(np.asarray(mesh.points), ada.faces))
     panel.basic["JAW_MAX"].setValue(30.0)
     assert animating.document.actor.basic_parameters["JAW_MAX"] == 30.0
     animating.document.undo_stack.undo()
