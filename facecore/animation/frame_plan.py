@@ -48,20 +48,48 @@ _BROWS = tuple(f"MOVE_{tag.upper()}_EYEBROW" for tag, _ in SIDES)
 _HEAD = ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")
 
 
+class _Columns:
+    """Columns of the (3, S) block, at increasing ``positions`` (K,): a slice when they are
+    contiguous (its reads are views), else the positions, read by ``np.take`` and written by
+    flat indices (numpy indexes a 2-D array by a slice and an array several times slower)."""
+
+    __slots__ = ("index", "flat", "n")
+
+    def __init__(self, positions: np.ndarray, width: int):
+        positions = np.asarray(positions, dtype=np.int64)
+        self.n = len(positions)
+        if self.n and positions[-1] - positions[0] + 1 == self.n:
+            self.index, self.flat = slice(int(positions[0]), int(positions[-1]) + 1), None
+        else:
+            self.index, self.flat = positions, (np.arange(3)[:, None] * width + positions).ravel()
+
+    def get(self, block: np.ndarray) -> np.ndarray:
+        """(3, K) the columns (a view for a slice)."""
+        return block[:, self.index] if self.flat is None else np.take(block, self.index, axis=1)
+
+    def set(self, block: np.ndarray, values: np.ndarray) -> None:
+        """The columns := ``values`` (3, K)."""
+        if self.flat is None:
+            block[:, self.index] = values
+        else:
+            block.reshape(-1)[self.flat] = values.ravel()
+
+    def add(self, block: np.ndarray, values: np.ndarray) -> None:
+        """The columns += ``values`` (3, K)."""
+        if self.flat is None:
+            block[:, self.index] += values
+        else:
+            flat = block.reshape(-1)
+            flat[self.flat] += values.ravel()
+
+
 def _joined(parts: list):
-    """One slice for consecutive slices ``parts`` (each starting where the one before stops),
-    else None."""
+    """One slice for the consecutive slices ``parts`` (slices, or ``_Columns``), each starting
+    where the one before stops; else None."""
+    parts = [p.index if isinstance(p, _Columns) else p for p in parts]
     if not all(isinstance(p, slice) for p in parts) or any(a.stop != b.start for a, b in zip(parts, parts[1:])):
         return None
     return slice(parts[0].start, parts[-1].stop)
-
-
-def _columns(positions: np.ndarray):
-    """The block's columns ``positions`` (K,), increasing: a slice when they are contiguous
-    (indexing by a slice is a view, by an array a gather), else the array."""
-    if len(positions) and positions[-1] - positions[0] + 1 == len(positions):
-        return slice(int(positions[0]), int(positions[-1]) + 1)
-    return positions
 
 
 class _Group:
@@ -71,7 +99,7 @@ class _Group:
     def __init__(self, local: np.ndarray, indices: np.ndarray):
         positions = local[indices]
         self.order = np.argsort(positions, kind="stable")
-        self.at = _columns(positions[self.order])
+        self.at = _Columns(positions[self.order], int(local.max()) + 1)
 
     def rows(self, data: np.ndarray) -> np.ndarray:
         """(..., K) per-row data (last axis) in the block's order, contiguous."""
@@ -98,12 +126,12 @@ class _Sum:
         self.matrix = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                                         shape=(3 * n, len(fields)))
         self.matrix.eliminate_zeros()
-        self.at, self.n = _columns(positions), n
+        self.at, self.n = _Columns(positions, int(local.max(initial=-1)) + 1), n
 
     def add_to(self, block: np.ndarray, coefficients: np.ndarray) -> None:
         """block (3, S) += the fields scaled by ``coefficients`` (C,), in place."""
         if coefficients.any():
-            block[:, self.at] += (self.matrix @ coefficients).reshape(3, self.n)
+            self.at.add(block, (self.matrix @ coefficients).reshape(3, self.n))
 
 
 def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
@@ -204,6 +232,7 @@ class FramePlan:
             if joined[0] is None or joined[1] is None:
                 self.lid_turns[tags] = [(part[0], lids["centre"], part[3]) for lids, part in parts]
                 continue
+            joined = (_Columns(np.arange(joined[0].start, joined[0].stop), len(self.support)), joined[1])
             centres = np.concatenate([np.repeat(lids["centre"][:, None], part[3].stop - part[3].start, axis=1)
                                       for lids, part in parts], axis=1)
             self.lid_turns[tags] = [(joined[0], centres if len(tags) > 1 else parts[0][0]["centre"], joined[1])]
@@ -280,7 +309,7 @@ class FramePlan:
         fading[head.part] = inside[head.indices] = True
         in_support = local >= 0
         s_part = np.flatnonzero(fading[self.support])
-        self.head_support_outside = _columns(np.flatnonzero(~inside[self.support]))
+        self.head_support_outside = _Columns(np.flatnonzero(~inside[self.support]), len(self.support))
         self.head_mostly = head.mostly
         # the fading rows, the support's (from the block) and the others (from the rest points)
         # turned together: (3, K) with the others' rest coordinates in place, the support's
@@ -288,7 +317,7 @@ class FramePlan:
         part = head.part[~in_support[head.part]]
         fading_rows = np.zeros((3, len(s_part) + len(part)))
         fading_rows[:, len(s_part):] = self.rest[part].T
-        self.head_fading = (fading_rows, _columns(s_part), _flat_by_coordinate(part).ravel(),
+        self.head_fading = (fading_rows, _Columns(s_part, len(self.support)), _flat_by_coordinate(part).ravel(),
                             np.concatenate([weight[self.support[s_part]], weight[part]]),
                             span(len(s_part) + len(part)))
         # the other rows outside the head put back (after a turn of the whole mesh), or the
@@ -320,7 +349,7 @@ class FramePlan:
         def add_target(name, amount):
             if amount:
                 at, delta = targets[name]
-                block[:, at] += amount * delta
+                at.add(block, amount * delta)
 
         def target(name, amount) -> bool:
             """Apply the procedure as its target(s); False when it keeps (also) its geometric form."""
@@ -375,7 +404,7 @@ class FramePlan:
 
         if not target("VERTICAL_JAW", jaw) and jaw_turns:
             at, along, ortho, cross, _, where = self.jaw
-            block[:, at] = _combine(along, ortho, cross, sin[where], cos[where])
+            at.set(block, _combine(along, ortho, cross, sin[where], cos[where]))
         if rig.closing:   # the gap the jaw left, measured before either lip moves
             upper, lower = self.lip_marks
             opened = block[:, lower] - block[:, upper]
@@ -395,7 +424,7 @@ class FramePlan:
         if len(blinks) == len(_EYELIDS) and both is not None and len(both) == 1:
             # a blink of both eyes (no lid is a target then) in one turn: their rows are apart
             at, centre, where = both[0]
-            block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
+            at.set(block, _turn_about_x(at.get(block), centre, sin[where], cos[where]))
             for tag, amount in blinks.items():
                 self._lift(block, tag, amount)
         else:
@@ -404,7 +433,7 @@ class FramePlan:
                     target(name, value(name, 0.0))
                     continue
                 for at, centre, where in self.lid_turns[tag,]:
-                    block[:, at] = _turn_about_x(block[:, at], centre, sin[where], cos[where])
+                    at.set(block, _turn_about_x(at.get(block), centre, sin[where], cos[where]))
                 self._lift(block, tag, blinks[tag])
         for tag, h_name, v_name in _EYES:
             h, vv = value(h_name, 0.0), value(v_name, 0.0)
@@ -415,9 +444,9 @@ class FramePlan:
                 at, centre = ball
                 turn = (rotation_matrix([0, 1, 0], math.radians(h * basics["H_MAX"]))
                         @ rotation_matrix([1, 0, 0], -math.radians(vv * basics["V_MAX"])))
-                turned = matrix_times(turn, block[:, at])
+                turned = matrix_times(turn, at.get(block))
                 turned += (centre - turn @ centre)[:, None]
-                block[:, at] = turned
+                at.set(block, turned)
         for name in _BROWS:
             amount = value(name, 0.0)
             if not target(name, amount):
@@ -439,9 +468,11 @@ class FramePlan:
         lids = self.lids[tag]
         if amount > 0 and lids["lift"] is not None:
             at, stretch = lids["lift"]
-            moved = block[1:, at]
-            moved += (moved - lids["centre"][1:, None]) * (amount * stretch)
-            block[1:, at] = moved
+            moved = at.get(block)
+            rows = moved[1:]
+            rows += (rows - lids["centre"][1:, None]) * (amount * stretch)
+            if at.flat is not None:   # (a slice's are the block's own)
+                at.set(block, moved)
 
     def _as_target(self, name: str) -> bool:
         """Whether the procedure ``name`` is its shape target(s) alone, with no geometric form
@@ -487,11 +518,12 @@ class FramePlan:
         if where.stop > where.start:
             rows = rows.copy()
             n = rows.shape[1] - len(flat) // 3
-            rows[:, :n] = block[:, at]
+            rows[:, :n] = at.get(block)
             rows = _turn_about(rows, c, axis, sin[where], cos[where])
-            turned[:, at] = rows[:, :n]
+            at.set(turned, rows[:, :n])
             out.reshape(-1)[flat] = rows[:, n:].ravel()
         at = self.head_support_outside
-        turned[:, at] = block[:, at]
+        if at.n:
+            at.set(turned, at.get(block))
         out.reshape(-1)[self.flat_support] = turned.ravel()
         return out
