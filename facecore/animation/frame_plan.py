@@ -27,13 +27,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import sparse
 
+from .._lazy import lazy_module
 from .._rows import matrix_times
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES
 from .turns import HEAD_ROWS, _axis_angle, _cross_matrix, _flat_by_coordinate, _sin_cos, rotation_matrix
 
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+sparse = lazy_module("scipy.sparse")
 _NOTHING = np.zeros(0, dtype=np.int64)
 # the procedures that are sums of translation fields, in their order, each with the fields it sets
 _TRANSLATIONS = (("COMPRESSED_LIP", ("COMPRESSED_LIP.upper_lip", "COMPRESSED_LIP.lower_lip")),

@@ -31,7 +31,6 @@ from typing import Mapping
 
 import numpy as np
 
-from .._lazy import lazy_module
 from .. import _validate as v
 from ..actor import Actor, derived
 from ..easing import smooth_between
@@ -41,9 +40,6 @@ from ..topology import border_vertices
 from .frame_plan import FramePlan
 from .rig import SIDES, default_basic_parameters, face_scale, lid_margins, sphere_centre
 from .turns import _flat, _flat_by_coordinate, _rodrigues_terms, _turn_rows
-
-# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
-sparse = lazy_module("scipy.sparse")
 
 _UNIT, _SIGNED = (0.0, 1.0), (-1.0, 1.0)
 LID_BAND = math.radians(0.3)   # the angle (about the eye's centre) a shut eye's opening keeps
