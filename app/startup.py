@@ -121,10 +121,15 @@ class QtStartup(QtCore.QObject):
             self.then(self.window)
         QtCore.QCoreApplication.processEvents()
         log.info("interactive after %.2f s (the face shown)", time.perf_counter() - self.started)
-        # the transforms' compiled kernels (numba: seconds to load, more to compile the first
-        # time) load now, in the background, rather than on the user's first edit; started
-        # before the signal, so that a window closed by its receivers stops the job (closeEvent)
-        self.window.document.jobs.start(fc.transforms.warm_up,
-                                        lambda _: log.info("the transforms' kernels are loaded"),
-                                        lambda message: log.warning("the transforms' kernels: %s", message))
+        self._warm_up()
         self.face_shown.emit()
+
+    def _warm_up(self) -> None:
+        """The transforms' compiled kernels (numba: seconds to load, more to compile the first
+        time) load now, in the background, rather than on the user's first edit; started before
+        ``face_shown``, so that a window its receivers close stops the job (closeEvent), and
+        only while the window is open (``then`` may have closed it: a screenshot)."""
+        if self.window.isVisible():
+            self.window.document.jobs.start(fc.transforms.warm_up,
+                                            lambda _: log.info("the transforms' kernels are loaded"),
+                                            lambda message: log.warning("the transforms' kernels: %s", message))
