@@ -31,13 +31,11 @@ def _check(points, region) -> np.ndarray:
     return pts
 
 
-# Rows per block. A transform reads, moves and writes one block of rows at a time, so the block
-# of input, its output and the temporaries stay in the L2 cache: a whole-array pass per numpy
-# step (and, for a part of the mesh, a gather and a scatter across the whole array) costs main
-# memory traffic several times that of the copy the result needs anyway. (numexpr, which fuses
-# the passes, was measured too, 2.14 again for issue 17: on one thread and on two, on the busy
-# 2-core machine, variable_translation took 1.6x these blocks' time: numexpr buffers strided
-# columns and broadcasts a (V, 1) weight over (V, 3) rows slowly, so it is not a dependency.)
+# Rows per block, for the one transform still in numpy (``similarity``; the others are compiled
+# row kernels, ``_kernels``): it reads, moves and writes one block of rows at a time, so the
+# block of input, its output and the temporaries stay in the L2 cache. (numexpr, which fuses
+# the passes, was measured too, 2.14 again for issue 17: it buffers strided columns and
+# broadcasts a (V, 1) weight over (V, 3) rows slowly, so it is not a dependency.)
 BLOCK = 16384
 # Selected rows per gather, move and scatter for a part of the mesh (3 MB of rows: the moved
 # rows stay in the L3 cache until they are scattered).
