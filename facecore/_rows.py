@@ -43,41 +43,9 @@ def scale_rows(rows: np.ndarray, scale: np.ndarray, out: np.ndarray | None = Non
     return out
 
 
-def dot(rows: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """rows @ vector: (K, 3) . (3,) -> (K,), as ((x a) + (y b)) + (z c). Column by column: a
-    BLAS product with an inner dimension of 3 runs at a fraction of the memory speed."""
-    out = rows[:, 0] * vector[0]
-    out += rows[:, 1] * vector[1]
-    out += rows[:, 2] * vector[2]
-    return out
-
-
 def squared_norms(rows: np.ndarray) -> np.ndarray:
     """|row|^2 for each row: (K, 3) -> (K,) (BLAS: the selections' rounding)."""
     return np.square(rows) @ _ONES3
-
-
-def squared_norms_by_column(rows: np.ndarray) -> np.ndarray:
-    """|row|^2 for each row: (K, 3) -> (K,), as (x^2 + y^2) + z^2, several times faster than
-    ``squared_norms`` (the last bit may differ)."""
-    x = rows[:, 0]
-    out = x * x
-    x = rows[:, 1]
-    out += x * x
-    x = rows[:, 2]
-    out += x * x
-    return out
-
-
-def add_outer(rows: np.ndarray, scale: np.ndarray, vector: np.ndarray, in_place: bool = False) -> np.ndarray:
-    """rows + scale[:, None] * vector: (K, 3) + (K,) x (3,) -> a new (K, 3), or ``rows`` itself
-    when ``in_place``. Column by column (``outer`` and an add cost twice as much), and a zero
-    component of ``vector`` adds nothing."""
-    out = rows if in_place else np.array(rows, dtype=np.float64, order="C")
-    for j in range(3):
-        if vector[j] != 0:
-            out[:, j] += scale * vector[j]
-    return out
 
 
 # OpenBLAS runs a long product with an inner dimension of 3 on several threads, and on a busy
