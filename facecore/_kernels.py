@@ -7,9 +7,11 @@ sum, the pairwise sum of a contiguous run) its order is reproduced, so the resul
 same bit for bit. What numpy does better stays in numpy: the ease's power (its own SIMD power)
 and BLAS's products (whose rounding depends on where a block of rows begins).
 
-Transforms: every kernel moves the rows ``rows`` of ``src`` into ``dst`` (K = len(rows); all
-V rows, in order, when ``full``): ``dst`` may be ``src``'s copy, updated in place. The variable
-translation's kernels may also read the K rows ``gathered`` into ``src`` (K, 3) in order.
+Transforms: every kernel writes all V rows of ``dst`` in one pass over ``src`` (V, 3): the rows
+``rows`` (K = len(rows), sorted; all V rows when ``full``) moved, the others copied as they are.
+One sequential pass costs about a copy; a copy followed by a rewrite of the scattered selected
+rows cost half as much again (each selected row's cache line read and written twice). The
+variable translation's first passes may read the K rows ``gathered`` into ``src`` (K, 3) in order.
 ``weights`` (K,) are the region's (read only when not ``hard``). The kernels that can overflow
 return True when a coordinate they wrote is not finite (inf or NaN), where numpy's errstate
 would have raised: the caller raises.
@@ -42,15 +44,41 @@ def _not_finite(x):
     return 1 if x - x != 0.0 else 0
 
 
+@numba.njit(inline="always")
+def _passes_through(full, rows, k, i):
+    """True when row i is not one of the selected rows (the next of which is rows[k]): it is
+    copied as it is."""
+    return not full and (k == len(rows) or rows[k] != i)
+
+
+@numba.njit(inline="always")
+def _copy_row(src, dst, i):
+    dst[i, 0] = src[i, 0]
+    dst[i, 1] = src[i, 1]
+    dst[i, 2] = src[i, 2]
+
+
+@_compiled
+def gather_rows(src, rows, out):
+    """out[k] = src[rows[k]], (K, 3): twice as fast as ``np.take`` along rows on numpy 2.4."""
+    for k in range(len(rows)):
+        i = rows[k]
+        out[k, 0] = src[i, 0]
+        out[k, 1] = src[i, 1]
+        out[k, 2] = src[i, 2]
+
+
 @_compiled
 def percentage_rows(src, rows, full, weights, hard, percent, target, scaled_target, dst):
     """v' = v (1 - p) + p R (hard: ``scaled_target`` = p R, every component added) or
     v' = v (1 - w p) + (w p) R (soft: a zero component of R adds nothing)."""
     bad = 0
-    n = len(src) if full else len(rows)
     keep = 1.0 - percent
-    for k in range(n):
-        i = k if full else rows[k]
+    k = 0
+    for i in range(len(src)):
+        if _passes_through(full, rows, k, i):
+            _copy_row(src, dst, i)
+            continue
         if hard:
             x = src[i, 0] * keep + scaled_target[0]
             y = src[i, 1] * keep + scaled_target[1]
@@ -71,6 +99,7 @@ def percentage_rows(src, rows, full, weights, hard, percent, target, scaled_targ
         dst[i, 1] = y
         dst[i, 2] = z
         bad += _not_finite(x) + _not_finite(y) + _not_finite(z)
+        k += 1
     return bad > 0
 
 
@@ -79,9 +108,11 @@ def translate_rows(src, rows, full, weights, hard, step, dst):
     """v' = v + step (hard, every component added) or v' = v + w step (soft: a zero
     component of step adds nothing)."""
     bad = 0
-    n = len(src) if full else len(rows)
-    for k in range(n):
-        i = k if full else rows[k]
+    k = 0
+    for i in range(len(src)):
+        if _passes_through(full, rows, k, i):
+            _copy_row(src, dst, i)
+            continue
         x = src[i, 0]
         y = src[i, 1]
         z = src[i, 2]
@@ -101,6 +132,7 @@ def translate_rows(src, rows, full, weights, hard, step, dst):
         dst[i, 1] = y
         dst[i, 2] = z
         bad += _not_finite(x) + _not_finite(y) + _not_finite(z)
+        k += 1
     return bad > 0
 
 
@@ -109,10 +141,12 @@ def plane_rows(src, rows, full, weights, hard, normal, level, factor, dst):
     """v' = v + a n, a = w (factor - 1) (((x n0 + y n1) + z n2) - level); a zero component of
     n adds nothing."""
     bad = 0
-    n = len(src) if full else len(rows)
     stretch = factor - 1.0
-    for k in range(n):
-        i = k if full else rows[k]
+    k = 0
+    for i in range(len(src)):
+        if _passes_through(full, rows, k, i):
+            _copy_row(src, dst, i)
+            continue
         x = src[i, 0]
         y = src[i, 1]
         z = src[i, 2]
@@ -133,6 +167,7 @@ def plane_rows(src, rows, full, weights, hard, normal, level, factor, dst):
         dst[i, 1] = y
         dst[i, 2] = z
         bad += _not_finite(amount) + _not_finite(x) + _not_finite(y) + _not_finite(z)
+        k += 1
     return bad > 0
 
 
@@ -159,37 +194,42 @@ def largest_centred_square(src, rows, full, twice):
     return max(m0, m1)
 
 
-@_compiled
-def falloff_rows(src, rows, full, gathered, weights, hard, twice, cc, scale, root, variation, t, dst):
-    """v' = v + w t (w times the region weight), in one pass. ``root`` (acceleration 0):
-    w = 1 - variation * r / r_max, ``scale`` = r_max; else (acceleration 1, or r_max = 0
-    with ``scale`` 0): w = min(1 + k (s + |c|^2), 1), ``scale`` = k = -variation / r_max^2.
+@numba.njit(inline="always")
+def _falloff(x, y, z, twice, cc, scale, root, variation):
+    """The falloff's weight of the row (x, y, z): ``root`` (acceleration 0)
+    w = 1 - variation * r / r_max, ``scale`` = r_max; else (acceleration 1, or r_max = 0 with
+    ``scale`` 0) w = min(1 + k (s + |c|^2), 1), ``scale`` = k = -variation / r_max^2.
     r^2 = max(s + |c|^2, 0), as ``transforms`` computed it step by step."""
-    n = len(src) if full else len(rows)
-    for k in range(n):
-        i = k if full else rows[k]
-        j = k if full or gathered else i
-        x = src[j, 0]
-        y = src[j, 1]
-        z = src[j, 2]
-        w = (x - twice[0]) * x
-        w += (y - twice[1]) * y
-        w += (z - twice[2]) * z
-        w += cc
-        if root:
-            if w < 0.0:   # np.maximum(w, 0): NaN stays NaN
-                w = 0.0
-            w = math.sqrt(w)
-            w /= scale
-            w *= -variation
-            w += 1.0
-        else:
-            w *= scale
-            w += 1.0
-            if w > 1.0:   # np.minimum(w, 1): NaN stays NaN
-                w = 1.0
+    w = (x - twice[0]) * x
+    w += (y - twice[1]) * y
+    w += (z - twice[2]) * z
+    w += cc
+    if root:
+        if w < 0.0:   # np.maximum(w, 0): NaN stays NaN
+            w = 0.0
+        w = math.sqrt(w)
+        w /= scale
+        w *= -variation
+        w += 1.0
+    else:
+        w *= scale
+        w += 1.0
+        if w > 1.0:   # np.minimum(w, 1): NaN stays NaN
+            w = 1.0
+    return w
+
+
+@_compiled
+def falloff_rows(src, weights, hard, twice, cc, scale, root, variation, t, dst):
+    """Every row moved, v' = v + w t, w the ``_falloff`` weight times the region weight, in one
+    pass."""
+    for i in range(len(src)):
+        x = src[i, 0]
+        y = src[i, 1]
+        z = src[i, 2]
+        w = _falloff(x, y, z, twice, cc, scale, root, variation)
         if not hard:
-            w *= weights[k]
+            w *= weights[i]
         if t[0] != 0:
             x += w * t[0]
         if t[1] != 0:
@@ -199,6 +239,20 @@ def falloff_rows(src, rows, full, gathered, weights, hard, twice, cc, scale, roo
         dst[i, 0] = x
         dst[i, 1] = y
         dst[i, 2] = z
+
+
+@_compiled
+def falloff_weights(src, rows, contiguous, weights, hard, twice, cc, scale, root, variation, out):
+    """(K,) into ``out``: the ``_falloff`` weight of each selected row (the first K rows of
+    ``src`` when ``contiguous``, else its rows ``rows``), times the region weight. For a part of
+    the mesh this tight loop runs before the walk (``translate_rows``), whose branch on the
+    selected rows would otherwise stall on each weight."""
+    for k in range(len(out)):
+        i = k if contiguous else rows[k]
+        w = _falloff(src[i, 0], src[i, 1], src[i, 2], twice, cc, scale, root, variation)
+        if not hard:
+            w *= weights[k]
+        out[k] = w
 
 
 @_compiled
@@ -224,16 +278,17 @@ def eased_bases(src, rows, full, gathered, twice, cc, r2_max, r_max, rising, out
 
 
 @_compiled
-def eased_rows(src, rows, full, gathered, weights, hard, powers, falling, variation, t, dst):
+def eased_rows(src, rows, full, weights, hard, powers, falling, variation, t, dst):
     """v' = v + w t with w = 1 - variation * ease, the ease the (K,) ``powers`` (rising) or
     1 - ``powers`` (falling), times the region weight."""
-    n = len(src) if full else len(rows)
-    for k in range(n):
-        i = k if full else rows[k]
-        j = k if full or gathered else i
-        x = src[j, 0]
-        y = src[j, 1]
-        z = src[j, 2]
+    k = 0
+    for i in range(len(src)):
+        if _passes_through(full, rows, k, i):
+            _copy_row(src, dst, i)
+            continue
+        x = src[i, 0]
+        y = src[i, 1]
+        z = src[i, 2]
         w = powers[k]
         if falling:
             w = 1.0 - w
@@ -250,6 +305,7 @@ def eased_rows(src, rows, full, gathered, weights, hard, powers, falling, variat
         dst[i, 0] = x
         dst[i, 1] = y
         dst[i, 2] = z
+        k += 1
 
 
 # profiles ---------------------------------------------------------------------------------------

@@ -95,16 +95,17 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return view
 
 
-def _source_and_output(points: np.ndarray, region: Region) -> tuple[np.ndarray, np.ndarray]:
-    """The rows a kernel reads and the (V, 3) array it writes. For a full selection: the points
-    (contiguous) and a new array; for a part of the mesh the output is a copy of the points and
-    the kernel reads the selected rows from that copy and rewrites them in place (one cache line
-    read and written per row, not two). The source is a read-only view either way, so that every
-    call has the same argument types."""
-    if region.is_full:
-        return _read_only(np.ascontiguousarray(points, dtype=np.float64)), np.empty((len(points), 3))
-    out = np.array(points, dtype=np.float64, order="C", copy=True)
-    return _read_only(out), out
+def _source_and_output(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The (V, 3) rows a kernel reads, as a contiguous read-only view (so that every call has
+    the same argument types), and the new (V, 3) array it writes in full."""
+    return _read_only(np.ascontiguousarray(points, dtype=np.float64)), np.empty((len(points), 3))
+
+
+def _gathered(points: np.ndarray, region: Region) -> np.ndarray:
+    """(K, 3) the region's rows, in order."""
+    out = np.empty((len(region), 3))
+    _kernels().gather_rows(points, region.indices, out)
+    return out
 
 
 def _finish(bad: bool, out: np.ndarray) -> np.ndarray:
@@ -116,7 +117,7 @@ def _finish(bad: bool, out: np.ndarray) -> np.ndarray:
 def _compiled(kernel: str, points: np.ndarray, region: Region, *args) -> np.ndarray:
     """The new (V, 3) points from one of ``_kernels``' row kernels (its arguments after the
     region's rows, weights and flags: ``args``)."""
-    src, out = _source_and_output(points, region)
+    src, out = _source_and_output(points)
     function = getattr(_kernels(), kernel)
     return _finish(function(src, region.indices, region.is_full, region.weights, region.is_hard, *args, out), out)
 
@@ -196,16 +197,17 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     t = v.vector3(translation, "translation")
     variation = v.number(variation, "variation", 0.0, 1.0)
     acceleration = v.number(acceleration, "acceleration", -ACCELERATION_LIMIT, ACCELERATION_LIMIT)
-    src, out = _source_and_output(pts, region)
-    gathered = False
+    src, out = _source_and_output(pts)
+    selected, gathered = src, False   # the rows the centroid and the largest distance read
     if center is None:
         if len(region) == 0:
-            return out
-        if not region.is_full:   # the selected rows, in order: the passes below read them again
-            src, gathered = _read_only(np.take(pts, region.indices, axis=0)), True
+            return np.array(src)
+        if not region.is_full:   # the selected rows, in order: two passes read them
+            selected, gathered = _read_only(_gathered(src, region)), True
         # a hard region's centroid is its mean, summed along rows of 64 points (the weighted
         # sum's matrix product makes one BLAS call per 4096 rows, a third slower)
-        c = rows.mean_rows(src) if region.is_hard else rows.weighted_sum(region.weights, src) / region.weights.sum()
+        c = rows.mean_rows(selected) if region.is_hard else \
+            rows.weighted_sum(region.weights, selected) / region.weights.sum()
     else:
         c = v.vertex_or_point(center, pts, "center")
     # r^2 = |v - c|^2 = s + |c|^2 with s = sum_j v_j (v_j - 2 c_j), computed from each row as
@@ -215,9 +217,9 @@ def variable_translation(points, region, translation, variation, acceleration=0.
     cc = float(c @ c)
     t = _vector(t)
     kernels = _kernels()
-    rows_of = (src, region.indices, region.is_full, gathered)
-    r2_max = max(kernels.largest_centred_square(src, region.indices, region.is_full or gathered, twice) + cc, 0.0) \
-        if len(region) else 0.0
+    read = (selected, region.indices, region.is_full, gathered)
+    r2_max = max(kernels.largest_centred_square(selected, region.indices, region.is_full or gathered, twice) + cc,
+                 0.0) if len(region) else 0.0
     if not math.isfinite(r2_max):   # as numpy's overflow in the squares would have raised
         raise FloatingPointError("the distances overflow")
     weights = (region.weights, region.is_hard)
@@ -226,13 +228,19 @@ def variable_translation(points, region, translation, variation, acceleration=0.
         scale = math.sqrt(r2_max) if root else (-variation / r2_max if r2_max > 0 else 0.0)
         if not math.isfinite(scale):
             raise FloatingPointError("the falloff's slope overflows")
-        kernels.falloff_rows(*rows_of, *weights, twice, cc, scale, root, variation, t, out)
+        if region.is_full:
+            kernels.falloff_rows(src, *weights, twice, cc, scale, root, variation, t, out)
+        else:   # the weights, then the walk moves the rows by them
+            moves = np.empty(len(region))
+            kernels.falloff_weights(*read[:2], region.is_full or gathered, *weights, twice, cc, scale, root, variation,
+                                    moves)
+            kernels.translate_rows(src, region.indices, region.is_full, moves, False, t, out)
     else:   # the ease's power by numpy's vectorised one, between two passes
         bases = np.empty(len(region))
         rising = acceleration > 0
-        kernels.eased_bases(*rows_of, twice, cc, r2_max, math.sqrt(r2_max), rising, bases)
+        kernels.eased_bases(*read, twice, cc, r2_max, math.sqrt(r2_max), rising, bases)
         np.power(bases, 0.5 * (1.0 + acceleration) if rising else 1.0 - acceleration, out=bases)
-        kernels.eased_rows(*rows_of, *weights, bases, not rising, variation, t, out)
+        kernels.eased_rows(src, region.indices, region.is_full, *weights, bases, not rising, variation, t, out)
     # the weights lie in [0, 1] and the squares did not overflow, so the rows moved by a
     # translation below 1e308 are finite; a larger one is checked
     if np.abs(t).max() >= 1e308 and not np.isfinite(out).all():
