@@ -190,8 +190,17 @@ class QtMainWindow(QtWidgets.QMainWindow):
             dock.setVisible(title in shown)
         if name == "sculpt":
             self.docks["Regions"].raise_()   # in front of the History tab it shares
+            # the transform's dials whole, the selection's tabs above them (they fit 800 px)
+            needed = self.transform_panel.minimumSizeHint().height() + 8
+            self.resizeDocks([self.docks["Transform"]], [needed], QtCore.Qt.Vertical)
         if name == "animate":
-            self.resizeDocks([self.docks["Timeline"]], [340], QtCore.Qt.Vertical)
+            # tall enough for every row of the timeline's controls, up to 55 % of the window
+            needed = self.script_panel.minimumSizeHint().height() + 8
+            self.resizeDocks([self.docks["Timeline"]], [max(340, min(needed, int(0.55 * self.height())))],
+                             QtCore.Qt.Vertical)
+            # the expressions' thumbnails get the left column's room: actors and history stay short
+            self.resizeDocks([self.docks[t] for t in ("Actors", "History", "Expressions")], [100, 80, 400],
+                             QtCore.Qt.Vertical)
             self.script_panel.show_frame()
         else:
             self.script_panel.pause()

@@ -372,7 +372,7 @@ class QtCurveView(QtWidgets.QWidget):
         self.timeline = timeline
         self.library = None
         self.ranges = dict(fc.AMA_PROCEDURES)
-        self.setMinimumHeight(110)
+        self.setMinimumHeight(80)   # the timeline dock fits a 1280 x 800 window with its key rows
         self._cache = None
 
     def sample(self, samples: int = 240):

@@ -135,11 +135,11 @@ class QtMorphPanel(QtWidgets.QWidget):
         form = QtWidgets.QFormLayout()
         form.addRow("Actor A:", self.a_combo)
         form.addRow("Actor B:", self.b_combo)
+        form.addRow("Method:", self.method)
         form.addRow("Planes:", self.planes)
         form.addRow("Points per profile:", self.points)
         form.addRow("Spacing:", self.spacing)
-        form.addRow("Method:", self.method)
-        setup = QtWidgets.QGroupBox("Grids")
+        setup = QtWidgets.QGroupBox("Set-up")
         setup_layout = QtWidgets.QVBoxLayout(setup)
         setup_layout.addLayout(form)
         bands = QtWidgets.QGridLayout()
@@ -179,7 +179,9 @@ class QtMorphPanel(QtWidgets.QWidget):
             layout.addWidget(box)
         layout.addStretch(1)
         self._set_ready(False)
+        self._show_method_options(self.method.currentText())
 
+        self.method.currentTextChanged.connect(self._show_method_options)
         self.prepare_button.clicked.connect(self.prepare)
         self.slider.valueChanged.connect(self._on_slider)
         self.percent.valueChanged.connect(self.slider.setValue)
@@ -206,6 +208,16 @@ class QtMorphPanel(QtWidgets.QWidget):
         refill_combo(self.a_combo, names, 0)
         refill_combo(self.b_combo, names, 1)
         self._load_band_spins()
+
+    def _show_method_options(self, method: str) -> None:
+        """The grids' options (planes, points, spacing, start points, band borders) enabled only
+        for the methods that build grids: the dense morph takes none of them."""
+        grids = method != "dense"
+        for widget in (self.planes, self.points, self.spacing, self.start_a, self.start_b, self.band_check,
+                       self.band_actor, self.band_reset, *self.band_spins):
+            widget.setEnabled(grids)
+        if not grids and self.band_check.isChecked():
+            self.band_check.setChecked(False)   # the borders' planes leave the face
 
     def _set_ready(self, ready: bool) -> None:
         for widget in (self.slider, self.percent, self.strip_check, self.grid_check, self.lines_check, self.error_check,

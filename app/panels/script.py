@@ -57,19 +57,17 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.fps_spin.setSuffix(" fps")
         self.time_label = QtWidgets.QLabel("0.00 s")
         self.time_label.setMinimumWidth(90)
-        transport = QtWidgets.QHBoxLayout()
-        for widget in (self.play_button, self.stop_button, self.loop_check, self.fps_spin, self.time_label):
-            transport.addWidget(widget)
-        transport.addStretch(1)
-
         self.keys = QtKeyEditor(self.timeline, expressions, parameters)
         self.speech = QtSpeechBar(document, self.script, self.timeline)
         self.partner_combo = QtWidgets.QComboBox()
         self.partner_combo.setObjectName("partnerCombo")
-        say_row = QtWidgets.QHBoxLayout()
-        say_row.addWidget(self.speech, 1)
-        say_row.addWidget(QtWidgets.QLabel("Turn into:"))
-        say_row.addWidget(self.partner_combo)
+        # one row for the transport, speech and partner: the dock then fits a 1280 x 800 window
+        transport = QtWidgets.QHBoxLayout()
+        for widget in (self.play_button, self.stop_button, self.loop_check, self.fps_spin, self.time_label):
+            transport.addWidget(widget)
+        transport.addWidget(self.speech, 1)
+        transport.addWidget(QtWidgets.QLabel("Turn into:"))
+        transport.addWidget(self.partner_combo)
 
         self.text = QtWidgets.QPlainTextEdit()
         self.text.setObjectName("scriptText")
@@ -101,7 +99,6 @@ class QtScriptPanel(QtWidgets.QWidget):
         left_layout.addWidget(self.timeline, 2)
         left_layout.addWidget(self.curves, 1)
         left_layout.addWidget(self.keys)
-        left_layout.addLayout(say_row)
         right = QtWidgets.QWidget()
         right.setLayout(text_side)
         splitter = QtWidgets.QSplitter()

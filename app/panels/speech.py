@@ -22,7 +22,7 @@ class QtSpeechBar(QtWidgets.QWidget):
         self.timeline = timeline
         self.say_edit = QtWidgets.QLineEdit()
         self.say_edit.setObjectName("sayEdit")
-        self.say_edit.setPlaceholderText("type a sentence: it becomes the speech track from the playhead")
+        self.say_edit.setPlaceholderText("a sentence to say")
         self.say_button = QtWidgets.QPushButton("Say")
         self.lip_sync_button = QtWidgets.QPushButton("Lip sync from audio…")
         self.lip_sync_button.setObjectName("lipSyncButton")

@@ -46,6 +46,24 @@ def test_dense_morph_in_the_workspace_is_full_resolution(morphing):
     assert not panel.grid_check.isEnabled() and not panel.lines_check.isEnabled()
 
 
+def test_the_grid_options_are_enabled_only_for_the_grid_methods(window, qtbot):
+    """The dense morph takes no planes, points, spacing, start points or band borders: with it
+    chosen, those fields are greyed out (and the borders' planes leave the face)."""
+    window.set_workspace("morph")
+    panel = window.morph_panel
+    grid_only = (panel.planes, panel.points, panel.spacing, panel.start_a, panel.start_b, panel.band_check,
+                 *panel.band_spins)
+    assert panel.method.currentText() == "dense" and not any(w.isEnabled() for w in grid_only)
+    panel.method.setFocus()
+    qtbot.keyClick(panel.method, QtCore.Qt.Key_Down)   # the next method: the design's grids
+    assert panel.method.currentText() == "grid" and all(w.isEnabled() for w in grid_only)
+    panel.band_check.setChecked(True)
+    assert len(window.viewport.band_widgets) == 6
+    qtbot.keyClick(panel.method, QtCore.Qt.Key_Up)
+    assert panel.method.currentText() == "dense" and not panel.band_check.isChecked()
+    assert window.viewport.band_widgets == []
+
+
 @pytest.mark.parametrize("method", ["dense", "grid"])
 def test_cancel_stops_preparing_the_morph(window, qtbot, method):
     """Cancel in the progress dialog reaches the morph in its thread (both methods check the job's
