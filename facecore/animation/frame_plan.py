@@ -1,26 +1,23 @@
 """One frame of the compiled rig, evaluated on the vertices that move (``CompiledRig.apply``).
 
-``FramePlan(rig)`` gathers, once per rig, the rows that any procedure before the head's turn
+``FramePlan(rig)`` lays out, once per rig, the rows that any procedure before the head's turn
 moves (the support S: jaw, lips, mouth corners, cheeks, lids, eyeballs, brows, the shape
-targets) into one compact block of coordinates, (3, S): coordinates as rows keep every product
-a long contiguous loop. The block's columns are ordered so that the large groups are slices of
-it (the translations before the lids, the jaw, the head's fading rows among them, each
-eyeball, ...), so most steps index nothing. A frame then
+targets) as one block (S, 3), every procedure's rows as positions in it with their per-row
+data, and each row's kind under the head's turn. A frame then
 
-1. copies the rest coordinates of S, and takes the sines and cosines of every per-row angle of
-   the frame (the jaw's, the lids', the head's fading rows') in one series evaluation: they
-   depend on the parameter values only;
-2. runs the procedures in their fixed order (``procedures`` module docstring) on the block: the
-   jaw's turn; the lips' closing and every translation before the lids as one sparse product;
-   the lids' turns; the eyes' turns; the brows as a second product; the shape targets;
-3. writes the (V, 3) result in one pass: the rest points, turned by the head when it turns
-   (block by block from the rest points; the rows below the head put back, its fading rows
-   turned by their own angles), then the block, turned with the head, over its rows.
+1. decides, in Python, what the procedures do at these values, in their fixed order
+   (``procedures`` module docstring): the per-row angles' factors, the coefficients of the
+   translations summed before the lids and of the brows', the eyes' and the head's turns, and
+   which shape targets are added where; this is the frame's program;
+2. runs it in one compiled call (``frame_kernel.frame``): the sines of every per-row angle in
+   one series evaluation, the procedures on the block, then one pass over the V rows that
+   takes each from the block or the rest points and turns it with the head.
 
-The arithmetic is the procedures', step for step, with two exceptions that round differently
-in the last bits: the 3x3 products of the eyes' and the head's turns multiply columns here
-(rows before), and a frame with any per-row angle beyond the series' 1.5 rad takes numpy's sine
-and cosine for all of them.
+The arithmetic is that of the numpy evaluation before it (``tests/core/reference``), step for
+step, with two exceptions that round differently in the last bits: the 3x3 products of the eyes'
+and the head's turns multiply each row's coordinates by the matrix's rows (the first rig
+multiplied rows by the transposed matrix), and a frame with any per-row angle beyond the
+series' 1.5 rad takes numpy's sine and cosine for all of them.
 """
 from __future__ import annotations
 
@@ -29,14 +26,17 @@ import math
 import numpy as np
 
 from .._lazy import lazy_module
-from .._rows import matrix_times
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES
-from .turns import HEAD_ROWS, _axis_angle, _cross_matrix, _flat_by_coordinate, _sin_cos, rotation_matrix
+from .turns import _SERIES_LIMIT, _SIN_SERIES, _TERMS_UP_TO, _axis_angle, _cross_matrix, rotation_matrix
 
-# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs
+# scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs;
+# numba (the frame's kernel) on the first frame
 sparse = lazy_module("scipy.sparse")
+kernel = lazy_module("facecore.animation.frame_kernel")
 _NOTHING = np.zeros(0, dtype=np.int64)
+# the kernel's steps (``frame_kernel``: the same numbers)
+JAW, TARGET, GAP, CLOSE, EARLY, LID, LIFT, EYE, LATE = range(9)
 # the procedures that are sums of translation fields, in their order, each with the fields it sets
 _TRANSLATIONS = (("COMPRESSED_LIP", ("COMPRESSED_LIP.upper_lip", "COMPRESSED_LIP.lower_lip")),
                  ("MOUTH_BEAK", ("MOUTH_BEAK.push", "MOUTH_BEAK.pucker")),
@@ -48,71 +48,34 @@ _EYELIDS = tuple((tag, f"{tag.upper()}_EYELID") for tag, _ in SIDES)
 _EYES = tuple((tag, f"MOVE_{tag.upper()}_EYE_HORIZONTAL", f"MOVE_{tag.upper()}_EYE_VERTICAL") for tag, _ in SIDES)
 _BROWS = tuple(f"MOVE_{tag.upper()}_EYEBROW" for tag, _ in SIDES)
 _HEAD = ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")
+# the spans of the frame's angles: the jaw's rows, each side's upper and lower lid (SIDES'
+# order), the head's fading rows
+_JAW_SPAN, _HEAD_SPAN, _N_SPANS = 0, 5, 6
+_COEFFICIENTS = np.array(_SIN_SERIES)
+_EMPTY = np.zeros(0)
 
 
-class _Columns:
-    """Columns of the (3, S) block, at increasing ``positions`` (K,): a slice when they are
-    contiguous (its reads are views), else the positions, read by ``np.take`` and written by
-    flat indices (numpy indexes a 2-D array by a slice and an array several times slower)."""
-
-    __slots__ = ("index", "flat", "n")
-
-    def __init__(self, positions: np.ndarray, width: int):
-        positions = np.asarray(positions, dtype=np.int64)
-        self.n = len(positions)
-        if self.n and positions[-1] - positions[0] + 1 == self.n:
-            self.index, self.flat = slice(int(positions[0]), int(positions[-1]) + 1), None
-        else:
-            self.index, self.flat = positions, (np.arange(3)[:, None] * width + positions).ravel()
-
-    def get(self, block: np.ndarray) -> np.ndarray:
-        """(3, K) the columns (a view for a slice)."""
-        return block[:, self.index] if self.flat is None else np.take(block, self.index, axis=1)
-
-    def set(self, block: np.ndarray, values: np.ndarray) -> None:
-        """The columns := ``values`` (3, K)."""
-        if self.flat is None:
-            block[:, self.index] = values
-        else:
-            block.reshape(-1)[self.flat] = values.ravel()
-
-    def add(self, block: np.ndarray, values: np.ndarray) -> None:
-        """The columns += ``values`` (3, K)."""
-        if self.flat is None:
-            block[:, self.index] += values
-        else:
-            flat = block.reshape(-1)
-            flat[self.flat] += values.ravel()
+def _ints(a) -> np.ndarray:
+    """int64, C-contiguous, writable: the kernel is compiled for one type of each argument."""
+    return np.array(a, dtype=np.int64, order="C")
 
 
-def _joined(parts: list):
-    """One slice for the consecutive slices ``parts`` (slices, or ``_Columns``), each starting
-    where the one before stops; else None."""
-    parts = [p.index if isinstance(p, _Columns) else p for p in parts]
-    if not all(isinstance(p, slice) for p in parts) or any(a.stop != b.start for a, b in zip(parts, parts[1:])):
-        return None
-    return slice(parts[0].start, parts[-1].stop)
+def _floats(a) -> np.ndarray:
+    return np.array(a, dtype=np.float64, order="C")
 
 
-class _Group:
-    """The rows ``indices`` (K,) of a procedure located in the block: ``at`` (a slice or (K,)
-    positions) and the permutation of the procedure's per-row data into the block's order."""
-
-    def __init__(self, local: np.ndarray, indices: np.ndarray):
-        positions = local[indices]
-        self.order = np.argsort(positions, kind="stable")
-        self.at = _Columns(positions[self.order], int(local.max()) + 1)
-
-    def rows(self, data: np.ndarray) -> np.ndarray:
-        """(..., K) per-row data (last axis) in the block's order, contiguous."""
-        return np.ascontiguousarray(data[..., self.order])
+def _ragged(parts: list, width: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """((len(parts) + 1,) starts, the parts concatenated): part k is [starts[k], starts[k + 1])."""
+    ptr = _ints(np.concatenate([[0], np.cumsum([len(p) for p in parts])]))
+    empty = np.zeros(0) if width is None else np.zeros((0, width))
+    return ptr, np.concatenate([np.asarray(p) for p in parts] + [empty])
 
 
 class _Sum:
-    """Displacement fields added in one sparse product: delta = M @ c on the block's columns
-    that any field moves, M (3R, C) holding field j's (K, 3) unit displacement in column j,
-    coordinate-major (row i * R + r), c (C,) the frame's coefficients. ``column``: field key ->
-    column."""
+    """Displacement fields added in one sparse product: delta = M @ c on the block's rows that
+    any field moves (``positions`` (R,)), M (3R, C) holding field j's (K, 3) unit displacement
+    in column j, coordinate-major (row i * R + r), c (C,) the frame's coefficients. ``column``:
+    field key -> column."""
 
     def __init__(self, fields: list, local: np.ndarray):
         self.column = {key: j for j, (key, _, _) in enumerate(fields)}
@@ -125,52 +88,24 @@ class _Sum:
             cols.append(np.full(3 * len(idx), j))
             vals.append(np.asarray(unit, dtype=np.float64).T.ravel())
         # a row's entries stay in field order, the order the rig summed them in before
-        self.matrix = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                                        shape=(3 * n, len(fields)))
-        self.matrix.eliminate_zeros()
-        self.at, self.n = _Columns(positions, int(local.max(initial=-1)) + 1), n
+        matrix = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                                   shape=(3 * n, len(fields)))
+        matrix.eliminate_zeros()
+        # by field: the kernel adds each field's products to the rows' totals in field order
+        matrix = matrix.tocsc()
+        matrix.sort_indices()
+        self.arrays = (_ints(matrix.indptr), _ints(matrix.indices), _floats(matrix.data), _ints(positions))
 
-    def add_to(self, block: np.ndarray, coefficients: np.ndarray) -> None:
-        """block (3, S) += the fields scaled by ``coefficients`` (C,), in place."""
-        if coefficients.any():
-            self.at.add(block, (self.matrix @ coefficients).reshape(3, self.n))
-
-
-def _combine(base: np.ndarray, ortho: np.ndarray, cross: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
-    """(3, K) base + cos ortho + sin cross (Rodrigues' parts, ``turns._rodrigues_terms``)."""
-    out = ortho * cos
-    out += base
-    out += cross * sin
-    return out
+    def with_coefficients(self, coefficients: np.ndarray) -> tuple:
+        return (*self.arrays, coefficients)
 
 
-def _turn_about(columns: np.ndarray, centre: np.ndarray, axis: np.ndarray, sin: np.ndarray,
-                cos: np.ndarray) -> np.ndarray:
-    """(3, K) ``columns`` turned about the axis through ``centre`` by per-row angles given by
-    their ``sin`` and ``cos`` (K,): ``turns._turn_rows`` with the sines known."""
-    r = columns - centre[:, None]
-    parts = matrix_times(np.vstack([axis[:, None] * axis, _cross_matrix(axis)]), r)   # k k^T r and k x r
-    along = parts[:3]
-    ortho = r - along
-    along += centre[:, None]
-    return _combine(along, ortho, parts[3:], sin, cos)
-
-
-def _turn_about_x(columns: np.ndarray, centre: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
-    """``_turn_about`` the x axis, the products with the axis's zeros and ones left out (the
-    same operations on what remains, so the same numbers)."""
-    out = np.empty_like(columns)
-    np.subtract(columns[0], centre[0], out=out[0])
-    out[0] += centre[0]
-    ry, rz = columns[1] - centre[1], columns[2] - centre[2]
-    y, z = out[1], out[2]
-    np.multiply(ry, cos, out=y)
-    y += centre[1]
-    y -= rz * sin
-    np.multiply(rz, cos, out=z)
-    z += centre[2]
-    z += ry * sin
-    return out
+def _once(rows: np.ndarray, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``rows`` (K,) and their ``data`` (K,) with each row once, its last entry kept (what a
+    numpy fancy assignment of them kept)."""
+    _, last = np.unique(rows[::-1], return_index=True)
+    keep = np.sort(len(rows) - 1 - last)
+    return rows[keep], data[keep]
 
 
 class FramePlan:
@@ -179,157 +114,96 @@ class FramePlan:
 
     def __init__(self, rig):
         self.rig, self.n = rig, rig.n
-        self.rest = np.asarray(rig.rest, dtype=np.float64)
-        local = self._order(rig)
-        self.rest_block = np.ascontiguousarray(self.rest[self.support].T)   # (3, S)
-        self.flat_support = _flat_by_coordinate(self.support).ravel()
+        rest = _floats(rig.rest)
+        local = self._support(rig)
         self.early = _Sum(rig.early_fields, local)
         self.late = _Sum(rig.late_fields, local)
-        column = {**{k: (self.early, j) for k, j in self.early.column.items()},
-                  **{k: (self.late, j) for k, j in self.late.column.items()}}
+        column = {**{k: (0, j) for k, j in self.early.column.items()},
+                  **{k: (1, j) for k, j in self.late.column.items()}}
+        self.n_fields = (len(self.early.column), len(self.late.column))
         # field name -> (sum, column, basic parameter)
         self.fields = {name: (*column[name], basic) for name, (_, _, basic) in rig.fields.items()}
-        # CLOSE_*_LIP -> its three columns in the early sum (None: the rig has no such lip)
-        self.closing = [(name, [self.early.column[name, j] for j in range(3)] if region in rig.closing else None)
-                        for name, region in _CLOSING]
-        # per-row angles: one buffer of the frame's angles, a slice of it per turn
-        angles = 0
+        # CLOSE_*_LIP -> True when the rig has the lip (its columns in the early sum: below)
+        self.closing = [(name, region in rig.closing) for name, region in _CLOSING]
+        closing_cols = np.full((2, 3), -1, dtype=np.int64)
+        for k, (name, region) in enumerate(_CLOSING):
+            if region in rig.closing:
+                closing_cols[k] = [self.early.column[name, j] for j in range(3)]
+        lips = [local[rig.marks["upper_lip"]], local[rig.marks["lower_lip"]]] if rig.closing else [0, 0]
+        # the frame's angles, span by span (``_Spans``)
+        spans = _Spans()
+        span = spans.add
 
-        def span(k):
-            nonlocal angles
-            angles += k
-            return slice(angles - k, angles)
-
-        self.jaw = None
-        if rig.jaw is not None:
-            g = _Group(local, rig.regions["jaw"].indices)
+        jaw_pos, jaw_terms = _NOTHING, [np.zeros((0, 3))] * 3
+        self.has_jaw = rig.jaw is not None
+        if self.has_jaw:
             _, along, ortho, cross, weights = rig.jaw
-            self.jaw = (g.at, g.rows(along), g.rows(ortho), g.rows(cross), g.rows(weights), span(len(weights)))
-        if rig.closing:
-            self.lip_marks = (local[rig.marks["upper_lip"]], local[rig.marks["lower_lip"]])
-        self.lids = {}
-        for tag, _ in SIDES:
-            lids = rig.lids[tag]
-            self.lids[tag] = None
-            if lids is None:
-                continue
-            entry = {"centre": lids["centre"], "lift": None, "parts": []}
-            for part in ("upper", "lower"):
-                idx, closing, weights, _ = lids[part]
-                g = _Group(local, idx)
-                entry["parts"].append((g.at, g.rows(closing), g.rows(weights), span(len(idx)),
-                                       1.0 if part == "upper" else -1.0, 1.0 if part == "upper" else 0.4))
-            if lids["lift"] is not None:
-                rows, stretch, _ = lids["lift"]
-                g = _Group(local, rows)
-                entry["lift"] = (g.at, g.rows(stretch))
-            self.lids[tag] = entry
-        # the lids' turns in as few products as the block allows: (tags, columns, centres, angles)
-        self.lid_turns = {}
-        for tags in [(tag,) for tag, _ in SIDES] + [tuple(tag for tag, _ in SIDES)]:
-            parts = [(self.lids[tag], part) for tag in tags if self.lids[tag] for part in self.lids[tag]["parts"]]
-            if len(parts) < 2 * len(tags):
-                continue
-            joined = _joined([part[0] for _, part in parts]), _joined([part[3] for _, part in parts])
-            if joined[0] is None or joined[1] is None:
-                self.lid_turns[tags] = [(part[0], lids["centre"], part[3]) for lids, part in parts]
-                continue
-            joined = (_Columns(np.arange(joined[0].start, joined[0].stop), len(self.support)), joined[1])
-            centres = np.concatenate([np.repeat(lids["centre"][:, None], part[3].stop - part[3].start, axis=1)
-                                      for lids, part in parts], axis=1)
-            self.lid_turns[tags] = [(joined[0], centres if len(tags) > 1 else parts[0][0]["centre"], joined[1])]
-        self.balls = {}
-        for tag, _ in SIDES:
-            ball = rig.regions.get(f"{tag}_eyeball")
-            if ball is not None and tag in rig.eye_centre:
-                self.balls[tag] = (_Group(local, ball.indices).at, rig.eye_centre[tag])
-        self.targets = {}
-        for name, (rows, delta) in rig.targets.items():
-            g = _Group(local, rows)
-            self.targets[name] = (g.at, g.rows(np.asarray(delta, dtype=np.float64).T))
-        self._head(rig, local, span)
-        self.n_angles = angles
-
-    def _order(self, rig) -> np.ndarray:
-        """Set ``support`` (S,), the rows any procedure before the head's turn moves, in the
-        block's order; returns (V,) each row's column in the block (-1: not in it).
-
-        The order: the early translations' rows outside the jaw, those in it, the jaw's other
-        rows, then each further group's rows not in one before (a group disjoint from those
-        before is a slice). The head's fading rows go where the early translations meet the
-        jaw (last of the one, first of the other), where a soft jaw runs down the neck."""
-        n = rig.n
-        early_idx = [idx for _, idx, _ in rig.early_fields]
-        jaw_idx = [rig.regions["jaw"].indices] if rig.jaw is not None else []
-        # both eyes' lids side by side (one turn for a blink of both), then the brows (which
-        # may share rows with the lids: turned twice a frame, the lids gain more from a slice),
-        # the eyeballs
-        others = [rig.lids[tag][part][0] for tag, _ in SIDES if rig.lids[tag] is not None
-                  for part in ("upper", "lower")]
-        others += [idx for _, idx, _ in rig.late_fields]
-        others += [rig.lids[tag]["lift"][0] for tag, _ in SIDES if rig.lids[tag] and rig.lids[tag]["lift"]]
-        for tag, _ in SIDES:
-            ball = rig.regions.get(f"{tag}_eyeball")
-            if ball is not None and tag in rig.eye_centre:
-                others.append(ball.indices)
-        others += [rows for rows, _ in rig.targets.values()]
-        if rig.closing:
-            others.append(np.array([rig.marks["upper_lip"], rig.marks["lower_lip"]]))
-        support = np.unique(np.concatenate(early_idx + jaw_idx + others + [_NOTHING]))
-        rank = np.zeros(n, dtype=np.int64)
-        for k in range(len(others) - 1, -1, -1):   # the first group a row is in wins
-            rank[others[k]] = 3 + k
-        in_early, in_jaw = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-        for idx in early_idx:
-            in_early[idx] = True
-        for idx in jaw_idx:
-            in_jaw[idx] = True
-        rank[in_jaw & ~in_early] = 2
-        rank[in_early & in_jaw] = 1
-        rank[in_early & ~in_jaw] = 0
-        head = rig.regions.get("head")
-        fading = np.zeros(n, dtype=bool)
-        if head is not None:
-            fading[head.part] = True
-        place = np.where(rank == 1, fading.astype(np.int64), np.where(rank == 2, 1 - fading, 0))
-        support = support[np.lexsort((support, place[support], rank[support]))]
-        local = np.full(n, -1, dtype=np.int64)
-        local[support] = np.arange(len(support))
-        self.support = support
-        return local
-
-    def _head(self, rig, local: np.ndarray, span) -> None:
-        """The head's turn laid out: the support's rows fading and outside the head, and the
-        other rows by kind (turned from the rest points in the output pass)."""
-        head = self.head = rig.regions.get("head")
-        if head is None:
-            return
-        n = self.n
-        weight = np.zeros(n)
-        weight[head.part] = head.part_w
-        fading, inside = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-        fading[head.part] = inside[head.indices] = True
-        in_support = local >= 0
-        s_part = np.flatnonzero(fading[self.support])
-        self.head_support_outside = _Columns(np.flatnonzero(~inside[self.support]), len(self.support))
-        self.head_mostly = head.mostly
-        # the fading rows, the support's (from the block) and the others (from the rest points)
-        # turned together: (3, K) with the others' rest coordinates in place, the support's
-        # columns in the block, the others' coordinates in the output, the weights, the angles
-        part = head.part[~in_support[head.part]]
-        fading_rows = np.zeros((3, len(s_part) + len(part)))
-        fading_rows[:, len(s_part):] = self.rest[part].T
-        self.head_fading = (fading_rows, _Columns(s_part, len(self.support)), _flat_by_coordinate(part).ravel(),
-                            np.concatenate([weight[self.support[s_part]], weight[part]]),
-                            span(len(s_part) + len(part)))
-        # the other rows outside the head put back (after a turn of the whole mesh), or the
-        # ones at weight 1 turned
-        if self.head_mostly:
-            rows = head.outside[~in_support[head.outside]]
-            self.head_outside = (_flat_by_coordinate(rows).ravel(), np.ascontiguousarray(self.rest[rows].T).ravel())
+            jaw_pos = local[rig.regions["jaw"].indices]
+            jaw_terms = [np.asarray(t).T for t in (along, ortho, cross)]
+            span(weights)
         else:
-            rows = head.full[~in_support[head.full]]
-            self.head_full = (_flat_by_coordinate(rows).ravel(), np.ascontiguousarray(self.rest[rows].T))
+            span(np.zeros(0))
+        # the lids: per side (SIDES) upper and lower, each a span of angles; None: no lids
+        self.lids, lid_pos, lid_centre, lift_pos, lift_stretch, lift_centre = {}, [], [], [], [], []
+        for t, (tag, _) in enumerate(SIDES):
+            lids = rig.lids[tag]
+            self.lids[tag] = None if lids is None else {"lift": lids["lift"] is not None, "parts": []}
+            for part in ("upper", "lower"):
+                if lids is None:
+                    lid_pos.append(_NOTHING)
+                    lid_centre.append(np.zeros(3))
+                    span(np.zeros(0))
+                    continue
+                idx, closing, weights, _ = lids[part]
+                lid_pos.append(local[idx])
+                lid_centre.append(lids["centre"])
+                span(closing, weights)
+                self.lids[tag]["parts"].append((2 * t + (part == "lower"), 1.0 if part == "upper" else -1.0,
+                                                1.0 if part == "upper" else 0.4))
+            if lids is not None and lids["lift"] is not None:
+                rows, stretch, _ = lids["lift"]
+                rows, stretch = _once(np.asarray(rows), np.asarray(stretch, dtype=np.float64))
+                lift_pos.append(local[rows])
+                lift_stretch.append(stretch)
+                lift_centre.append(lids["centre"])
+            else:
+                lift_pos.append(_NOTHING)
+                lift_stretch.append(np.zeros(0))
+                lift_centre.append(np.zeros(3))
+        # the eyeballs
+        self.balls, ball_pos = set(), []
+        for tag, _ in SIDES:
+            ball = rig.regions.get(f"{tag}_eyeball")
+            if ball is not None and tag in rig.eye_centre:
+                self.balls.add(tag)
+                ball_pos.append(local[ball.indices])
+            else:
+                ball_pos.append(_NOTHING)
+        self.eye_centre = rig.eye_centre
+        self.pivot = _floats(rig.pivot)
+        # the shape targets: name -> its index
+        self.targets = {}
+        target_pos, target_delta = [], []
+        for name, (rows, delta) in rig.targets.items():
+            self.targets[name] = len(target_pos)
+            target_pos.append(local[rows])
+            target_delta.append(np.asarray(delta, dtype=np.float64))
+        kind = self._head(rig, spans)
+        self.n_angles = spans.total
+        self.span_ptr = _ints(np.concatenate([[0], np.cumsum(spans.sizes)]))
+        # the largest |source| of each span, (2, 6): a frame's largest angle without computing
+        # them (rounding is monotone: the largest product is the largest source's)
+        self.largest = [[float(np.abs(s).max()) if len(s) else 0.0 for s in rows] for rows in spans.rows]
+        self.angle_sources = _floats([np.concatenate(rows + [np.zeros(0)]) for rows in spans.rows])
+        lid_ptr, lid_pos = _ragged(lid_pos)
+        lift_ptr, lift_pos = _ragged(lift_pos)
+        ball_ptr, ball_pos = _ragged(ball_pos)
+        target_ptr, target_pos = _ragged(target_pos)
+        self.layout = (rest, self.support, _floats(rest[self.support]), local, kind, _ints(jaw_pos),
+                       *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
+                       lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
+                       ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
+                       target_ptr, _ints(target_pos), _floats(np.concatenate(target_delta + [np.zeros((0, 3))])))
 
     # a frame -----------------------------------------------------------------------------
     def apply(self, values: dict, basics: dict) -> np.ndarray:
@@ -338,20 +212,22 @@ class FramePlan:
         rig = self.rig
         value = values.get
         targets = self.targets
-        block = self.rest_block.copy()
-        early, late = np.zeros(len(self.early.column)), np.zeros(len(self.late.column))
-        sums = {self.early: early, self.late: late}
+        steps, amounts = [], []   # the frame's program
+        sums = (np.zeros(self.n_fields[0]), np.zeros(self.n_fields[1]))
+
+        def step(what, arg=0, amount=0.0):
+            steps.append((what, arg))
+            amounts.append(amount)
 
         def field(name, amount):  # sets the field's coefficient in its sum
             entry = self.fields.get(name)
             if entry is not None and amount:
-                group, j, basic = entry
-                sums[group][j] = amount * basics[basic]
+                which, j, basic = entry
+                sums[which][j] = amount * basics[basic]
 
         def add_target(name, amount):
             if amount:
-                at, delta = targets[name]
-                at.add(block, amount * delta)
+                step(TARGET, targets[name], amount)
 
         def target(name, amount) -> bool:
             """Apply the procedure as its target(s); False when it keeps (also) its geometric form."""
@@ -367,13 +243,13 @@ class FramePlan:
                 add_target(shape, weight)
             return name not in ALSO_GEOMETRIC
 
-        # the frame's angles first (the targets of the procedures that have them are applied
-        # later, in their place in the order)
-        angles = np.zeros(self.n_angles)
+        # the frame's angles: each span's source and factors (the targets of the procedures
+        # that have them are applied later, in their place in the order)
+        on, source, factors = [0] * _N_SPANS, [0] * _N_SPANS, [[1.0, 1.0, 1.0] for _ in range(_N_SPANS)]
         jaw = value("VERTICAL_JAW", 0.0)
-        jaw_turns = jaw and self.jaw is not None and not self._as_target("VERTICAL_JAW")
+        jaw_turns = jaw and self.has_jaw and not self._as_target("VERTICAL_JAW")
         if jaw_turns:
-            np.multiply(self.jaw[4], jaw * math.radians(basics["JAW_MAX"]), out=angles[self.jaw[5]])
+            on[_JAW_SPAN], factors[_JAW_SPAN][0] = 1, jaw * math.radians(basics["JAW_MAX"])
         blinks = {}
         for tag, name in _EYELIDS:
             amount = value(name, 0.0)
@@ -382,16 +258,13 @@ class FramePlan:
                 continue
             blinks[tag] = amount
             open_wide = math.radians(basics["EYELID_OPEN_MAX"])
-            for _, closing, weights, where, sign, share in lids["parts"]:
-                # sign * (amount * closing), as the rows' turn took it (negation is exact)
-                a = angles[where]
-                if amount > 0:
-                    np.multiply(closing, sign * amount, out=a)
-                else:
-                    np.multiply(weights, sign * amount, out=a)
-                    a *= open_wide
-                    if share != 1.0:
-                        a *= share
+            for part, sign, share in lids["parts"]:
+                # sign * (amount * closing), as the rows' turn took it (negation is exact); an
+                # opening lid by its weights, the widest opening and its share of it
+                s = 1 + part
+                on[s], factors[s][0] = 1, sign * amount
+                if not amount > 0:
+                    source[s], factors[s][1], factors[s][2] = 1, open_wide, share
         head_turn = None
         if self.head is not None:
             nod, turn_, roll = (0.0 if self._as_target(name) else value(name, 0.0)
@@ -401,80 +274,86 @@ class FramePlan:
                              @ rotation_matrix([0, 1, 0], math.radians(turn_ * basics["TURN_MAX"]))
                              @ rotation_matrix([1, 0, 0], math.radians(nod * basics["NOD_MAX"])))
                 axis, angle = _axis_angle(head_turn)
-                np.multiply(self.head_fading[3], angle, out=angles[self.head_fading[4]])
-        sin, cos = _sin_cos(angles)
+                on[_HEAD_SPAN], factors[_HEAD_SPAN][0] = 1, angle
+        angles = (self.angle_sources, self.span_ptr, _ints(source), _ints(on), _floats(factors),
+                  *self._sines(on, source, factors))
 
         if not target("VERTICAL_JAW", jaw) and jaw_turns:
-            at, along, ortho, cross, _, where = self.jaw
-            at.set(block, _combine(along, ortho, cross, sin[where], cos[where]))
+            step(JAW)
         if rig.closing:   # the gap the jaw left, measured before either lip moves
-            upper, lower = self.lip_marks
-            opened = block[:, lower] - block[:, upper]
-        for name, columns in self.closing:
+            step(GAP)
+        for k, (name, has) in enumerate(self.closing):
             amount = value(name, 0.0)
-            if target(name, amount) or not amount or columns is None:
+            if target(name, amount) or not amount or not has:
                 continue
-            for j in range(3):
-                early[columns[j]] = amount * opened[j]
+            step(CLOSE, k, amount)
         for name, names in _TRANSLATIONS:
             amount = value(name, 0.0)
             if not target(name, amount):
                 for f in names:
                     field(f, amount)
-        self.early.add_to(block, early)
-        both = self.lid_turns.get(tuple(blinks))
-        if len(blinks) == len(_EYELIDS) and both is not None and len(both) == 1:
-            # a blink of both eyes (no lid is a target then) in one turn: their rows are apart
-            at, centre, where = both[0]
-            at.set(block, _turn_about_x(at.get(block), centre, sin[where], cos[where]))
-            for tag, amount in blinks.items():
-                self._lift(block, tag, amount)
-        else:
-            for tag, name in _EYELIDS:
-                if tag not in blinks:
-                    target(name, value(name, 0.0))
-                    continue
-                for at, centre, where in self.lid_turns[tag,]:
-                    at.set(block, _turn_about_x(at.get(block), centre, sin[where], cos[where]))
-                self._lift(block, tag, blinks[tag])
-        for tag, h_name, v_name in _EYES:
+        step(EARLY)
+        for t, (tag, name) in enumerate(_EYELIDS):
+            if tag not in blinks:
+                target(name, value(name, 0.0))
+                continue
+            for part, _, _ in self.lids[tag]["parts"]:
+                step(LID, part)
+            if blinks[tag] > 0 and self.lids[tag]["lift"]:   # the lids meet over the eyeball
+                step(LIFT, t, blinks[tag])
+        eye_turn, eye_shift = np.zeros((2, 3, 3)), np.zeros((2, 3))
+        for t, (tag, h_name, v_name) in enumerate(_EYES):
             h, vv = value(h_name, 0.0), value(v_name, 0.0)
             h = 0.0 if target(h_name, h) else h
             vv = 0.0 if target(v_name, vv) else vv
-            ball = self.balls.get(tag)
-            if (h or vv) and ball is not None:
-                at, centre = ball
+            if (h or vv) and tag in self.balls:
                 turn = (rotation_matrix([0, 1, 0], math.radians(h * basics["H_MAX"]))
                         @ rotation_matrix([1, 0, 0], -math.radians(vv * basics["V_MAX"])))
-                turned = matrix_times(turn, at.get(block))
-                turned += (centre - turn @ centre)[:, None]
-                at.set(block, turned)
+                centre = self.eye_centre[tag]
+                eye_turn[t], eye_shift[t] = turn, centre - turn @ centre
+                step(EYE, t)
         for name in _BROWS:
             amount = value(name, 0.0)
             if not target(name, amount):
                 field(name, amount)
-        self.late.add_to(block, late)
+        step(LATE)
         for name in rig.free_targets:
             target(name, value(name, 0.0))
         # the head turns last; a head parameter given as a target is that target instead
         for name in _HEAD:
             target(name, value(name, 0.0))
+        program = (_ints(steps), _floats(amounts), eye_turn, eye_shift)
         if head_turn is None:
-            out = self.rest.copy()
-            out.reshape(-1)[self.flat_support] = block.ravel()
-            return out
-        return self._turn_head(block, head_turn, axis, sin, cos)
+            head = (0, np.eye(3), np.zeros(3), self.pivot, np.zeros((6, 3)))
+        else:
+            head = (1, head_turn, self.pivot - head_turn @ self.pivot, self.pivot,
+                    np.vstack([axis[:, None] * axis, _cross_matrix(axis)]))
+        return kernel.frame(self.layout, angles, (self.early.with_coefficients(sums[0]),
+                                                  self.late.with_coefficients(sums[1])), program, head)
 
-    def _lift(self, block: np.ndarray, tag: str, amount: float) -> None:
-        """The lids of a closing eye ``tag`` meet over the eyeball (``CompiledRig._lid_lift``)."""
-        lids = self.lids[tag]
-        if amount > 0 and lids["lift"] is not None:
-            at, stretch = lids["lift"]
-            moved = at.get(block)
-            rows = moved[1:]
-            rows += (rows - lids["centre"][1:, None]) * (amount * stretch)
-            if at.flat is not None:   # (a slice's are the block's own)
-                at.set(block, moved)
+    def _sines(self, on: list, source: list, factors: list) -> tuple:
+        """(terms, the series' coefficients, sin, cos): the series to ``terms`` terms for the
+        frame's angles (``turns._sin_cos``: as many as the largest angle needs), or, with an
+        angle beyond its 1.5 rad, terms 0 and numpy's sines and cosines of them all."""
+        largest = 0.0
+        for s in range(_N_SPANS):
+            if on[s]:
+                a = self.largest[source[s]][s] * abs(factors[s][0])
+                a = a * abs(factors[s][1])
+                a = a * abs(factors[s][2])
+                largest = max(largest, a * a)
+        if largest <= _SERIES_LIMIT ** 2:
+            terms = next(n for n, limit in _TERMS_UP_TO.items() if largest <= limit or n == len(_SIN_SERIES))
+            return terms, _COEFFICIENTS, _EMPTY, _EMPTY
+        angles = np.zeros(self.n_angles)
+        for s in range(_N_SPANS):
+            if on[s]:
+                at = slice(self.span_ptr[s], self.span_ptr[s + 1])
+                a = angles[at]
+                np.multiply(self.angle_sources[source[s], at], factors[s][0], out=a)
+                a *= factors[s][1]
+                a *= factors[s][2]
+        return 0, _COEFFICIENTS, np.sin(angles), np.cos(angles)
 
     def _as_target(self, name: str) -> bool:
         """Whether the procedure ``name`` is its shape target(s) alone, with no geometric form
@@ -486,46 +365,57 @@ class FramePlan:
         return name in targets or (target_weights(name, 0.0, targets, {}, {}) is not None
                                    and name not in ALSO_GEOMETRIC)
 
-    def _turn_head(self, block: np.ndarray, turn: np.ndarray, axis: np.ndarray, sin: np.ndarray,
-                   cos: np.ndarray) -> np.ndarray:
-        """(V, 3): the rest points with ``block`` (3, S) over the support, turned by the head's
-        ``turn`` (3, 3) (about ``axis`` (3,)) about the pivot, its fading rows by their weight's
-        share of the angle (sines and cosines in ``sin``, ``cos``)."""
-        c = self.rig.pivot
-        shift = c - turn @ c
-        if self.head_mostly:
-            # the whole mesh turned from the rest points, block by block; the rows outside the
-            # head put back
-            out = np.empty_like(self.rest)
-            transposed = np.ascontiguousarray(turn.T)   # numpy multiplies by a transposed view 3x slower
-            tiled = np.tile(shift, min(HEAD_ROWS, len(out)))
-            for a in range(0, len(out), HEAD_ROWS):
-                turned = out[a:a + HEAD_ROWS]
-                np.matmul(self.rest[a:a + HEAD_ROWS], transposed, out=turned)
-                turned = turned.reshape(-1)
-                np.add(turned, tiled[:len(turned)], out=turned)
-            flat, rows = self.head_outside
-            out.reshape(-1)[flat] = rows
-        else:
-            out = self.rest.copy()
-            flat, rows = self.head_full
-            turned = matrix_times(turn, rows)
-            turned += shift[:, None]
-            out.reshape(-1)[flat] = turned.ravel()
-        # the support turned whole, then its fading rows (with the others) by their own angles
-        # and its rows outside the head as they were
-        turned = matrix_times(turn, block)
-        turned += shift[:, None]
-        rows, at, flat, _, where = self.head_fading
-        if where.stop > where.start:
-            rows = rows.copy()
-            n = rows.shape[1] - len(flat) // 3
-            rows[:, :n] = at.get(block)
-            rows = _turn_about(rows, c, axis, sin[where], cos[where])
-            at.set(turned, rows[:, :n])
-            out.reshape(-1)[flat] = rows[:, n:].ravel()
-        at = self.head_support_outside
-        if at.n:
-            at.set(turned, at.get(block))
-        out.reshape(-1)[self.flat_support] = turned.ravel()
-        return out
+    def _support(self, rig) -> np.ndarray:
+        """Set ``support`` (S,), the rows any procedure before the head's turn moves, in order;
+        returns (V,) each row's position in the block (-1: not in it)."""
+        groups = [idx for _, idx, _ in rig.early_fields + rig.late_fields]
+        if rig.jaw is not None:
+            groups.append(rig.regions["jaw"].indices)
+        for tag, _ in SIDES:
+            lids = rig.lids[tag]
+            if lids is not None:
+                groups += [lids["upper"][0], lids["lower"][0]]
+                if lids["lift"] is not None:
+                    groups.append(lids["lift"][0])
+            ball = rig.regions.get(f"{tag}_eyeball")
+            if ball is not None and tag in rig.eye_centre:
+                groups.append(ball.indices)
+        groups += [rows for rows, _ in rig.targets.values()]
+        if rig.closing:
+            groups.append(np.array([rig.marks["upper_lip"], rig.marks["lower_lip"]]))
+        self.support = _ints(np.unique(np.concatenate([np.asarray(g, dtype=np.int64) for g in groups] + [_NOTHING])))
+        local = np.full(rig.n, -1, dtype=np.int64)
+        local[self.support] = np.arange(len(self.support))
+        return local
+
+    def _head(self, rig, spans) -> np.ndarray:
+        """The head's turn laid out: (V,) each row's kind (-2 left where it is, -1 turned with
+        the head, else the index of its own angle: the fading rows, whose weights are the last
+        span of angles)."""
+        head = self.head = rig.regions.get("head")
+        kind = np.full(self.n, -2, dtype=np.int64)
+        if head is None:
+            spans.add(np.zeros(0))
+            return kind
+        kind[head.full] = -1
+        kind[head.part] = spans.total + np.arange(len(head.part))
+        spans.add(head.part_w)
+        return kind
+
+
+class _Spans:
+    """The sources of a frame's angles, span by span: ``rows`` [primary, alternate] lists of
+    (K,) float arrays (the alternate: what an opening lid turns by), ``sizes``."""
+
+    def __init__(self):
+        self.rows, self.sizes = ([], []), []
+
+    def add(self, primary, alternate=None) -> None:
+        primary = np.asarray(primary, dtype=np.float64)
+        self.rows[0].append(primary)
+        self.rows[1].append(primary if alternate is None else np.asarray(alternate, dtype=np.float64))
+        self.sizes.append(len(primary))
+
+    @property
+    def total(self) -> int:
+        return sum(self.sizes)
