@@ -20,6 +20,7 @@ import time
 from PySide6 import QtCore
 
 import facecore as fc
+from facecore.animation import frame_plan
 
 log = logging.getLogger(__name__)
 
@@ -125,11 +126,18 @@ class QtStartup(QtCore.QObject):
         self.face_shown.emit()
 
     def _warm_up(self) -> None:
-        """The transforms' compiled kernels (numba: seconds to load, more to compile the first
-        time) load now, in the background, rather than on the user's first edit; started before
-        ``face_shown``, so that a window its receivers close stops the job (closeEvent), and
-        only while the window is open (``then`` may have closed it: a screenshot)."""
+        """The transforms' and the rig's compiled kernels (numba: seconds to load, more to
+        compile the first time) load now, in the background, rather than on the user's first
+        edit or slider move; started before ``face_shown``, so that a window its receivers
+        close stops the job (closeEvent), and only while the window is open (``then`` may have
+        closed it: a screenshot)."""
         if self.window.isVisible():
-            self.window.document.jobs.start(fc.transforms.warm_up,
-                                            lambda _: log.info("the transforms' kernels are loaded"),
-                                            lambda message: log.warning("the transforms' kernels: %s", message))
+            self.window.document.jobs.start(_load_kernels, lambda _: log.info("the compiled kernels are loaded"),
+                                            lambda message: log.warning("the compiled kernels: %s", message))
+
+
+def _load_kernels(cancelled) -> None:
+    """Every compiled kernel the editor runs: the transforms', then the rig's frame."""
+    fc.transforms.warm_up(cancelled)
+    if not cancelled():
+        frame_plan.warm_up()

@@ -116,9 +116,10 @@ def _sum_into(block, starts, rows, data, positions, coefficients):
 def frame(layout, angles, sums, program, head):
     """(V, 3) float64: the frame's points (module docstring).
 
-    layout (per rig): rest (V, 3), support (S,), rest_block (S, 3), local (V,) each row's
-    position in the block (-1: none), kind (V,) each row under the head's turn (-2 left, -1
-    turned, else its angle's index); the jaw's positions (J,) and Rodrigues terms along, ortho,
+    layout (per rig): rest (V, 3), rest_block (S, 3); the output's runs without and with the
+    head's turn (R, 4): first row, end, its position in the block (-1: from the rest points),
+    how it moves (-2 not, -1 with the head, else by its own angle, the run's first's index);
+    the jaw's positions (J,) and Rodrigues terms along, ortho,
     cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
     positions, centres (4, 3); the lifts' tags (2 + 1,) into positions and stretches, centres
     (2, 3); the eyeballs' tags (2 + 1,) into positions; the lips' positions (2,) and the
@@ -133,7 +134,7 @@ def frame(layout, angles, sums, program, head):
     head: whether it turns, its turn (3, 3), shift (3,), pivot (3,), and [k k^T; [k]x] (6, 3)
     of its axis k.
     """
-    (rest, support, rest_block, local, kind, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
+    (rest, rest_block, copy_runs, head_runs, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
      lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch, lift_centre,
      ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
     sources, span_ptr, span_source, span_on, span_factors, terms, coefficients, given_sin, given_cos = angles
@@ -215,38 +216,35 @@ def frame(layout, angles, sums, program, head):
                 for d in range(3):
                     block[p, d] = _dot3(m, d, x, y, z) + eye_shift[arg, d]
 
-    # 3. the output
-    if not turns:
-        out = rest.copy()
-        for k in range(len(support)):
-            i = support[k]
-            out[i, 0] = block[k, 0]
-            out[i, 1] = block[k, 1]
-            out[i, 2] = block[k, 2]
-        return out
+    # 3. the output, run by run: rows in a run come from one source, consecutive there, and
+    # move alike
     out = np.empty_like(rest)
+    runs = head_runs if turns else copy_runs
     c0, c1, c2 = pivot[0], pivot[1], pivot[2]
     s0, s1, s2 = shift[0], shift[1], shift[2]
-    for i in range(len(rest)):
-        j = local[i]
-        if j >= 0:
-            x, y, z = block[j, 0], block[j, 1], block[j, 2]
-        else:
-            x, y, z = rest[i, 0], rest[i, 1], rest[i, 2]
-        how = kind[i]
+    for r in range(len(runs)):
+        a, n, j, how = runs[r, 0], runs[r, 1] - runs[r, 0], runs[r, 2], runs[r, 3]
+        src = block[j:j + n] if j >= 0 else rest[a:a + n]
+        dst = out[a:a + n]
         if how == -2:
-            out[i, 0] = x
-            out[i, 1] = y
-            out[i, 2] = z
+            for k in range(n):
+                dst[k, 0] = src[k, 0]
+                dst[k, 1] = src[k, 1]
+                dst[k, 2] = src[k, 2]
         elif how == -1:
-            out[i, 0] = _dot3(turn, 0, x, y, z) + s0
-            out[i, 1] = _dot3(turn, 1, x, y, z) + s1
-            out[i, 2] = _dot3(turn, 2, x, y, z) + s2
-        else:   # Rodrigues about the axis through the pivot (``frame_plan._turn_about``)
-            sn, cs = sin[how], cos[how]
-            rx, ry, rz = x - c0, y - c1, z - c2
-            a0, a1, a2 = _dot3(parts, 0, rx, ry, rz), _dot3(parts, 1, rx, ry, rz), _dot3(parts, 2, rx, ry, rz)
-            out[i, 0] = ((rx - a0) * cs + (a0 + c0)) + _dot3(parts, 3, rx, ry, rz) * sn
-            out[i, 1] = ((ry - a1) * cs + (a1 + c1)) + _dot3(parts, 4, rx, ry, rz) * sn
-            out[i, 2] = ((rz - a2) * cs + (a2 + c2)) + _dot3(parts, 5, rx, ry, rz) * sn
+            for k in range(n):
+                x, y, z = src[k, 0], src[k, 1], src[k, 2]
+                dst[k, 0] = _dot3(turn, 0, x, y, z) + s0
+                dst[k, 1] = _dot3(turn, 1, x, y, z) + s1
+                dst[k, 2] = _dot3(turn, 2, x, y, z) + s2
+        else:   # Rodrigues about the axis through the pivot (``frame_plan``'s numpy turn before)
+            sn, cs = sin[how:how + n], cos[how:how + n]
+            for k in range(n):
+                rx, ry, rz = src[k, 0] - c0, src[k, 1] - c1, src[k, 2] - c2
+                a0 = _dot3(parts, 0, rx, ry, rz)
+                a1 = _dot3(parts, 1, rx, ry, rz)
+                a2 = _dot3(parts, 2, rx, ry, rz)
+                dst[k, 0] = ((rx - a0) * cs[k] + (a0 + c0)) + _dot3(parts, 3, rx, ry, rz) * sn[k]
+                dst[k, 1] = ((ry - a1) * cs[k] + (a1 + c1)) + _dot3(parts, 4, rx, ry, rz) * sn[k]
+                dst[k, 2] = ((rz - a2) * cs[k] + (a2 + c2)) + _dot3(parts, 5, rx, ry, rz) * sn[k]
     return out

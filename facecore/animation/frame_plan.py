@@ -22,6 +22,7 @@ series' 1.5 rad takes numpy's sine and cosine for all of them.
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -199,7 +200,8 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, self.support, _floats(rest[self.support]), local, kind, _ints(jaw_pos),
+        self.layout = (rest, _floats(rest[self.support]), _runs(local, np.full(self.n, -2)), _runs(local, kind),
+                       _ints(jaw_pos),
                        *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
                        ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
@@ -403,6 +405,20 @@ class FramePlan:
         return kind
 
 
+def _runs(local: np.ndarray, kind: np.ndarray) -> np.ndarray:
+    """(R, 4) int64 the output's runs of rows (``frame_kernel.frame``): first row, end, the
+    first's position in the block or -1, its kind; a run ends where the next row comes from the
+    other source or moves otherwise. Within a run the positions (the support is sorted) and the
+    fading rows' angles (the head's fading rows are) go up one by one."""
+    if not len(local):
+        return np.zeros((0, 4), dtype=np.int64)
+    how = np.where(kind >= 0, 0, kind)
+    inside = local >= 0
+    change = np.flatnonzero((inside[1:] != inside[:-1]) | (how[1:] != how[:-1])) + 1
+    starts = np.concatenate([[0], change])
+    return _ints(np.stack([starts, np.concatenate([change, [len(local)]]), local[starts], kind[starts]], axis=1))
+
+
 class _Spans:
     """The sources of a frame's angles, span by span: ``rows`` [primary, alternate] lists of
     (K,) float arrays (the alternate: what an opening lid turns by), ``sizes``."""
@@ -419,3 +435,15 @@ class _Spans:
     @property
     def total(self) -> int:
         return sum(self.sizes)
+
+
+def warm_up() -> None:
+    """Load the frame's kernel now (from numba's cache, or compiling it: several seconds the
+    first time) by evaluating a frame of a four-row rig that has no procedures, so that the
+    first slider move or played frame does not wait for it. Every argument of the kernel is
+    built as for a real rig (the kernel has one compiled type for all of them); the editor
+    calls this in a background job once its face is shown."""
+    rig = SimpleNamespace(n=4, rest=np.eye(4, 3), early_fields=[], late_fields=[], fields={}, closing={},
+                          marks={}, jaw=None, regions={}, lids={tag: None for tag, _ in SIDES}, eye_centre={},
+                          targets={}, pivot=np.zeros(3), free_targets=[])
+    FramePlan(rig).apply({}, {})

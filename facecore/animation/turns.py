@@ -24,11 +24,6 @@ def rotation_matrix(axis, angle: float) -> np.ndarray:
                      [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]])
 
 
-# rows per block of the head's turn: the product of 8192 rows still runs on one OpenBLAS thread,
-# and half as many blocks as PRODUCT_ROWS's cost a fifth less on a whole head
-HEAD_ROWS = 8192
-
-
 def _cross_matrix(axis: np.ndarray) -> np.ndarray:
     """(3, 3) [k]x: [k]x @ r = k x r."""
     return np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import grid_v0, obj_ply_v0, procedures_v0, procedures_v1, profiles_v0, transforms_v0
+from reference import frame_plan_v2, grid_v0, obj_ply_v0, procedures_v0, procedures_v1, profiles_v0, transforms_v0
 
 import facecore as fc
-from facecore.animation.procedures import parameter_ranges
+from facecore.animation.procedures import basic_parameters, check_values, compiled_rig, parameter_ranges
 from facecore.files import obj_ply
 from facecore.interpolation.grid import generate_grid
 from facecore.interpolation.planes import parallel_planes, radial_planes
@@ -185,12 +185,32 @@ def with_head(actor, kind):
     return actor.replace(regions={**actor.regions, "head": head})
 
 
+def blas_sums_with_fma() -> bool:
+    """Whether this machine's BLAS multiplies by a 3x3 matrix as fma(a2, b2, fma(a1, b1, a0 b0))
+    (OpenBLAS's kernels here), which the frame's kernel reproduces: then the kernel's frames are
+    the numpy frame plan's bit for bit; elsewhere its 3x3 products differ in the last bit."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(2)
+    m, x = rng.normal(size=(3, 3)), rng.normal(size=(3, 200)) * 100
+
+    def fma(a, b, c):
+        return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+    chain = [[fma(m[i, 2], x[2, k], fma(m[i, 1], x[1, k], m[i, 0] * x[0, k])) for k in range(200)] for i in range(3)]
+    return np.array_equal(m @ x, np.array(chain)) and np.array_equal(x.T @ m.T, np.array(chain).T)
+
+
+BITWISE_TURNS = blas_sums_with_fma()
+
+
 @pytest.mark.parametrize("which", ["ada", "bruno", "ada with targets", "ada with arkit targets",
-                                   "bruno with a fading head", "ada with half a head", "generated"])
+                                   "bruno with a fading head", "ada with half a head", "bruno with wide basics",
+                                   "generated"])
 def test_apply_parameters_as_the_unplanned_evaluation(which):
-    """The frame plan (the support's block, one output pass) computes what the rig's evaluation
-    over the whole mesh computed, on the current compiled rig: detected lid contours, targets
-    of every kind, heads of every layout."""
+    """The frame's kernel computes what the rig's evaluation over the whole mesh computed, on the
+    current compiled rig (detected lid contours, targets of every kind, heads of every layout,
+    angles beyond the sine series'), and bit for bit what the numpy frame plan computed."""
     actor = fc.generate_face(vertices=6000, name="small") if which == "generated" else \
         fc.builtin_actor(which.split()[0])
     if "arkit" in which:
@@ -199,15 +219,18 @@ def test_apply_parameters_as_the_unplanned_evaluation(which):
         actor = with_targets(actor)
     if "head" in which:
         actor = with_head(actor, "fading" if "fading" in which else "half")
+    if "wide" in which:   # a wide-open jaw and lid turn beyond 1.5 rad: numpy's sines
+        actor = actor.with_basic_parameters(JAW_MAX=100.0, TURN_MAX=120.0, EYELID_OPEN_MAX=95.0)
     scale = float(np.abs(actor.points).max())
+    numpy_plan = frame_plan_v2.FramePlan(compiled_rig(actor))
+    ranges, basics = parameter_ranges(actor), basic_parameters(actor)
     rng = np.random.default_rng(17)
-    for values in parameter_sets(actor, rng):
-        new = fc.apply_parameters(actor, values)
-        close(new, procedures_v1.apply_parameters(actor, values), scale)
+    wild = {name: 3.0 * (hi if hi else 1.0) for name, (lo, hi) in ranges.items()}
+    for values, clamp in [(values, False) for values in parameter_sets(actor, rng)] + [(wild, True)]:
+        new = fc.apply_parameters(actor, values, clamp=clamp)
+        close(new, procedures_v1.apply_parameters(actor, values, clamp=clamp), scale)
+        close(new, numpy_plan.apply(check_values(values, ranges, clamp), basics), scale, 0 if BITWISE_TURNS else 1e-12)
         assert not np.shares_memory(new, actor.points)
-    wild = {name: 3.0 * (hi if hi else 1.0) for name, (lo, hi) in parameter_ranges(actor).items()}
-    close(fc.apply_parameters(actor, wild, clamp=True), procedures_v1.apply_parameters(actor, wild, clamp=True),
-          scale)
 
 
 # the OBJ reader ------------------------------------------------------------------------------
