@@ -38,9 +38,9 @@ from .._kernels import _compiled
 
 # the steps of a frame's program: (step, argument) with a value
 JAW, TARGET, GAP, CLOSE, EARLY, LID, LIFT, EYE, LATE = range(9)
-# the spans of the angles: the jaw's rows, the four lids (left upper, lower, right upper, lower),
-# the head's fading rows
-JAW_SPAN, HEAD_SPAN, N_SPANS = 0, 5, 6
+# the spans of the angles: the jaw's rows, the four lids (SIDES' order: right upper, lower, left
+# upper, lower), the head's fading rows
+JAW_SPAN, N_SPANS = 0, 6
 # rows per run of the series: its terms are passes over a run that stays in the L1 cache
 _RUN = 512
 

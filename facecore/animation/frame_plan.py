@@ -13,11 +13,13 @@ data, and each row's kind under the head's turn. A frame then
    one series evaluation, the procedures on the block, then one pass over the V rows that
    takes each from the block or the rest points and turns it with the head.
 
-The arithmetic is that of the numpy evaluation before it (``tests/core/reference``), step for
-step, with two exceptions that round differently in the last bits: the 3x3 products of the eyes'
-and the head's turns multiply each row's coordinates by the matrix's rows (the first rig
-multiplied rows by the transposed matrix), and a frame with any per-row angle beyond the
-series' 1.5 rad takes numpy's sine and cosine for all of them.
+The arithmetic is the numpy frame plan's before it (``tests/core/reference/frame_plan_v2.py``),
+step for step and bit for bit where BLAS sums a 3x3 product as an FMA chain (``frame_kernel``).
+Against the first evaluation over the whole mesh (``reference/procedures_v1.py``) two steps round
+differently in the last bits, as that plan's did: the eyes' and the head's 3x3 products (of
+each row's coordinates by the matrix's rows; the first multiplied rows by the transposed matrix
+and added the shift blocked), and a frame with a per-row angle beyond the series' 1.5 rad, which
+takes numpy's sine and cosine for all of them.
 """
 from __future__ import annotations
 
@@ -29,7 +31,14 @@ import numpy as np
 from .._lazy import lazy_module
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES
-from .turns import _SERIES_LIMIT, _SIN_SERIES, _TERMS_UP_TO, _axis_angle, _cross_matrix, rotation_matrix
+from .turns import (
+    _SERIES_LIMIT,
+    _SIN_SERIES,
+    _TERMS_UP_TO,
+    _axis_angle,
+    _cross_matrix,
+    rotation_matrix,
+)
 
 # scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs;
 # numba (the frame's kernel) on the first frame
