@@ -125,14 +125,30 @@ def _ict_person(name: str) -> Actor:
 
 
 # building resources/ -----------------------------------------------------------------------
-def build_ict_actor(source: dict) -> Actor:
+def build_ict_actor(source: dict) -> tuple[Actor, dict]:
     """The neutral ICT actor (no targets) from ``ict.read_ict_source``'s dict: parts as regions,
     colours, landmarks (Multi-PIE ones where the rig wants them), the automatic rig, basic
-    parameters measured on its shapes, and its own expressions on the targets."""
+    parameters measured on its shapes, and its own expressions on the targets; and its paint
+    layers (``ict.paint_layers``, with the ambient occlusion), which every ICT person is
+    painted with. The mesh is ICT's with its lash cards facing forward and its neck closed
+    (``ict.neck_cap``)."""
     from .animation.rig import auto_rig
 
     points = ict.symmetrised(ict.tucked_eye_shells(source["neutral"]))
-    colors = ict.part_colors(points)
+    faces = ict.lashes_facing_forward(points, source["faces"])
+    faces = np.concatenate([faces, ict.neck_cap(points, faces)])
+    def shape(*names):
+        offsets = np.zeros_like(points)
+        for name in names:
+            rows, deltas = source["expressions"][name]
+            offsets[rows] += deltas
+        return offsets
+
+    # the mouth's inside is lit as the mouth at its widest shows it: jaw open, lips drawn off the
+    # teeth (with the jaw alone the upper lip hides the upper teeth, which then went dark)
+    wide = shape("jawOpen", "mouthUpperUp_L", "mouthUpperUp_R", "mouthLowerDown_L", "mouthLowerDown_R")
+    layers = ict.paint_layers(points, faces, wide, shape("eyeBlink_L", "eyeBlink_R"))
+    colors = ict.part_colors(layers=layers)
     lm = ict.landmark_vertex
     marks = {
         "nose_tip": lm(30), "chin": lm(8), "nasion": lm(27),
@@ -149,11 +165,11 @@ def build_ict_actor(source: dict) -> Actor:
         marks[f"{side}_pupil"] = int(a + np.argmax(points[a:b, 2]))
     regions = ict.part_regions()
     regions["lips"] = _region_from_weights(ict.lip_weights(points), "lips")
-    faces = ict.lashes_facing_forward(points, source["faces"])
     actor = Actor(points, faces, colors, landmarks=marks, regions=regions, name="ict")
     rigged = auto_rig(actor)
-    return rigged.replace(basic_parameters={**rigged.basic_parameters, **ict.ict_basic_parameters()},
-                          expressions=ict.ict_expressions())
+    rigged = rigged.replace(basic_parameters={**rigged.basic_parameters, **ict.ict_basic_parameters()},
+                            expressions=ict.ict_expressions())
+    return rigged, layers
 
 
 def _region_from_weights(weights: np.ndarray, name: str):
@@ -274,9 +290,9 @@ def build_builtins(folder: Path | None = None, ict_source: Path | None = None, l
     if ict_source is not None:
         source = ict.read_ict_source(ict_source)
         written += ict.pack_ict(source, folder.parent / "ict")
-        neutral = build_ict_actor(source)
+        neutral, layers = build_ict_actor(source)
         written.append(save_project(Project([neutral]), folder / "ict.hfp"))
-        np.savez_compressed(folder.parent / "ict" / "paint.npz", **ict.paint_layers(neutral.points))
+        np.savez_compressed(folder.parent / "ict" / "paint.npz", **layers)
         written.append(folder.parent / "ict" / "paint.npz")
         _ict_base.cache_clear()
         _ict_paint.cache_clear()

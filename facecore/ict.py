@@ -64,8 +64,8 @@ _MULTI_PIE = (1225, 1888, 1052, 367, 1719, 1722, 2199, 1447, 966, 3661, 4390, 39
 # base colours of the parts (linear-ish RGB in [0, 1]); lips, pupils and irises are painted over
 PART_COLORS = {
     "face": (0.86, 0.67, 0.56), "head_and_neck": (0.84, 0.65, 0.54),
-    "mouth_socket": (0.55, 0.25, 0.25), "left_eye_socket": (0.62, 0.38, 0.36), "right_eye_socket": (0.62, 0.38, 0.36),
-    "gums_and_tongue": (0.86, 0.47, 0.50), "teeth": (0.94, 0.91, 0.84),
+    "mouth_socket": (0.45, 0.14, 0.14), "left_eye_socket": (0.62, 0.38, 0.36), "right_eye_socket": (0.62, 0.38, 0.36),
+    "gums_and_tongue": (0.80, 0.40, 0.42), "teeth": (0.94, 0.91, 0.84),
     "left_sclera": (0.95, 0.94, 0.92), "right_sclera": (0.95, 0.94, 0.92),
     "left_iris": (0.30, 0.45, 0.55), "right_iris": (0.30, 0.45, 0.55),
     "left_lacrimal_fluid": (0.90, 0.62, 0.60), "right_lacrimal_fluid": (0.90, 0.62, 0.60),
@@ -159,14 +159,55 @@ def lip_weights(points: np.ndarray) -> np.ndarray:
     return w
 
 
-def paint_layers(points: np.ndarray) -> dict:
+MOUTH_PARTS = ("mouth_socket", "gums_and_tongue", "teeth")
+OPEN_MOUTH_SEEN = 0.25   # ambient occlusion of the best-lit mouth inside, jaw open (its 99th percentile ~0.27)
+
+
+def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray | None = None,
+                    blink: np.ndarray | None = None, directions: int = 64) -> np.ndarray:
+    """(V,) ambient occlusion (``facecore.occlusion``, 1: open sky) to darken ICT's colours by.
+
+    Skin and eyes take the largest of the neutral's, the open mouth's and the shut eyes' (a
+    vertex seen in any of them is not in a hole: the inner lips show when the mouth opens, the
+    lid's crease when the eye shuts); the mouth's inside (socket, gums and tongue, teeth),
+    hidden behind closed lips, takes the open mouth's (``jaw_open``: the mouth at its widest), scaled so that its best-lit part (the
+    front teeth) is 1, and fading with depth behind the front teeth (over 45 mm: the light of
+    a head lit from the front falls off into the mouth), so the back of the mouth goes nearly
+    black and the molars grey while the front teeth stay white.
+    points (V, 3) mm, faces (F, 3); jaw_open, blink (V, 3) mm: offsets that open the mouth
+    (ICT's jawOpen, mouthUpperUp and mouthLowerDown at 1) and shut the eyes (eyeBlink_L + _R)."""
+    from .occlusion import ambient_occlusion
+
+    out = ambient_occlusion(points, faces, directions=directions)
+    if blink is not None:
+        out = np.maximum(out, ambient_occlusion(points + blink, faces, directions=directions))
+    if jaw_open is None:
+        return out
+    opened = ambient_occlusion(points + jaw_open, faces, directions=directions)
+    out = np.maximum(out, opened)
+    a, b = PARTS["teeth"]
+    front = points[a:b, 2].max()
+    for name in MOUTH_PARTS:
+        a, b = PARTS[name]
+        depth = _smooth(front - 45.0, front - 3.0, points[a:b, 2])
+        out[a:b] = np.clip(opened[a:b] / OPEN_MOUTH_SEEN, 0.0, 1.0) * depth
+    return out
+
+
+def paint_layers(points: np.ndarray, faces: np.ndarray | None = None, jaw_open: np.ndarray | None = None,
+                 blink: np.ndarray | None = None) -> dict:
     """Where each paint goes on ICT's mesh (points (V, 3) in the project frame): lip and brow
     weights (V,), per eye the iris mask, limbal ring and pupil weights over the eyeball's
-    vertices, per lash the fade towards its tip and the skin vertex it fades into. The same
-    vertices are lips, iris, ... on every face of the space, so the neutral's layers serve all."""
+    vertices, per lash the fade towards its tip and the skin vertex it fades into; with the
+    faces (F, 3) (and jawOpen's, eyeBlink's offsets (V, 3)), the ambient occlusion
+    ``occlusion_layer``.
+    The same vertices are lips, iris, ... on every face of the space, so the neutral's layers
+    serve all."""
     from scipy.spatial import cKDTree
 
     layers = {"lips": lip_weights(points), "brows": brow_weights(points)}
+    if faces is not None:
+        layers["occlusion"] = occlusion_layer(points, faces, jaw_open, blink).astype(np.float16)
     for side in ("left", "right"):
         a, b = PARTS[f"{side}_eyeball"]
         ball = points[a:b]
@@ -188,8 +229,9 @@ def paint_layers(points: np.ndarray) -> dict:
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
         # how far each lash vertex fades into the skin: the lower lashes are sparse (their
         # card, 5 mm of solid colour over the lower lid, read as a bruise under the eye), the
-        # upper ones dark only at their roots (a solid card read as a thick band of eyeliner)
-        layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.5 * _smooth(0.3, 3.0, d))
+        # upper ones dark only at their roots, nearly skin by their tips (a solid card read as a
+        # thick band of eyeliner, and shut it lay over the lower lid as a brown strip)
+        layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.85 * _smooth(0.2, 1.8, d))
         layers[f"{side}_lash_skin"] = a + nearest
     return layers
 
@@ -219,6 +261,8 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
         pupil = layers[f"{side}_pupil"][:, None]
         iris_rgb = iris_rgb * (1 - pupil) + np.asarray(PUPIL_COLOR) * pupil
         colors[a:b] = np.where(layers[f"{side}_iris"][:, None], iris_rgb, PART_COLORS[f"{side}_sclera"])
+    if "occlusion" in layers:   # before the lashes, which fade into the shaded skin
+        colors = colors * occlusion_shade(layers["occlusion"])[:, None]
     # lashes: dark at the roots, fading into the skin towards the tips (vertex colours cannot be
     # ICT's alpha-textured cards; a solid dark card reads as a thick band of eyeliner)
     for side in ("left", "right"):
@@ -228,6 +272,27 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
     brow = layers["brows"][:, None]
     colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
     return np.clip(colors, 0.0, 1.0)
+
+
+# how dark each part goes where it sees no sky: (floor, exponent) in floor + (1 - floor) ao^exponent.
+# A real mouth's inside is dark red going to near black at the back; nostrils and the ears'
+# folds dark; teeth greyer towards the molars; the eyes a little darker in their corners
+OCCLUSION_SHADE = {"face": (0.3, 1.0), "head_and_neck": (0.3, 1.0), "mouth_socket": (0.05, 1.0),
+                   "gums_and_tongue": (0.08, 1.2), "teeth": (0.12, 1.0), "left_eyeball": (0.7, 1.0),
+                   "right_eyeball": (0.7, 1.0)}
+
+
+def occlusion_shade(occlusion: np.ndarray) -> np.ndarray:
+    """(V,) factor on the colours from the (V,) ambient occlusion (``OCCLUSION_SHADE``; 1 on the
+    parts it names not). Skin counts as open from 0.9 on (a cheek or the brow's slope sees
+    nearly all of its sky), the eyeballs from 0.7 (the lids hide the rest of their sky)."""
+    ao = np.asarray(occlusion, dtype=np.float64)
+    out = np.ones(len(ao))
+    for name, (floor, power) in OCCLUSION_SHADE.items():
+        a, b = PARTS[name]
+        full = 0.7 if name.endswith("eyeball") else (0.9 if name in ("face", "head_and_neck") else 1.0)
+        out[a:b] = floor + (1 - floor) * np.clip(ao[a:b] / full, 0.0, 1.0) ** power
+    return out
 
 
 def tucked_eye_shells(points: np.ndarray) -> np.ndarray:
@@ -282,6 +347,60 @@ def lashes_facing_forward(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
         flip = lash[(up & high)[card]]
         faces[flip] = faces[flip][:, ::-1]
     return faces
+
+
+def border_loops(faces: np.ndarray, n_vertices: int) -> list[np.ndarray]:
+    """The mesh's open borders as closed vertex loops, each (K,) int in walking order (a
+    border vertex on two loops, or a non-manifold border, is left out of this answer).
+
+    faces : (F, 3) int"""
+    from scipy import sparse
+    from scipy.sparse import csgraph
+
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    key = e[:, 0].astype(np.int64) * n_vertices + e[:, 1]
+    unique, count = np.unique(key, return_counts=True)
+    single = unique[count == 1]
+    a, b = single // n_vertices, single % n_vertices
+    graph = sparse.coo_matrix((np.ones(len(a)), (a, b)), shape=(n_vertices, n_vertices)).tocsr()
+    graph = graph + graph.T
+    degree = np.diff(graph.indptr)
+    _, label = csgraph.connected_components(graph, directed=False)
+    loops = []
+    for part in np.unique(label[degree > 0]):
+        members = np.flatnonzero(label == part)
+        if len(members) < 3 or (degree[members] != 2).any():
+            continue
+        # on a cycle, a depth-first walk from any vertex goes round it in order
+        order = csgraph.depth_first_order(graph, members[0], directed=False, return_predecessors=False)
+        loops.append(np.asarray(order, dtype=np.int64))
+    return loops
+
+
+def neck_cap(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(K - 2, 3) triangles closing the open bottom of ICT's neck (the lowest border loop of the
+    head_and_neck part, K vertices), facing out of the head. Without them a camera level with
+    the neck, or below it, looks into the tube of the neck at its dark inside. The cap is a
+    zig-zag strip across the loop (the loop's own vertices, no new ones: every face of the
+    space and every expression offset stays valid), which covers a convex cut exactly.
+
+    points (V, 3), faces (F, 3)."""
+    a, b = PARTS["head_and_neck"]
+    loops = [loop for loop in border_loops(np.asarray(faces), len(points)) if ((loop >= a) & (loop < b)).all()]
+    if not loops:
+        raise FaceError("ICT's neck has no open border to close")
+    loop = min(loops, key=lambda l: points[l, 1].mean())
+    n = len(loop)
+    left, right = loop[: (n + 1) // 2], loop[::-1][: n // 2]
+    zigzag = np.empty(n, dtype=np.int64)
+    zigzag[0::2], zigzag[1::2] = left, right
+    cap = np.stack([zigzag[:-2], zigzag[1:-1], zigzag[2:]], axis=1)
+    tri = points[cap]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    outward = points[loop].mean(axis=0) - points.mean(axis=0)
+    backwards = normal @ outward < 0
+    cap[backwards] = cap[backwards][:, ::-1]
+    return cap
 
 
 def _sphere_centre(points: np.ndarray) -> np.ndarray:

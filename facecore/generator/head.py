@@ -397,6 +397,72 @@ def _eyeball(center: np.ndarray, radius: float, iris_angle: float, pupil_angle: 
     return center + radius * pts, np.vstack(faces), polar
 
 
+TEETH_COLOR = (0.93, 0.90, 0.82)
+SOCKET_COLOR = (0.42, 0.10, 0.10)
+
+
+def _tooth_arch(half_width: float, z_front: float, y_edge, height: float, depth: float = 9.0,
+                thickness: float = 4.0, count: int = 17) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One row of teeth as a closed slab bent round an arch: ``count`` (odd: one on the
+    midline) sections of 4 corners (front edge, front root, back root, back edge), x from
+    -half_width to half_width, the arch ``depth`` mm further back at its ends than at z_front;
+    the biting edge at y = y_edge(x) (a callable), the roots ``height`` mm away (negative:
+    downwards). Returns
+    points (4 count, 3), quads split into triangles (F, 3) facing out, and the arch parameter
+    s in [-1, 1] of each point."""
+    s = np.linspace(-1.0, 1.0, count)
+    x = half_width * s
+    z = z_front - depth * s ** 2
+    slope = -2 * depth * s / half_width            # dz/dx along the arch: the slab's back is along its normal
+    inward = np.stack([slope, -np.ones(count)], axis=1) / np.sqrt(1 + slope ** 2)[:, None]   # (dx, dz) backwards
+    ring = []
+    edge = y_edge(x)
+    for dy, back in ((0.0, 0.0), (height, 0.0), (height, 1.0), (0.0, 1.0)):
+        ring.append(np.stack([x + back * thickness * inward[:, 0], edge + dy, z + back * thickness * inward[:, 1]],
+                             axis=1))
+    points = np.concatenate(ring)                  # corner k of section i is k * count + i
+    idx = lambda k, i: k * count + i
+    i = np.arange(count - 1)
+    faces = []
+    for k in range(4):
+        a, b = idx(k, i), idx((k + 1) % 4, i)
+        faces += [np.stack([a, a + 1, b + 1], axis=1), np.stack([a, b + 1, b], axis=1)]
+    first, last = 0, count - 1                     # the slab's two ends, wound opposite ways
+    faces += [np.array([[idx(0, first), idx(1, first), idx(2, first)], [idx(0, first), idx(2, first), idx(3, first)]]),
+              np.array([[idx(0, last), idx(2, last), idx(1, last)], [idx(0, last), idx(3, last), idx(2, last)]])]
+    return points, np.concatenate(faces), np.tile(s, 4)
+
+
+def _mouth_inside(shape: HeadShape) -> dict:
+    """The inside of the mouth, seen when the lips part: a socket (a closed ellipsoid bag behind
+    the lips, dark red going to near black at the back) and the upper and lower teeth (two
+    slabs bent round an arch, off-white, greyer towards the back), all inside the head. Without
+    them an open mouth showed the inside of the head's skin, a black slot. Returns {part:
+    (points (N, 3), faces (F, 3) facing out, colours (N, 3))}."""
+    c = shape.c
+    half = c.mouth_width / 2.0
+    ym = shape.y_mouth
+    z_lip = shape.depth_at(np.array([[0.0, ym]]), with_lids=False)[0]
+    radii = np.array([half + 2.0, 16.0, 22.0])
+    centre = np.array([0.0, ym - 3.0, z_lip - 6.0 - radii[2]])
+    unit, faces, _ = _eyeball(np.zeros(3), 1.0, np.radians(60.0), np.radians(30.0), segments=20)
+    bag = centre + unit * radii
+    front = (bag[:, 2] - (centre[2] - radii[2])) / (2 * radii[2])     # 0 at the back, 1 at the front
+    socket_rgb = np.asarray(SOCKET_COLOR) * (0.05 + 0.95 * front[:, None] ** 1.5)
+    parts = {"mouth_socket": (bag, _outward(bag, faces, centre), socket_rgb)}
+    arch = 0.72 * half
+    line = shape.mouth_line(101)
+    # the biting edges follow the lips' meeting line, the upper row showing 2.5 mm below
+    # the upper lip when the lips part
+    along = lambda offset: (lambda x: np.interp(x, line[:, 0], line[:, 1]) + offset)
+    for name, y_edge, height, z_front, width in (("upper_teeth", along(-2.5), 9.5, z_lip - 4.5, arch),
+                                                 ("lower_teeth", along(-3.5), -6.0, z_lip - 6.0, 0.94 * arch)):
+        pts, fcs, s = _tooth_arch(width, z_front, y_edge, height)
+        rgb = np.asarray(TEETH_COLOR) * (1 - 0.55 * s[:, None] ** 2)
+        parts[name] = (pts, _outward(pts, fcs, pts.mean(axis=0) + np.array([0.0, 0.0, -20.0])), rgb)
+    return parts
+
+
 def _outward(points: np.ndarray, faces: np.ndarray, inside: np.ndarray) -> np.ndarray:
     """Flip the winding if the triangles face ``inside``."""
     tri = points[faces]
@@ -483,16 +549,28 @@ def generate_face(**conformation) -> Actor:
         parts_faces.append(_outward(pts, fcs, shape.eye_center(side)) + offset)
         parts_colours.append(col)
         offset += len(pts)
+    mouth = {}
+    for name, (pts, fcs, col) in _mouth_inside(shape).items():
+        mouth[name] = np.arange(offset, offset + len(pts))
+        parts_points.append(pts)
+        parts_faces.append(fcs + offset)
+        parts_colours.append(col)
+        offset += len(pts)
     faces = np.vstack(parts_faces)
     points = _exactly_symmetric(np.vstack(parts_points), faces)
     colors = np.vstack(parts_colours)
     landmarks = _landmarks(shape, points, len(skin), eyeballs, lip_pairs)
-    regions = _regions(shape, points, len(skin), masks, eyeballs, landmarks)
+    regions = _regions(shape, points, len(skin), masks, {**eyeballs, **mouth}, landmarks)
     actor = Actor(points, faces, colors, landmarks=landmarks, regions=regions, name=c.name)
     # fully rigged for animation: the rig's soft regions replace the hard colour regions of the
     # same names (lips, brows); the eyeballs are exact already
     rigged = auto_rig(actor.replace(regions={k: r for k, r in regions.items() if k not in _RIG_REPLACES}))
-    return rigged.replace(basic_parameters={**rigged.basic_parameters, **c.animation_maxima()})
+    # the teeth are rigid: the lower row turns wholly with the jaw, the upper row not at all
+    # (the rig's jaw, a soft split along the lips' line, would bend both)
+    jaw = rigged.regions["jaw"].dense()
+    jaw[mouth["upper_teeth"]], jaw[mouth["lower_teeth"]] = 0.0, 1.0
+    regions = {**rigged.regions, "jaw": Region.from_weights(jaw, dict(rigged.regions["jaw"].source))}
+    return rigged.replace(regions=regions, basic_parameters={**rigged.basic_parameters, **c.animation_maxima()})
 
 
 _RIG_REPLACES = ("upper_lip", "lower_lip", "right_brow", "left_brow")

@@ -84,20 +84,110 @@ def test_ict_colours_are_believable(ict_actor):
     assert 200 < len(lips) < 2000
     assert np.median(hsv[lips, 1]) > np.median(hsv[skin, 1]) + 0.1    # lips redder than the skin
     assert np.median(c[lips, 0] - c[lips, 1]) > np.median(c[skin, 0] - c[skin, 1])
-    assert c[region("left_sclera")].mean(axis=0).min() > 0.6          # the sclera is mostly white
+    paint = builtin._ict_paint()
+    ball = region("left_eyeball")
+    white = ball[~paint["left_iris"] & (paint["occlusion"][ball] > 0.3)]   # what the lids leave in sight
+    assert len(white) > 30 and c[white].min(axis=1).mean() > 0.75      # the sclera is white
     iris = c[region("left_eyeball")]
     assert (iris.sum(axis=1) < 0.3).sum() > 5                          # a dark pupil
     blue = iris[(iris[:, 2] > iris[:, 0] + 0.1)]
     assert len(blue) > 20                                              # a coloured iris
-    assert c[region("teeth")].mean(axis=0).min() > 0.8                 # off-white teeth
-    gums = c[region("gums_and_tongue")].mean(axis=0)
-    assert gums[0] > gums[1] + 0.2                                     # pink gums and tongue
+    teeth = region("teeth")
+    front_teeth = teeth[a.points[teeth, 2] > a.points[teeth, 2].max() - 3]
+    assert np.median(c[front_teeth], axis=0).min() > 0.8                # off-white teeth
+    gums = region("gums_and_tongue")
+    lit = gums[c[gums].sum(axis=1) >= np.percentile(c[gums].sum(axis=1), 90)]
+    assert (c[lit, 0] > 1.6 * c[lit, 1]).all() and c[lit].sum(axis=1).min() > 0.3   # pink-red gums and tongue
     lashes = region("left_eyelashes")
     upper = lashes[a.points[lashes, 1] > a.points[lashes, 1].mean()]
     lower = np.setdiff1d(lashes, upper)
     assert np.percentile(c[upper].sum(axis=1), 20) < 0.8                # dark upper lashes at their roots
-    # the sparse lower lashes only shade the lid (their solid card read as a bruise)
-    assert np.percentile(c[lower].sum(axis=1), 5) > 0.45 * np.median(c[skin].sum(axis=1))
+    # the sparse lower lashes only shade the lid they grow from (their solid card read as a bruise)
+    from scipy.spatial import cKDTree
+
+    face = region("face")
+    _, k = cKDTree(a.points[face]).query(a.points[lower])
+    assert np.percentile(c[lower].sum(axis=1) / c[face[k]].sum(axis=1), 5) > 0.45
+
+
+def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
+    """A real mouth's inside is dark red going to near black at the back (ICT's flat pink socket
+    and tongue read as a rubber mask's): ambient occlusion is baked into the colours, the front
+    teeth white, the molars grey, the back of the socket nearly black."""
+    a = ict_actor
+    p, c = a.points, a.colors
+    socket = a.regions["mouth_socket"].indices
+    back = socket[p[socket, 2] < np.percentile(p[socket, 2], 30)]
+    assert c[back].sum(axis=1).max() < 0.15
+    teeth = a.regions["teeth"].indices
+    top = p[teeth, 2].max()
+    front, molars = teeth[p[teeth, 2] > top - 3], teeth[p[teeth, 2] < top - 25]
+    assert np.median(c[front].sum(axis=1)) > 2.2
+    assert np.median(c[molars].sum(axis=1)) < 0.4 * np.median(c[front].sum(axis=1))
+    tongue = a.regions["gums_and_tongue"].indices
+    deep = tongue[p[tongue, 2] < top - 30]
+    assert np.median(c[deep].sum(axis=1)) < 0.2
+    seen = tongue[p[tongue, 2] > top - 12]                      # the tip of the tongue: dark red
+    rgb = np.median(c[seen], axis=0)
+    assert rgb[0] > 1.5 * rgb[1] and rgb.sum() < 1.2
+
+
+def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
+    """Inside the nostrils the skin goes dark (a shallow pink pit before the occlusion)."""
+    a = ict_actor
+    p, c = a.points, a.colors
+    tip = p[a.landmarks["nose_tip"]]
+    face = a.regions["face"].indices
+    rel = p[face] - tip
+    nostrils = face[(np.abs(rel[:, 0]) > 3) & (np.abs(rel[:, 0]) < 14) & (rel[:, 1] > -22) & (rel[:, 1] < -4)
+                    & (rel[:, 2] > -25) & (rel[:, 2] < -3)]
+    skin = np.median(c[face].sum(axis=1))
+    assert len(nostrils) > 50
+    for side in (-1, 1):
+        one = nostrils[np.sign(p[nostrils, 0]) == side]
+        assert np.percentile(c[one].sum(axis=1), 5) < 0.5 * skin
+
+
+def test_ict_neck_is_closed(ict_actor):
+    """The bottom of the neck is capped: a camera level with it saw into the neck's dark tube."""
+    a = ict_actor
+    neck = a.regions["head_and_neck"].indices
+    loops = ict.border_loops(np.asarray(a.faces), a.n_vertices)
+    assert not [loop for loop in loops if np.isin(loop, neck).all()]
+    # seen from below, up the middle of the neck, the first surface is the cap, facing the camera
+    p, f = a.points, np.asarray(a.faces)
+    low = neck[p[neck, 1] < p[neck, 1].min() + 60]     # the cut is slanted: 60 mm takes in all of it
+    centre = p[low][:, [0, 2]].mean(axis=0)
+    tri = p[f][:, :, [0, 2]]
+    e0, e1, d = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], centre - tri[:, 0]
+    area = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]
+    safe = np.where(area == 0, 1, area)
+    b1 = np.where(area == 0, -1, (d[:, 0] * e1[:, 1] - d[:, 1] * e1[:, 0]) / safe)
+    b2 = np.where(area == 0, -1, (e0[:, 0] * d[:, 1] - e0[:, 1] * d[:, 0]) / safe)
+    hit = np.flatnonzero((b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1))
+    heights = p[f[hit], 1].mean(axis=1)
+    first = hit[np.argmin(heights)]
+    normal = np.cross(p[f[first, 1]] - p[f[first, 0]], p[f[first, 2]] - p[f[first, 0]])
+    assert heights.min() < p[neck, 1].min() + 60 and normal[1] < 0
+
+
+def test_ict_upper_lashes_fade_into_the_skin_past_their_roots(ict_actor):
+    """Vertex colours cannot be ICT's alpha-textured lash cards: a card dark to its tips read as a
+    band of eyeliner, and shut it lay over the lower lid as a brown strip. Dark at the roots,
+    the upper cards are within 0.15 of the skin they grow from 2 mm out."""
+    from scipy.spatial import cKDTree
+
+    a = ict_actor
+    p, c = a.points, a.colors
+    face = a.regions["face"].indices
+    for side in ("left", "right"):
+        lashes = a.regions[f"{side}_eyelashes"].indices
+        upper = lashes[p[lashes, 1] > p[lashes, 1].mean()]
+        d, k = cKDTree(p[face]).query(p[upper])
+        out = d > 2.0
+        assert out.sum() > 50
+        assert np.percentile(np.abs(c[upper[out]] - c[face[k[out]]]).max(axis=1), 90) < 0.15, side
+        assert np.percentile(c[upper[d < 0.3]].sum(axis=1), 50) < 0.5 * np.median(c[face].sum(axis=1))
 
 
 def test_ict_lash_cards_face_one_way(ict_actor):

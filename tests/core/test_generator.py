@@ -70,7 +70,7 @@ def test_colours_make_hue_selection_meaningful(name):
     iris = fc.select_landmarks(a, "left_pupil", radius=5.0) & a.regions["left_eyeball"]
     assert np.median(hsv[lips, 1]) > hsv[a.regions["forehead"].indices, 1].mean()  # lips are more saturated
     assert len(iris) > 10
-    red = fc.select_hue(a, 355, 12, saturation=(0.4, 1.0))
+    red = fc.select_hue(a, 355, 12, saturation=(0.4, 1.0)) & a.regions["skin"]   # (the mouth's inside is red too)
     assert len(red & a.regions["lips"]) > 0.5 * len(red)
 
 
@@ -98,3 +98,27 @@ def test_bad_conformation(kwargs, message):
 def test_unknown_builtin():
     with pytest.raises(fc.FaceError, match="built-in actors are ict, nora, omar, lee, ada, bruno"):
         fc.builtin_actor("carol")
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_the_mouth_has_an_inside(name):
+    """Parted lips show a dark red socket and the teeth, not the inside of the head's skin (a
+    black slot): the parts sit behind the closed lips, the socket dark red going to near black
+    at the back, the teeth off-white; the lower row turns rigidly with the jaw, the upper stays."""
+    a = fc.builtin_actor(name)
+    p, c = a.points, a.colors
+    lip_z = min(p[a.landmarks["upper_lip"], 2], p[a.landmarks["lower_lip"], 2])
+    socket, upper, lower = (a.regions[n].indices for n in ("mouth_socket", "upper_teeth", "lower_teeth"))
+    for part in (socket, upper, lower):
+        assert p[part, 2].max() < lip_z - 2
+    back = socket[p[socket, 2] < np.percentile(p[socket, 2], 20)]
+    assert c[back].sum(axis=1).max() < 0.1
+    front = socket[p[socket, 2] > np.percentile(p[socket, 2], 90)]
+    assert (c[front, 0] > 2.5 * c[front, 1]).all()
+    assert np.median(c[upper], axis=0).min() > 0.6
+    opened = fc.apply_parameters(a, {"VERTICAL_JAW": 1.0})
+    np.testing.assert_allclose(opened[upper], p[upper], atol=1e-9)
+    moved = opened[lower] - p[lower]
+    assert np.linalg.norm(moved, axis=1).min() > 2
+    d = lambda q: np.linalg.norm(q[lower][:, None] - q[lower][None], axis=2)
+    np.testing.assert_allclose(d(opened), d(p), atol=1e-6)
