@@ -261,8 +261,6 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
         pupil = layers[f"{side}_pupil"][:, None]
         iris_rgb = iris_rgb * (1 - pupil) + np.asarray(PUPIL_COLOR) * pupil
         colors[a:b] = np.where(layers[f"{side}_iris"][:, None], iris_rgb, PART_COLORS[f"{side}_sclera"])
-    if "occlusion" in layers:   # before the lashes, which fade into the shaded skin
-        colors = colors * occlusion_shade(layers["occlusion"])[:, None]
     # lashes: dark at the roots, fading into the skin towards the tips (vertex colours cannot be
     # ICT's alpha-textured cards; a solid dark card reads as a thick band of eyeliner)
     for side in ("left", "right"):
@@ -271,6 +269,8 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
         colors[la:lb] = np.asarray(PART_COLORS[f"{side}_eyelashes"]) * (1 - fade) + colors[layers[f"{side}_lash_skin"]] * fade
     brow = layers["brows"][:, None]
     colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
+    if "occlusion" in layers:   # (the lashes fade into the unshaded skin: the lid's outside, behind
+        colors = colors * occlusion_shade(layers["occlusion"])[:, None]   # them, sees its sky)
     return np.clip(colors, 0.0, 1.0)
 
 

@@ -102,12 +102,8 @@ def test_ict_colours_are_believable(ict_actor):
     upper = lashes[a.points[lashes, 1] > a.points[lashes, 1].mean()]
     lower = np.setdiff1d(lashes, upper)
     assert np.percentile(c[upper].sum(axis=1), 20) < 0.8                # dark upper lashes at their roots
-    # the sparse lower lashes only shade the lid they grow from (their solid card read as a bruise)
-    from scipy.spatial import cKDTree
-
-    face = region("face")
-    _, k = cKDTree(a.points[face]).query(a.points[lower])
-    assert np.percentile(c[lower].sum(axis=1) / c[face[k]].sum(axis=1), 5) > 0.45
+    # the sparse lower lashes only shade the lid (their solid card read as a bruise)
+    assert np.percentile(c[lower].sum(axis=1), 5) > 0.45 * np.median(c[skin].sum(axis=1))
 
 
 def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
@@ -174,7 +170,7 @@ def test_ict_neck_is_closed(ict_actor):
 def test_ict_upper_lashes_fade_into_the_skin_past_their_roots(ict_actor):
     """Vertex colours cannot be ICT's alpha-textured lash cards: a card dark to its tips read as a
     band of eyeliner, and shut it lay over the lower lid as a brown strip. Dark at the roots,
-    the upper cards are within 0.15 of the skin they grow from 2 mm out."""
+    the upper cards are within 0.15 of the skin's colour 2 mm out."""
     from scipy.spatial import cKDTree
 
     a = ict_actor
@@ -186,7 +182,8 @@ def test_ict_upper_lashes_fade_into_the_skin_past_their_roots(ict_actor):
         d, k = cKDTree(p[face]).query(p[upper])
         out = d > 2.0
         assert out.sum() > 50
-        assert np.percentile(np.abs(c[upper[out]] - c[face[k[out]]]).max(axis=1), 90) < 0.15, side
+        skin = np.median(c[face], axis=0)                          # the lid's outside, which sees its sky
+        assert np.percentile(np.abs(c[upper[out]] - skin).max(axis=1), 90) < 0.15, side
         assert np.percentile(c[upper[d < 0.3]].sum(axis=1), 50) < 0.5 * np.median(c[face].sum(axis=1))
 
 
