@@ -130,13 +130,11 @@ def build_ict_actor(source: dict) -> tuple[Actor, dict]:
     colours, landmarks (Multi-PIE ones where the rig wants them), the automatic rig, basic
     parameters measured on its shapes, and its own expressions on the targets; and its paint
     layers (``ict.paint_layers``, with the ambient occlusion), which every ICT person is
-    painted with. The mesh is ICT's with its lash cards facing forward and its neck closed
-    (``ict.neck_cap``)."""
+    painted with. The mesh is ICT's with its lash cards facing forward."""
     from .animation.rig import auto_rig
 
     points = ict.symmetrised(ict.tucked_eye_shells(source["neutral"]))
     faces = ict.lashes_facing_forward(points, source["faces"])
-    faces = np.concatenate([faces, ict.neck_cap(points, faces)])
     def shape(*names):
         offsets = np.zeros_like(points)
         for name in names:

@@ -349,60 +349,6 @@ def lashes_facing_forward(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return faces
 
 
-def border_loops(faces: np.ndarray, n_vertices: int) -> list[np.ndarray]:
-    """The mesh's open borders as closed vertex loops, each (K,) int in walking order (a
-    border vertex on two loops, or a non-manifold border, is left out of this answer).
-
-    faces : (F, 3) int"""
-    from scipy import sparse
-    from scipy.sparse import csgraph
-
-    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    key = e[:, 0].astype(np.int64) * n_vertices + e[:, 1]
-    unique, count = np.unique(key, return_counts=True)
-    single = unique[count == 1]
-    a, b = single // n_vertices, single % n_vertices
-    graph = sparse.coo_matrix((np.ones(len(a)), (a, b)), shape=(n_vertices, n_vertices)).tocsr()
-    graph = graph + graph.T
-    degree = np.diff(graph.indptr)
-    _, label = csgraph.connected_components(graph, directed=False)
-    loops = []
-    for part in np.unique(label[degree > 0]):
-        members = np.flatnonzero(label == part)
-        if len(members) < 3 or (degree[members] != 2).any():
-            continue
-        # on a cycle, a depth-first walk from any vertex goes round it in order
-        order = csgraph.depth_first_order(graph, members[0], directed=False, return_predecessors=False)
-        loops.append(np.asarray(order, dtype=np.int64))
-    return loops
-
-
-def neck_cap(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """(K - 2, 3) triangles closing the open bottom of ICT's neck (the lowest border loop of the
-    head_and_neck part, K vertices), facing out of the head. Without them a camera level with
-    the neck, or below it, looks into the tube of the neck at its dark inside. The cap is a
-    zig-zag strip across the loop (the loop's own vertices, no new ones: every face of the
-    space and every expression offset stays valid), which covers a convex cut exactly.
-
-    points (V, 3), faces (F, 3)."""
-    a, b = PARTS["head_and_neck"]
-    loops = [loop for loop in border_loops(np.asarray(faces), len(points)) if ((loop >= a) & (loop < b)).all()]
-    if not loops:
-        raise FaceError("ICT's neck has no open border to close")
-    loop = min(loops, key=lambda l: points[l, 1].mean())
-    n = len(loop)
-    left, right = loop[: (n + 1) // 2], loop[::-1][: n // 2]
-    zigzag = np.empty(n, dtype=np.int64)
-    zigzag[0::2], zigzag[1::2] = left, right
-    cap = np.stack([zigzag[:-2], zigzag[1:-1], zigzag[2:]], axis=1)
-    tri = points[cap]
-    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    outward = points[loop].mean(axis=0) - points.mean(axis=0)
-    backwards = normal @ outward < 0
-    cap[backwards] = cap[backwards][:, ::-1]
-    return cap
-
-
 def _sphere_centre(points: np.ndarray) -> np.ndarray:
     a = np.c_[2 * points, np.ones(len(points))]
     return np.linalg.lstsq(a, (points ** 2).sum(axis=1), rcond=None)[0][:3]

@@ -144,29 +144,6 @@ def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
         assert np.percentile(c[one].sum(axis=1), 5) < 0.5 * skin
 
 
-def test_ict_neck_is_closed(ict_actor):
-    """The bottom of the neck is capped: a camera level with it saw into the neck's dark tube."""
-    a = ict_actor
-    neck = a.regions["head_and_neck"].indices
-    loops = ict.border_loops(np.asarray(a.faces), a.n_vertices)
-    assert not [loop for loop in loops if np.isin(loop, neck).all()]
-    # seen from below, up the middle of the neck, the first surface is the cap, facing the camera
-    p, f = a.points, np.asarray(a.faces)
-    low = neck[p[neck, 1] < p[neck, 1].min() + 60]     # the cut is slanted: 60 mm takes in all of it
-    centre = p[low][:, [0, 2]].mean(axis=0)
-    tri = p[f][:, :, [0, 2]]
-    e0, e1, d = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], centre - tri[:, 0]
-    area = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]
-    safe = np.where(area == 0, 1, area)
-    b1 = np.where(area == 0, -1, (d[:, 0] * e1[:, 1] - d[:, 1] * e1[:, 0]) / safe)
-    b2 = np.where(area == 0, -1, (e0[:, 0] * d[:, 1] - e0[:, 1] * d[:, 0]) / safe)
-    hit = np.flatnonzero((b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1))
-    heights = p[f[hit], 1].mean(axis=1)
-    first = hit[np.argmin(heights)]
-    normal = np.cross(p[f[first, 1]] - p[f[first, 0]], p[f[first, 2]] - p[f[first, 0]])
-    assert heights.min() < p[neck, 1].min() + 60 and normal[1] < 0
-
-
 def test_ict_upper_lashes_fade_into_the_skin_past_their_roots(ict_actor):
     """Vertex colours cannot be ICT's alpha-textured lash cards: a card dark to its tips read as a
     band of eyeliner, and shut it lay over the lower lid as a brown strip. Dark at the roots,

@@ -20,14 +20,14 @@ def test_info_on_builtin_and_mesh(capsys, tmp_path):
     assert code == 0 and "actor 'ada': 9" in out and "nose_tip=" in out and "lips (" in out
     fc.save_actor(fc.builtin_actor("bruno"), tmp_path / "b.obj")
     code, out, _ = run(capsys, "info", str(tmp_path / "b.obj"))
-    assert code == 0 and "20293 vertices" in out and "landmarks (0): none" in out
+    assert code == 0 and "20791 vertices" in out and "landmarks (0): none" in out
 
 
 def test_select_prints_the_region(capsys):
     code, out, _ = run(capsys, "select", "builtin:ada", "--vertices", "0-9", "--vertices", "20",
                        "--combine", "union")
     assert code == 0
-    assert out.splitlines() == ["11 of 9416 vertices", "0-9,20"]
+    assert out.splitlines() == ["11 of 9914 vertices", "0-9,20"]
 
 
 def test_select_sets_and_saves(capsys, tmp_path):
