@@ -22,7 +22,7 @@ def thumbnail(actor: fc.Actor, size: int = THUMBNAIL) -> QtGui.QImage:
     # the triangles' centres as well as the vertices: three times the samples, no gaps between them
     points = np.concatenate([actor.points, np.asarray(actor.points)[faces].mean(axis=1)])
     normal = np.concatenate([vertex_normal, vertex_normal[faces].mean(axis=1)])
-    colors = np.concatenate([actor.colors, np.asarray(actor.colors)[faces].mean(axis=1)])
+    colors = np.concatenate([actor.shown_colors, np.asarray(actor.shown_colors)[faces].mean(axis=1)])
     lo, hi = points.min(axis=0), points.max(axis=0)
     scale = (size - 6) / max(hi[0] - lo[0], hi[1] - lo[1], 1e-12)
     centre = (lo + hi) / 2

@@ -26,7 +26,7 @@ def render_strip(actors, tile=TILE) -> np.ndarray:
         renderer.focus((lo + hi) / 2, 1.45 * first_size / max(float(np.linalg.norm(hi - lo)), 1e-12))
         tiles = []
         for actor in actors:
-            renderer.set_colors(actor.colors)
+            renderer.set_colors(actor.shown_colors)
             tiles.append(renderer.frame(actor.points))
     return np.ascontiguousarray(np.concatenate(tiles, axis=1))
 

@@ -231,7 +231,7 @@ class QtViewport(QtWidgets.QWidget):
         self._incidence = face_incidence(np.asarray(actor.faces), actor.n_vertices)
         self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces, self._incidence)
         self.mesh.point_data.active_normals_name = "Normals"
-        self._base_rgb = np.asarray(actor.colors) * 255.0
+        self._base_rgb = np.asarray(actor.shown_colors) * 255.0
         self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
         self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
                                                  specular=0.15, specular_power=12, reset_camera=False,

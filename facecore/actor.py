@@ -75,16 +75,20 @@ class Actor:
         a ``SparseTargets`` it is kept as it is (only the moved rows stored)
     expressions : mapping name -> {parameter: value}, the actor's own expressions (they
         extend or replace the default library's)
+    shading : (V,) float64 in [0, 1] read-only, or None (1 everywhere): light baked per vertex
+        (ambient occlusion: a dark mouth inside, nostrils), kept apart from ``colors`` so that
+        what reads the colours as paint (face detection, hue selection) sees the paint alone;
+        what shows the face (renders, exports) uses ``shown_colors``, their product
     """
 
     __slots__ = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base",
-                 "basic_parameters", "targets", "expressions", "__weakref__")
+                 "basic_parameters", "targets", "expressions", "shading", "__weakref__")
     _FIELDS = ("points", "faces", "colors", "landmarks", "regions", "name", "history", "base_points",
-               "basic_parameters", "targets", "expressions")
+               "basic_parameters", "targets", "expressions", "shading")
 
     def __init__(self, points, faces, colors=None, landmarks=None, regions=None, name: str = "",
-                 history=(), base_points=None, basic_parameters=None, targets=None, expressions=None, *,
-                 _trusted: bool = False):
+                 history=(), base_points=None, basic_parameters=None, targets=None, expressions=None,
+                 shading=None, *, _trusted: bool = False):
         if _trusted:  # internal fast path: arrays already validated and frozen
             pts, fcs, cols = points, faces, colors
         else:
@@ -146,6 +150,13 @@ class Actor:
                 if isinstance(exc, FaceError):
                     raise
                 raise FaceError(f"expression {key!r} must map parameter names to numbers") from None
+        if shading is not None and not (_trusted and isinstance(shading, np.ndarray) and not shading.flags.writeable):
+            shading = np.asarray(shading, dtype=np.float64)
+            if shading.shape != (n,):
+                raise FaceError(f"shading must have one value per vertex ({n},), got {shading.shape}")
+            if not np.isfinite(shading).all() or shading.min() < 0 or shading.max() > 1:
+                raise FaceError("shading must be finite values in [0, 1]")
+            shading = frozen(shading)
         history = tuple(history)
         base = None
         if history and base_points is not None and base_points is not pts:
@@ -164,6 +175,7 @@ class Actor:
         setter(self, "basic_parameters", MappingProxyType(basics))
         setter(self, "targets", shapes if isinstance(shapes, SparseTargets) else MappingProxyType(shapes))
         setter(self, "expressions", MappingProxyType(own))
+        setter(self, "shading", shading)
 
     def __setattr__(self, name, value):
         raise AttributeError("Actor is immutable: use with_points() or replace()")
@@ -172,6 +184,16 @@ class Actor:
     def base_points(self) -> np.ndarray:
         """(V, 3) the points before the recorded history; ``points`` when there is none."""
         return self.points if self._base is None else self._base
+
+    @property
+    def shown_colors(self) -> np.ndarray:
+        """(V, 3) the colours as the face is shown: ``colors`` times ``shading`` (the colours
+        themselves, read-only, when there is no shading)."""
+        if self.shading is None:
+            return self.colors
+        shown = self.colors * self.shading[:, None]
+        shown.setflags(write=False)
+        return shown
 
     @property
     def n_vertices(self) -> int:
@@ -229,7 +251,8 @@ class Actor:
             regions[name] = Region(new_index[r.indices[inside]], len(vertices), r.weights[inside])
         targets = {name: delta[vertices] for name, delta in self.targets.items()}
         actor = Actor(self.points[vertices], faces, self.colors[vertices], marks, regions, self.name,
-                      basic_parameters=self.basic_parameters, targets=targets, expressions=self.expressions)
+                      basic_parameters=self.basic_parameters, targets=targets, expressions=self.expressions,
+                      shading=None if self.shading is None else self.shading[vertices])
         return actor, vertices.copy()
 
     def evolve(self, **changes) -> "Actor":
@@ -237,10 +260,10 @@ class Actor:
         read-only already (``frozen``): the fast path for model functions whose results are known
         good; it skips the O(V) checks that ``replace`` makes. Changing only arrays, the name and
         the history (a morph step, an edit) reuses every other field as it is: no check at all."""
-        if set(changes) <= {"points", "colors", "name", "history", "base_points"}:
+        if set(changes) <= {"points", "colors", "name", "history", "base_points", "shading"}:
             new = object.__new__(Actor)
             for slot in ("points", "faces", "colors", "landmarks", "regions", "name", "history", "_base",
-                         "basic_parameters", "targets", "expressions"):
+                         "basic_parameters", "targets", "expressions", "shading"):
                 object.__setattr__(new, slot, getattr(self, slot))
             for key, value in changes.items():
                 if key == "base_points":

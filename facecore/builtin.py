@@ -125,16 +125,14 @@ def _ict_person(name: str) -> Actor:
 
 
 # building resources/ -----------------------------------------------------------------------
-def build_ict_actor(source: dict) -> tuple[Actor, dict]:
-    """The neutral ICT actor (no targets) from ``ict.read_ict_source``'s dict: parts as regions,
-    colours, landmarks (Multi-PIE ones where the rig wants them), the automatic rig, basic
-    parameters measured on its shapes, and its own expressions on the targets; and its paint
-    layers (``ict.paint_layers``, with the ambient occlusion), which every ICT person is
-    painted with. The mesh is ICT's with its lash cards facing forward."""
-    from .animation.rig import auto_rig
-
+def ict_mesh_and_paint(source: dict) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(points (V, 3) mm, faces (F, 3), paint layers): ICT's neutral mesh as the built-ins
+    have it (eye shells tucked, mirrored exactly, lash cards facing forward) from
+    ``ict.read_ict_source``'s dict, and its ``ict.paint_layers`` with the ambient occlusion,
+    which every ICT person is painted with."""
     points = ict.symmetrised(ict.tucked_eye_shells(source["neutral"]))
     faces = ict.lashes_facing_forward(points, source["faces"])
+
     def shape(*names):
         offsets = np.zeros_like(points)
         for name in names:
@@ -145,7 +143,17 @@ def build_ict_actor(source: dict) -> tuple[Actor, dict]:
     # the mouth's inside is lit as the mouth at its widest shows it: jaw open, lips drawn off the
     # teeth (with the jaw alone the upper lip hides the upper teeth, which then went dark)
     wide = shape("jawOpen", "mouthUpperUp_L", "mouthUpperUp_R", "mouthLowerDown_L", "mouthLowerDown_R")
-    layers = ict.paint_layers(points, faces, wide, shape("eyeBlink_L", "eyeBlink_R"))
+    return points, faces, ict.paint_layers(points, faces, wide, shape("eyeBlink_L", "eyeBlink_R"))
+
+
+def build_ict_actor(source: dict) -> tuple[Actor, dict]:
+    """The neutral ICT actor (no targets) from ``ict.read_ict_source``'s dict: parts as regions,
+    colours and baked light (``ict.part_colors``, ``ict.part_shading``), landmarks (Multi-PIE
+    ones where the rig wants them), the automatic rig, basic parameters measured on its shapes,
+    and its own expressions on the targets; and its paint layers (``ict_mesh_and_paint``)."""
+    from .animation.rig import auto_rig
+
+    points, faces, layers = ict_mesh_and_paint(source)
     colors = ict.part_colors(layers=layers)
     lm = ict.landmark_vertex
     marks = {
@@ -163,7 +171,8 @@ def build_ict_actor(source: dict) -> tuple[Actor, dict]:
         marks[f"{side}_pupil"] = int(a + np.argmax(points[a:b, 2]))
     regions = ict.part_regions()
     regions["lips"] = _region_from_weights(ict.lip_weights(points), "lips")
-    actor = Actor(points, faces, colors, landmarks=marks, regions=regions, name="ict")
+    actor = Actor(points, faces, colors, landmarks=marks, regions=regions, name="ict",
+                  shading=ict.part_shading(layers))
     rigged = auto_rig(actor)
     rigged = rigged.replace(basic_parameters={**rigged.basic_parameters, **ict.ict_basic_parameters()},
                             expressions=ict.ict_expressions())
@@ -277,10 +286,22 @@ def _scan_colors(actor: Actor) -> np.ndarray:
     return np.asarray(SCAN_SKIN) * (1 - w) + np.asarray(ict.LIP_COLOR) * w
 
 
-def build_builtins(folder: Path | None = None, ict_source: Path | None = None, lee_source: Path | None = None) -> list[Path]:
+def repaint_ict_actor(stored: Actor, source: dict) -> tuple[Actor, dict]:
+    """(the stored ICT actor with its colours and baked light painted again, its paint layers):
+    its rig (landmarks, regions, basic parameters, expressions) kept as it is. ``stored`` must
+    have the mesh ``ict_mesh_and_paint`` makes of ``source``."""
+    points, faces, layers = ict_mesh_and_paint(source)
+    if not (np.array_equal(stored.points, points) and np.array_equal(stored.faces, faces)):
+        raise FaceError("the stored ICT actor's mesh is not the one its source makes: rebuild it whole")
+    return stored.replace(colors=ict.part_colors(layers=layers), shading=ict.part_shading(layers)), layers
+
+
+def build_builtins(folder: Path | None = None, ict_source: Path | None = None, lee_source: Path | None = None,
+                   keep_ict_rig: bool = False) -> list[Path]:
     """Write every built-in actor into resources/actors/ (what ships in the repository):
     the generated ones always; ICT (and resources/ict/) and Lee when their source folders are
-    given (ICT-FaceKit's folder, the Lee Perry-Smith GLB)."""
+    given (ICT-FaceKit's folder, the Lee Perry-Smith GLB). ``keep_ict_rig``: the ict.hfp in
+    ``folder`` is repainted (``repaint_ict_actor``), its rig kept, instead of rigged again."""
     folder = Path(folder) if folder else resources_folder() / "actors"
     folder.mkdir(parents=True, exist_ok=True)
     written = [save_project(Project([generate_face(**preset)]), folder / f"{name}.hfp")
@@ -288,7 +309,10 @@ def build_builtins(folder: Path | None = None, ict_source: Path | None = None, l
     if ict_source is not None:
         source = ict.read_ict_source(ict_source)
         written += ict.pack_ict(source, folder.parent / "ict")
-        neutral, layers = build_ict_actor(source)
+        if keep_ict_rig:
+            neutral, layers = repaint_ict_actor(load_project(folder / "ict.hfp").actors["ict"], source)
+        else:
+            neutral, layers = build_ict_actor(source)
         written.append(save_project(Project([neutral]), folder / "ict.hfp"))
         np.savez_compressed(folder.parent / "ict" / "paint.npz", **layers)
         written.append(folder.parent / "ict" / "paint.npz")

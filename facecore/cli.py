@@ -452,7 +452,7 @@ def cmd_normalize(args) -> int:
 
 def cmd_build_builtins(args) -> int:
     """``facecore build-builtins``: regenerate the built-in faces into a folder."""
-    for path in build_builtins(args.folder, ict_source=args.ict, lee_source=args.lee):
+    for path in build_builtins(args.folder, ict_source=args.ict, lee_source=args.lee, keep_ict_rig=args.keep_ict_rig):
         print(path)
     return 0
 
@@ -641,6 +641,8 @@ def build_parser() -> argparse.ArgumentParser:
     builtins.add_argument("--ict", help="ICT-FaceKit's folder (ict_facekit_shapes.npz, generic_neutral_mesh.obj, "
                                         "LICENSE): also build ict and resources/ict/")
     builtins.add_argument("--lee", help="the Lee Perry-Smith GLB or its folder: also build lee")
+    builtins.add_argument("--keep-ict-rig", action="store_true",
+                          help="with --ict: repaint the folder's ict.hfp (colours, baked light), keeping its rig")
 
     arkit = sub.add_parser("import-arkit", help="a Live Link Face CSV as a script on an actor, saved in a project")
     arkit.add_argument("capture", help="the CSV (Timecode, BlendShapeCount, the 52 ARKit curves, head and eyes)")

@@ -229,9 +229,11 @@ def paint_layers(points: np.ndarray, faces: np.ndarray | None = None, jaw_open: 
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
         # how far each lash vertex fades into the skin: the lower lashes are sparse (their
         # card, 5 mm of solid colour over the lower lid, read as a bruise under the eye), the
-        # upper ones dark only at their roots, nearly skin by their tips (a solid card read as a
-        # thick band of eyeliner, and shut it lay over the lower lid as a brown strip)
-        layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.85 * _smooth(0.2, 1.8, d))
+        # upper ones dark at their roots, half skin by their tips (a solid card read as a thick
+        # band of eyeliner). Fading them further (nearly skin 2 mm out: shut, they lay over the
+        # lower lid as a brown strip) moved ICT's detected lid, lip and jaw landmarks (48 of
+        # 468 by over 0.5 mm), which rig ICT and register it onto scans
+        layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.5 * _smooth(0.3, 3.0, d))
         layers[f"{side}_lash_skin"] = a + nearest
     return layers
 
@@ -240,7 +242,7 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
                 layers: dict | None = None) -> np.ndarray:
     """(V, 3) believable vertex colours of ICT's parts (points (V, 3) in the project frame, or
     their ``paint_layers``); ``skin``, ``lips``, ``iris``, ``brows``: RGB in [0, 1] instead of
-    the defaults."""
+    the defaults. The paint alone, unlit: the baked light is ``part_shading``."""
     layers = paint_layers(points) if layers is None else layers
     base = dict(PART_COLORS)
     if skin is not None:
@@ -269,9 +271,17 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
         colors[la:lb] = np.asarray(PART_COLORS[f"{side}_eyelashes"]) * (1 - fade) + colors[layers[f"{side}_lash_skin"]] * fade
     brow = layers["brows"][:, None]
     colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
-    if "occlusion" in layers:   # (the lashes fade into the unshaded skin: the lid's outside, behind
-        colors = colors * occlusion_shade(layers["occlusion"])[:, None]   # them, sees its sky)
     return np.clip(colors, 0.0, 1.0)
+
+
+def part_shading(layers: dict) -> np.ndarray | None:
+    """(V,) the light baked on ICT's parts (``Actor.shading``) from their ``paint_layers``: the
+    ambient occlusion's ``occlusion_shade``; None without an occlusion layer. Kept apart from
+    ``part_colors``: the face detection that rigs ICT and registers it onto scans reads the
+    colours, and darker nostrils and mouth corners would move its landmarks."""
+    if "occlusion" not in layers:
+        return None
+    return occlusion_shade(layers["occlusion"])
 
 
 # how dark each part goes where it sees no sky: (floor, exponent) in floor + (1 - floor) ao^exponent.

@@ -60,7 +60,7 @@ class FrameRenderer:
         self.meshes = []
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
-        rgb = (np.asarray(actor.colors) * 255).astype(np.uint8)
+        rgb = (np.asarray(actor.shown_colors) * 255).astype(np.uint8)
         cards = card_faces(actor)
         self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
         for k, view in enumerate(self.views):

@@ -133,7 +133,7 @@ def export_gltf(actor: Actor, path, script=None, fps: float = 25.0) -> Path:
     points = np.asarray(actor.points, dtype=np.float64) * M_PER_MM
     faces = np.asarray(actor.faces, dtype=np.uint32)
     normals = vertex_normals(np.asarray(actor.points), actor.faces).astype(np.float32)
-    colors = np.asarray(actor.colors, dtype=np.float64)
+    colors = np.asarray(actor.shown_colors, dtype=np.float64)
     arkit_source = None
     if has_arkit_targets(actor.targets):
         targets, arkit_source = arkit_morph_targets(actor)
@@ -217,7 +217,7 @@ def export_point_cache(actor: Actor, script, path, fps: float = 25.0, partner=No
     path.mkdir(parents=True, exist_ok=True)
     for k, t in enumerate(times):
         frame_actor = player.actor_at(float(t))
-        data = write_obj(player.points_at(float(t)), np.asarray(frame_actor.faces), np.asarray(frame_actor.colors),
+        data = write_obj(player.points_at(float(t)), np.asarray(frame_actor.faces), np.asarray(frame_actor.shown_colors),
                          f"{actor.name} frame {k}")
         atomic_write(path / f"frame_{k:04d}.obj", data)
     return path

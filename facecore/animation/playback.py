@@ -32,7 +32,7 @@ class Player:
             raise FaceError(f"partner must be an Actor or an ActorBlend, got {type(partner).__name__}")
         self.blend = partner
         self._libraries: dict[int, dict] = {}
-        self._last_colors = None
+        self._last_colors = self._last_shading = None
 
     @property
     def duration(self) -> float:
@@ -66,13 +66,14 @@ class Player:
         return self.points_and_colors(time)[0]
 
     def points_and_colors(self, time: float):
-        """((V, 3) points, (V, 3) colours or None when unchanged since the last call)."""
+        """((V, 3) points, (V, 3) colours as shown or None when unchanged since the last call)."""
         actor = self.actor_at(time)
         values, _ = self.values_at(time, actor)
         points = apply_parameters(actor, values, clamp=True)
         colors = None
-        if self.blend is not None and actor.colors is not self._last_colors:
-            colors = self._last_colors = actor.colors
+        if self.blend is not None and (actor.colors is not self._last_colors or actor.shading is not self._last_shading):
+            self._last_colors, self._last_shading = actor.colors, actor.shading
+            colors = actor.shown_colors
         return points, colors
 
 

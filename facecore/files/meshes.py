@@ -126,20 +126,22 @@ def _read_with_trimesh(data: bytes, suffix: str, materials: bool = False):
 def save_actor(actor: Actor, path) -> Path:
     """Write an actor's mesh (points, triangles, vertex colours) atomically as OBJ, PLY or GLB.
 
+    The colours are written as shown (``Actor.shown_colors``: the paint under its baked light).
     Landmarks, regions and history do not fit these formats: save a project for those.
     """
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
     path = as_path(path)
     suffix = _suffix(path, WRITE_FORMATS, "write")
+    colors = actor.shown_colors     # other tools have no separate baked light
     if suffix == ".obj":
-        data = obj_ply.write_obj(actor.points, actor.faces, actor.colors, actor.name)
+        data = obj_ply.write_obj(actor.points, actor.faces, colors, actor.name)
     elif suffix == ".ply":
-        data = obj_ply.write_ply(actor.points, actor.faces, actor.colors)
+        data = obj_ply.write_ply(actor.points, actor.faces, colors)
     else:
         import trimesh
 
-        rgba = np.hstack([np.round(actor.colors * 255), np.full((actor.n_vertices, 1), 255)]).astype(np.uint8)
+        rgba = np.hstack([np.round(colors * 255), np.full((actor.n_vertices, 1), 255)]).astype(np.uint8)
         mesh = trimesh.Trimesh(actor.points, actor.faces, vertex_colors=rgba, process=False)
         data = mesh.export(file_type=suffix[1:])
     return atomic_write(path, data)

@@ -11,7 +11,8 @@ A project file is a zip archive:
 
 Schema 2 added basic parameters, shape targets and expressions; schema 3 the blobs; schema 4
 stores the targets sparse (the rows a target moves and their offsets). Files of schemas 1 to 3
-still load.
+still load. An actor's ``shading`` (its baked light, optional) is one more array of schema 4:
+readers that do not know it ignore it.
 
 The archive comment holds a SHA-256 of all the bytes before it, so any damage to the file
 (truncation, a flipped byte anywhere) is detected on load. Saving is atomic.
@@ -100,6 +101,8 @@ def actors_equal(a: Actor, b: Actor) -> bool:
         and np.array_equal(a.points, b.points)
         and np.array_equal(a.faces, b.faces)
         and np.array_equal(a.colors, b.colors)
+        and (a.shading is None) == (b.shading is None)
+        and (a.shading is None or np.array_equal(a.shading, b.shading))
         and dict(a.landmarks) == dict(b.landmarks)
         and list(a.regions) == list(b.regions)
         and all(a.regions[k] == b.regions[k] and a.regions[k].source == b.regions[k].source for k in a.regions)
@@ -140,6 +143,9 @@ def _actor_json(actor: Actor, arrays: dict, key: str) -> dict:
         "regions": {name: _region_json(r, arrays, f"{key}.region{i}") for i, (name, r) in enumerate(actor.regions.items())},
         "history": [_op_json(op, arrays, f"{key}.op{i}") for i, op in enumerate(actor.history)],
     }
+    if actor.shading is not None:
+        arrays[key + ".shading"] = actor.shading
+        entry["shading"] = key + ".shading"
     if actor.history:
         arrays[key + ".base_points"] = actor.base_points
         entry["base_points"] = key + ".base_points"
@@ -385,4 +391,5 @@ def _actor_from(entry: dict, reader: _Reader) -> Actor:
         basic_parameters=_mapping(entry.get("basic_parameters") or {}, "basic_parameters"),
         targets=_targets_from(entry, reader, len(points)),
         expressions=_mapping(entry.get("expressions") or {}, "expressions"),
+        shading=reader.weights(entry["shading"]) if "shading" in entry else None,
     )

@@ -216,7 +216,7 @@ def generate_grid(actor, planes, m: int, start, threshold=None, spacing: str = "
     totals = np.full(len(cuts), l_max) if spacing == "paper" else lengths
     points, piece, sources, weights = _resample_all(cuts, totals[:, None] * np.arange(m)[None, :] / (m - 1),
                                                     span_holes=spacing == "spanning")
-    colors = np.einsum("nmk,nmkc->nmc", weights, actor.colors[sources])
+    colors = np.einsum("nmk,nmkc->nmc", weights, actor.shown_colors[sources])
     region_weights = {name: np.einsum("nmk,nmk->nm", weights, r.dense()[sources]) for name, r in actor.regions.items()}
     return Grid(points, piece, sources, weights, colors, region_weights, [p.closed for p in cuts])
 
@@ -276,5 +276,5 @@ def half_and_half(actor: Actor, other: Actor, name: str | None = None) -> Actor:
     keep_b = (other.points[other.faces, 0] >= 0).all(axis=1)
     points = np.vstack([actor.points, other.points])
     faces = np.vstack([actor.faces[keep_a], other.faces[keep_b] + actor.n_vertices])
-    colors = np.clip(np.vstack([actor.colors, other.colors]), 0, 1)
+    colors = np.clip(np.vstack([actor.shown_colors, other.shown_colors]), 0, 1)
     return Actor(points, faces, colors, name=name or f"{actor.name}: original | grid")

@@ -218,7 +218,7 @@ class GridMorph:
                 continue
             w = (np.asarray(b.points)[rb.indices] - self.tip_b) * self.scale + self.tip_a
             parts[name] = {"v": np.asarray(a.points)[ra.indices], "w": w, "faces": tri_a + offset,
-                           "colors_a": np.asarray(a.colors)[ra.indices], "colors_b": np.asarray(b.colors)[rb.indices],
+                           "colors_a": np.asarray(a.shown_colors)[ra.indices], "colors_b": np.asarray(b.shown_colors)[rb.indices],
                            "landmarks": {k: int(local_a[i]) + offset for k, i in a.landmarks.items() if i in ra}}
             offset += len(ra)
         return parts

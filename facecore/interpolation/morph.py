@@ -81,8 +81,14 @@ class Morph:
             reach = float(np.abs(self._start).max(initial=0.0)) + (1 + CARICATURE_LIMIT) * float(
                 np.abs(self._delta).max(initial=0.0))
         self._always_finite = bool(reach < 1e300)
-        self._colors_end = frozen(_end_colors(mesh, other, self.correspondence))
+        self._colors_end = frozen(_end_values(mesh, other, self.correspondence, mesh.colors, other.colors))
         self._colors_delta = self._colors_end - mesh.colors
+        # the baked light blends as the colours do (a side without any counts as unshaded)
+        self._shading_start = self._shading_end = None
+        if mesh.shading is not None or other.shading is not None:
+            lit = lambda actor: (np.ones(actor.n_vertices) if actor.shading is None else actor.shading)[:, None]
+            self._shading_start = mesh.shading if mesh.shading is not None else frozen(lit(mesh)[:, 0])
+            self._shading_end = frozen(_end_values(mesh, other, self.correspondence, lit(mesh), lit(other))[:, 0])
         self._parts = None
 
     # -- what the inbetweens are made of ------------------------------------------------------
@@ -162,16 +168,22 @@ class Morph:
         points.setflags(write=False)
         tc = min(max(float(t) if self.topology == "a" else 1.0 - float(t), 0.0), 1.0)  # np.clip costs µs
         start = self._mesh.colors
+        shading = self._shading_start
         if tc in (0.0, 1.0):
             colors = start if tc == 0.0 else self._colors_end
+            shading = shading if tc == 0.0 else self._shading_end
         else:
             colors = self._colors_delta * tc
             colors += start
             colors.setflags(write=False)
+            if shading is not None:
+                shading = shading + tc * (self._shading_end - shading)
+                shading.setflags(write=False)
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
         if not self._always_finite:
             v.finite_result(points, f"the morph at t = {t}")
-        return self._mesh.evolve(points=points, colors=colors, name=label, history=(), base_points=None)
+        return self._mesh.evolve(points=points, colors=colors, shading=shading, name=label, history=(),
+                                 base_points=None)
 
     def correspondence_error(self) -> np.ndarray:
         """(V,) how much the correspondence stretches the surface at each vertex: the mean
@@ -212,16 +224,17 @@ class Morph:
         return cls(a, b, topology=topology, correspondence=saved, **options)
 
 
-def _end_colors(mesh: Actor, other: Actor, c: Correspondence) -> np.ndarray:
-    """(V, 3) the colours the inbetween reaches at 1: B's, sampled where each vertex corresponds,
-    except on A's separate parts (eyeballs, teeth) that correspond to B's skin: B has no such
+def _end_values(mesh: Actor, other: Actor, c: Correspondence, values_a: np.ndarray, values_b: np.ndarray) -> np.ndarray:
+    """(V, C) the per-vertex values in [0, 1] (colours (V, 3), shading (V, 1)) the inbetween
+    reaches at 1: B's ``values_b``, sampled where each vertex corresponds, except on A's separate
+    parts (eyeballs, teeth) that correspond to B's skin, which keep ``values_a``: B has no such
     part there (Lee Perry-Smith's scan has no eyeballs), and an iris must not turn skin-coloured."""
-    colors = np.clip(surface_points(other, c.triangles, c.barycentric, other.colors), 0.0, 1.0)
+    colors = np.clip(surface_points(other, c.triangles, c.barycentric, values_b), 0.0, 1.0)
     labels_a, labels_b = actor_components(mesh), actor_components(other)
     part_of_a = labels_a != np.argmax(np.bincount(labels_a))
     on_skin_of_b = labels_b[other.faces[c.triangles, 0]] == np.argmax(np.bincount(labels_b))
     own = part_of_a & on_skin_of_b
-    colors[own] = mesh.colors[own]
+    colors[own] = values_a[own]
     return colors
 
 

@@ -77,7 +77,8 @@ def test_ict_parts_are_the_documented_ranges(ict_actor):
 
 def test_ict_colours_are_believable(ict_actor):
     a = ict_actor
-    c, hsv = a.colors, rgb_to_hsv(a.colors)
+    c = a.shown_colors              # as the face is shown: the paint under its baked light
+    hsv = rgb_to_hsv(c)
     region = lambda name: a.regions[name].indices
     lips = a.regions["lips"].indices[a.regions["lips"].weights > 0.9]
     skin = np.setdiff1d(region("face"), a.regions["lips"].indices)
@@ -108,10 +109,10 @@ def test_ict_colours_are_believable(ict_actor):
 
 def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
     """A real mouth's inside is dark red going to near black at the back (ICT's flat pink socket
-    and tongue read as a rubber mask's): ambient occlusion is baked into the colours, the front
-    teeth white, the molars grey, the back of the socket nearly black."""
+    and tongue read as a rubber mask's): ambient occlusion is baked as the actor's shading, the
+    front teeth white, the molars grey, the back of the socket nearly black."""
     a = ict_actor
-    p, c = a.points, a.colors
+    p, c = a.points, a.shown_colors
     socket = a.regions["mouth_socket"].indices
     back = socket[p[socket, 2] < np.percentile(p[socket, 2], 30)]
     assert c[back].sum(axis=1).max() < 0.15
@@ -131,7 +132,7 @@ def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
 def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
     """Inside the nostrils the skin goes dark (a shallow pink pit before the occlusion)."""
     a = ict_actor
-    p, c = a.points, a.colors
+    p, c = a.points, a.shown_colors
     tip = p[a.landmarks["nose_tip"]]
     face = a.regions["face"].indices
     rel = p[face] - tip
@@ -144,24 +145,20 @@ def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
         assert np.percentile(c[one].sum(axis=1), 5) < 0.5 * skin
 
 
-def test_ict_upper_lashes_fade_into_the_skin_past_their_roots(ict_actor):
-    """Vertex colours cannot be ICT's alpha-textured lash cards: a card dark to its tips read as a
-    band of eyeliner, and shut it lay over the lower lid as a brown strip. Dark at the roots,
-    the upper cards are within 0.15 of the skin's colour 2 mm out."""
-    from scipy.spatial import cKDTree
+def test_ict_face_detection_reads_the_paint_not_the_light(ict_actor):
+    """ICT's ambient occlusion is its shading, apart from its colours: the face detection (which
+    rigs ICT and registers it onto scans) renders the paint, so ICT's landmarks are the same
+    with the light or without it. Baked into the colours, the darker nostrils and mouth corners
+    moved them (378 of the 468 by over 0.5 mm, the mean 1.2 mm) and the registration of ICT
+    onto ada missed its bounds."""
+    from facecore.face.detect import detect_landmarks
 
     a = ict_actor
-    p, c = a.points, a.colors
-    face = a.regions["face"].indices
-    for side in ("left", "right"):
-        lashes = a.regions[f"{side}_eyelashes"].indices
-        upper = lashes[p[lashes, 1] > p[lashes, 1].mean()]
-        d, k = cKDTree(p[face]).query(p[upper])
-        out = d > 2.0
-        assert out.sum() > 50
-        skin = np.median(c[face], axis=0)                          # the lid's outside, which sees its sky
-        assert np.percentile(np.abs(c[upper[out]] - skin).max(axis=1), 90) < 0.15, side
-        assert np.percentile(c[upper[d < 0.3]].sum(axis=1), 50) < 0.5 * np.median(c[face].sum(axis=1))
+    assert a.shading is not None and a.shading.min() < 0.1          # the back of the mouth: dark
+    unlit = detect_landmarks(a.replace(shading=None)).points
+    np.testing.assert_array_equal(detect_landmarks(a).points, unlit)
+    baked = detect_landmarks(a.replace(colors=a.shown_colors, shading=None)).points
+    assert np.linalg.norm(baked - unlit, axis=1).mean() > 0.5
 
 
 def test_ict_lash_cards_face_one_way(ict_actor):
