@@ -64,8 +64,8 @@ _MULTI_PIE = (1225, 1888, 1052, 367, 1719, 1722, 2199, 1447, 966, 3661, 4390, 39
 # base colours of the parts (linear-ish RGB in [0, 1]); lips, pupils and irises are painted over
 PART_COLORS = {
     "face": (0.86, 0.67, 0.56), "head_and_neck": (0.84, 0.65, 0.54),
-    "mouth_socket": (0.45, 0.14, 0.14), "left_eye_socket": (0.62, 0.38, 0.36), "right_eye_socket": (0.62, 0.38, 0.36),
-    "gums_and_tongue": (0.80, 0.40, 0.42), "teeth": (0.94, 0.91, 0.84),
+    "mouth_socket": (0.55, 0.25, 0.25), "left_eye_socket": (0.62, 0.38, 0.36), "right_eye_socket": (0.62, 0.38, 0.36),
+    "gums_and_tongue": (0.86, 0.47, 0.50), "teeth": (0.94, 0.91, 0.84),
     "left_sclera": (0.95, 0.94, 0.92), "right_sclera": (0.95, 0.94, 0.92),
     "left_iris": (0.30, 0.45, 0.55), "right_iris": (0.30, 0.45, 0.55),
     "left_lacrimal_fluid": (0.90, 0.62, 0.60), "right_lacrimal_fluid": (0.90, 0.62, 0.60),
