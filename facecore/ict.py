@@ -191,6 +191,41 @@ def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray 
         a, b = PARTS[name]
         depth = _smooth(front - 45.0, front - 3.0, points[a:b, 2])
         out[a:b] = np.clip(opened[a:b] / OPEN_MOUTH_SEEN, 0.0, 1.0) * depth
+    return teeth_in_shadow(out, points, faces)
+
+
+TEETH_SMOOTHING = 6     # passes of neighbour averaging over the teeth's occlusion
+TEETH_BEHIND = 0.4      # the share of it left on teeth 8 mm or more behind the front teeth
+
+
+def teeth_in_shadow(occlusion: np.ndarray, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(V,) the occlusion with the teeth behind the front ones in the cheeks' shadow: there their
+    own (lit cusps beside unlit hollows, a jagged white heap from three-quarter view) gives
+    way to its neighbour average, dimmed (``TEETH_SMOOTHING``, ``TEETH_BEHIND``), from 1.5 to
+    8 mm behind the front teeth. points (V, 3) mm, faces (F, 3)."""
+    out = np.array(occlusion, dtype=np.float64)
+    a, b = PARTS["teeth"]
+    z = points[a:b, 2]
+    own = _smooth(z.max() - 8.0, z.max() - 1.5, z)
+    out[a:b] = own * out[a:b] + (1 - own) * TEETH_BEHIND * _averaged(out, faces, a, b, TEETH_SMOOTHING)
+    return out
+
+
+def _averaged(values: np.ndarray, faces: np.ndarray, a: int, b: int, passes: int) -> np.ndarray:
+    """(b - a,) ``values`` (V,) of vertices a..b-1 averaged with their neighbours among them
+    ``passes`` times (over the triangles (F, 3) with all corners in the range)."""
+    from scipy.sparse import coo_matrix, identity
+
+    f = faces[((faces >= a) & (faces < b)).all(axis=1)] - a
+    n = b - a
+    rows, cols = np.r_[f[:, 0], f[:, 1], f[:, 2]], np.r_[f[:, 1], f[:, 2], f[:, 0]]
+    adjacency = coo_matrix((np.ones(2 * len(rows)), (np.r_[rows, cols], np.r_[cols, rows])), shape=(n, n)).tocsr()
+    adjacency.data[:] = 1.0
+    step = adjacency + identity(n, format="csr")
+    step = step.multiply(1.0 / np.asarray(step.sum(axis=1))).tocsr()
+    out = values[a:b].astype(np.float64)
+    for _ in range(passes):
+        out = step @ out
     return out
 
 

@@ -129,6 +129,21 @@ def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
     assert rgb[0] > 1.5 * rgb[1] and rgb.sum() < 1.2
 
 
+def test_ict_side_teeth_sit_in_the_cheeks_shadow(ict_actor):
+    """Past the front teeth the teeth are in the cheeks' shadow: lit through the open mouth,
+    their cusps beside unlit hollows read as a jagged white heap from three-quarter view (99th
+    percentile of their light 0.78 at 15-20 mm behind the front teeth, now 0.4 of the front's)."""
+    a = ict_actor
+    teeth = a.regions["teeth"].indices
+    z = a.points[teeth, 2]
+    shown = a.shown_colors[teeth].sum(axis=1)
+    front = np.median(shown[z > z.max() - 1.5])
+    assert front > 2.2                                             # the front teeth stay white
+    for near, far in ((8, 15), (15, 25), (25, 60)):
+        band = (z < z.max() - near) & (z >= z.max() - far)
+        assert np.percentile(shown[band], 99) < 0.4 * front, (near, far)
+
+
 def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
     """Inside the nostrils the skin goes dark (a shallow pink pit before the occlusion)."""
     a = ict_actor
