@@ -159,14 +159,90 @@ def lip_weights(points: np.ndarray) -> np.ndarray:
     return w
 
 
-def paint_layers(points: np.ndarray) -> dict:
+MOUTH_PARTS = ("mouth_socket", "gums_and_tongue", "teeth")
+OPEN_MOUTH_SEEN = 0.25   # ambient occlusion of the best-lit mouth inside, jaw open (its 99th percentile ~0.27)
+
+
+def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray | None = None,
+                    blink: np.ndarray | None = None, directions: int = 64) -> np.ndarray:
+    """(V,) ambient occlusion (``facecore.occlusion``, 1: open sky) to darken ICT's colours by.
+
+    Skin and eyes take the largest of the neutral's, the open mouth's and the shut eyes' (a
+    vertex seen in any of them is not in a hole: the inner lips show when the mouth opens, the
+    lid's crease when the eye shuts); the mouth's inside (socket, gums and tongue, teeth),
+    hidden behind closed lips, takes the open mouth's (``jaw_open``: the mouth at its widest), scaled so that its best-lit part (the
+    front teeth) is 1, and fading with depth behind the front teeth (over 45 mm: the light of
+    a head lit from the front falls off into the mouth), so the back of the mouth goes nearly
+    black and the molars grey while the front teeth stay white.
+    points (V, 3) mm, faces (F, 3); jaw_open, blink (V, 3) mm: offsets that open the mouth
+    (ICT's jawOpen, mouthUpperUp and mouthLowerDown at 1) and shut the eyes (eyeBlink_L + _R)."""
+    from .occlusion import ambient_occlusion
+
+    out = ambient_occlusion(points, faces, directions=directions)
+    if blink is not None:
+        out = np.maximum(out, ambient_occlusion(points + blink, faces, directions=directions))
+    if jaw_open is None:
+        return out
+    opened = ambient_occlusion(points + jaw_open, faces, directions=directions)
+    out = np.maximum(out, opened)
+    a, b = PARTS["teeth"]
+    front = points[a:b, 2].max()
+    for name in MOUTH_PARTS:
+        a, b = PARTS[name]
+        depth = _smooth(front - 45.0, front - 3.0, points[a:b, 2])
+        out[a:b] = np.clip(opened[a:b] / OPEN_MOUTH_SEEN, 0.0, 1.0) * depth
+    return teeth_in_shadow(out, points, faces)
+
+
+TEETH_SMOOTHING = 6     # passes of neighbour averaging over the teeth's occlusion
+TEETH_BEHIND = 0.4      # the share of it left on teeth 8 mm or more behind the front teeth
+
+
+def teeth_in_shadow(occlusion: np.ndarray, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(V,) the occlusion with the teeth behind the front ones in the cheeks' shadow: there their
+    own (lit cusps beside unlit hollows, a jagged white heap from three-quarter view) gives
+    way to its neighbour average, dimmed (``TEETH_SMOOTHING``, ``TEETH_BEHIND``), from 1.5 to
+    8 mm behind the front teeth. points (V, 3) mm, faces (F, 3)."""
+    out = np.array(occlusion, dtype=np.float64)
+    a, b = PARTS["teeth"]
+    z = points[a:b, 2]
+    own = _smooth(z.max() - 8.0, z.max() - 1.5, z)
+    out[a:b] = own * out[a:b] + (1 - own) * TEETH_BEHIND * _averaged(out, faces, a, b, TEETH_SMOOTHING)
+    return out
+
+
+def _averaged(values: np.ndarray, faces: np.ndarray, a: int, b: int, passes: int) -> np.ndarray:
+    """(b - a,) ``values`` (V,) of vertices a..b-1 averaged with their neighbours among them
+    ``passes`` times (over the triangles (F, 3) with all corners in the range)."""
+    from scipy.sparse import coo_matrix, identity
+
+    f = faces[((faces >= a) & (faces < b)).all(axis=1)] - a
+    n = b - a
+    rows, cols = np.r_[f[:, 0], f[:, 1], f[:, 2]], np.r_[f[:, 1], f[:, 2], f[:, 0]]
+    adjacency = coo_matrix((np.ones(2 * len(rows)), (np.r_[rows, cols], np.r_[cols, rows])), shape=(n, n)).tocsr()
+    adjacency.data[:] = 1.0
+    step = adjacency + identity(n, format="csr")
+    step = step.multiply(1.0 / np.asarray(step.sum(axis=1))).tocsr()
+    out = values[a:b].astype(np.float64)
+    for _ in range(passes):
+        out = step @ out
+    return out
+
+
+def paint_layers(points: np.ndarray, faces: np.ndarray | None = None, jaw_open: np.ndarray | None = None,
+                 blink: np.ndarray | None = None) -> dict:
     """Where each paint goes on ICT's mesh (points (V, 3) in the project frame): lip and brow
     weights (V,), per eye the iris mask, limbal ring and pupil weights over the eyeball's
-    vertices, per lash the fade towards its tip and the skin vertex it fades into. The same
-    vertices are lips, iris, ... on every face of the space, so the neutral's layers serve all."""
+    vertices, per lash the fade towards its tip and the skin vertex it fades into; with the
+    faces (F, 3) (and jawOpen's, eyeBlink's offsets (V, 3)), the ambient occlusion
+    ``occlusion_layer``.
+    The same vertices are lips, iris, ... on every face of the space, so the neutral's layers
+    serve all."""
     from scipy.spatial import cKDTree
 
     layers = {"lips": lip_weights(points), "brows": brow_weights(points)}
+    if faces is not None:
+        layers["occlusion"] = occlusion_layer(points, faces, jaw_open, blink).astype(np.float16)
     for side in ("left", "right"):
         a, b = PARTS[f"{side}_eyeball"]
         ball = points[a:b]
@@ -188,7 +264,10 @@ def paint_layers(points: np.ndarray) -> dict:
         lower = points[la:lb, 1] < points[la:lb, 1].mean()
         # how far each lash vertex fades into the skin: the lower lashes are sparse (their
         # card, 5 mm of solid colour over the lower lid, read as a bruise under the eye), the
-        # upper ones dark only at their roots (a solid card read as a thick band of eyeliner)
+        # upper ones dark at their roots, half skin by their tips (a solid card read as a thick
+        # band of eyeliner). Fading them further (nearly skin 2 mm out: shut, they lay over the
+        # lower lid as a brown strip) moved ICT's detected lid, lip and jaw landmarks (48 of
+        # 468 by over 0.5 mm), which rig ICT and register it onto scans
         layers[f"{side}_lash_fade"] = np.where(lower, 0.55 + 0.4 * _smooth(0.2, 2.0, d), 0.5 * _smooth(0.3, 3.0, d))
         layers[f"{side}_lash_skin"] = a + nearest
     return layers
@@ -198,7 +277,7 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
                 layers: dict | None = None) -> np.ndarray:
     """(V, 3) believable vertex colours of ICT's parts (points (V, 3) in the project frame, or
     their ``paint_layers``); ``skin``, ``lips``, ``iris``, ``brows``: RGB in [0, 1] instead of
-    the defaults."""
+    the defaults. The paint alone, unlit: the baked light is ``part_shading``."""
     layers = paint_layers(points) if layers is None else layers
     base = dict(PART_COLORS)
     if skin is not None:
@@ -228,6 +307,37 @@ def part_colors(points: np.ndarray | None = None, skin=None, lips=None, iris=Non
     brow = layers["brows"][:, None]
     colors = colors * (1 - brow) + np.asarray(BROW_COLOR if brows is None else brows) * brow
     return np.clip(colors, 0.0, 1.0)
+
+
+def part_shading(layers: dict) -> np.ndarray | None:
+    """(V,) the light baked on ICT's parts (``Actor.shading``) from their ``paint_layers``: the
+    ambient occlusion's ``occlusion_shade``; None without an occlusion layer. Kept apart from
+    ``part_colors``: the face detection that rigs ICT and registers it onto scans reads the
+    colours, and darker nostrils and mouth corners would move its landmarks."""
+    if "occlusion" not in layers:
+        return None
+    return occlusion_shade(layers["occlusion"])
+
+
+# how dark each part goes where it sees no sky: (floor, exponent) in floor + (1 - floor) ao^exponent.
+# A real mouth's inside is dark red going to near black at the back; nostrils and the ears'
+# folds dark; teeth greyer towards the molars; the eyes a little darker in their corners
+OCCLUSION_SHADE = {"face": (0.3, 1.0), "head_and_neck": (0.3, 1.0), "mouth_socket": (0.05, 1.0),
+                   "gums_and_tongue": (0.08, 1.2), "teeth": (0.12, 1.0), "left_eyeball": (0.7, 1.0),
+                   "right_eyeball": (0.7, 1.0)}
+
+
+def occlusion_shade(occlusion: np.ndarray) -> np.ndarray:
+    """(V,) factor on the colours from the (V,) ambient occlusion (``OCCLUSION_SHADE``; 1 on the
+    parts it names not). Skin counts as open from 0.9 on (a cheek or the brow's slope sees
+    nearly all of its sky), the eyeballs from 0.7 (the lids hide the rest of their sky)."""
+    ao = np.asarray(occlusion, dtype=np.float64)
+    out = np.ones(len(ao))
+    for name, (floor, power) in OCCLUSION_SHADE.items():
+        a, b = PARTS[name]
+        full = 0.7 if name.endswith("eyeball") else (0.9 if name in ("face", "head_and_neck") else 1.0)
+        out[a:b] = floor + (1 - floor) * np.clip(ao[a:b] / full, 0.0, 1.0) ** power
+    return out
 
 
 def tucked_eye_shells(points: np.ndarray) -> np.ndarray:

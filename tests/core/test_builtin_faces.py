@@ -77,27 +77,103 @@ def test_ict_parts_are_the_documented_ranges(ict_actor):
 
 def test_ict_colours_are_believable(ict_actor):
     a = ict_actor
-    c, hsv = a.colors, rgb_to_hsv(a.colors)
+    c = a.shown_colors              # as the face is shown: the paint under its baked light
+    hsv = rgb_to_hsv(c)
     region = lambda name: a.regions[name].indices
     lips = a.regions["lips"].indices[a.regions["lips"].weights > 0.9]
     skin = np.setdiff1d(region("face"), a.regions["lips"].indices)
     assert 200 < len(lips) < 2000
     assert np.median(hsv[lips, 1]) > np.median(hsv[skin, 1]) + 0.1    # lips redder than the skin
     assert np.median(c[lips, 0] - c[lips, 1]) > np.median(c[skin, 0] - c[skin, 1])
-    assert c[region("left_sclera")].mean(axis=0).min() > 0.6          # the sclera is mostly white
+    paint = builtin._ict_paint()
+    ball = region("left_eyeball")
+    white = ball[~paint["left_iris"] & (paint["occlusion"][ball] > 0.3)]   # what the lids leave in sight
+    assert len(white) > 30 and c[white].min(axis=1).mean() > 0.75      # the sclera is white
     iris = c[region("left_eyeball")]
     assert (iris.sum(axis=1) < 0.3).sum() > 5                          # a dark pupil
     blue = iris[(iris[:, 2] > iris[:, 0] + 0.1)]
     assert len(blue) > 20                                              # a coloured iris
-    assert c[region("teeth")].mean(axis=0).min() > 0.8                 # off-white teeth
-    gums = c[region("gums_and_tongue")].mean(axis=0)
-    assert gums[0] > gums[1] + 0.2                                     # pink gums and tongue
+    teeth = region("teeth")
+    front_teeth = teeth[a.points[teeth, 2] > a.points[teeth, 2].max() - 3]
+    assert np.median(c[front_teeth], axis=0).min() > 0.8                # off-white teeth
+    gums = region("gums_and_tongue")
+    lit = gums[c[gums].sum(axis=1) >= np.percentile(c[gums].sum(axis=1), 90)]
+    assert (c[lit, 0] > 1.6 * c[lit, 1]).all() and c[lit].sum(axis=1).min() > 0.3   # pink-red gums and tongue
     lashes = region("left_eyelashes")
     upper = lashes[a.points[lashes, 1] > a.points[lashes, 1].mean()]
     lower = np.setdiff1d(lashes, upper)
     assert np.percentile(c[upper].sum(axis=1), 20) < 0.8                # dark upper lashes at their roots
     # the sparse lower lashes only shade the lid (their solid card read as a bruise)
     assert np.percentile(c[lower].sum(axis=1), 5) > 0.45 * np.median(c[skin].sum(axis=1))
+
+
+def test_ict_mouth_inside_darkens_towards_the_back(ict_actor):
+    """A real mouth's inside is dark red going to near black at the back (ICT's flat pink socket
+    and tongue read as a rubber mask's): ambient occlusion is baked as the actor's shading, the
+    front teeth white, the molars grey, the back of the socket nearly black."""
+    a = ict_actor
+    p, c = a.points, a.shown_colors
+    socket = a.regions["mouth_socket"].indices
+    back = socket[p[socket, 2] < np.percentile(p[socket, 2], 30)]
+    assert c[back].sum(axis=1).max() < 0.15
+    teeth = a.regions["teeth"].indices
+    top = p[teeth, 2].max()
+    front, molars = teeth[p[teeth, 2] > top - 3], teeth[p[teeth, 2] < top - 25]
+    assert np.median(c[front].sum(axis=1)) > 2.2
+    assert np.median(c[molars].sum(axis=1)) < 0.4 * np.median(c[front].sum(axis=1))
+    tongue = a.regions["gums_and_tongue"].indices
+    deep = tongue[p[tongue, 2] < top - 30]
+    assert np.median(c[deep].sum(axis=1)) < 0.2
+    seen = tongue[p[tongue, 2] > top - 12]                      # the tip of the tongue: dark red
+    rgb = np.median(c[seen], axis=0)
+    assert rgb[0] > 1.5 * rgb[1] and rgb.sum() < 1.2
+
+
+def test_ict_side_teeth_sit_in_the_cheeks_shadow(ict_actor):
+    """Past the front teeth the teeth are in the cheeks' shadow: lit through the open mouth,
+    their cusps beside unlit hollows read as a jagged white heap from three-quarter view (99th
+    percentile of their light 0.78 at 15-20 mm behind the front teeth, now 0.4 of the front's)."""
+    a = ict_actor
+    teeth = a.regions["teeth"].indices
+    z = a.points[teeth, 2]
+    shown = a.shown_colors[teeth].sum(axis=1)
+    front = np.median(shown[z > z.max() - 1.5])
+    assert front > 2.2                                             # the front teeth stay white
+    for near, far in ((8, 15), (15, 25), (25, 60)):
+        band = (z < z.max() - near) & (z >= z.max() - far)
+        assert np.percentile(shown[band], 99) < 0.4 * front, (near, far)
+
+
+def test_ict_nostrils_are_darker_than_the_skin(ict_actor):
+    """Inside the nostrils the skin goes dark (a shallow pink pit before the occlusion)."""
+    a = ict_actor
+    p, c = a.points, a.shown_colors
+    tip = p[a.landmarks["nose_tip"]]
+    face = a.regions["face"].indices
+    rel = p[face] - tip
+    nostrils = face[(np.abs(rel[:, 0]) > 3) & (np.abs(rel[:, 0]) < 14) & (rel[:, 1] > -22) & (rel[:, 1] < -4)
+                    & (rel[:, 2] > -25) & (rel[:, 2] < -3)]
+    skin = np.median(c[face].sum(axis=1))
+    assert len(nostrils) > 50
+    for side in (-1, 1):
+        one = nostrils[np.sign(p[nostrils, 0]) == side]
+        assert np.percentile(c[one].sum(axis=1), 5) < 0.5 * skin
+
+
+def test_ict_face_detection_reads_the_paint_not_the_light(ict_actor):
+    """ICT's ambient occlusion is its shading, apart from its colours: the face detection (which
+    rigs ICT and registers it onto scans) renders the paint, so ICT's landmarks are the same
+    with the light or without it. Baked into the colours, the darker nostrils and mouth corners
+    moved them (378 of the 468 by over 0.5 mm, the mean 1.2 mm) and the registration of ICT
+    onto ada missed its bounds."""
+    from facecore.face.detect import detect_landmarks
+
+    a = ict_actor
+    assert a.shading is not None and a.shading.min() < 0.1          # the back of the mouth: dark
+    unlit = detect_landmarks(a.replace(shading=None)).points
+    np.testing.assert_array_equal(detect_landmarks(a).points, unlit)
+    baked = detect_landmarks(a.replace(colors=a.shown_colors, shading=None)).points
+    assert np.linalg.norm(baked - unlit, axis=1).mean() > 0.5
 
 
 def test_ict_lash_cards_face_one_way(ict_actor):
