@@ -478,11 +478,41 @@ def _near_side(raster: Raster, pixels: np.ndarray, radius: float) -> np.ndarray:
     return np.where(keep[:, None], pixels, moved)
 
 
+def _occluding_edges(raster: Raster, jump: float, keep: np.ndarray) -> np.ndarray:
+    """(S, S) bool: the near side of the picture's occluding edges, the ``keep`` pixels whose
+    front hit has a 4-neighbour more than ``jump`` (world units) deeper or no hit at all (the
+    jaw over the neck, a face's outline against the background)."""
+    depth = raster.depth
+    size = depth.shape[0]
+    padded = np.pad(depth, 1, constant_values=-np.inf)
+    edge = np.zeros(depth.shape, dtype=bool)
+    for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        edge |= padded[dy: dy + size, dx: dx + size] < depth - jump
+    return edge & keep & np.isfinite(depth)
+
+
+def _onto_contour(raster: Raster, edges: np.ndarray, pixels: np.ndarray, own_depth: np.ndarray, radius: float,
+                  jump: float) -> tuple[np.ndarray, np.ndarray]:
+    """The occluding contour nearest each of (N, 2) pixels within ``radius`` pixels, on a
+    surface not more than ``jump`` behind the pixel's own front hit (``own_depth`` (N,), -inf
+    where its ray misses): (N, 2) the contour pixels' centres and (N,) bool, one was found."""
+    size = raster.camera.size
+    r = int(np.ceil(radius))
+    offsets = np.array([(dx, dy) for dy in range(-r, r + 1) for dx in range(-r, r + 1) if dx * dx + dy * dy <= radius ** 2])
+    spots = np.clip(np.floor(pixels).astype(np.int64)[:, None, :] + offsets[None], 0, size - 1)
+    u, v = spots[..., 0], spots[..., 1]
+    usable = edges[v, u] & (raster.depth[v, u] >= own_depth[:, None] - jump)
+    best = np.argmin(np.where(usable, (offsets ** 2).sum(axis=1)[None], np.iinfo(np.int64).max), axis=1)
+    rows = np.arange(len(pixels))
+    return spots[rows, best] + 0.5, usable[rows, best]
+
+
 def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.ndarray):
     """Cast each point's ray: (triangle, barycentric, point, confidence, on_face)."""
     camera = raster.camera
     size = camera.size
     iod_px = float(np.linalg.norm(pixels[263] - pixels[33]))
+    seen = pixels
     pixels = pixels.copy()
     pixels[OUTLINE] = _near_side(raster, pixels[OUTLINE], EDGE_REACH * iod_px)
     pix = np.clip(np.floor(pixels).astype(np.int64), 0, size - 1)
@@ -543,6 +573,25 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
         corner = scene.faces[triangle[lost]] == vertex[:, None]
         weights[lost] = corner / corner.sum(axis=1, keepdims=True)
         points[lost] = scene.points[vertex]
+    contour = lost.copy()
+    contour[np.setdiff1d(np.arange(len(pixels)), OUTLINE)] = False
+    if contour.any():
+        # a face-oval point the model sees on the face's outline, whose ray grazes or just misses
+        # the silhouette: the contour nearest its ray, not the model's depth (which puts the jaw's
+        # sides far behind it). "Occluding" is a neighbour deeper than the tolerance, as a hit past
+        # a silhouette is; the contour may not lie behind the ray's own hit (the neck under a jaw)
+        skin_pixels = (raster.triangle >= 0) & (scene.components()[np.maximum(raster.triangle, 0)] == skin)
+        edges = _occluding_edges(raster, tolerance, skin_pixels)
+        index = np.flatnonzero(contour)
+        spot = np.clip(np.floor(seen[index]).astype(np.int64), 0, size - 1)
+        own = raster.depth[spot[:, 1], spot[:, 0]]
+        at, found = _onto_contour(raster, edges, seen[index], own, EDGE_REACH * iod_px, tolerance)
+        index, at = index[found], at[found]
+        if len(index):
+            on = raster.triangle[np.floor(at[:, 1]).astype(np.int64), np.floor(at[:, 0]).astype(np.int64)]
+            triangle[index] = on
+            weights[index] = barycentric_in(scene.points, scene.faces, camera, on, at)
+            points[index] = np.einsum("nj,njd->nd", weights[index], scene.points[scene.faces[on]])
     normals = np.einsum("nj,njd->nd", weights, scene.normals[scene.faces[triangle]])
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
     facing = np.abs(normals @ camera.rotation[2])
