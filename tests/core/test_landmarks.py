@@ -54,28 +54,28 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68)[17:].mean() <= 0.05
 
 
-# Why the jaw (Multi-PIE 0-16) is 10.5 % of the interocular from ICT's jaw vertices, measured per
-# point in the detection view: on the side of the jaw (0-4, 12-16) the error is depth (9-13 %
-# behind ICT's jaw) and height (6-13 % low), at the chin 1-5 %. It comes from the correspondence,
-# not the rays: on MediaPipe's own canonical face the table's jaw points lie 13-15 % deeper on the
-# sides and 7-17 % lower than ICT's jaw (14 % in all, where the inner face differs by 5 %: the
-# test below); the model's depth is the canonical's, and the side points, grazing from the front,
-# are placed by that depth. Tried and not kept (mean of the 68 on the neutral and identities
-# 000-002, 5.26 / 5.05 / 5.39 / 5.47 % with the table in facecore.face.mediapipe):
-# - PeizhiYan's mediapipe2dlib table (jaw 93, 132/58, 136, 176, ...): jaw 12.0 %, 5.69 / 5.35 /
-#   5.97 / 5.92 %; its brows, nose, eyes and lips with the jaw kept: 5.31 / 5.10 / 5.43 / 5.54 %;
-# - ROS4HRI's jaw (inner profile points 227, 137, 177, 215, ...): jaw 12.4 %, mean 5.8 %;
-# - the oval put on the occluding contour: jaw 12.5 % (ICT's jaw vertices face the camera by cos
-#   0.07 to 0.67 and lie 17-36 % from the contour); oblique views: 11-21 %;
-# - Face Mesh on each crop and its mirror image, averaged (test-time augmentation through the
-#   canonical face's left/right symmetry): better on some faces, worse on others (neutral 5.57,
-#   identity000 5.55 against 5.35, the canonical face 4.56 against 4.54 %; with either pass alone
-#   the same mix).
+# The jaw (Multi-PIE 0-16) is the hardest part: 8.8 % of the interocular from ICT's jaw vertices
+# (the inner face 3.5 %). The table's jaw points are face-oval points, which the model sees on the
+# face's outline, where the rays graze: their rays go onto the nearest occluding contour
+# (facecore.face.detect._onto_contour) rather than to the model's depth, which is the canonical
+# face's and put the jaw's sides 9-13 % behind ICT's (jaw 10.5 %, mean 5.26 % before; identities
+# 000-002 5.05 / 5.39 / 5.47 -> 4.85 / 5.17 / 5.31 %). What is left is mostly height: on the
+# jaw's sides the model's points lie 6-15 % lower along the outline than ICT's (the
+# correspondence: on MediaPipe's canonical face the table's jaw is lower too, the test below).
+# Tried and not kept (mean of the 68 on the neutral and identities 000-002):
+# - PeizhiYan's mediapipe2dlib table: 5.69 / 5.35 / 5.97 / 5.92 %; ROS4HRI's jaw: mean 5.8 %;
+# - every oval point on the surface nearest its ray's front hit, without the model's depth:
+#   5.64 / 6.00 / 5.77 / 5.82 %; the contour searched in a 10 % reach (not 3 %): 5.01 / 5.06 /
+#   5.21 / 5.16 %; the near side averaged over the reach: 5.36 / 5.61 / 5.44 / 5.53 %;
+# - the model's depth pinned locally (by the residuals of the 8 nearest trusted hits):
+#   5.11 / 4.94 / 5.45 / 5.62 %;
+# - a second Face Mesh view turned 25 or 45 degrees about the face's up axis for the oval's side
+#   towards it (its ray's hit, or the point nearest both rays): 5.9-6.6 % (the model puts the
+#   jaw's sides further back still when it sees them);
+# - Face Mesh on each crop and its mirror image, averaged: neutral 5.57, identity000 5.55 %.
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="MediaPipe's face oval is not ICT's 68-point jaw: the jaw is 10.5 % of the "
-                   "interocular from ICT's jaw vertices (the correspondence, see above): mean 5.26 %")
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
-    assert _errors_68(ict, ict_68).mean() <= 0.05
+    assert _errors_68(ict, ict_68).mean() <= 0.05                       # 4.85 %
 
 
 def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
@@ -94,7 +94,7 @@ def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
 
     gap = framed(canonical_68) - framed(ict_68)
     assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.8 %
-    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.12                # 14 %: more than detection's 10.5 %
+    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.12                # 14 %: more than detection's 8.8 %
     assert (gap[[2, 3, 4, 12, 13, 14], 2] < -0.12).all()                  # 13-15 % behind ICT's jaw
     assert (gap[2:15, 1] < -0.06).all()                                   # 7-17 % below it
 
@@ -273,6 +273,30 @@ def test_rasteriser_knows_what_each_pixel_sees():
     assert raster.image[row, 40].max() > 0 and raster.image[row, 5].max() == 0
     single = rasterize(points, faces, camera, layers=False)  # the z-buffer alone sees the same
     assert np.array_equal(single.triangle, raster.triangle) and np.array_equal(single.depth, raster.depth)
+
+
+def test_a_grazing_ray_goes_onto_the_nearest_occluding_contour():
+    # the two squares again: the front one (depth 1, columns 32-63) occludes the back one (depth 0,
+    # columns 16-47) along column 32; the back one's left side is an outline on the background
+    from facecore.face.detect import _occluding_edges, _onto_contour
+
+    points = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0],
+                       [0, -1, 1], [2, -1, 1], [2, 1, 1], [0, 1, 1]], dtype=float)
+    faces = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    raster = rasterize(points, faces, Camera(np.eye(3), np.zeros(3), 2.0, 64))
+    edges = _occluding_edges(raster, 0.5, raster.triangle >= 0)
+    row = 32
+    assert edges[row, 32] and edges[row, 16] and not edges[row, 31] and not edges[row, 40]
+
+    def onto(u, own, radius):
+        at, found = _onto_contour(raster, edges, np.array([[u, row + 0.5]]), np.array([own]), radius, 0.5)
+        return (at[0, 0] if found[0] else None)
+
+    assert onto(29.5, 0.0, 4) == 32.5       # a ray just past the front square's edge: onto that edge
+    assert onto(29.5, 0.0, 2) is None       # no contour within reach
+    assert onto(19.5, 0.0, 14) == 16.5      # the nearest: the back square's own outline
+    assert onto(19.5, 1.0, 14) == 32.5      # ... unless it lies behind the ray's hit: the front edge
+    assert onto(5.5, -np.inf, 12) == 16.5   # a ray that misses: the outline nearest it
 
 
 def test_legacy_vtk_and_vtp_keep_the_numbering(tmp_path):
