@@ -7,7 +7,9 @@ is put on the surface by its camera ray (orthographic: the rays are the pixels' 
 sight): the front-most hit, unless the model's depth says a hit behind it is the one it saw
 (eyelashes in front of a lid, hair strands). Points whose ray hits nothing, hits far from
 where the model puts it (through the slit of an open mouth), or grazes a silhouette (the jaw
-line seen from the front) are kept but marked off ``on_face``. The iris model then finds the
+line seen from the front) are kept but marked off ``on_face``: the surface vertex nearest the
+model's 3D guess, or, for face-oval points the model sees on the face's outline, the
+occluding contour nearest their ray. The iris model then finds the
 two iris centres and refines the lid contours between the eye corners.
 
 Where the face is not in front (+Z), the six axis views are searched, each turned by 0, 90,
@@ -52,6 +54,7 @@ MIN_DETECTION = 0.5
 MIN_PRESENCE = 0.9       # real faces rendered score about 1; a shaded sphere about 0.6
 MAX_SHAPE_ERROR = 0.115  # RMS to the canonical face / interocular: faces 0.04 (0.1 a cut scan), spheres 0.12
 EDGE_REACH = 0.03        # how far (interocular distances) a face-oval point looks for the near side of its edge
+                         # or for the occluding contour nearest its ray
 OUTLINE = GROUPS["face_oval"]
 MIN_VERTICES = 300       # fewer cannot model a face (MediaPipe's canonical face has 468)
 FRONTAL_ANGLE = 8.0      # degrees: a face turned further from the camera is looked at again, straight on
@@ -573,13 +576,15 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
         corner = scene.faces[triangle[lost]] == vertex[:, None]
         weights[lost] = corner / corner.sum(axis=1, keepdims=True)
         points[lost] = scene.points[vertex]
-    contour = lost.copy()
-    contour[np.setdiff1d(np.arange(len(pixels)), OUTLINE)] = False
+    contour = np.zeros(len(pixels), dtype=bool)
+    contour[OUTLINE] = lost[OUTLINE]
     if contour.any():
         # a face-oval point the model sees on the face's outline, whose ray grazes or just misses
-        # the silhouette: the contour nearest its ray, not the model's depth (which puts the jaw's
-        # sides far behind it). "Occluding" is a neighbour deeper than the tolerance, as a hit past
-        # a silhouette is; the contour may not lie behind the ray's own hit (the neck under a jaw)
+        # the silhouette: the occluding contour nearest its ray, not the model's depth (the
+        # canonical face's, 9-13 % of the interocular behind ICT's jaw on its sides). Occluding:
+        # a neighbour deeper than the tolerance, as a hit past a silhouette is. The jaw's contour
+        # may lie in front of what the ray hits (the neck under it), not behind (an ear's rim
+        # behind the cheek it grazes)
         skin_pixels = (raster.triangle >= 0) & (scene.components()[np.maximum(raster.triangle, 0)] == skin)
         edges = _occluding_edges(raster, tolerance, skin_pixels)
         index = np.flatnonzero(contour)
