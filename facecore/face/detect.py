@@ -580,8 +580,9 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
     contour[OUTLINE] = lost[OUTLINE]
     if contour.any():
         # a face-oval point the model sees on the face's outline, whose ray grazes or just misses
-        # the silhouette: the occluding contour nearest its ray, not the model's depth (the
-        # canonical face's, 9-13 % of the interocular behind ICT's jaw on its sides). Occluding:
+        # the silhouette: the occluding contour nearest its ray where the model's depth puts it
+        # behind that contour, hidden (the canonical face's depth, 9-13 % of the interocular
+        # behind ICT's jaw on its sides). Occluding:
         # a neighbour deeper than the tolerance, as a hit past a silhouette is. The jaw's contour
         # may lie in front of what the ray hits (the neck under it), not behind (an ear's rim
         # behind the cheek it grazes)
@@ -591,6 +592,8 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
         spot = np.clip(np.floor(seen[index]).astype(np.int64), 0, size - 1)
         own = raster.depth[spot[:, 1], spot[:, 0]]
         at, found = _onto_contour(raster, edges, seen[index], own, EDGE_REACH * iod_px, tolerance)
+        spot = np.floor(at).astype(np.int64)
+        found &= raster.depth[spot[:, 1], spot[:, 0]] > expected[index]  # the model's point would be hidden
         index, at = index[found], at[found]
         if len(index):
             on = raster.triangle[np.floor(at[:, 1]).astype(np.int64), np.floor(at[:, 0]).astype(np.int64)]

@@ -54,19 +54,22 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
     assert _errors_68(ict, ict_68)[17:].mean() <= 0.05
 
 
-# The jaw (Multi-PIE 0-16) is the hardest part: 8.8 % of the interocular from ICT's jaw vertices
+# The jaw (Multi-PIE 0-16) is the hardest part: 8.9 % of the interocular from ICT's jaw vertices
 # (the inner face 3.5 %). The table's jaw points are face-oval points, which the model sees on the
-# face's outline, where the rays graze: their rays go onto the nearest occluding contour
-# (facecore.face.detect._onto_contour) rather than to the model's depth, which is the canonical
-# face's and put the jaw's sides 9-13 % behind ICT's (jaw 10.5 %, mean 5.26 % before; identities
-# 000-002 5.05 / 5.39 / 5.47 -> 4.85 / 5.17 / 5.31 %). What is left is mostly height: on the
+# face's outline, where the rays graze: where the model's depth (the canonical face's) would put
+# them behind the occluding contour nearest their ray, hidden, they go onto that contour
+# (facecore.face.detect._onto_contour). The model's depth put the jaw's sides 9-13 % behind ICT's
+# (jaw 10.5 %, mean 5.26 % before; identities 000-002 5.05 / 5.39 / 5.47 -> 4.82 / 5.10 / 5.28 %;
+# the canonical face 4.54 -> 4.61 %, whose own depth had put its lost oval points exactly on their
+# vertices). What is left is mostly height: on the
 # jaw's sides the model's points lie 6-15 % lower along the outline than ICT's (the
 # correspondence: on MediaPipe's canonical face the table's jaw is lower too, the test below).
 # Tried and not kept (mean of the 68 on the neutral and identities 000-002):
 # - PeizhiYan's mediapipe2dlib table: 5.69 / 5.35 / 5.97 / 5.92 %; ROS4HRI's jaw: mean 5.8 %;
 # - every oval point on the surface nearest its ray's front hit, without the model's depth:
 #   5.64 / 6.00 / 5.77 / 5.82 %; the contour searched in a 10 % reach (not 3 %): 5.01 / 5.06 /
-#   5.21 / 5.16 %; the near side averaged over the reach: 5.36 / 5.61 / 5.44 / 5.53 %;
+#   5.21 / 5.16 %; the near side averaged over the reach: 5.36 / 5.61 / 5.44 / 5.53 %; the
+#   contour taken even where the model's point would not be hidden: 4.85 / 4.85 / 5.17 / 5.31 %;
 # - the model's depth pinned locally (by the residuals of the 8 nearest trusted hits):
 #   5.11 / 4.94 / 5.45 / 5.62 %;
 # - a second Face Mesh view turned 25 or 45 degrees about the face's up axis for the oval's side
@@ -75,7 +78,7 @@ def test_ict_inner_face_points_within_5_percent(ict, ict_68):
 # - Face Mesh on each crop and its mirror image, averaged: neutral 5.57, identity000 5.55 %.
 @pytest.mark.slow
 def test_ict_mean_68_error_within_5_percent(ict, ict_68):
-    assert _errors_68(ict, ict_68).mean() <= 0.05                       # 4.85 %
+    assert _errors_68(ict, ict_68).mean() <= 0.05                       # 4.87 %
 
 
 def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
@@ -94,7 +97,7 @@ def test_the_jaw_gap_lies_in_the_correspondence_not_the_detection(ict_68):
 
     gap = framed(canonical_68) - framed(ict_68)
     assert np.linalg.norm(gap[17:], axis=1).mean() < 0.06                # 4.8 %
-    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.12                # 14 %: more than detection's 8.8 %
+    assert np.linalg.norm(gap[:17], axis=1).mean() > 0.12                # 14 %: more than detection's 8.9 %
     assert (gap[[2, 3, 4, 12, 13, 14], 2] < -0.12).all()                  # 13-15 % behind ICT's jaw
     assert (gap[2:15, 1] < -0.06).all()                                   # 7-17 % below it
 
