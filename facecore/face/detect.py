@@ -7,7 +7,9 @@ is put on the surface by its camera ray (orthographic: the rays are the pixels' 
 sight): the front-most hit, unless the model's depth says a hit behind it is the one it saw
 (eyelashes in front of a lid, hair strands). Points whose ray hits nothing, hits far from
 where the model puts it (through the slit of an open mouth), or grazes a silhouette (the jaw
-line seen from the front) are kept but marked off ``on_face``. The iris model then finds the
+line seen from the front) are kept but marked off ``on_face``: the surface vertex nearest the
+model's 3D guess, or, for face-oval points the model sees on the face's outline, the
+occluding contour nearest their ray. The iris model then finds the
 two iris centres and refines the lid contours between the eye corners.
 
 Where the face is not in front (+Z), the six axis views are searched, each turned by 0, 90,
@@ -52,6 +54,7 @@ MIN_DETECTION = 0.5
 MIN_PRESENCE = 0.9       # real faces rendered score about 1; a shaded sphere about 0.6
 MAX_SHAPE_ERROR = 0.115  # RMS to the canonical face / interocular: faces 0.04 (0.1 a cut scan), spheres 0.12
 EDGE_REACH = 0.03        # how far (interocular distances) a face-oval point looks for the near side of its edge
+                         # or for the occluding contour nearest its ray
 OUTLINE = GROUPS["face_oval"]
 MIN_VERTICES = 300       # fewer cannot model a face (MediaPipe's canonical face has 468)
 FRONTAL_ANGLE = 8.0      # degrees: a face turned further from the camera is looked at again, straight on
@@ -478,11 +481,41 @@ def _near_side(raster: Raster, pixels: np.ndarray, radius: float) -> np.ndarray:
     return np.where(keep[:, None], pixels, moved)
 
 
+def _occluding_edges(raster: Raster, jump: float, keep: np.ndarray) -> np.ndarray:
+    """(S, S) bool: the near side of the picture's occluding edges, the ``keep`` pixels whose
+    front hit has a 4-neighbour more than ``jump`` (world units) deeper or no hit at all (the
+    jaw over the neck, a face's outline against the background)."""
+    depth = raster.depth
+    size = depth.shape[0]
+    padded = np.pad(depth, 1, constant_values=-np.inf)
+    edge = np.zeros(depth.shape, dtype=bool)
+    for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        edge |= padded[dy: dy + size, dx: dx + size] < depth - jump
+    return edge & keep & np.isfinite(depth)
+
+
+def _onto_contour(raster: Raster, edges: np.ndarray, pixels: np.ndarray, own_depth: np.ndarray, radius: float,
+                  jump: float) -> tuple[np.ndarray, np.ndarray]:
+    """The occluding contour nearest each of (N, 2) pixels within ``radius`` pixels, on a
+    surface not more than ``jump`` behind the pixel's own front hit (``own_depth`` (N,), -inf
+    where its ray misses): (N, 2) the contour pixels' centres and (N,) bool, one was found."""
+    size = raster.camera.size
+    r = int(np.ceil(radius))
+    offsets = np.array([(dx, dy) for dy in range(-r, r + 1) for dx in range(-r, r + 1) if dx * dx + dy * dy <= radius ** 2])
+    spots = np.clip(np.floor(pixels).astype(np.int64)[:, None, :] + offsets[None], 0, size - 1)
+    u, v = spots[..., 0], spots[..., 1]
+    usable = edges[v, u] & (raster.depth[v, u] >= own_depth[:, None] - jump)
+    best = np.argmin(np.where(usable, (offsets ** 2).sum(axis=1)[None], np.iinfo(np.int64).max), axis=1)
+    rows = np.arange(len(pixels))
+    return spots[rows, best] + 0.5, usable[rows, best]
+
+
 def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.ndarray):
     """Cast each point's ray: (triangle, barycentric, point, confidence, on_face)."""
     camera = raster.camera
     size = camera.size
     iod_px = float(np.linalg.norm(pixels[263] - pixels[33]))
+    seen = pixels
     pixels = pixels.copy()
     pixels[OUTLINE] = _near_side(raster, pixels[OUTLINE], EDGE_REACH * iod_px)
     pix = np.clip(np.floor(pixels).astype(np.int64), 0, size - 1)
@@ -543,6 +576,30 @@ def _on_surface(scene: _Scene, raster: Raster, pixels: np.ndarray, nearness: np.
         corner = scene.faces[triangle[lost]] == vertex[:, None]
         weights[lost] = corner / corner.sum(axis=1, keepdims=True)
         points[lost] = scene.points[vertex]
+    contour = np.zeros(len(pixels), dtype=bool)
+    contour[OUTLINE] = lost[OUTLINE]
+    if contour.any():
+        # a face-oval point the model sees on the face's outline, whose ray grazes or just misses
+        # the silhouette: the occluding contour nearest its ray where the model's depth puts it
+        # behind that contour, hidden (the canonical face's depth, 9-13 % of the interocular
+        # behind ICT's jaw on its sides). Occluding:
+        # a neighbour deeper than the tolerance, as a hit past a silhouette is. The jaw's contour
+        # may lie in front of what the ray hits (the neck under it), not behind (an ear's rim
+        # behind the cheek it grazes)
+        skin_pixels = (raster.triangle >= 0) & (scene.components()[np.maximum(raster.triangle, 0)] == skin)
+        edges = _occluding_edges(raster, tolerance, skin_pixels)
+        index = np.flatnonzero(contour)
+        spot = np.clip(np.floor(seen[index]).astype(np.int64), 0, size - 1)
+        own = raster.depth[spot[:, 1], spot[:, 0]]
+        at, found = _onto_contour(raster, edges, seen[index], own, EDGE_REACH * iod_px, tolerance)
+        spot = np.floor(at).astype(np.int64)
+        found &= raster.depth[spot[:, 1], spot[:, 0]] > expected[index]  # the model's point would be hidden
+        index, at = index[found], at[found]
+        if len(index):
+            on = raster.triangle[np.floor(at[:, 1]).astype(np.int64), np.floor(at[:, 0]).astype(np.int64)]
+            triangle[index] = on
+            weights[index] = barycentric_in(scene.points, scene.faces, camera, on, at)
+            points[index] = np.einsum("nj,njd->nd", weights[index], scene.points[scene.faces[on]])
     normals = np.einsum("nj,njd->nd", weights, scene.normals[scene.faces[triangle]])
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
     facing = np.abs(normals @ camera.rotation[2])
