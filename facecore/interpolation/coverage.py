@@ -93,15 +93,23 @@ def on_border(b: Actor, triangles: np.ndarray, barycentric: np.ndarray) -> np.nd
     return edges.any(axis=1) | corners.any(axis=1)
 
 
-def face_coverage(a: Actor, b: Actor, correspondence: Correspondence) -> float:
-    """The share (0..1) of A's skin where B has a face (``face_area`` of A, less the vertices
-    whose counterpart is on B's border) that the correspondence covers."""
+def where_b_has_a_face(a: Actor, b: Actor, correspondence: Correspondence) -> np.ndarray:
+    """(V_A,) bool: A's vertices where B has a face, the part ``face_coverage`` measures
+    (``face_area`` of A, less the vertices whose counterpart is on B's border and, unless A and
+    B share one mesh, A's own lids where B's eyes are closed)."""
     c = correspondence
     if c.covered.shape != (a.n_vertices,):
         raise FaceError(f"the correspondence has {c.covered.shape[0]} vertices, actor {a.name!r} {a.n_vertices}")
     where = face_area(a) & ~on_border(b, c.triangles, c.barycentric)
     if not c.identity:
         where &= ~_landmark_pairs(a, b)[2]     # A's own lids where B's eyes are closed
+    return where
+
+
+def face_coverage(a: Actor, b: Actor, correspondence: Correspondence, where: np.ndarray | None = None) -> float:
+    """The share (0..1) of A's skin where B has a face (``where_b_has_a_face``, or the given
+    (V_A,) ``where``) that the correspondence covers."""
+    where = where_b_has_a_face(a, b, correspondence) if where is None else where
     if not where.any():
         raise FaceError(f"{a.name!r} has no skin where {b.name!r} has a face")
-    return float(c.covered[where].mean())
+    return float(correspondence.covered[where].mean())

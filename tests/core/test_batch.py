@@ -176,15 +176,30 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         return fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and (
             "landmark_gap_median_mm" not in fit or fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"])
 
-    fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm",
+    # Diagnosed (each scan registered alone, the uncovered vertices drawn): the scans' faces are
+    # there and their landmarks sit on them; the fit's fold relaxation (correspondence._fit, step
+    # 5) is what leaves them. It re-solves the patches round a fold (ears, nostrils, lid corners,
+    # lips) toward ICT's own shape, growing by 2 rings a pass while they fold, and the grown
+    # patches float off the scan (``face_uncovered_off_scan``: more than 2 mm off) and drop their
+    # landmarks: fran's grew over 8,500 of ICT's 14,062 body vertices (its landmark gaps are
+    # those of the let-go patches). Without the growth fran covers 96.6 % (mean 0.13 mm, gaps'
+    # median 0.001 mm) and ada 91.7 %, but 1.2 and 1.5 % of the triangles fold.
+    fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm (ICT's nose wings on 898 triangles)",
                  "fran_cut": "landmark gaps' median 7.9 mm (2 % of its eyes' distance: 1.8 mm)"}
-    coverage_short = {"base": 0.945, "ada": 0.724, "canonical_face_model": 0.809, "face_model_with_iris": 0.888,
-                      "fran_cut": 0.362}    # the share of ICT's face covered where the scan has one
+    # the share of ICT's face covered where the scan has one, and of that face the share the fit
+    # left off the scan (measured): MakeHuman's misses are on its surface (matches whose normals
+    # disagree, in short rows on the temples and jaw), the others' mostly off it (relaxed patches)
+    coverage_short = {"base": (0.945, 0.008), "ada": (0.724, 0.212), "canonical_face_model": (0.809, 0.162),
+                      "face_model_with_iris": (0.888, 0.084), "fran_cut": (0.362, 0.624)}
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
         assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
+        missed = fit["face_uncovered_off_scan"] + fit["face_uncovered_on_scan"]
+        assert abs(fit["face_coverage"] + missed - 1.0) < 1e-4, (name, fit)
         if name in coverage_short:
-            assert coverage_short[name] - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+            coverage, off = coverage_short[name]
+            assert coverage - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+            assert abs(fit["face_uncovered_off_scan"] - off) <= 0.05, (name, fit)
         else:
             assert fit["face_coverage"] >= 0.95, (name, fit)
         assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.076 %

@@ -21,6 +21,7 @@ from ..shared import SharedActor, SharedSpace
 from ..spec import Spec
 
 BODY_SHARE = 0.2   # measured share outside the head box: see open_scan
+OFF_SCAN_MM = 2.0  # an uncovered vertex this far from the scan was left off it by the fit (fit_figures)
 
 
 def plan(spec: Spec) -> list[Item]:
@@ -185,7 +186,8 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None, s
     covered vertices (mean, 95th percentile, max), the covered share of the template's outer
     skin (and of its face part, the template's "face" region, where it has one; and, given the
     ``scan``, ``face_coverage``: the share covered where the scan has a face, the dense-morph
-    measure, ``interpolation.coverage.face_coverage``), the share of
+    measure, ``interpolation.coverage.face_coverage``, and of that face the shares left
+    uncovered off the scan's surface and on it), the share of
     the skin's triangles the fit turned over (folds), the landmark gaps, and how far the face
     space's best face (placed by ``pose`` (R, t)) is from the scan."""
     from ...interpolation.correspondence import outer_skin
@@ -201,12 +203,22 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None, s
     if "face" in template.regions:
         figures["covered_face"] = float(c.covered[skin & template.regions["face"].mask()].mean())
     if scan is not None:
-        from ...interpolation.coverage import face_coverage
+        from ...interpolation.coverage import face_coverage, where_b_has_a_face
 
+        where = where_b_has_a_face(template, scan, c)
         try:
-            figures["face_coverage"] = face_coverage(template, scan, c)
+            figures["face_coverage"] = face_coverage(template, scan, c, where)
         except FaceError:           # no skin of the template where the scan has a face
             figures["face_coverage"] = None
+        # why the rest is not covered: the fit left the scan's surface there (farther than the
+        # 95th-percentile bound: patches the fit let go of to undo a fold, solved toward the
+        # template's own shape), or it lies on the surface but its match was not trusted
+        # (normals over 60 degrees apart). Measured: fran's face 0.62 off, 0.01 on
+        missed = where & ~c.covered
+        if where.any():
+            off = c.distance[missed] > OFF_SCAN_MM
+            figures["face_uncovered_off_scan"] = float(off.sum() / where.sum())
+            figures["face_uncovered_on_scan"] = float((~off).sum() / where.sum())
     # triangles of the template's skin turned against their direction on the template (a fold)
     f = np.asarray(template.faces)
     f = f[skin[f].all(axis=1)]
