@@ -159,18 +159,25 @@ def surface_points(actor: Actor, triangles: np.ndarray, barycentric: np.ndarray,
 
 
 def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], None] | None = None,
-               cancel: Callable[[], bool] | None = None) -> Correspondence:
+               cancel: Callable[[], bool] | None = None, follow: np.ndarray | None = None) -> Correspondence:
     """The dense correspondence of A onto B (see the module's docstring).
 
     landmarks : optional pair (points_a (K, 3), points_b (K, 3)) of corresponding surface points
         in each actor's own frame; by default the detected Face Mesh landmarks (see
         ``_landmark_pairs``), or the landmarks both actors name.
+    follow : optional (V_A,) bool, A's skin vertices given no match on B: they follow the fitted
+        skin around them smoothly, as inner parts do (the register job passes the template's
+        pockets behind its face, ``coverage.face_pockets``), and are not covered.
     progress(fraction) is called as the fit advances; ``cancel()`` returning True stops it
     (raises ``Cancelled``); both are checked at least every 0.5 s.
     """
     for name, actor in (("a", a), ("b", b)):
         if not isinstance(actor, Actor):
             raise FaceError(f"{name} must be an Actor, got {type(actor).__name__}")
+    if follow is not None:
+        follow = np.asarray(follow, dtype=bool)
+        if follow.shape != (a.n_vertices,):
+            raise FaceError(f"follow must be a ({a.n_vertices},) mask of {a.name!r}'s vertices, got shape {follow.shape}")
     if same_mesh(a, b):
         fitted = b.points.copy()
         tri, bary = _vertex_barycentrics(b)
@@ -195,6 +202,8 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     body = _body(a, skin_a)
     target = _target_surface(b, step.check)
     lm_rows = _landmark_rows(a, la[kept])
+    if follow is not None:
+        untrusted = untrusted | follow
     fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
     fitted = _carry_parts(a, start, fitted, body)
     on_b, local, bary, distance = target.index.closest(fitted)

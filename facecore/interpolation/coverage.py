@@ -36,6 +36,8 @@ from .correspondence import (
     outer_skin,
 )
 
+POCKET_DEPTH = 0.2   # interocular distances (18 mm on an adult): nostrils and lid folds, not the back of a head
+
 
 def inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     """(N,) bool: which (N, 2) points lie inside the closed (K, 2) polygon (even-odd rule,
@@ -73,6 +75,14 @@ def face_area(actor: Actor) -> np.ndarray:
 def _seen_from_front(actor: Actor, axes: np.ndarray, size: int = 384) -> np.ndarray:
     """(V,) bool: the vertices a front view (along the face's forward axis, ``axes`` (3, 3)
     rows right, up, forward) shows: none of the mesh lies in front of them."""
+    behind, radius = _behind_front(actor, axes, size)
+    return behind <= 0.01 * radius
+
+
+def _behind_front(actor: Actor, axes: np.ndarray, size: int = 384) -> tuple[np.ndarray, float]:
+    """((V,) how far each vertex lies behind the front-most surface of the mesh along its line
+    of sight in a front view (``axes`` as ``_seen_from_front``; 0 where nothing is drawn), the
+    view's radius), in the actor's unit."""
     points = actor.points
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
     radius = float(np.linalg.norm(points - centre, axis=1).max()) * 1.02
@@ -82,7 +92,24 @@ def _seen_from_front(actor: Actor, axes: np.ndarray, size: int = 384) -> np.ndar
     col = np.clip(uvz[:, 0].astype(np.int64), 0, size - 1)
     row = np.clip(uvz[:, 1].astype(np.int64), 0, size - 1)
     front = depth[row, col]
-    return ~np.isfinite(front) | (uvz[:, 2] >= front - 0.01 * radius)
+    return np.where(np.isfinite(front), np.maximum(front - uvz[:, 2], 0.0), 0.0), radius
+
+
+def face_pockets(actor: Actor) -> np.ndarray:
+    """(V,) bool: the actor's skin in pockets behind its face: inside the face oval, hidden in a
+    front view by the face itself, at most POCKET_DEPTH interocular distances behind it (the
+    inner strips of the lid margins that turn in towards the eyeballs, the nostrils' insides,
+    the folds in the mouth corners; not the back of the head). A scan of a face has nothing
+    there for them to meet, and ``face_area`` leaves them out: the register job lets them
+    follow the fit (``correspond(follow=...)``). FaceError when no face is detected."""
+    marks = detect_landmarks(actor)
+    axes = face_axes(marks.points, marks.on_face + 0.05)
+    centre = marks.points.mean(axis=0)
+    frame = (actor.points - centre) @ axes.T
+    oval = ((marks.points - centre) @ axes.T)[GROUPS["face_oval"]]
+    behind, radius = _behind_front(actor, axes)
+    hidden = (behind > 0.01 * radius) & (behind <= POCKET_DEPTH * marks.interocular())
+    return outer_skin(actor) & inside_polygon(frame[:, :2], oval[:, :2]) & hidden
 
 
 def on_border(b: Actor, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:

@@ -118,6 +118,28 @@ def test_items_name_the_facecore_data_they_use(tmp_path):
 
 
 # register ----------------------------------------------------------------------------------
+def test_the_templates_pockets_are_behind_its_face_and_follow_the_fit():
+    """ICT's pockets behind its face (the lid margins' inner strips, the nostrils, the lips'
+    inner sides) are outside the measured face area, lie round the eyes, nose and mouth, and
+    are what ``correspond(follow=...)`` takes (a mask of A's vertices, checked first)."""
+    from facecore.interpolation.correspondence import correspond
+    from facecore.interpolation.coverage import face_area, face_pockets
+
+    ict = fc.builtin_actor("ict")
+    pockets = face_pockets(ict)
+    assert 800 < pockets.sum() < 2000 and not (pockets & face_area(ict)).any()      # 1,243 measured
+    p, marks = ict.points, ict.landmarks
+    centres = np.array([p[[marks[f"{side}_eye_inner"], marks[f"{side}_eye_outer"]]].mean(axis=0)
+                        for side in ("left", "right")] + [p[marks["nose_tip"]],
+                                                          p[[marks["mouth_left"], marks["mouth_right"]]].mean(axis=0)])
+    iod = fc.detect_landmarks(ict).interocular()
+    near = np.linalg.norm(p[pockets][:, None] - centres[None], axis=2).min(axis=1) < 0.3 * iod
+    assert near.mean() > 0.9          # 92.8 %: the rest are the cheeks' sides, seen edge on
+    assert p[pockets, 2].min() > 0.0  # none on the back of the head (ICT's head spans z -92 .. 131 mm)
+    with pytest.raises(fc.FaceError, match=r"follow must be a \(26719,\) mask"):
+        correspond(ict, fc.builtin_actor("ada"), follow=np.zeros(3, dtype=bool))
+
+
 # every real face of ../shared/data/faces, each topology once (ICT's identity000 is one of ICT's
 # meshes; MakeHuman's is a whole body, cut to its head by the job)
 SHARED_SCANS = ("ict-facekit/identity000.obj", "lee-perry-smith-head/LeePerrySmith.glb", "makehuman-hm08/base.obj",
