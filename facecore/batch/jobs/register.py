@@ -105,6 +105,23 @@ def _outward(scan):
     return turned, True
 
 
+def template_pockets(template):
+    """(V,) bool: the template's skin in pockets behind its face (``coverage.face_pockets``: the
+    lid margins' inner strips, the nostrils, the lips' inner sides), which the fit lets follow
+    the skin round them instead of matching them onto the scan (cached on the template).
+
+    A scan has nothing there for them to meet (a mask or a range scan holds what a front view
+    of the face shows), and the dense-morph coverage does not count them; matched all the same,
+    their closest points lay on the scan's front surface, folded the strips, and the fit's fold
+    relaxation re-solved the patches round them toward ICT's own shape, growing until they
+    stopped folding and floating off the scan: on ada, ICT's face covered 72.4 % where she has
+    one (21 % of it left over 2 mm off her), with the pockets following 85.2 % (7.9 %)."""
+    from ...actor import derived
+    from ...interpolation.coverage import face_pockets
+
+    return derived(template, ("face_pockets", None), lambda: face_pockets(template))
+
+
 def fit_weights(space, correspondence, rounds: int = 8):
     """(weights (M,), rotation (3, 3), translation (3,)): the face-space face and the rigid
     pose ``x = R p + t`` that put it nearest the scan, over ICT's covered skin (every vertex on
@@ -252,7 +269,7 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     template = shared["template"].get()
     space = shared["space"].get() if shared["space"] is not None else None
     scan, flipped, cropped = open_scan(p["path"])
-    correspondence = correspond(template, scan)
+    correspondence = correspond(template, scan, follow=template_pockets(template))
     registered = template.evolve(points=frozen(correspondence.fitted), name=item.id, history=(), base_points=None)
     weights, *pose = fit_weights(space, correspondence) if space is not None else (None, None, None)
     figures = fit_figures(template, correspondence, space, weights, pose if weights is not None else None, scan)
