@@ -200,19 +200,23 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
 
     # Diagnosed (each scan registered alone, the uncovered vertices drawn): the scans' faces are
     # there and their landmarks sit on them; the fit's fold relaxation (correspondence._fit, step
-    # 5) is what leaves them. It re-solves the patches round a fold (ears, nostrils, lid corners,
-    # lips) toward ICT's own shape, growing by 2 rings a pass while they fold, and the grown
-    # patches float off the scan (``face_uncovered_off_scan``: more than 2 mm off) and drop their
-    # landmarks: fran's grew over 8,500 of ICT's 14,062 body vertices (its landmark gaps are
-    # those of the let-go patches). Without the growth fran covers 96.6 % (mean 0.13 mm, gaps'
-    # median 0.001 mm) and ada 91.7 %, but 1.2 and 1.5 % of the triangles fold.
-    fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm (ICT's nose wings on 898 triangles)",
-                 "fran_cut": "landmark gaps' median 7.9 mm (2 % of its eyes' distance: 1.8 mm)"}
+    # 5) is what leaves them. It re-solves the patches round a fold toward ICT's own shape,
+    # growing by 2 rings a pass while they fold, and the grown patches float off the scan
+    # (``face_uncovered_off_scan``: over 2 mm off) and drop their landmarks. ICT's pockets behind
+    # its face (lid margins, nostrils, the lips' inner sides) now follow the fit instead of
+    # folding onto the scan's front (``register.template_pockets``): the masks meet the fit
+    # bounds (MediaPipe's was mean 0.60, 95th percentile 2.02 mm) and MakeHuman's head the
+    # coverage (was 94.5 %). What still folds: fran's lid rims round its closed eyes, its lips
+    # and nostrils (the grown patches took 8,500 of ICT's 14,062 body vertices, so its landmark
+    # gaps are those of let-go patches; without the growth it covered 96.6 %, mean 0.13 mm, but
+    # 1.2 % of the triangles folded), ada's ears (a patch grown from the left one covers her cheek).
+    fit_short = {"fran_cut": "landmark gaps' median 7.4 mm (2 % of its eyes' distance: 1.8 mm), mean 0.61 mm, "
+                             "95th percentile 2.06 mm"}
     # the share of ICT's face covered where the scan has one, and of that face the share the fit
-    # left off the scan (measured): MakeHuman's misses are on its surface (matches whose normals
-    # disagree, in short rows on the temples and jaw), the others' mostly off it (relaxed patches)
-    coverage_short = {"base": (0.945, 0.008), "ada": (0.724, 0.212), "canonical_face_model": (0.809, 0.162),
-                      "face_model_with_iris": (0.888, 0.084), "fran_cut": (0.362, 0.624)}
+    # left off the scan (measured; before the pockets followed: ada 0.724, 0.212; MediaPipe's
+    # 0.809, 0.162 and with irises 0.888, 0.084; fran 0.362, 0.624)
+    coverage_short = {"ada": (0.852, 0.079), "canonical_face_model": (0.912, 0.053),
+                      "face_model_with_iris": (0.917, 0.052), "fran_cut": (0.383, 0.604)}
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
         assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
@@ -224,7 +228,7 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
             assert abs(fit["face_uncovered_off_scan"] - off) <= 0.05, (name, fit)
         else:
             assert fit["face_coverage"] >= 0.95, (name, fit)
-        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.076 %
+        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.090 %
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed
     assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]
