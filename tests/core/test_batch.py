@@ -118,6 +118,28 @@ def test_items_name_the_facecore_data_they_use(tmp_path):
 
 
 # register ----------------------------------------------------------------------------------
+def test_the_templates_pockets_are_behind_its_face_and_follow_the_fit():
+    """ICT's pockets behind its face (the lid margins' inner strips, the nostrils, the lips'
+    inner sides) are outside the measured face area, lie round the eyes, nose and mouth, and
+    are what ``correspond(follow=...)`` takes (a mask of A's vertices, checked first)."""
+    from facecore.interpolation.correspondence import correspond
+    from facecore.interpolation.coverage import face_area, face_pockets
+
+    ict = fc.builtin_actor("ict")
+    pockets = face_pockets(ict)
+    assert 800 < pockets.sum() < 2000 and not (pockets & face_area(ict)).any()      # 1,243 measured
+    p, marks = ict.points, ict.landmarks
+    centres = np.array([p[[marks[f"{side}_eye_inner"], marks[f"{side}_eye_outer"]]].mean(axis=0)
+                        for side in ("left", "right")] + [p[marks["nose_tip"]],
+                                                          p[[marks["mouth_left"], marks["mouth_right"]]].mean(axis=0)])
+    iod = fc.detect_landmarks(ict).interocular()
+    near = np.linalg.norm(p[pockets][:, None] - centres[None], axis=2).min(axis=1) < 0.3 * iod
+    assert near.mean() > 0.9          # 92.8 %: the rest are the cheeks' sides, seen edge on
+    assert p[pockets, 2].min() > 0.0  # none on the back of the head (ICT's head spans z -92 .. 131 mm)
+    with pytest.raises(fc.FaceError, match=r"follow must be a \(26719,\) mask"):
+        correspond(ict, fc.builtin_actor("ada"), follow=np.zeros(3, dtype=bool))
+
+
 # every real face of ../shared/data/faces, each topology once (ICT's identity000 is one of ICT's
 # meshes; MakeHuman's is a whole body, cut to its head by the job)
 SHARED_SCANS = ("ict-facekit/identity000.obj", "lee-perry-smith-head/LeePerrySmith.glb", "makehuman-hm08/base.obj",
@@ -176,18 +198,37 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         return fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and (
             "landmark_gap_median_mm" not in fit or fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"])
 
-    fit_short = {"canonical_face_model": "mean 0.60 mm, 95th percentile 2.02 mm",
-                 "fran_cut": "landmark gaps' median 7.9 mm (2 % of its eyes' distance: 1.8 mm)"}
-    coverage_short = {"base": 0.945, "ada": 0.724, "canonical_face_model": 0.809, "face_model_with_iris": 0.888,
-                      "fran_cut": 0.362}    # the share of ICT's face covered where the scan has one
+    # Diagnosed (each scan registered alone, the uncovered vertices drawn): the scans' faces are
+    # there and their landmarks sit on them; the fit's fold relaxation (correspondence._fit, step
+    # 5) is what leaves them. It re-solves the patches round a fold toward ICT's own shape,
+    # growing by 2 rings a pass while they fold, and the grown patches float off the scan
+    # (``face_uncovered_off_scan``: over 2 mm off) and drop their landmarks. ICT's pockets behind
+    # its face (lid margins, nostrils, the lips' inner sides) now follow the fit instead of
+    # folding onto the scan's front (``register.template_pockets``): the masks meet the fit
+    # bounds (MediaPipe's was mean 0.60, 95th percentile 2.02 mm) and MakeHuman's head the
+    # coverage (was 94.5 %). What still folds: fran's lid rims round its closed eyes, its lips
+    # and nostrils (the grown patches took 8,500 of ICT's 14,062 body vertices, so its landmark
+    # gaps are those of let-go patches; without the growth it covered 96.6 %, mean 0.13 mm, but
+    # 1.2 % of the triangles folded), ada's ears (a patch grown from the left one covers her cheek).
+    fit_short = {"fran_cut": "landmark gaps' median 7.4 mm (2 % of its eyes' distance: 1.8 mm), mean 0.61 mm, "
+                             "95th percentile 2.06 mm"}
+    # the share of ICT's face covered where the scan has one, and of that face the share the fit
+    # left off the scan (measured; before the pockets followed: ada 0.724, 0.212; MediaPipe's
+    # 0.809, 0.162 and with irises 0.888, 0.084; fran 0.362, 0.624)
+    coverage_short = {"ada": (0.852, 0.079), "canonical_face_model": (0.912, 0.053),
+                      "face_model_with_iris": (0.917, 0.052), "fran_cut": (0.383, 0.604)}
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
         assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
+        missed = fit["face_uncovered_off_scan"] + fit["face_uncovered_on_scan"]
+        assert abs(fit["face_coverage"] + missed - 1.0) < 1e-4, (name, fit)
         if name in coverage_short:
-            assert coverage_short[name] - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+            coverage, off = coverage_short[name]
+            assert coverage - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+            assert abs(fit["face_uncovered_off_scan"] - off) <= 0.05, (name, fit)
         else:
             assert fit["face_coverage"] >= 0.95, (name, fit)
-        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.076 %
+        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.090 %
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed
     assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]

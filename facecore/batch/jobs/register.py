@@ -21,6 +21,7 @@ from ..shared import SharedActor, SharedSpace
 from ..spec import Spec
 
 BODY_SHARE = 0.2   # measured share outside the head box: see open_scan
+OFF_SCAN_MM = 2.0  # an uncovered vertex this far from the scan was left off it by the fit (fit_figures)
 
 
 def plan(spec: Spec) -> list[Item]:
@@ -104,6 +105,23 @@ def _outward(scan):
     return turned, True
 
 
+def template_pockets(template):
+    """(V,) bool: the template's skin in pockets behind its face (``coverage.face_pockets``: the
+    lid margins' inner strips, the nostrils, the lips' inner sides), which the fit lets follow
+    the skin round them instead of matching them onto the scan (cached on the template).
+
+    A scan has nothing there for them to meet (a mask or a range scan holds what a front view
+    of the face shows), and the dense-morph coverage does not count them; matched all the same,
+    their closest points lay on the scan's front surface, folded the strips, and the fit's fold
+    relaxation re-solved the patches round them toward ICT's own shape, growing until they
+    stopped folding and floating off the scan: on ada, ICT's face covered 72.4 % where she has
+    one (21 % of it left over 2 mm off her), with the pockets following 85.2 % (7.9 %)."""
+    from ...actor import derived
+    from ...interpolation.coverage import face_pockets
+
+    return derived(template, ("face_pockets", None), lambda: face_pockets(template))
+
+
 def fit_weights(space, correspondence, rounds: int = 8):
     """(weights (M,), rotation (3, 3), translation (3,)): the face-space face and the rigid
     pose ``x = R p + t`` that put it nearest the scan, over ICT's covered skin (every vertex on
@@ -185,7 +203,8 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None, s
     covered vertices (mean, 95th percentile, max), the covered share of the template's outer
     skin (and of its face part, the template's "face" region, where it has one; and, given the
     ``scan``, ``face_coverage``: the share covered where the scan has a face, the dense-morph
-    measure, ``interpolation.coverage.face_coverage``), the share of
+    measure, ``interpolation.coverage.face_coverage``, and of that face the shares left
+    uncovered off the scan's surface and on it), the share of
     the skin's triangles the fit turned over (folds), the landmark gaps, and how far the face
     space's best face (placed by ``pose`` (R, t)) is from the scan."""
     from ...interpolation.correspondence import outer_skin
@@ -201,12 +220,22 @@ def fit_figures(template, correspondence, space=None, weights=None, pose=None, s
     if "face" in template.regions:
         figures["covered_face"] = float(c.covered[skin & template.regions["face"].mask()].mean())
     if scan is not None:
-        from ...interpolation.coverage import face_coverage
+        from ...interpolation.coverage import face_coverage, where_b_has_a_face
 
+        where = where_b_has_a_face(template, scan, c)
         try:
-            figures["face_coverage"] = face_coverage(template, scan, c)
+            figures["face_coverage"] = face_coverage(template, scan, c, where)
         except FaceError:           # no skin of the template where the scan has a face
             figures["face_coverage"] = None
+        # why the rest is not covered: the fit left the scan's surface there (farther than the
+        # 95th-percentile bound: patches the fit let go of to undo a fold, solved toward the
+        # template's own shape), or it lies on the surface but its match was not trusted
+        # (normals over 60 degrees apart). Measured: fran's face 0.62 off, 0.01 on
+        missed = where & ~c.covered
+        if where.any():
+            off = c.distance[missed] > OFF_SCAN_MM
+            figures["face_uncovered_off_scan"] = float(off.sum() / where.sum())
+            figures["face_uncovered_on_scan"] = float((~off).sum() / where.sum())
     # triangles of the template's skin turned against their direction on the template (a fold)
     f = np.asarray(template.faces)
     f = f[skin[f].all(axis=1)]
@@ -240,7 +269,7 @@ def run(item: Item, shared: dict, output: Path) -> dict:
     template = shared["template"].get()
     space = shared["space"].get() if shared["space"] is not None else None
     scan, flipped, cropped = open_scan(p["path"])
-    correspondence = correspond(template, scan)
+    correspondence = correspond(template, scan, follow=template_pockets(template))
     registered = template.evolve(points=frozen(correspondence.fitted), name=item.id, history=(), base_points=None)
     weights, *pose = fit_weights(space, correspondence) if space is not None else (None, None, None)
     figures = fit_figures(template, correspondence, space, weights, pose if weights is not None else None, scan)
