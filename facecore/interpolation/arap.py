@@ -1,0 +1,94 @@
+"""As-rigid-as-possible deformation with a data term (Sorkine and Alexa, "As-rigid-as-possible
+surface modeling", 2007), for the dense fit's patches that fold (``correspondence._fit``).
+
+A Laplacian regulariser keeps each vertex's Laplacian coordinates as they are, unrotated: laid
+onto a surface that turns more than the patch's own shape (the wing of a nose pressed onto a
+coarse mask's nose), the detail cannot turn with it and the closest points fold it. ARAP lets every
+vertex's one-ring turn (and here scale) as a whole and keeps its shape in that frame:
+
+    E(x) = Σ_edges (i, j) |(x_i - x_j) - ½ (T_i + T_j)(p_i - p_j)|²  +  Σ_i w_i |x_i - c_i|²
+
+with p the rest shape, T_i = s_i R_i the similarity that best takes vertex i's rest edges to its
+current ones (the local step: a batched 3 × 3 SVD), and c_i, w_i the matches and their weights
+(the global step: one sparse least-squares solve over the free vertices, the others held).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._lazy import lazy_module
+
+sparse = lazy_module("scipy.sparse")
+
+
+def incidence(edges: np.ndarray, n: int) -> sparse.csr_matrix:
+    """(E, n) signed incidence of (E, 2) edges: row e is +1 at edges[e, 0] and -1 at edges[e, 1]."""
+    m = len(edges)
+    rows = np.repeat(np.arange(m), 2)
+    data = np.tile([1.0, -1.0], m)
+    return sparse.csr_matrix((data, (rows, edges.reshape(-1))), shape=(m, n))
+
+
+def best_similarities(rest: np.ndarray, now: np.ndarray, edges: np.ndarray, scale: tuple[float, float] | None
+                      = (0.5, 2.0)) -> np.ndarray:
+    """(n, 3, 3) per vertex the rotation (times a scale in ``scale``'s range, or 1 when None)
+    that best takes its rest edges (``rest`` (n, 3)) to its current ones (``now`` (n, 3)) in
+    the least-squares sense, over the (E, 2) edges at the vertex. A vertex without edges gets I."""
+    n = len(rest)
+    e0 = rest[edges[:, 0]] - rest[edges[:, 1]]                 # (E, 3)
+    e1 = now[edges[:, 0]] - now[edges[:, 1]]
+    outer = (e0[:, :, None] * e1[:, None, :]).reshape(-1, 9)    # e0 e1ᵀ, the covariance's terms
+    ends = np.concatenate([edges[:, 0], edges[:, 1]])
+    cov = np.zeros((n, 9))
+    np.add.at(cov, ends, np.concatenate([outer, outer]))        # each edge counts at both its ends
+    length2 = np.bincount(ends, weights=np.concatenate([(e0 ** 2).sum(1)] * 2), minlength=n)
+    u, sigma, vt = np.linalg.svd(cov.reshape(n, 3, 3))          # Σ e0 e1ᵀ = U Σ Vᵀ, R = V Uᵀ
+    flip = np.linalg.det(u) * np.linalg.det(vt) < 0
+    u[flip, :, 2] *= -1.0                                       # a reflection: turn the weakest axis
+    sigma[flip, 2] *= -1.0
+    rotation = np.einsum("nji,nkj->nik", vt, u)                 # V Uᵀ
+    if scale is not None:
+        s = sigma.sum(axis=1) / np.maximum(length2, 1e-300)
+        s = np.where(length2 > 0, np.clip(s, *scale), 1.0)
+        rotation *= s[:, None, None]
+    rotation[length2 == 0] = np.eye(3)
+    return rotation
+
+
+def edge_targets(rest: np.ndarray, transforms: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(E, 3) each edge's rest vector turned by the mean of its two ends' (n, 3, 3) transforms."""
+    e0 = rest[edges[:, 0]] - rest[edges[:, 1]]
+    mean = 0.5 * (transforms[edges[:, 0]] + transforms[edges[:, 1]])
+    return np.einsum("eij,ej->ei", mean, e0)
+
+
+def deform(rest: np.ndarray, x: np.ndarray, free: np.ndarray, edges: np.ndarray, match, stiffness: float,
+           iterations: int, factorize, scale: tuple[float, float] | None = (0.5, 2.0)) -> np.ndarray:
+    """(n, 3) ``x`` with its ``free`` (n,) bool vertices moved by ``iterations`` local/global steps
+    of the energy above (edge terms weighted ``stiffness``², the data terms 1), the others held.
+
+    rest, x : (n, 3) the rest shape and the current one; edges : (E, 2) the mesh's edges;
+    match(x (n, 3)) -> (targets (k, 3), weights (k,)) for the k free vertices at their current
+    places (weight 0: no trusted match); factorize(spd matrix) -> solver of it."""
+    free_ids, held_ids = np.flatnonzero(free), np.flatnonzero(~free)
+    if not len(free_ids):
+        return x
+    n = len(x)
+    # the rotations of the free vertices and of their held neighbours see each one's whole star
+    near = free.copy()
+    touching = free[edges].any(axis=1)
+    near[edges[touching].reshape(-1)] = True
+    stars = edges[near[edges].any(axis=1)]
+    inc = incidence(edges[touching], n).tocsc()
+    a_free, a_held = inc[:, free_ids], inc[:, held_ids]
+    lap = (stiffness ** 2) * (a_free.T @ a_free).tocsr()
+    tiny = 1e-8 * sparse.identity(len(free_ids), format="csr")   # a piece with no hold nor data stays put
+    x = x.copy()
+    for _ in range(iterations):   # local/global steps, not a loop over vertices
+        transforms = best_similarities(rest, x, stars, scale)
+        d = edge_targets(rest, transforms, edges[touching]) - a_held @ x[held_ids]
+        targets, weights = match(x)
+        system = lap + sparse.diags(weights) + tiny
+        rhs = (stiffness ** 2) * (a_free.T @ d) + weights[:, None] * targets + 1e-8 * x[free_ids]
+        x[free_ids] = factorize(system)(rhs)
+    return x
