@@ -62,33 +62,42 @@ def edge_targets(rest: np.ndarray, transforms: np.ndarray, edges: np.ndarray) ->
     return np.einsum("eij,ej->ei", mean, e0)
 
 
-def deform(rest: np.ndarray, x: np.ndarray, free: np.ndarray, edges: np.ndarray, match, stiffness: float,
-           iterations: int, factorize, scale: tuple[float, float] | None = (0.5, 2.0)) -> np.ndarray:
+def deform(rest: np.ndarray, x: np.ndarray, free: np.ndarray, edges: np.ndarray, targets: np.ndarray,
+           weights: np.ndarray, stiffness: float, iterations: int, factorize,
+           scale: tuple[float, float] | None = (0.5, 2.0)) -> np.ndarray:
     """(n, 3) ``x`` with its ``free`` (n,) bool vertices moved by ``iterations`` local/global steps
-    of the energy above (edge terms weighted ``stiffness``², the data terms 1), the others held.
+    of the energy above (edge terms weighted ``stiffness``², data terms ``weights``), the others held.
 
     rest, x : (n, 3) the rest shape and the current one; edges : (E, 2) the mesh's edges;
-    match(x (n, 3)) -> (targets (k, 3), weights (k,)) for the k free vertices at their current
-    places (weight 0: no trusted match); factorize(spd matrix) -> solver of it."""
-    free_ids, held_ids = np.flatnonzero(free), np.flatnonzero(~free)
+    targets : (k, 3) and weights : (k,) the matches of the k free vertices (weight 0: none);
+    factorize(spd matrix) -> solver of it. The work is on the free vertices and two rings round
+    them only: the rest of the mesh neither moves nor turns them."""
+    free_ids = np.flatnonzero(free)
     if not len(free_ids):
         return x
     n = len(x)
-    # the rotations of the free vertices and of their held neighbours see each one's whole star
-    near = free.copy()
-    touching = free[edges].any(axis=1)
-    near[edges[touching].reshape(-1)] = True
-    stars = edges[near[edges].any(axis=1)]
-    inc = incidence(edges[touching], n).tocsc()
-    a_free, a_held = inc[:, free_ids], inc[:, held_ids]
-    lap = (stiffness ** 2) * (a_free.T @ a_free).tocsr()
-    tiny = 1e-8 * sparse.identity(len(free_ids), format="csr")   # a piece with no hold nor data stays put
-    x = x.copy()
+    # the transforms of the free vertices and of their held neighbours see each one's whole star:
+    # the local step runs on the free vertices and two rings round them, renumbered
+    reach = free.copy()
+    for _ in range(2):
+        reach[edges[reach[edges].any(axis=1)].reshape(-1)] = True
+    ids = np.flatnonzero(reach)
+    local = np.full(n, -1)
+    local[ids] = np.arange(len(ids))
+    stars = local[edges[reach[edges].all(axis=1)]]
+    touching = local[edges[free[edges].any(axis=1)]]              # the edges the global step moves
+    sub_free = free[ids]
+    inc = incidence(touching, len(ids)).tocsc()
+    a_free, a_held = inc[:, np.flatnonzero(sub_free)], inc[:, np.flatnonzero(~sub_free)]
+    # a piece with neither a held neighbour nor data stays put (the tiny pull to where it is)
+    system = ((stiffness ** 2) * (a_free.T @ a_free) + sparse.diags(np.asarray(weights, float) + 1e-8)).tocsc()
+    solve = factorize(system)
+    sub_rest, sub = rest[ids], x[ids].copy()
+    data = np.asarray(weights, float)[:, None] * targets + 1e-8 * x[free_ids]
     for _ in range(iterations):   # local/global steps, not a loop over vertices
-        transforms = best_similarities(rest, x, stars, scale)
-        d = edge_targets(rest, transforms, edges[touching]) - a_held @ x[held_ids]
-        targets, weights = match(x)
-        system = lap + sparse.diags(weights) + tiny
-        rhs = (stiffness ** 2) * (a_free.T @ d) + weights[:, None] * targets + 1e-8 * x[free_ids]
-        x[free_ids] = factorize(system)(rhs)
-    return x
+        transforms = best_similarities(sub_rest, sub, stars, scale)
+        d = edge_targets(sub_rest, transforms, touching) - a_held @ sub[~sub_free]
+        sub[sub_free] = solve((stiffness ** 2) * (a_free.T @ d) + data)
+    out = x.copy()
+    out[free_ids] = sub[sub_free]
+    return out

@@ -59,23 +59,11 @@ RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) ar
 RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
 RELAX_COVER = 0.7                   # see the end of _fit
 RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
-import os as _os
-ARAP_MODE = int(_os.environ.get("ARAP_MODE", "1"))
-ARAP_PASSES = int(_os.environ.get("ARAP_PASSES", "6"))
-ARAP_STIFFNESS = float(_os.environ.get("ARAP_K", "1.0"))
-ARAP_DATA = float(_os.environ.get("ARAP_DATA", "1.0"))
-ARAP_ITERATIONS = int(_os.environ.get("ARAP_IT", "6"))
-ARAP_SCALE = None if _os.environ.get("ARAP_SCALE", "1") == "0" else (0.5, 2.0)
-ROT_MODE = int(_os.environ.get("ROT_MODE", "0"))
-ROT_FROM = int(_os.environ.get("ROT_FROM", "0"))
-ROT_SCALE = None if _os.environ.get("ROT_SCALE", "1") == "0" else (0.5, 2.0)
-PULL_MODE = int(_os.environ.get("PULL_MODE", "0"))
-PULL_WEIGHT = float(_os.environ.get("PULL_W", "0.3"))
-PULL_ROUNDS = int(_os.environ.get("PULL_ROUNDS", "6"))
-PULL_RINGS = int(_os.environ.get("PULL_RINGS", "2"))
-PULL_BACKOFF = float(_os.environ.get("PULL_BACKOFF", "0.0"))
-PULL_ARAP = int(_os.environ.get("PULL_ARAP", "0"))
-PULL_GUARD = int(_os.environ.get("PULL_GUARD", "0"))
+SETTLE_ROUNDS = 6      # the relaxed patches are pulled back onto B this many rounds (see _settle) ...
+SETTLE_WEIGHT = 3.0    # ... by matches this strong against the as-rigid-as-possible term (stiffness 1),
+SETTLE_RINGS = 5       # ... a fold letting go of the matches this many rings round it
+SETTLE_STEPS = 6       # local/global steps of the ARAP solve per round
+SETTLE_SCALE = (0.5, 2.0)   # how much a one-ring may shrink or grow as it turns
 COARSE = 1.5   # a target whose edges are this much longer than A's is matched on its triangles
 
 
@@ -488,10 +476,6 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     exact = median_edge(target.index.points, target.index.faces) > \
         COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
     smooth_x0 = ltl @ x0
-    delta0 = lap @ x0
-    if ROT_MODE:
-        from ..topology import edges as mesh_edges
-        body_edges = mesh_edges(faces)
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
         for _ in range(iterations):
@@ -502,10 +486,6 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
             w = sparse.diags(ok.astype(np.float64))
             system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
-            if ROT_MODE and level >= ROT_FROM:
-                from .arap import best_similarities
-                turns = best_similarities(x0, x, body_edges, scale=ROT_SCALE)
-                smooth_x0 = lap.T @ np.einsum("nij,nj->ni", turns, delta0)
             rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
             step.check()
             x = conjugate_gradients(system.tocsr(), rhs, x)
@@ -531,13 +511,10 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         loose |= grow > 0
         log.debug("relax pass %d: %d bad triangles, %d loose of %d", relax_pass, bad.sum(), loose.sum(), n)
         step.check()
-        if ARAP_MODE and relax_pass < ARAP_PASSES:
-            x = _arap_patch(x, start[idx], loose, faces, skin_ids, target, exact, reject)
-        else:
-            x = _solve_patch(lap, x, start[idx], loose)
+        x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
-    if PULL_MODE and loose.any():
-        x = _pull(a, lap, x, start[idx], loose, faces, skin_ids, target, exact, reject, idx, step)
+    if loose.any():
+        x = _settle(a, x, start[idx], loose, idx, faces, skin_ids, target, exact, reject, step)
     # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
     ok &= ~loose
@@ -572,92 +549,55 @@ def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: n
     return bad | ((now > RELAX_STRETCH * rest) & real).any(axis=1)
 
 
-def _pull(a, lap, x, rest, loose, faces, skin_ids, target, exact, reject, idx, step):
-    """The relaxed patches pulled back toward B's surface as far as they can go without folding."""
+def _settle(a: Actor, x: np.ndarray, rest: np.ndarray, loose: np.ndarray, idx: np.ndarray, faces: np.ndarray,
+            skin_ids: np.ndarray, target: _Target, exact: bool, reject: float, step: _Steps) -> np.ndarray:
+    """(n, 3) the fit ``x`` with its relaxed (``loose`` (n,)) patches pulled back onto B's skin as
+    rigidly as possible (``arap.deform``, A's placed shape ``rest`` (n, 3) at rest, the rest of
+    the body held), round by round, only as far as no triangle folds.
+
+    Relaxed toward A's own shape, a nose's wing or a mouth's corner on a coarse mask stays
+    millimetres off its surface. A Laplacian pull back folds it again (the detail cannot turn with
+    the surface, and closest points on a coarse concave surface crowd together); the ARAP term
+    turns and scales every one-ring as the surface asks. Each round matches the patches' skin
+    again (compatible normals, within ``reject``, not on B's border) and solves; a loose piece
+    (they are solved apart, their borders held) that folds a triangle at some t of the morph
+    (``_bad_triangles``) keeps its previous place, and its matches SETTLE_RINGS rings round the
+    fold are let go for the rounds after."""
+    from scipy.sparse.csgraph import connected_components
+
+    from ..topology import edges as mesh_edges
+    from .arap import deform
+
     n = len(x)
     skin = np.zeros(n, dtype=bool)
     skin[skin_ids] = True
-    patch, held = np.flatnonzero(loose), np.flatnonzero(~loose)
-    weight = np.where(skin[patch], PULL_WEIGHT, 0.0)
-    ring = actor_adjacency(a)[idx][:, idx].astype(np.float64) + sparse.identity(n, format="csr")
-    lapc = lap.tocsc()
-    lp, lo = lapc[:, patch], lapc[:, held]
-    ltl = (lp.T @ lp).tocsr()
-    base_rhs = lp.T @ (lap @ rest - lo @ x[held])
+    patch = np.flatnonzero(loose)
+    weight = np.where(skin[patch], SETTLE_WEIGHT, 0.0)
+    adjacency = actor_adjacency(a)[idx][:, idx]
+    ring = adjacency.astype(np.float64) + sparse.identity(n, format="csr")
+    pieces = connected_components(adjacency[patch][:, patch], directed=False)[1]
+    edges = mesh_edges(faces)
     home = a.points[idx]
-    bad_before = _bad_triangles(home, rest, x, faces)
-    if PULL_GUARD:
-        guard = np.zeros(n)
-        guard[faces[bad_before].reshape(-1)] = 1.0
-        for _ in range(PULL_GUARD):
-            guard = ring @ guard
-        weight[guard[patch] > 0] = 0.0
-    from scipy.sparse.csgraph import connected_components
-    pieces = connected_components(actor_adjacency(a)[idx][:, idx][patch][:, patch], directed=False)[1]
-    for round_ in range(PULL_ROUNDS):
+    folded_before = _bad_triangles(home, rest, x, faces)   # what the relax left (none, mostly) may stay
+    for _ in range(SETTLE_ROUNDS):   # rounds of matching, not a loop over vertices
+        step.check()
         on_b, distance, normal_b, border = _matches(target, x[patch], exact)
         normal_a = vertex_normals(x, faces)[patch]
         good = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-        w = weight * good
-        system = (ltl + sparse.diags(w + 1e-8)).tocsc()
-        rhs = base_rhs + w[:, None] * on_b + 1e-8 * x[patch]
-        trial = x.copy()
-        if PULL_ARAP:
-            from .arap import deform
-            from ..topology import edges as mesh_edges
-            def match(now, on_b=on_b, w=w):
-                return on_b, w
-            trial = deform(rest, x, loose, mesh_edges(faces), match, ARAP_STIFFNESS, ARAP_ITERATIONS, _factorize, scale=ARAP_SCALE)
-        else:
-            trial[patch] = _factorize(system)(rhs)
-        bad = _bad_triangles(home, rest, trial, faces) & ~bad_before
-        log.debug("pull round %d: %d pulled, %d bad", round_, (w > 0).sum(), bad.sum())
-        if _os.environ.get("PULL_NOCHECK"):
-            x = trial
-            continue
-        if bad.any():   # the loose pieces are solved apart (their borders held): keep the clean ones
+        trial = deform(rest, x, loose, edges, on_b, weight * good, 1.0, SETTLE_STEPS, _factorize, SETTLE_SCALE)
+        folded = _bad_triangles(home, rest, trial, faces) & ~folded_before
+        if folded.any():
             hit = np.zeros(n, dtype=bool)
-            hit[faces[bad].reshape(-1)] = True
-            rejected = np.isin(pieces, np.unique(pieces[hit[patch]]))
-            trial[patch[rejected]] = x[patch[rejected]]
+            hit[faces[folded].reshape(-1)] = True
+            back = np.isin(pieces, np.unique(pieces[hit[patch]]))
+            trial[patch[back]] = x[patch[back]]
+            near = hit.astype(np.float64)
+            for _ in range(SETTLE_RINGS):   # rings, not vertices
+                near = ring @ near
+            weight[near[patch] > 0] = 0.0
+        log.debug("settle: %d matched, %d folded", int((weight * good > 0).sum()), int(folded.sum()))
         x = trial
-        if not bad.any():
-            continue
-        near = np.zeros(n)
-        near[faces[bad].reshape(-1)] = 1.0
-        for _ in range(PULL_RINGS):
-            near = ring @ near
-        weight[near[patch] > 0] *= PULL_BACKOFF
-        step.check()
     return x
-
-
-def _arap_patch(x, rest, loose, faces, skin_ids, target, exact, reject):
-    """(n, 3) ``x`` with its ``loose`` patch fitted again as rigidly as possible (``arap.deform``):
-    the skin in it matched onto B's skin (compatible normals, within ``reject``, not on B's
-    border), the rest of the body held."""
-    from .arap import deform
-    from ..topology import edges as mesh_edges
-
-    n = len(x)
-    skin = np.zeros(n, dtype=bool)
-    skin[skin_ids] = True
-    free = np.flatnonzero(loose)
-    matched = free[skin[free]]
-
-    def match(now):
-        targets = now[free].copy()
-        weights = np.zeros(len(free))
-        on_b, distance, normal_b, border = _matches(target, now[matched], exact)
-        normal_a = vertex_normals(now, faces)[matched]
-        ok = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-        where = skin[free]
-        targets[where] = on_b
-        weights[where] = ARAP_DATA * ok
-        return targets, weights
-
-    return deform(rest, x, loose, mesh_edges(faces), match, ARAP_STIFFNESS, ARAP_ITERATIONS, _factorize,
-                  scale=ARAP_SCALE)
 
 
 def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: np.ndarray) -> np.ndarray:
