@@ -38,10 +38,11 @@ def best_similarities(rest: np.ndarray, now: np.ndarray, edges: np.ndarray, scal
     e0 = rest[edges[:, 0]] - rest[edges[:, 1]]                 # (E, 3)
     e1 = now[edges[:, 0]] - now[edges[:, 1]]
     outer = (e0[:, :, None] * e1[:, None, :]).reshape(-1, 9)    # e0 e1ᵀ, the covariance's terms
-    ends = np.concatenate([edges[:, 0], edges[:, 1]])
-    cov = np.zeros((n, 9))
-    np.add.at(cov, ends, np.concatenate([outer, outer]))        # each edge counts at both its ends
-    length2 = np.bincount(ends, weights=np.concatenate([(e0 ** 2).sum(1)] * 2), minlength=n)
+    m = len(edges)
+    # each edge counts at both its ends: a sparse (n, E) sum (np.add.at is several times slower)
+    ends = sparse.csr_matrix((np.ones(2 * m), (edges.T.reshape(-1), np.tile(np.arange(m), 2))), shape=(n, m))
+    cov = ends @ outer
+    length2 = ends @ (e0 ** 2).sum(axis=1)
     u, sigma, vt = np.linalg.svd(cov.reshape(n, 3, 3))          # Σ e0 e1ᵀ = U Σ Vᵀ, R = V Uᵀ
     flip = np.linalg.det(u) * np.linalg.det(vt) < 0
     u[flip, :, 2] *= -1.0                                       # a reflection: turn the weakest axis

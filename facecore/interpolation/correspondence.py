@@ -531,11 +531,13 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     return out, matched
 
 
-def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: np.ndarray,
+                   typical: float | None = None) -> np.ndarray:
     """(F,) bool: the triangles that turn over on the way from ``home`` (A's points) to ``x`` (the
     fit) at t = 0.25, 0.5, 0.75 or 1, against the same triangle on the way to ``placed`` (A
     rigidly in B's frame), or that have an edge longer than RELAX_STRETCH times its placed length
-    (slivers' edges, under a tenth of the median, aside). All (n, 3) points, (F, 3) faces."""
+    (slivers' edges, under a tenth of the median, aside; ``typical``: that median, when ``faces``
+    are a part of the mesh). All (n, 3) points, (F, 3) faces."""
     bad = np.zeros(len(faces), dtype=bool)
     tiny = 1e-10 * float(np.ptp(placed, axis=0).max()) ** 2   # A's own degenerate triangles have no side
     for t in (0.25, 0.5, 0.75, 1.0):   # four steps of the morph, not a loop over triangles
@@ -545,7 +547,7 @@ def _bad_triangles(home: np.ndarray, placed: np.ndarray, x: np.ndarray, faces: n
         bad |= live & ((_triangle_normals(moved, faces) * reference).sum(axis=1) <= 0)
     rest = np.stack([np.linalg.norm(placed[faces[:, k]] - placed[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
     now = np.stack([np.linalg.norm(x[faces[:, k]] - x[faces[:, (k + 1) % 3]], axis=1) for k in range(3)], 1)
-    real = rest > 0.1 * np.median(rest)
+    real = rest > 0.1 * (np.median(rest) if typical is None else typical)
     return bad | ((now > RELAX_STRETCH * rest) & real).any(axis=1)
 
 
@@ -578,14 +580,17 @@ def _settle(a: Actor, x: np.ndarray, rest: np.ndarray, loose: np.ndarray, idx: n
     pieces = connected_components(adjacency[patch][:, patch], directed=False)[1]
     edges = mesh_edges(faces)
     home = a.points[idx]
-    folded_before = _bad_triangles(home, rest, x, faces)   # what the relax left (none, mostly) may stay
+    # only the triangles at the patches can change: they are the ones checked
+    typical = float(np.median(np.linalg.norm(rest[faces] - rest[np.roll(faces, -1, axis=1)], axis=2)))
+    faces = faces[loose[faces].any(axis=1)]
+    folded_before = _bad_triangles(home, rest, x, faces, typical)   # what the relax left (none, mostly) may stay
     for _ in range(SETTLE_ROUNDS):   # rounds of matching, not a loop over vertices
         step.check()
         on_b, distance, normal_b, border = _matches(target, x[patch], exact)
         normal_a = vertex_normals(x, faces)[patch]
         good = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
         trial = deform(rest, x, loose, edges, on_b, weight * good, 1.0, SETTLE_STEPS, _factorize, SETTLE_SCALE)
-        folded = _bad_triangles(home, rest, trial, faces) & ~folded_before
+        folded = _bad_triangles(home, rest, trial, faces, typical) & ~folded_before
         if folded.any():
             hit = np.zeros(n, dtype=bool)
             hit[faces[folded].reshape(-1)] = True
