@@ -12,7 +12,10 @@ tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
    with the landmarks kept as soft constraints (a target much coarser than A, such as
    MediaPipe's 468-point mask, is matched on its triangles);
 5. the patches that fold at some t of the morph, or tear an edge, let go of their matches and
-   are solved exactly toward A's own shape carried by their surroundings, growing until none does.
+   are solved exactly toward A's own shape carried by their surroundings, growing until none does;
+6. then they settle back onto B as rigidly as possible (``arap.py``: each one-ring turns and
+   scales as B's surface asks, which a Laplacian term does not let it), round by round, a
+   patch that would fold again keeping its place.
 
 The skin (what is fitted) is the outer surface: a "skin" region when the actor has one, else
 the parts of its largest connected piece that face outwards. Inner parts (mouth socket, a
@@ -78,7 +81,7 @@ class Correspondence:
     distance : (V_A,) |fitted - points_on_b| in B's unit
     covered : (V_A,) bool, True where the vertex found its counterpart on B: it was fitted onto a
         trusted match (compatible normals, not past B's border), or was re-solved (step 5)
-        and lies on B's surface all the same, and ends within two of B's edge lengths of B's
+        and settled on B's surface all the same (step 6), and ends within two of B's edge lengths of B's
         surface; False where B has no such part (a neck B lacks, the back of a mask's head, A's
         inner parts, lids open on A and closed on B)
     identity : True when A and B share one mesh (fitted is B's points, vertex by vertex)

@@ -255,9 +255,9 @@ def _short(reason):
 # the test turns red the day they are met and the mark can go.
 REAL_PAIRS = [
     pytest.param(("ict", "lee")),              # none flipped, edges up to 2.2 times their length
-    pytest.param(("ict_face", "mediapipe")),   # none flipped, edges up to 2.0 times
+    pytest.param(("ict_face", "mediapipe")),   # none flipped, edges up to 1.8 times
     pytest.param(("makehuman_head", "ict")),   # none flipped, edges up to 3.2 times
-    pytest.param(("ada", "ict")),              # none flipped, edges up to 3.6 times
+    pytest.param(("ada", "ict")),              # none flipped, edges up to 2.9 times
 ]
 PAIR_IDS = ["ict-lee", "ict_face-mediapipe", "makehuman_head-ict", "ada-ict"]
 
@@ -285,12 +285,7 @@ def test_real_pairs_fit_and_stay_clean(pair):
 # Pairs short of 95 % say by how much (measured).
 COVERAGE_PAIRS = [("ict", "lee"), ("ict_face", "mediapipe"), ("makehuman_head", "ict"), ("ada", "ict"), ("ada", "bruno"),
                   ("ict_id000", "ict_id002")]
-COVERAGE_SHORT = {
-    ("ict_face", "mediapipe"): "92.5 % covered: ICT's wider nose wings and mouth corners, re-solved toward their "
-                               "own shape where they folded on MediaPipe's 898 triangles, stay 2-4 mm off its "
-                               "surface; its lid margins turn too far from the mask's surface for their normals "
-                               "to match",
-}
+COVERAGE_SHORT: dict = {}   # none now: ICT's face on MediaPipe's mask went 92.5 -> 95.8 % with the ARAP settle
 
 
 @pytest.mark.slow
