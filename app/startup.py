@@ -21,6 +21,7 @@ from PySide6 import QtCore
 
 import facecore as fc
 from facecore.animation import frame_plan
+from facecore.interpolation import morph
 
 log = logging.getLogger(__name__)
 
@@ -137,7 +138,9 @@ class QtStartup(QtCore.QObject):
 
 
 def _load_kernels(cancelled) -> None:
-    """Every compiled kernel the editor runs: the transforms', then the rig's frame."""
+    """Every compiled kernel the editor runs: the transforms', the rig's frame, the morph's blend."""
     fc.transforms.warm_up(cancelled)
     if not cancelled():
         frame_plan.warm_up()
+    if not cancelled():
+        morph.warm_up()

@@ -1,5 +1,6 @@
-"""Compiled kernels (numba): the local transformations' rows and the slicing's crossings, in
-single passes where numpy needs many whole-array passes or a call per plane.
+"""Compiled kernels (numba): the local transformations' rows, the dense morph's blend and the
+slicing's crossings, in single passes where numpy needs many whole-array passes or a call per
+plane.
 
 The arithmetic is numpy's, operation by operation and in the same order (no fastmath: no
 reassociation, no fused multiply-add), and where numpy sums (a mean down a column, a cumulative
@@ -306,6 +307,15 @@ def eased_rows(src, rows, full, weights, hard, powers, falling, variation, t, ds
         dst[i, 1] = y
         dst[i, 2] = z
         k += 1
+
+
+# the dense morph ----------------------------------------------------------------------------
+@_compiled
+def lerp(start, delta, t, out):
+    """out = delta t + start, element by element (flat arrays of one length): the product
+    rounded, then the sum, as numpy's two passes give it, in one pass."""
+    for i in range(len(out)):
+        out[i] = delta[i] * t + start[i]
 
 
 # profiles ---------------------------------------------------------------------------------------

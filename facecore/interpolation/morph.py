@@ -77,18 +77,19 @@ class Morph:
         # so ends far from float64's limit make every inbetween finite, with no check per call;
         # near it (an overflow here included), ``at`` checks each result
         with np.errstate(over="ignore", invalid="ignore"):
-            self._delta = self.correspondence.fitted - mesh.points
+            self._delta = frozen(self.correspondence.fitted - mesh.points)
             reach = float(np.abs(self._start).max(initial=0.0)) + (1 + CARICATURE_LIMIT) * float(
                 np.abs(self._delta).max(initial=0.0))
         self._always_finite = bool(reach < 1e300)
         self._colors_end = frozen(_end_values(mesh, other, self.correspondence, mesh.colors, other.colors))
-        self._colors_delta = self._colors_end - mesh.colors
+        self._colors_delta = frozen(self._colors_end - mesh.colors)
         # the baked light blends as the colours do (a side without any counts as unshaded)
-        self._shading_start = self._shading_end = None
+        self._shading_start = self._shading_end = self._shading_delta = None
         if mesh.shading is not None or other.shading is not None:
             lit = lambda actor: (np.ones(actor.n_vertices) if actor.shading is None else actor.shading)[:, None]
             self._shading_start = mesh.shading if mesh.shading is not None else frozen(lit(mesh)[:, 0])
             self._shading_end = frozen(_end_values(mesh, other, self.correspondence, lit(mesh), lit(other))[:, 0])
+            self._shading_delta = frozen(self._shading_end - self._shading_start)
         self._parts = None
 
     # -- what the inbetweens are made of ------------------------------------------------------
@@ -163,22 +164,23 @@ class Morph:
         own t (composition by parts)."""
         if self.topology == "a" and t == 0.0 and not weights and name is None:
             return self.actor_a
-        with np.errstate(over="ignore", invalid="ignore"):   # overflow is reported below, by name
-            points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
-        points.setflags(write=False)
-        tc = min(max(float(t) if self.topology == "a" else 1.0 - float(t), 0.0), 1.0)  # np.clip costs µs
-        start = self._mesh.colors
-        shading = self._shading_start
-        if tc in (0.0, 1.0):
-            colors = start if tc == 0.0 else self._colors_end
-            shading = shading if tc == 0.0 else self._shading_end
-        else:
-            colors = self._colors_delta * tc
-            colors += start
-            colors.setflags(write=False)
-            if shading is not None:
-                shading = shading + tc * (self._shading_end - shading)
-                shading.setflags(write=False)
+        t = v.number(t, "t", -CARICATURE_LIMIT, 1 + CARICATURE_LIMIT)
+        tc = min(max(t if self.topology == "a" else 1.0 - t, 0.0), 1.0)  # np.clip costs µs
+        start, shading = self._mesh.colors, self._shading_start
+        if tc in (0.0, 1.0) or weights:
+            with np.errstate(over="ignore", invalid="ignore"):   # overflow is reported below, by name
+                points = self.points_at(t, weights, feather)   # a fresh array: freezing it needs no copy
+            points.setflags(write=False)
+            if tc in (0.0, 1.0):
+                colors = start if tc == 0.0 else self._colors_end
+                shading = shading if tc == 0.0 else self._shading_end
+            else:
+                colors = _blended(start, self._colors_delta, tc)
+                shading = None if shading is None else _blended(shading, self._shading_delta, tc)
+        else:   # between the ends, one t for the whole mesh (the points' t is tc then)
+            points = _blended(self._start, self._delta, tc)
+            colors = _blended(start, self._colors_delta, tc)
+            shading = None if shading is None else _blended(shading, self._shading_delta, tc)
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
         if not self._always_finite:
             v.finite_result(points, f"the morph at t = {t}")
@@ -222,6 +224,25 @@ class Morph:
         mesh, other = (a, b) if topology == "a" else (b, a)
         saved = Correspondence.from_record(record.get("fit"), mesh, other)
         return cls(a, b, topology=topology, correspondence=saved, **options)
+
+
+def _blended(start: np.ndarray, delta: np.ndarray, t: float) -> np.ndarray:
+    """start + t delta, read-only, of the shape of ``start`` (contiguous, read-only arrays of
+    one shape), rounded as numpy's ``delta * t + start``: one compiled pass (numpy's two passes
+    and its temporary made ``at`` twice as slow)."""
+    from .. import _kernels   # numba: loaded on the first inbetween, not with facecore
+
+    out = np.empty(start.shape)
+    _kernels.lerp(start.reshape(-1), delta.reshape(-1), t, out.reshape(-1))
+    out.setflags(write=False)
+    return out
+
+
+def warm_up() -> None:
+    """Load the blend's compiled kernel now (from numba's cache, or compiling it), so that the
+    first morph slider step does not wait for it (the editor calls this in the background)."""
+    ends = frozen(np.zeros((2, 3)))
+    _blended(ends, ends, 0.5)
 
 
 def _end_values(mesh: Actor, other: Actor, c: Correspondence, values_a: np.ndarray, values_b: np.ndarray) -> np.ndarray:

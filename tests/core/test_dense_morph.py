@@ -114,6 +114,25 @@ def test_an_inbetween_is_finite_or_a_clear_error(scale_a, scale_b, t):
             morph.at(t)
 
 
+def test_an_inbetween_is_numpys_blend_bit_for_bit(ada_bruno):
+    """``at`` blends in one compiled pass, rounded as numpy's delta * t + start: the points, the
+    colours and the baked light (ICT's, on its own mesh: nora), both topologies."""
+    ada, bruno, morph = ada_bruno
+    ict, nora = fc.builtin_actor("ict"), fc.builtin_actor("nora")
+    for a, b, m in ((ada, bruno, morph), (ict, nora, fc.Morph(ict, nora))):
+        end = m.at(1.0)
+        for t in (0.3, 0.77, 1e-9):
+            at = m.at(t)
+            assert at.points.tobytes() == ((m.correspondence.fitted - a.points) * t + a.points).tobytes()
+            assert at.colors.tobytes() == ((end.colors - a.colors) * t + a.colors).tobytes()
+            if a.shading is not None:
+                assert at.shading.tobytes() == ((end.shading - a.shading) * t + a.shading).tobytes()
+    assert ict.shading is not None
+    back = fc.Morph(ict, nora, topology="b")     # nora's mesh, from 1 (nora) to 0 (ict): t' = 1 - t
+    at = back.at(0.3)
+    assert at.points.tobytes() == ((ict.points - nora.points) * 0.7 + nora.points).tobytes()
+
+
 def test_correspondence_round_trip_and_reuse(ada_bruno):
     ada, bruno, morph = ada_bruno
     back = Correspondence.from_arrays(morph.correspondence.to_arrays(), bruno)
