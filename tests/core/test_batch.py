@@ -204,19 +204,24 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
     # growing by 2 rings a pass while they fold, and the grown patches float off the scan
     # (``face_uncovered_off_scan``: over 2 mm off) and drop their landmarks. ICT's pockets behind
     # its face (lid margins, nostrils, the lips' inner sides) now follow the fit instead of
-    # folding onto the scan's front (``register.template_pockets``): the masks meet the fit
-    # bounds (MediaPipe's was mean 0.60, 95th percentile 2.02 mm) and MakeHuman's head the
+    # folding onto the scan's front (``register.template_pockets``): MakeHuman's head meets the
     # coverage (was 94.5 %). What still folds: fran's lid rims round its closed eyes, its lips
     # and nostrils (the grown patches took 8,500 of ICT's 14,062 body vertices, so its landmark
     # gaps are those of let-go patches; without the growth it covered 96.6 %, mean 0.13 mm, but
     # 1.2 % of the triangles folded), ada's ears (a patch grown from the left one covers her cheek).
-    fit_short = {"fran_cut": "landmark gaps' median 7.4 mm (2 % of its eyes' distance: 1.8 mm), mean 0.61 mm, "
-                             "95th percentile 2.06 mm"}
+    # The settle step (issue 11: relaxed patches brought back onto the scan as rigidly as
+    # possible) then lifted ada, MediaPipe's masks and MakeHuman's head; with the jaw's
+    # contour-placed oval points the canonical mask's fit is short again (it met the bounds in
+    # between, at mean 0.33 mm: these fits move with micrometres of the template's landmarks).
+    fit_short = {"fran_cut": "landmark gaps' median 8.3 mm (2 % of its eyes' distance: 1.8 mm), mean 0.57 mm, "
+                             "95th percentile 2.04 mm",
+                 "canonical_face_model": "mean 0.60 mm, 95th percentile 2.09 mm"}
     # the share of ICT's face covered where the scan has one, and of that face the share the fit
     # left off the scan (measured; before the pockets followed: ada 0.724, 0.212; MediaPipe's
-    # 0.809, 0.162 and with irises 0.888, 0.084; fran 0.362, 0.624)
-    coverage_short = {"ada": (0.852, 0.079), "canonical_face_model": (0.912, 0.053),
-                      "face_model_with_iris": (0.917, 0.052), "fran_cut": (0.383, 0.604)}
+    # 0.809, 0.162 and with irises 0.888, 0.084; fran 0.362, 0.624; before the settle step ada
+    # 0.852, MediaPipe's 0.912 and 0.917, fran 0.383)
+    coverage_short = {"ada": (0.919, 0.008), "canonical_face_model": (0.857, 0.117),
+                      "face_model_with_iris": (0.948, 0.022), "fran_cut": (0.353, 0.634)}
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
         assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
@@ -224,11 +229,13 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         assert abs(fit["face_coverage"] + missed - 1.0) < 1e-4, (name, fit)
         if name in coverage_short:
             coverage, off = coverage_short[name]
-            assert coverage - 0.05 <= fit["face_coverage"] < 0.95, (name, fit)
+            # short of the bound (red the day it is met), except within a hundredth of it, where
+            # another CPU's rounding may land either side
+            assert coverage - 0.05 <= fit["face_coverage"] < (0.95 if coverage < 0.94 else 1.0), (name, fit)
             assert abs(fit["face_uncovered_off_scan"] - off) <= 0.05, (name, fit)
         else:
             assert fit["face_coverage"] >= 0.95, (name, fit)
-        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.090 %
+        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.058 %
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed
     assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]
