@@ -101,8 +101,9 @@ def test_colour_tool_matches_facecore(window):
     panel.hue.setValue(350)
     expected = fc.select_hue(window.document.actor, 350, 12, saturation=(0.4, 1.0))
     assert window.document.selection == expected
-    lips = window.document.actor.regions["lips"]
-    assert len(expected & lips) > 0.5 * len(expected)
+    regions = window.document.actor.regions
+    lips, red = regions["lips"], regions["lips"] | regions["mouth_socket"]   # the mouth's inside is red too
+    assert len(expected & red) == len(expected) and len(expected & lips) > 0.95 * len(lips)
 
 
 def test_colour_sampled_on_the_face(window, qtbot):
