@@ -8,6 +8,10 @@ sum, the pairwise sum of a contiguous run) its order is reproduced, so the resul
 same bit for bit. What numpy does better stays in numpy: the ease's power (its own SIMD power)
 and BLAS's products (whose rounding depends on where a block of rows begins).
 
+Each kernel writes its row arithmetic out in full: shared inline helpers returning the row as a
+tuple made the whole-mesh loops 2-3x slower (scale_to_plane and the variable translation at
+100 %, measured), so the kernels look alike on purpose.
+
 Transforms: every kernel writes all V rows of ``dst`` in one pass over ``src`` (V, 3): the rows
 ``rows`` (K = len(rows), sorted; all V rows when ``full``) moved, the others copied as they are.
 One sequential pass costs about a copy; a copy followed by a rewrite of the scattered selected
