@@ -322,6 +322,18 @@ def lerp(start, delta, t, out):
         out[i] = delta[i] * t + start[i]
 
 
+@_compiled
+def lerp3(start1, delta1, out1, start2, delta2, out2, start3, delta3, out3, t):
+    """``lerp`` of three flat arrays at one t in one call (an inbetween's points, colours and
+    light): at an inbetween's size a call costs as much as a tenth of a blend."""
+    for i in range(len(out1)):
+        out1[i] = delta1[i] * t + start1[i]
+    for i in range(len(out2)):
+        out2[i] = delta2[i] * t + start2[i]
+    for i in range(len(out3)):
+        out3[i] = delta3[i] * t + start3[i]
+
+
 # profiles ---------------------------------------------------------------------------------------
 @_compiled
 def rank_chains(succ, pred, head, position, cycle):

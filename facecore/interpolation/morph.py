@@ -178,14 +178,27 @@ class Morph:
                 colors = _blended(start, self._colors_delta, tc)
                 shading = None if shading is None else _blended(shading, self._shading_delta, tc)
         else:   # between the ends, one t for the whole mesh (the points' t is tc then)
-            points = _blended(self._start, self._delta, tc)
-            colors = _blended(start, self._colors_delta, tc)
-            shading = None if shading is None else _blended(shading, self._shading_delta, tc)
+            points, colors, shading = self._blended_whole(tc)
         label = name or f"{self.actor_a.name}-{self.actor_b.name} {100 * t:.0f}%"
         if not self._always_finite:
             v.finite_result(points, f"the morph at t = {t}")
         return self._mesh.evolve(points=points, colors=colors, shading=shading, name=label, history=(),
                                  base_points=None)
+
+    def _blended_whole(self, t: float) -> tuple:
+        """The points (V, 3), colours (V, 3) and light (V,) or None of the inbetween at one t,
+        read-only, each rounded as numpy's ``delta * t + start``, in one compiled call."""
+        from .. import _kernels   # numba: loaded on the first inbetween, not with facecore
+
+        lit = self._shading_start is not None
+        light_start, light_delta = (self._shading_start, self._shading_delta) if lit else (_NO_LIGHT, _NO_LIGHT)
+        start, delta, colors_start, colors_delta = (x.reshape(-1) for x in (
+            self._start, self._delta, self._mesh.colors, self._colors_delta))
+        points, colors, light = np.empty(len(start)), np.empty(len(start)), np.empty(len(light_start))
+        _kernels.lerp3(start, delta, points, colors_start, colors_delta, colors, light_start, light_delta, light, t)
+        for out in (points, colors, light):
+            out.setflags(write=False)
+        return points.reshape(-1, 3), colors.reshape(-1, 3), (light if lit else None)
 
     def correspondence_error(self) -> np.ndarray:
         """(V,) how much the correspondence stretches the surface at each vertex: the mean
@@ -226,6 +239,9 @@ class Morph:
         return cls(a, b, topology=topology, correspondence=saved, **options)
 
 
+_NO_LIGHT = np.empty(0)   # stands for a missing light layer in the compiled blend
+
+
 def _blended(start: np.ndarray, delta: np.ndarray, t: float) -> np.ndarray:
     """start + t delta, read-only, of the shape of ``start`` (contiguous, read-only arrays of
     one shape), rounded as numpy's ``delta * t + start``: one compiled pass (numpy's two passes
@@ -241,8 +257,12 @@ def _blended(start: np.ndarray, delta: np.ndarray, t: float) -> np.ndarray:
 def warm_up() -> None:
     """Load the blend's compiled kernel now (from numba's cache, or compiling it), so that the
     first morph slider step does not wait for it (the editor calls this in the background)."""
+    from .. import _kernels
+
     ends = frozen(np.zeros((2, 3)))
     _blended(ends, ends, 0.5)
+    flat = ends.reshape(-1)
+    _kernels.lerp3(flat, flat, np.empty(6), flat, flat, np.empty(6), flat, flat, np.empty(6), 0.5)
 
 
 def _end_values(mesh: Actor, other: Actor, c: Correspondence, values_a: np.ndarray, values_b: np.ndarray) -> np.ndarray:
