@@ -12,7 +12,7 @@ distance (about 90 mm). A scan keeps its real size: only the unit changes.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -155,6 +155,27 @@ def face_similarity(landmarks: FaceLandmarks, unit: str | None = None, snap_degr
     return Similarity(rotation, float(scale), translation, unit, landmarks.view)
 
 
+def wound_outward(actor: Actor, landmarks: FaceLandmarks) -> tuple[Actor, FaceLandmarks]:
+    """The actor, in the frame (looking +Z), with its triangles wound so that its face's front
+    faces out, and the landmarks with their barycentric coordinates following the corners.
+
+    A mesh wound the other way round (VTK's fran scan) has every normal pointing into the head:
+    the editor drew its face as the dark inside of a cavity, and the morph's matching, which
+    compares normals, found almost none of it on another face. The test is the triangles the
+    trusted landmarks lie on: their area-weighted normals must point forward (+Z). Returns
+    (actor, landmarks), the same objects when the winding is already outward.
+    """
+    trusted = landmarks.on_face if landmarks.on_face.any() else np.ones(len(landmarks.triangles), bool)
+    corners = actor.points[actor.faces[landmarks.triangles[trusted]]]            # (K, 3, 3)
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    if normals[:, 2].sum() >= 0.0:
+        return actor, landmarks
+    log.info("%s: its triangles were wound inwards; turned outwards", actor.name or "actor")
+    swap = [0, 2, 1]   # each triangle the other way round; a landmark's weights swap with its corners
+    return (actor.replace(faces=actor.faces[:, swap]),
+            replace(landmarks, barycentric=landmarks.barycentric[:, swap]))
+
+
 def normalize_face(actor: Actor, unit: str | None = None, snap_degrees: float = 3.0,
                    landmarks: FaceLandmarks | None = None) -> tuple[Actor, Similarity]:
     """The actor turned into the project frame and converted to millimetres, and the similarity.
@@ -164,7 +185,8 @@ def normalize_face(actor: Actor, unit: str | None = None, snap_degrees: float = 
     one "similarity" operation appended to the actor's history (undo: ``fc.replay(actor,
     len(actor.history) - 1)``; it replays like any edit). The new actor gets the detected
     landmarks under facecore's names (``FaceLandmarks.rig_landmarks``) where it had none, and
-    ``detect_landmarks`` on it answers at once (the landmarks move with the mesh).
+    ``detect_landmarks`` on it answers at once (the landmarks move with the mesh). A mesh wound
+    inside out comes back wound outwards (``wound_outward``).
     """
     if not isinstance(actor, Actor):
         raise FaceError(f"actor must be an Actor, got {type(actor).__name__}")
@@ -176,6 +198,7 @@ def normalize_face(actor: Actor, unit: str | None = None, snap_degrees: float = 
     marks = {**found.rig_landmarks(actor), **moved.landmarks}
     result = moved.evolve(landmarks=marks)
     placed = found.transformed(sim.rotation, sim.scale, sim.translation)
+    result, placed = wound_outward(result, placed)
     derived(result, ("face_landmarks", None), lambda: placed)
     log.info("%s: %s", actor.name or "actor", sim.describe())
     return result, sim

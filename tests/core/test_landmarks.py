@@ -363,3 +363,22 @@ def test_a_landmark_moved_by_hand_lands_on_the_surface():
     assert np.array_equal(found.triangles, fc.detect_landmarks(face).triangles)  # the detection is unchanged
     with pytest.raises(fc.FaceError):
         found.moved(face, [4], [0], [(0.5, 0.5, 0.5)])
+
+
+def _front_normals_z(actor, found):
+    corners = actor.points[actor.faces[found.triangles[found.on_face]]]
+    return np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])[:, 2]
+
+
+def test_a_scan_wound_inside_out_comes_into_the_frame_wound_outwards():
+    # VTK's fran is wound inwards: in the frame its face's normals pointed into the head (the
+    # editor drew the face as the dark inside of a cavity; the morph matched almost none of it)
+    fran = fc.load_actor(shared_face("vtk-fran-face/fran_cut.vtk"))
+    moved, similarity = normalize_face(fran)
+    assert similarity.unit == "m"
+    found = fc.detect_landmarks(moved)            # the landmarks placed by normalize_face
+    assert (_front_normals_z(moved, found) > 0).mean() > 0.9
+    np.testing.assert_array_equal(np.sort(moved.faces, axis=1), np.sort(fran.faces, axis=1))   # same triangles
+    corners = moved.points[moved.faces[found.triangles]]
+    np.testing.assert_allclose(np.einsum("kc,kcd->kd", found.barycentric, corners), found.points, atol=1e-6)
+    assert np.allclose(fc.replay(moved, 0).points, fran.points)   # still one undoable step
