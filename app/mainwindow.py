@@ -473,10 +473,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
 
     def _show_error_map(self, region) -> None:
-        """The correspondence error as colours, with their legend in mesh units."""
+        """The correspondence error as colours, with their legend (mm for the dense morph)."""
         self.viewport.set_highlight(region)
         scale = self.morph_panel.error_scale if region is not None else None
-        self.viewport.show_legend(None if scale is None else "error (mesh units)", 0.0, scale or 1.0)
+        self.viewport.show_legend(None if scale is None else self.morph_panel.error_title, 0.0, scale or 1.0)
 
     def _on_anchor_picked(self, vertex: int, point) -> None:
         if self.transform_panel.pending_anchor is not None:

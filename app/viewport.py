@@ -830,6 +830,15 @@ class QtViewport(QtWidgets.QWidget):
             self._legend.SetNumberOfLabels(5)
             self._legend.SetMaximumWidthInPixels(90)
             self._legend.SetMaximumHeightInPixels(260)
+            # text at a size one reads: VTK otherwise fits the title to the bar's width, which
+            # shrank "error (mm)" to a few unreadable pixels over the top label
+            self._legend.UnconstrainedFontSizeOn()
+            for text, size in ((self._legend.GetTitleTextProperty(), 14), (self._legend.GetLabelTextProperty(), 13)):
+                text.SetFontSize(size)
+                text.SetBold(False)
+                text.SetItalic(False)
+                text.SetShadow(True)
+            self._legend.SetVerticalTitleSeparation(6)
             self._legend.GetPositionCoordinate().SetValue(0.88, 0.25)
             self._legend.SetWidth(0.1)
             self._legend.SetHeight(0.5)

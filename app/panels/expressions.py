@@ -63,6 +63,12 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         layout.addLayout(buttons)
         layout.addLayout(blend)
         self._thumbs: dict[tuple, QtGui.QIcon] = {}
+        # every item has an icon of the thumbnails' size from the start: a list in icon mode
+        # does not update where its items are hit when an icon arrives and makes an item
+        # taller, so clicks on every other row of thumbnails (E, O, MBP, ...) selected nothing
+        blank = QtGui.QPixmap(self.list.iconSize())
+        blank.fill(QtCore.Qt.transparent)
+        self._blank = QtGui.QIcon(blank)
         self._renderer = self._renderer_actor = None   # one offscreen window for the thumbnails
         self._pending: list[str] = []
         self._timer = QtCore.QTimer(self)
@@ -92,9 +98,7 @@ class QtExpressionsPanel(QtWidgets.QWidget):
                 item = QtWidgets.QListWidgetItem(name)
                 item.setToolTip(f"{expression.kind}: " + ", ".join(f"{k.lower()} {x:g}"
                                                                    for k, x in expression.parameters.items()))
-                icon = self._thumbs.get(self._thumb_key(name, expression))
-                if icon is not None:
-                    item.setIcon(icon)
+                item.setIcon(self._thumbs.get(self._thumb_key(name, expression), self._blank))
                 self.list.addItem(item)
                 self.blend_with.addItem(name)
             if current:

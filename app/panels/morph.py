@@ -8,6 +8,7 @@ from PySide6 import QtCore, QtWidgets
 import facecore as fc
 from facecore.interpolation.bands import checked_levels
 from facecore.interpolation.grid import half_and_half
+from facecore.units import length_unit
 
 from .. import workers
 from ..widgets import QtAnchorField, refill_combo, set_tooltips, signals_blocked
@@ -33,7 +34,8 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.setObjectName("morphPanel")
         self.document = document
         self.morph: fc.Morph | None = None
-        self.error_scale: float | None = None   # the error map's largest error, mesh units
+        self.error_scale: float | None = None   # the error map's largest value (its legend's top)
+        self.error_title = "error"               # and what it measures, in what unit
         self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
@@ -124,7 +126,8 @@ class QtMorphPanel(QtWidgets.QWidget):
             "strip_check": "Show the inbetweens from 0 to 100 % side by side below the view",
             "grid_check": "The design's check: A's original on the left half, its grid on the right",
             "lines_check": "Draw A's grid as lines over A",
-            "error_check": "Colour the face by how far each grid point is from its match (with a legend)",
+            "error_check": "Colour the face by how far A's fit lies from B's surface, in mm (the grids: how much "
+                           "the correspondence stretches the surface), with a legend",
             "add_button": "Add the inbetween shown as a new actor of the project (undoable)",
             "feather": "How softly the composed parts blend into each other, in bands",
             "compose_button": "Make a new actor from parts, each at its own percentage or from another actor",
@@ -497,12 +500,24 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.show_actor.emit(actor)
         if self.error_check.isChecked():
             err = np.zeros(actor.n_vertices)
-            values = self.morph.correspondence_error()
-            self.error_scale = float(values.max())   # the legend's top, in mesh units
-            err[: len(values)] = values / max(values.max(), 1e-12)
+            values, self.error_title = self.error_values()
+            self.error_scale = float(values.max()) if values.size else 0.0   # the legend's top
+            err[: len(values)] = values / max(self.error_scale, 1e-12)
             self.show_error_map.emit(fc.Region.from_weights(err))
         else:
             self.show_error_map.emit(None)
+
+    def error_values(self) -> tuple[np.ndarray, str]:
+        """What the error colours show, (values (V,) or (n*m,), the legend's title): for the
+        dense morph how far each vertex's fit lies from the other face's surface, in that face's
+        unit (mm for faces in the frame; 0 where it has no counterpart); for the grids how much
+        the correspondence stretches the surface (|log| of the edges' length ratio, no unit)."""
+        morph = self.morph
+        if isinstance(morph, fc.GridMorph):
+            return morph.correspondence_error(), "stretch"
+        c = morph.correspondence
+        other = morph.actor_b if morph.topology == "a" else morph.actor_a
+        return np.where(c.covered, c.distance, 0.0), f"error ({length_unit(other)})"
 
     def _update_strip(self) -> None:
         if self.morph is None or not self.strip_check.isChecked():

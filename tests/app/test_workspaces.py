@@ -44,6 +44,14 @@ def test_dense_morph_in_the_workspace_is_full_resolution(morphing):
     panel.slider.setValue(50)
     assert np.asarray(viewport.mesh.points).shape == ada.points.shape
     assert not panel.grid_check.isEnabled() and not panel.lines_check.isEnabled()
+    # the error colours: how far A's fit lies from B, with the legend in mm (it said "mesh
+    # units" over a unitless stretch)
+    panel.error_check.setChecked(True)
+    c = panel.morph.correspondence
+    distance = np.where(c.covered, c.distance, 0.0)
+    assert viewport._legend.GetTitle() == "error (mm)"
+    assert panel.error_scale == pytest.approx(distance.max())
+    np.testing.assert_allclose(viewport._highlight.weights, distance[viewport._highlight.indices] / distance.max())
 
 
 def test_the_grid_options_are_enabled_only_for_the_grid_methods(window, qtbot):
@@ -199,7 +207,8 @@ def test_create_rename_delete_an_expression(animating, qtbot):
     with pytest.raises(fc.FaceError, match="default library"):
         animating.document.delete_expression("smile")
     # thumbnails are rendered a few at a time, off the critical path
-    qtbot.waitUntil(lambda: not expressions.list.findItems("smile", QtCore.Qt.MatchExactly)[0].icon().isNull(),
+    blank = expressions._blank.cacheKey()   # the placeholder every item has until its thumbnail
+    qtbot.waitUntil(lambda: expressions.list.findItems("smile", QtCore.Qt.MatchExactly)[0].icon().cacheKey() != blank,
                     timeout=20000)
 
 
