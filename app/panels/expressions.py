@@ -29,7 +29,7 @@ class QtExpressionsPanel(QtWidgets.QWidget):
         self.list.setResizeMode(QtWidgets.QListView.Adjust)
         self.list.setGridSize(QtCore.QSize(78, 82))
         self.list.setMovement(QtWidgets.QListView.Static)
-        self.list.setMinimumHeight(180)
+        self.list.setMinimumHeight(96)   # one row of thumbnails: the buttons below stay in view at 800 px
         self.apply_button = QtWidgets.QPushButton("Apply")
         self.new_button = QtWidgets.QPushButton("New from sliders…")
         self.rename_button = QtWidgets.QPushButton("Rename…")

@@ -22,3 +22,16 @@ def test_every_expression_thumbnail_answers_a_click(window, qtbot):
         qtbot.mouseDClick(view.viewport(), QtCore.Qt.LeftButton, pos=centre)
         assert parameters.values() == pytest.approx(dict(library[name].parameters)), name
 
+
+
+def test_the_expressions_buttons_are_in_view_at_1280_by_800(window, qtbot):
+    """The dock scrolls, but Apply, Blend and the rest sat below its fold: the list kept 180 px
+    for itself where the dock has about 200."""
+    window.resize(1280, 800)
+    window.set_workspace("animate")
+    qtbot.wait(50)
+    panel = window.expressions_panel
+    for button in (panel.apply_button, panel.new_button, panel.rename_button, panel.delete_button,
+                   panel.blend_button):
+        assert button.visibleRegion().boundingRect().size() == button.size(), button.text()
+    assert panel.list.viewport().height() >= 80   # still a row of thumbnails
