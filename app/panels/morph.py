@@ -17,6 +17,13 @@ STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
 
 
+class _Progress(QtCore.QObject):
+    """Carries the registration's progress from its thread to the GUI thread (a signal emitted
+    in another thread is queued to this object, which lives on the GUI thread)."""
+
+    advanced = QtCore.Signal(float)   # the fraction done, 0 to 1
+
+
 class QtMorphPanel(QtWidgets.QWidget):
     """Choose A and B, prepare the morph off the GUI thread, slide between them."""
 
@@ -39,6 +46,8 @@ class QtMorphPanel(QtWidgets.QWidget):
         self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
+        self._progress = _Progress(self)
+        self._progress.advanced.connect(self._on_progress)
         self.a_combo, self.b_combo = QtWidgets.QComboBox(), QtWidgets.QComboBox()
         self.a_combo.setObjectName("morphA")
         self.b_combo.setObjectName("morphB")
@@ -245,8 +254,8 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.error.emit(str(exc))
             return
         method = self.method.currentText()
-        if method == "dense":
-            options = {}
+        if method == "dense":   # the registration says how far it is (the grids, in a process, cannot)
+            options = {"progress": self._progress.advanced.emit}
         else:
             options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                            method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
@@ -285,6 +294,8 @@ class QtMorphPanel(QtWidgets.QWidget):
                                                   0, 0, self)
         self.progress.setWindowModality(QtCore.Qt.WindowModal)
         self.progress.setMinimumDuration(0)
+        self.progress.setAutoClose(False)   # closed when the result is in, not when the bar is full
+        self.progress.setAutoReset(False)
         self.progress.canceled.connect(self._cancel)
         self.status.setText("preparing…")
         self.status_message.emit(f"Preparing the morph of {a.name} and {b.name}…")
@@ -313,6 +324,14 @@ class QtMorphPanel(QtWidgets.QWidget):
         record = self.document.morph_record
         if record is not None:
             self.restore(record)
+
+    def _on_progress(self, fraction: float) -> None:
+        """The dialog's bar from busy to a percentage once the registration reports one."""
+        if self.progress is None:
+            return
+        if self.progress.maximum() == 0:
+            self.progress.setRange(0, 100)
+        self.progress.setValue(int(round(100 * min(max(fraction, 0.0), 1.0))))
 
     def _cancel(self) -> None:
         """The progress dialog's Cancel: the morph stops at its next check (well within a second)."""

@@ -84,6 +84,8 @@ def test_cancel_stops_preparing_the_morph(window, qtbot, method):
     panel.method.setCurrentText(method)
     panel.prepare()
     job = panel.job
+    if method == "dense":   # the registration's progress fills the dialog's bar (it was busy only)
+        qtbot.waitUntil(lambda: panel.progress.maximum() == 100 and panel.progress.value() > 0, timeout=60000)
     qtbot.mouseClick(panel.progress.findChild(QtWidgets.QPushButton), QtCore.Qt.LeftButton)   # Cancel
     assert job.is_cancelled() and job.wait_delivered()
     assert panel.morph is None and panel.status.text() == "cancelled" and panel.prepare_button.isEnabled()
