@@ -290,18 +290,8 @@ class QtMorphPanel(QtWidgets.QWidget):
     def _run_preparation(self, a: fc.Actor, b: fc.Actor, dense: bool, function, args: tuple, wait: bool) -> None:
         """Run ``function(*args)`` (of ``app.workers``) in the background under a cancellable
         progress dialog: a dense morph in a thread, a grid morph in the worker process."""
-        self.progress = QtWidgets.QProgressDialog(f"Preparing the morph of {a.name} and {b.name}…", "Cancel",
-                                                  0, 0, self)
-        self.progress.setWindowModality(QtCore.Qt.WindowModal)
-        self.progress.setMinimumDuration(0)
-        self.progress.setAutoClose(False)   # closed when the result is in, not when the bar is full
-        self.progress.setAutoReset(False)
-        self.progress.canceled.connect(self._cancel)
+        self._open_progress(f"Preparing the morph of {a.name} and {b.name}…")
         self.status.setText("preparing…")
-        self.status_message.emit(f"Preparing the morph of {a.name} and {b.name}…")
-        # shown before the worker starts: once it runs, the dialog's own timer came seconds late
-        self.progress.show()
-        QtWidgets.QApplication.processEvents(QtCore.QEventLoop.ExcludeUserInputEvents)
         self.prepare_button.setEnabled(False)
         jobs = self.document.jobs
         if dense:   # a thread is enough: the registration's numpy and sparse solves release the interpreter
@@ -311,6 +301,20 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.job = jobs.start_in_process(function, args, self._prepared, self._failed, self._close_progress)
         if wait:
             self.job.wait_delivered()
+
+    def _open_progress(self, label: str, on_cancel=None) -> None:
+        """The cancellable progress dialog of a long job, shown at once; its Cancel calls
+        ``on_cancel`` (default ``_cancel``, a preparation's)."""
+        self.progress = QtWidgets.QProgressDialog(label, "Cancel", 0, 0, self)
+        self.progress.setWindowModality(QtCore.Qt.WindowModal)
+        self.progress.setMinimumDuration(0)
+        self.progress.setAutoClose(False)   # closed when the result is in, not when the bar is full
+        self.progress.setAutoReset(False)
+        self.progress.canceled.connect(on_cancel or self._cancel)
+        self.status_message.emit(label)
+        # shown before the worker starts: once it runs, the dialog's own timer came seconds late
+        self.progress.show()
+        QtWidgets.QApplication.processEvents(QtCore.QEventLoop.ExcludeUserInputEvents)
 
     def _on_project_changed(self) -> None:
         """Another project: its morph set-up, if it saved one, comes back; else nothing is prepared."""
@@ -342,7 +346,7 @@ class QtMorphPanel(QtWidgets.QWidget):
 
     def _close_progress(self) -> None:
         if self.progress is not None:
-            self.progress.canceled.disconnect(self._cancel)
+            self.progress.canceled.disconnect()
             self.progress.close()
             self.progress = None
 
@@ -573,16 +577,33 @@ class QtMorphPanel(QtWidgets.QWidget):
                 feather, planes, m = self.feather.value(), self.planes.value(), self.points.value()
                 result = {}
 
+                def finished():
+                    self._close_progress()
+                    self.compose_button.setEnabled(True)
+
                 def done(actor):
+                    finished()
                     result["name"] = self.document.add_actor(actor.replace(name=name))
+                    self.status_message.emit(f"{result['name']} composed")
+
+                def failed(message):
+                    finished()
+                    self.error.emit(message)
 
                 if isinstance(self.morph, fc.GridMorph):
                     def work(cancelled):
                         return fc.compose_grid(base, sources, feather=feather, planes=planes, m=m, cancel=cancelled)
                 else:
+                    report = self._progress.advanced.emit
+
                     def work(cancelled):
-                        return fc.compose(base, sources, feather=feather, cancel=cancelled)
-                job = self.document.jobs.start(work, done, self.error.emit)
+                        return fc.compose(base, sources, feather=feather, cancel=cancelled, progress=report)
+                # each source is registered onto A (a minute for a scan onto ICT): a dialog that
+                # says so, with Cancel, and no second composition started meanwhile
+                parts = ", ".join(f"{part} of {source.name}" for part, source in sources.items())
+                self._open_progress(f"Composing {name}: {parts}…", lambda: self.job is not None and self.job.cancel())
+                self.compose_button.setEnabled(False)
+                job = self.job = self.document.jobs.start(work, done, failed, finished)
                 if wait:
                     job.wait_delivered()
                 return result.get("name")

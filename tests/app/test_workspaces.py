@@ -425,8 +425,12 @@ def test_compose_parts_taken_from_other_actors(morphing):
     panel, document = morphing.morph_panel, morphing.document
     rows = [panel.parts.item(r, 0).text() for r in range(panel.parts.rowCount())]
     panel.parts.cellWidget(rows.index("nose"), 2).setCurrentText("bruno")
-    name = panel.compose(wait=True)
-    assert name == "ada composed"
+    assert panel.compose() is None                 # bruno is being registered onto ada
+    assert panel.progress.isVisible() and "nose of bruno" in panel.progress.labelText()
+    assert not panel.compose_button.isEnabled()    # no second composition meanwhile
+    panel.job.wait_delivered()
+    assert panel.progress is None and panel.compose_button.isEnabled()
+    name = "ada composed"
     ada, bruno = document.project.actors["ada"], document.project.actors["bruno"]
     expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value())
     np.testing.assert_allclose(document.project.actors[name].points, expected.points)
