@@ -335,7 +335,7 @@ class QtMorphPanel(QtWidgets.QWidget):
             return
         if self.progress.maximum() == 0:
             self.progress.setRange(0, 100)
-        self.progress.setValue(int(round(100 * min(max(fraction, 0.0), 1.0))))
+        self.progress.setValue(round(100 * min(max(fraction, 0.0), 1.0)))
 
     def _cancel(self) -> None:
         """The progress dialog's Cancel: the morph stops at its next check (well within a second)."""
