@@ -577,8 +577,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.import_face_dialog.open()
 
     def _import_chosen(self, actor: fc.Actor) -> None:
-        self.import_face_dialog = None
-        self.document.add_actor(actor)
+        dialog, self.import_face_dialog = self.import_face_dialog, None
+        name = self.document.add_actor(actor)
+        if dialog is not None:   # what became of the file, in the status bar (the dialog has gone)
+            framed = actor is dialog.imported.framed
+            self.statusBar().showMessage(f"{name}: {dialog.imported.similarity.describe()}" if framed else
+                                         f"{name}: imported as the file has it", 6000)
 
     def import_animation_dialog(self) -> None:
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import animation (Live Link Face CSV)",

@@ -39,6 +39,7 @@ def test_apply_brings_the_face_upright_in_millimetres(window, qtbot, lying_face)
     assert window.import_face_dialog is None
     actor = window.document.actor
     assert window.document.current == "lying"
+    assert "lying: face found looking -Y; unit: cm -> mm" in window.statusBar().currentMessage()   # said, not silent
     marks = fc.detect_landmarks(actor)
     assert 80 < marks.interocular() < 110                          # a person's size, in mm
     assert abs(marks.points[33, 1]) < 5 and marks.points[4, 2] > marks.points[33, 2]   # eyes at y 0, nose forward
@@ -55,6 +56,7 @@ def test_keep_as_it_is_adds_the_file_unchanged(window, qtbot, lying_face):
     qtbot.mouseClick(_dialog(window, qtbot).keep_button, QtCore.Qt.LeftButton)
     np.testing.assert_array_equal(window.document.actor.points, as_saved.points)
     assert not window.document.actor.history
+    assert window.statusBar().currentMessage() == "lying: imported as the file has it"
 
 
 def test_a_mesh_with_no_face_is_imported_as_it_is(window, qtbot, tmp_path):
