@@ -68,41 +68,25 @@ def open_scan(path: str):
     inside out; whether it was cut to its head).
 
     - A mesh wound inside out (its triangles' normals point into the head, as fran_cut.vtk's
-      do) is turned the right way out: the dense fit only trusts matches whose normals agree,
-      and on fran it kept 102 of ICT's vertices.
+      do) comes out of ``normalize_face`` the right way out (``face.frame.wound_outward``):
+      the dense fit only trusts matches whose normals agree, and on fran it kept 102 of
+      ICT's vertices.
     - A mesh that holds more than a head (a whole body, a bust) is cut to its head and neck
       (``fc.crop_head``), as the dense morph expects: the template is a head, and the rest of
       a body would draw its fit away. "More than a head": over BODY_SHARE of its vertices lie
       outside the head box about the detected face (``face.head.HEAD_BOX``; MakeHuman's body
       69 %, Lee's head and shoulders 7 %, the others 0).
     """
+    from ...face.frame import normalize_face
     from ...face.head import crop_head, head_box
     from ...files.meshes import load_actor
 
-    scan, flipped = _outward(load_actor(path, normalize=True))
+    raw = load_actor(path)
+    scan = normalize_face(raw)[0]
+    flipped = not np.array_equal(scan.faces, raw.faces)
     if head_box(scan).mean() >= 1.0 - BODY_SHARE:
         return scan, flipped, False
     return crop_head(scan)[0], flipped, True
-
-
-def _outward(scan):
-    """(the scan with its triangles wound so that the face's normals point out of it, towards
-    +Z in the face frame; whether they were turned). The detected landmarks are carried over."""
-    from dataclasses import replace
-
-    from ...actor import derived
-    from ...face.detect import detect_landmarks
-    from ...topology import vertex_normals
-
-    found = detect_landmarks(scan)
-    ids = found.vertices[found.on_face] if found.on_face.any() else found.vertices
-    if np.median(vertex_normals(np.asarray(scan.points), np.asarray(scan.faces))[ids, 2]) >= 0:
-        return scan, False
-    turned = scan.replace(faces=np.asarray(scan.faces)[:, [0, 2, 1]])
-    # the same triangles, their last two corners swapped: so are the landmarks' weights
-    moved = replace(found, barycentric=np.asarray(found.barycentric)[:, [0, 2, 1]])
-    derived(turned, ("face_landmarks", None), lambda: moved)
-    return turned, True
 
 
 def template_pockets(template):
