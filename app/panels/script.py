@@ -242,6 +242,10 @@ class QtScriptPanel(QtWidgets.QWidget):
         if self.player() is None:
             return
         duration = self.script().duration
+        if duration <= 0:   # nothing to play: say so, not a Play that does nothing
+            self.status.emit("the script is empty: double-click a track to add a key, type the script and "
+                             "Apply text, or Say a sentence")
+            return
         start = self.timeline.time if self.timeline.time < duration else 0.0
         self.clock.play(start)
         self.sound.sync(start, True)

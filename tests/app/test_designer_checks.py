@@ -35,3 +35,12 @@ def test_the_expressions_buttons_are_in_view_at_1280_by_800(window, qtbot):
                    panel.blend_button):
         assert button.visibleRegion().boundingRect().size() == button.size(), button.text()
     assert panel.list.viewport().height() >= 80   # still a row of thumbnails
+
+
+def test_play_on_an_empty_script_says_what_to_do(window, qtbot):
+    window.set_workspace("animate")
+    panel = window.script_panel
+    assert panel.script().duration == 0
+    qtbot.mouseClick(panel.play_button, QtCore.Qt.LeftButton)
+    assert not panel.playing and panel.play_button.text() == "Play"
+    assert "the script is empty" in window.statusBar().currentMessage()
