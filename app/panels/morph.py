@@ -17,6 +17,21 @@ STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
 BORDERS = ("brows", "eyes", "mid-nose", "nose tip", "mouth", "chin")
 
 
+
+def _dense_summary(morph, figures: dict) -> str:
+    """The status line of a prepared dense morph: how much of A's face B covers (the share of
+    A's face where B has one: A's teeth, eyeballs and the back of a head B lacks do not count
+    against it), of its skin, and how far the fit lies from B."""
+    c = morph.correspondence
+    if c.identity:
+        return "same mesh: vertex by vertex"
+    face, skin = figures.get("face_covered"), figures.get("skin_covered")
+    covered = (f"the face {100 * face:.0f} % covered (the skin {100 * skin:.0f} %)" if face is not None
+               else f"the skin {100 * skin:.0f} % covered")
+    gap = c.distance[c.covered].mean() if c.covered.any() else 0.0
+    return (f"dense: {morph.mesh.n_vertices:,} vertices, {covered}, mean distance to {morph.other.name} "
+            f"{gap:.2f} {length_unit(morph.other)}")
+
 class _Progress(QtCore.QObject):
     """Carries the registration's progress from its thread to the GUI thread (a signal emitted
     in another thread is queued to this object, which lives on the GUI thread)."""
@@ -351,20 +366,15 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.progress = None
 
     def _prepared(self, result) -> None:
-        morph, grid_error = result
+        morph, figures = result
         self._close_progress()
         self.prepare_button.setEnabled(True)
         self.morph = morph
         self.document.set_morph_record(morph.record(), f"Prepare the morph of {morph.actor_a.name} and "
                                                        f"{morph.actor_b.name}")
-        self.grid_error = grid_error
+        grid_error = self.grid_error = figures.get("grid")
         if grid_error is None:
-            c = morph.correspondence
-            covered = c.covered.mean() if c.covered.size else 0.0
-            text = "same mesh: vertex by vertex" if c.identity else (
-                f"dense: {morph.mesh.n_vertices} vertices, {100 * covered:.0f} % covered, mean distance to "
-                f"{morph.actor_b.name} {c.distance[c.covered].mean() if c.covered.any() else 0.0:.2f} mm")
-            self.status.setText(text)
+            self.status.setText(_dense_summary(morph, figures))
         else:
             n, m = morph.shape
             self.status.setText(f"{n} × {m} grid; grid error of A: mean {grid_error['face_to_grid_mean']:.2f}, "
@@ -539,8 +549,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         if isinstance(morph, fc.GridMorph):
             return morph.correspondence_error(), "stretch"
         c = morph.correspondence
-        other = morph.actor_b if morph.topology == "a" else morph.actor_a
-        return np.where(c.covered, c.distance, 0.0), f"error ({length_unit(other)})"
+        return np.where(c.covered, c.distance, 0.0), f"error ({length_unit(morph.other)})"
 
     def _update_strip(self) -> None:
         if self.morph is None or not self.strip_check.isChecked():

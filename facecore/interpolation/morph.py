@@ -99,6 +99,11 @@ class Morph:
         return self._mesh
 
     @property
+    def other(self) -> Actor:
+        """The actor the correspondence maps ``mesh`` onto (B, or A with ``topology="b"``)."""
+        return self._other
+
+    @property
     def parts(self) -> dict[str, Region]:
         """The bands and named regions a composition can give their own t, on the inbetween's mesh."""
         if self._parts is None:

@@ -9,6 +9,7 @@ from PySide6 import QtCore, QtWidgets
 from test_screenshots import assert_not_blank, image_array
 
 import facecore as fc
+from facecore.interpolation.coverage import face_coverage
 from app.demo import show_demo
 from facecore.topology import vertex_normals
 
@@ -41,6 +42,10 @@ def test_dense_morph_in_the_workspace_is_full_resolution(morphing):
     panel, viewport = morphing.morph_panel, morphing.viewport
     ada = morphing.document.project.actors["ada"]
     assert isinstance(panel.morph, fc.Morph) and "dense" in panel.status.text()
+    # the coverage shown is the face's where B has one, the measure the fit is held to (the share
+    # of all vertices counted A's teeth, eyeballs and sockets against it: ICT -> Lee read 31 %)
+    share = face_coverage(ada, panel.morph.other, panel.morph.correspondence)
+    assert f"the face {100 * share:.0f} % covered" in panel.status.text()
     panel.slider.setValue(50)
     assert np.asarray(viewport.mesh.points).shape == ada.points.shape
     assert not panel.grid_check.isEnabled() and not panel.lines_check.isEnabled()
