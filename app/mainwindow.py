@@ -469,8 +469,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
         labels = [f"{round(100 * t)} %" for t in STRIP] if actors and len(actors) == len(STRIP) else None
         self.strip_view.show_actors(actors, labels)
-        if actors:
-            self.central.setSizes([int(0.62 * self.central.height()), int(0.38 * self.central.height())])
+        if actors:   # the band as tall as the strip drawn across it (a fixed share left it mostly empty)
+            total = self.central.height()
+            band = min(self.strip_view.height_for_width(self.central.width()), int(0.38 * total))
+            self.central.setSizes([total - band, band])
 
     def _show_error_map(self, region) -> None:
         """The correspondence error as colours, with their legend (mm for the dense morph)."""

@@ -37,7 +37,7 @@ class QtStripView(QtImageView):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.setObjectName("stripView")
-        self.setMinimumHeight(160)
+        self.setMinimumHeight(80)
         self.setStyleSheet("background: #2b2d31; color: #c0c0c0")
         self.setToolTip("The inbetweens from A (0 %) to B (100 %)")
         self.labels: list[str] = []
@@ -67,3 +67,9 @@ class QtStripView(QtImageView):
         self.labels = list(labels or [])
         self.set_image(picture)
         self.show()
+
+    def height_for_width(self, width: int) -> int:
+        """The height that shows the strip whole at ``width`` pixels (at least the minimum)."""
+        if self.image is None:
+            return self.minimumHeight()
+        return max(self.minimumHeight(), -(-width * self.image.height() // self.image.width()))

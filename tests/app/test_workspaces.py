@@ -134,6 +134,9 @@ def test_strip_grid_comparison_and_error_map(morphing_grid, tmp_path):
     panel.strip_check.setChecked(True)
     assert morphing.strip_view.isVisible() and morphing.strip_view.image is not None
     assert morphing.strip_view.image.width() == 8 * morphing.strip_view.image.height() * 200 // 240
+    # the band is as tall as the strip drawn across it, not a fixed share of the window
+    shown = morphing.strip_view.pixmap()
+    assert morphing.strip_view.height() - shown.height() <= max(8, 0.1 * shown.height())
     panel.error_check.setChecked(True)
     highlight = morphing.viewport._highlight
     assert highlight is not None and highlight.weights.max() == pytest.approx(1.0)
