@@ -17,6 +17,7 @@ from PySide6.QtOpenGLWidgets import QOpenGLWidget
 
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
+from facecore.pose_colors import pose_colors, shown_colors_at
 from facecore.rendering import card_faces
 from facecore.topology import face_incidence, vertex_normals
 from facecore.units import face_length
@@ -145,6 +146,7 @@ class QtViewport(QtWidgets.QWidget):
         self.mesh = None   # pv.PolyData once an actor is shown
         self._mesh_actor = None
         self._base_rgb = None
+        self._shown, self._pose, self._openings = None, None, None
         self._incidence = None
         self._highlight = None
         self.tool = "navigate"
@@ -231,7 +233,12 @@ class QtViewport(QtWidgets.QWidget):
         self._incidence = face_incidence(np.asarray(actor.faces), actor.n_vertices)
         self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces, self._incidence)
         self.mesh.point_data.active_normals_name = "Normals"
-        self._base_rgb = np.asarray(actor.shown_colors) * 255.0
+        # the colours as shown at rest, and the rows that follow the pose (the light in the
+        # mouth, the lashes over shut lids: facecore.pose_colors)
+        self._shown = np.asarray(actor.shown_colors)
+        self._pose = pose_colors(actor)
+        self._openings = None if self._pose is None else self._pose.openings(points)
+        self._base_rgb = shown_colors_at(actor, points) * 255.0
         self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
         self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
                                                  specular=0.15, specular_power=12, reset_camera=False,
@@ -282,13 +289,36 @@ class QtViewport(QtWidgets.QWidget):
                        out=self.mesh.point_data["Normals"])
         self.mesh.GetPoints().Modified()
         self.mesh.GetPointData().GetNormals().Modified()
+        self._follow_pose(points)
         self._refresh_overlays()
         self.plotter.render()
+
+    def _follow_pose(self, points) -> None:
+        """Recolour the rows that follow the pose (``facecore.pose_colors``) when the lips' or
+        lids' openings changed since the last frame (a few (C,) gaps; most frames change none)."""
+        layer = self._pose
+        if layer is None:
+            return
+        openings = layer.openings(points)
+        if np.allclose(openings, self._openings, rtol=0.0, atol=0.01):
+            return
+        self._openings = openings
+        self._base_rgb[layer.rows] = layer.colors(points, self._shown, openings) * 255.0
+        if self._highlight is None:
+            self.mesh.point_data["display"][layer.rows] = self._base_rgb[layer.rows].astype(np.uint8)
+            self.mesh.GetPointData().GetArray("display").Modified()
+        else:
+            self._paint_highlight(self._highlight)
 
     def set_highlight(self, region: fc.Region | None) -> None:
         """Blend the selection's weights into the colours (orange = fully selected)."""
         if self.mesh is None or (region is None and self._highlight is None):
             return   # nothing to change: no render (the morph slider calls this every step)
+        self._paint_highlight(region)
+        self._refresh_overlays()
+        self.plotter.render()
+
+    def _paint_highlight(self, region: fc.Region | None) -> None:
         rgb = self._base_rgb.copy()
         if region is not None and len(region):
             if region.is_hard:
@@ -298,8 +328,6 @@ class QtViewport(QtWidgets.QWidget):
         self.mesh.point_data["display"][:] = rgb.astype(np.uint8)
         self.mesh.GetPointData().GetArray("display").Modified()
         self._highlight = region
-        self._refresh_overlays()
-        self.plotter.render()
 
     # display options ---------------------------------------------------------------------------
     def set_background(self, bottom: str, top: str) -> None:

@@ -18,6 +18,7 @@ from .actor import Actor
 from .cameras import CAMERAS, PinholeCamera, camera_position
 from .errors import FaceError
 from .files.atomic import resolve_target
+from .pose_colors import pose_colors, shown_colors_at
 from .topology import face_incidence, vertex_normals
 
 FORMATS = (".mp4", ".gif", ".png")
@@ -60,9 +61,16 @@ class FrameRenderer:
         self.meshes = []
         self._faces = np.asarray(actor.faces)
         self._incidence = face_incidence(self._faces, actor.n_vertices)
-        rgb = (np.asarray(actor.shown_colors) * 255).astype(np.uint8)
+        # the colours as shown at rest, and those that follow the pose (the light in the mouth,
+        # the lashes over shut lids: facecore.pose_colors), recomputed when the openings change
+        self._shown = np.asarray(actor.shown_colors)
+        self._pose = pose_colors(actor)
+        self._points = np.asarray(actor.points)
+        self._openings = None
+        rgb = (shown_colors_at(actor) * 255).astype(np.uint8)
         cards = card_faces(actor)
         self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
+        self._rgb_parts = []   # the PolyData that carry the vertex colours ("rgb")
         for k, view in enumerate(self.views):
             self.plotter.subplot(0, k)
             mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
@@ -80,12 +88,21 @@ class FrameRenderer:
             if cards.any():
                 backs = self._part(pv, mesh, cards)
                 backs.point_data["rgb"] = rgb
-                self.plotter.add_mesh(backs, scalars="rgb", rgb=True, specular=0.0, culling="front")
+                backs_actor = self.plotter.add_mesh(backs, scalars="rgb", rgb=True, specular=0.0, culling="front")
+                # lit with the mesh's vertex normals (flat shading lit each triangle alone), and
+                # recoloured where it is drawn: add_mesh draws a copy of its colours
+                backs_actor.prop.interpolation = "gouraud"
+                shown = backs_actor.mapper.dataset
+                self._sides[-1] = shown
+                self._rgb_parts.append(shown)
             vtk_actor.prop.interpolation = "gouraud"
             self.meshes.append(mesh)
+            self._rgb_parts.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices
         self._normal_arrays = [mesh.point_data["Normals"] for mesh in self.meshes]
+        if self._pose is not None:
+            self._openings = self._pose.openings(self._points)
 
     def _part(self, pv, mesh, keep: np.ndarray):
         """A PolyData of the mesh's points and its faces where ``keep`` (F,) bool, with the
@@ -164,10 +181,34 @@ class FrameRenderer:
         return z.astype(np.float32)
 
     def set_colors(self, colors: np.ndarray) -> None:
-        """Set the mesh's vertex colours, (V, 3) floats in 0..1."""
-        for mesh in self.meshes:
-            mesh.point_data["rgb"][:] = (np.asarray(colors) * 255).astype(np.uint8)
-            mesh.GetPointData().GetArray("rgb").Modified()
+        """Set the mesh's vertex colours as shown at rest, (V, 3) floats in 0..1 (a morph's
+        inbetween's ``shown_colors``); the pose's light (``pose_colors``) is laid over them."""
+        self._shown = np.asarray(colors, dtype=np.float64)
+        rgb = self._shown
+        if self._pose is not None:
+            rgb = np.array(rgb)
+            self._openings = self._pose.openings(self._points)
+            rgb[self._pose.rows] = self._pose.colors(self._points, self._shown, self._openings)
+        self._write_rgb(slice(None), rgb)
+
+    def _write_rgb(self, rows, values: np.ndarray) -> None:
+        """Write colours (K, 3) in 0..1 into the vertices ``rows`` of every coloured part."""
+        values = (np.asarray(values) * 255).astype(np.uint8)
+        for part in self._rgb_parts:
+            part.point_data["rgb"][rows] = values
+            part.GetPointData().GetArray("rgb").Modified()
+
+    def _follow_pose(self, points: np.ndarray) -> None:
+        """Recolour the rows that follow the pose (``facecore.pose_colors``) when the lips' or
+        lids' openings changed since the last frame."""
+        self._points = points
+        if self._pose is None:
+            return
+        openings = self._pose.openings(points)
+        if self._openings is not None and np.allclose(openings, self._openings, rtol=0.0, atol=0.01):
+            return
+        self._openings = openings
+        self._write_rgb(self._pose.rows, self._pose.colors(points, self._shown, openings))
 
     def frame(self, points=None) -> np.ndarray:
         """(H, W, 3) uint8: the views rendered with ``points`` (V, 3) (None: as they are)."""
@@ -177,6 +218,8 @@ class FrameRenderer:
                 raise FaceError(f"points must have shape {(self.n_vertices, 3)}, got {points.shape}")
             # the normals are computed straight into the first view's VTK array (no copy)
             normals = vertex_normals(points, self._faces, self._incidence, out=self._normal_arrays[0])
+            if self._pose is not None:
+                self._pose.normals(normals, self._pose.openings(points))
             for mesh, array in zip(self.meshes, self._normal_arrays):
                 mesh.points[:] = points
                 if array is not normals:
@@ -188,6 +231,7 @@ class FrameRenderer:
                 part.point_data["Normals"][:] = normals
                 part.GetPoints().Modified()
                 part.GetPointData().GetNormals().Modified()
+            self._follow_pose(points)
         self.plotter.render()
         return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
 
