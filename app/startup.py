@@ -22,6 +22,7 @@ from PySide6 import QtCore
 import facecore as fc
 from facecore.animation import frame_plan
 from facecore.interpolation import morph
+from facecore.pose_colors import pose_colors
 
 log = logging.getLogger(__name__)
 
@@ -43,7 +44,11 @@ def import_view_modules() -> None:
 def load_builtins(cancelled=lambda: False) -> list[fc.Actor]:
     """The view's modules imported, then the built-in actors of a new project (a background job)."""
     import_view_modules()
-    return [fc.builtin_actor(name) for name in fc.builtin_actors()]
+    actors = [fc.builtin_actor(name) for name in fc.builtin_actors()]
+    # the first face's pose layer (its lips' pairs, its lashes' skin: 0.05 s, and the reading of
+    # ICT's shapes, 0.1 s) made here, not in the GUI thread when the face is first shown
+    pose_colors(actors[0])
+    return actors
 
 
 class QtPauseMeter(QtCore.QObject):

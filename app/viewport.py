@@ -251,8 +251,9 @@ class QtViewport(QtWidgets.QWidget):
         self.plotter.add_mesh(inside, color=(0.16, 0.05, 0.05), name="face-inside", culling="front",
                               ambient=0.2, diffuse=0.5, specular=0.0, reset_camera=False, pickable=False)
         if cards.any():
-            self.plotter.add_mesh(self._shared_part(pv, cards), scalars="display", rgb=True, name="card-backs",
-                                  culling="front", specular=0.0, reset_camera=False, pickable=False)
+            backs = self.plotter.add_mesh(self._shared_part(pv, cards), scalars="display", rgb=True, name="card-backs",
+                                          culling="front", specular=0.0, reset_camera=False, pickable=False)
+            backs.prop.interpolation = "gouraud"   # lit with the mesh's vertex normals, as the front
         self._mesh_actor.prop.interpolation = "gouraud"  # smooth, with our own normals (no mesh copy)
         self._highlight = None
         if reset_camera:
@@ -294,12 +295,14 @@ class QtViewport(QtWidgets.QWidget):
         self.plotter.render()
 
     def _follow_pose(self, points) -> None:
-        """Recolour the rows that follow the pose (``facecore.pose_colors``) when the lips' or
-        lids' openings changed since the last frame (a few (C,) gaps; most frames change none)."""
+        """The rows that follow the pose (``facecore.pose_colors``): the lashes' normals over
+        shut lids; their colours, recomputed when the lips' or lids' openings changed since the
+        last frame (a few (C,) gaps; most frames change none)."""
         layer = self._pose
         if layer is None:
             return
         openings = layer.openings(points)
+        layer.normals(self.mesh.point_data["Normals"], openings)
         if np.allclose(openings, self._openings, rtol=0.0, atol=0.01):
             return
         self._openings = openings

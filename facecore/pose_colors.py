@@ -13,10 +13,11 @@ paint that face detection reads. Two things a face shows depend on the pose inst
 - **The lashes over a shut eye.** Lash cards are hair: seen edge on (the eye open) a dense dark
   line, laid flat over the lower lid (the eye shut) mostly the skin through them. ICT's lashes
   fade into the skin towards their tips only so far (further, in the paint, moved ICT's detected
-  landmarks); as the lids meet they fade further, into the skin under them.
+  landmarks); as the lids meet they fade further, into the lower lid's skin seen under them,
+  and their normals turn to that skin's (``PoseColors.normals``), so they are lit as it is.
 
 ``pose_colors(actor)`` gives the layer (or None when the actor has neither part); the
-renderer and the viewport ask it for the rows it changes each frame. ``shown_colors_at``
+renderer and the viewport ask it each frame for the rows it recolours and the lash normals. ``shown_colors_at``
 is the whole picture's colours at a pose. Vectorised: a few (C,) gaps and a (K, C) product.
 """
 from __future__ import annotations
@@ -108,7 +109,10 @@ class PoseColors:
         if not len(self.lashes):
             return
         lids = np.asarray(openings)[len(self.upper):] / self.lid_rest
-        share = (self.lash_fade * (1.0 - smooth_between(*SHUT_LIDS, lids))[self.lash_side])[:, None]
+        shut = 1.0 - smooth_between(*SHUT_LIDS, lids)
+        if not (shut > 0).any():
+            return   # open eyes: the cards' own normals
+        share = (self.lash_fade * shut[self.lash_side])[:, None]
         rows = self.rows[self.lashes]
         own, skin = normals[rows], normals[self.lash_skin]
         # a card seen from behind is lit with its normal reversed: the skin's normal turned to

@@ -247,11 +247,14 @@ class FrameRenderer:
 
 
 def card_faces(actor: Actor) -> np.ndarray:
-    """(F,) bool: the faces of the actor's thin cards, all three corners in a region named
-    ``*eyelashes`` (ICT's lash strips), which are seen from both sides."""
+    """(F,) bool: the faces drawn from behind in their own colour, not the dark of a cavity:
+    the actor's thin cards, all three corners in a region named ``*eyelashes`` (ICT's lash
+    strips, seen from both sides), and the open shell of the head and neck, all three corners
+    in a region named ``head_and_neck`` (ICT's scalp, neck and shoulders, open at the bottom:
+    the far shoulder's inside, seen through the cut in profile, drew a black hole under the neck)."""
     inside = np.zeros(actor.n_vertices, dtype=bool)
     for name, region in actor.regions.items():
-        if name.endswith("eyelashes"):
+        if name.endswith("eyelashes") or name == "head_and_neck":
             inside[region.indices] = True
     return inside[np.asarray(actor.faces)].all(axis=1)
 
