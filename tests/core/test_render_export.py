@@ -114,21 +114,71 @@ def test_render_inbetween_strip(ada, bruno, tmp_path):
         assert np.abs(tile - tile[0, 0]).sum(axis=2).max() > 100
 
 
-def test_lash_cards_are_drawn_from_both_sides():
-    """ICT's lash strips are thin cards: their faces (all corners in an *eyelashes region), and
-    only those, are drawn from behind in their own colour, not the dark of the mouth's inside."""
+def test_lash_cards_and_the_open_neck_are_drawn_from_both_sides():
+    """ICT's lash strips are thin cards, and its head and neck an open shell: their faces (all
+    corners in an *eyelashes region or the head_and_neck part), and only those, are drawn from
+    behind in their own colour, not the dark of the mouth's inside."""
     from facecore import ict
     from facecore.rendering import card_faces
 
     actor = fc.builtin_actor("ict")
     cards = card_faces(actor)
-    lashes = np.zeros(actor.n_vertices, dtype=bool)
-    for side in ("left", "right"):
-        a, b = ict.PARTS[f"{side}_eyelashes"]
-        lashes[a:b] = True
-    np.testing.assert_array_equal(cards, lashes[actor.faces].all(axis=1))
-    assert 500 < cards.sum() < 0.1 * len(actor.faces)
+    own = np.zeros(actor.n_vertices, dtype=bool)
+    for part in ("left_eyelashes", "right_eyelashes", "head_and_neck"):
+        a, b = ict.PARTS[part]
+        own[a:b] = True
+    np.testing.assert_array_equal(cards, own[actor.faces].all(axis=1))
+    assert 500 < cards.sum() < 0.2 * len(actor.faces)
     assert not card_faces(fc.builtin_actor("ada")).any()
+
+
+def _ict_from_below(renderer) -> np.ndarray:
+    """The renderer's picture of ICT from below and to its left (60 degrees round, 25 down), where
+    the open bottom of the neck shows."""
+    from facecore.cameras import CameraPreset
+
+    renderer.plotter.camera_position = [tuple(800 * CameraPreset(60.0, -25.0).direction()), (0, -80, 0), (0, 1, 0)]
+    renderer.plotter.reset_camera()
+    return renderer.frame()
+
+
+def test_the_open_neck_is_skin_from_below():
+    """Seen from below, the far shoulder's inside shows through ICT's open neck: drawn as the
+    mouth's dark inside it was a black hole (about 2,000 near-black pixels); drawn in the skin's
+    colour, none."""
+    pytest.importorskip("pyvista")
+    from facecore import rendering
+
+    actor = fc.builtin_actor("ict")
+    dark = lambda image: int((image.astype(int).sum(axis=2) < 90).sum())
+    with rendering.FrameRenderer(actor, (240, 240), ["front"], background="#596273") as renderer:
+        assert dark(_ict_from_below(renderer)) < 20
+    lashes_only = lambda a, cards=rendering.card_faces: cards(a.replace(regions={
+        k: r for k, r in a.regions.items() if k != "head_and_neck"}))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(rendering, "card_faces", lashes_only)
+        with rendering.FrameRenderer(actor, (240, 240), ["front"], background="#596273") as renderer:
+            assert dark(_ict_from_below(renderer)) > 300
+
+
+def test_frames_light_the_mouth_and_lashes_by_the_pose():
+    """A render's frames recolour what follows the pose (``facecore.pose_colors``) in every part
+    drawn: no white teeth between ICT's closed lips, white teeth in AI; set_colors (a morph's
+    colours) keeps the pose's light over the new colours."""
+    pytest.importorskip("pyvista")
+    from facecore.rendering import FrameRenderer
+
+    actor = fc.builtin_actor("ict")
+    ai = fc.apply_parameters(actor, dict(fc.expression_library(actor)["AI"].parameters), clamp=True)
+    # teeth white: near grey (the skin and lips are far redder than blue) and bright
+    white = lambda image: int(((image.min(axis=2) > 150) & (np.ptp(image.astype(int), axis=2) < 45)).sum())
+    with FrameRenderer(actor, (200, 200), ["front"]) as renderer:
+        renderer.focus(actor.points[actor.landmarks["upper_lip"]], 4.0)
+        assert white(renderer.frame()) < 5
+        assert white(renderer.frame(ai)) > 50
+        assert white(renderer.frame(actor.points)) < 5
+        renderer.set_colors(actor.shown_colors)
+        assert white(renderer.frame()) < 5
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])

@@ -1,0 +1,121 @@
+"""Shown colours that follow the pose (facecore.pose_colors): the mouth's inside lit through the
+lips' opening, the lashes over a shut eye fading into the lid. Measured on pictures drawn by
+the numpy rasteriser (facecore.face.raster: the vertex colours under a light at the camera)."""
+import numpy as np
+import pytest
+
+import facecore as fc
+from facecore.face.raster import Camera, rasterize, triangle_reach
+from facecore.pose_colors import pose_colors, shown_colors_at
+from facecore.topology import vertex_normals
+
+ICT_PEOPLE = ("ict", "nora", "omar")
+
+
+@pytest.fixture(scope="module")
+def people():
+    return {name: fc.builtin_actor(name) for name in ICT_PEOPLE}
+
+
+def _pixels_of(actor, points, colors, part, centre, half_width, normals=None):
+    """(the picture (S, S, 3), (S, S) bool: the pixels showing a triangle of ``part`` (V,) bool)."""
+    r = rasterize(points, actor.faces, Camera(np.eye(3), centre, half_width, 240), colors, normals=normals,
+                  layers=False, reach=lambda: triangle_reach(points, actor.faces))
+    hit = r.triangle >= 0
+    on = np.zeros_like(hit)
+    on[hit] = part[np.asarray(actor.faces)[r.triangle[hit]]].all(axis=1)
+    return r.image, on
+
+
+def _teeth_seen(actor, points, colors):
+    """(how many pixels of teeth show from the front, their mean colour (R + G + B))."""
+    teeth = np.zeros(actor.n_vertices, dtype=bool)
+    teeth[actor.regions["teeth"].indices] = True
+    image, on = _pixels_of(actor, points, colors, teeth, points[actor.landmarks["upper_lip"]], 20.0)
+    return int(on.sum()), float(image[on].sum(axis=1).mean()) if on.any() else 0.0
+
+
+@pytest.mark.parametrize("name", ICT_PEOPLE)
+def test_closed_lips_hide_the_teeth_and_open_ones_show_them(people, name):
+    """ICT's lips stand 0.8 mm apart at rest: with the baked light alone the front teeth seen
+    through the slit drew a white line between closed lips (their mean colour 1.7-2.2 of 3); lit
+    through the lips' opening they are dark (0.17-0.22), and as white as before once the mouth
+    opens (AI)."""
+    a = people[name]
+    library = fc.expression_library(a)
+    _, before = _teeth_seen(a, a.points, a.shown_colors)
+    count, after = _teeth_seen(a, a.points, shown_colors_at(a))
+    assert count > 100 and before > 1.5          # the slit shows teeth, and baked they were white
+    assert after < 0.3
+    smile = fc.apply_parameters(a, dict(library["smile"].parameters), clamp=True)
+    assert _teeth_seen(a, smile, shown_colors_at(a, smile))[1] < 0.4
+    points = fc.apply_parameters(a, dict(library["AI"].parameters), clamp=True)
+    count, lit = _teeth_seen(a, points, shown_colors_at(a, points))
+    assert count > 1000 and lit >= 0.99 * _teeth_seen(a, points, a.shown_colors)[1] > 1.0
+
+
+def _lash_strip_contrast(actor, lit: bool) -> float:
+    """Over the shut left eye, |lashes - lid| / lid of the mean colours (lit from the camera) of
+    the upper lashes' lower half, past the seam where they lie over the lower lid, and of the
+    lid's skin up to 5 pixels (0.6 mm) under them; ``lit``: with the pose's colours and normals."""
+    points = fc.apply_parameters(actor, {"LEFT_EYELID": 1.0, "RIGHT_EYELID": 1.0})
+    m = actor.landmarks
+    lash = actor.regions["left_eyelashes"].indices
+    upper = np.zeros(actor.n_vertices, dtype=bool)
+    upper[lash[actor.points[lash, 1] > actor.points[lash, 1].mean()]] = True
+    normals, colors = vertex_normals(points, actor.faces), actor.shown_colors
+    if lit:
+        layer = pose_colors(actor)
+        layer.normals(normals, layer.openings(points))
+        colors = shown_colors_at(actor, points)
+    centre = 0.5 * (points[m["left_eye_inner"]] + points[m["left_eye_outer"]])
+    image, on = _pixels_of(actor, points, colors, upper, centre, 14.0, normals)
+    rows, cols = np.nonzero(on)
+    top, bottom = np.full(on.shape[1], on.shape[0]), np.full(on.shape[1], -1)
+    np.minimum.at(top, cols, rows)
+    np.maximum.at(bottom, cols, rows)
+    row = np.arange(on.shape[0])[:, None]
+    strip = on & (row > 0.5 * (top + bottom)[None, :])
+    lid = (row > bottom + 1) & (row <= bottom + 5) & (bottom >= 0) & ~on
+    lashes, skin = image[strip].mean(axis=0), image[lid].mean(axis=0)
+    return float(np.abs(lashes - skin).sum() / skin.sum())
+
+
+@pytest.mark.parametrize("name", ICT_PEOPLE)
+def test_shut_lashes_lie_on_the_lid_as_its_skin(people, name):
+    """A blink lays ICT's upper lash cards flat over the lower lid: as painted (dark roots,
+    half skin by the tips) they read as a brown strip there (contrast 0.35-0.40 with the lid
+    under them); shut, they fade into the lid's skin and are lit as it (0.002-0.08)."""
+    a = people[name]
+    assert _lash_strip_contrast(a, lit=False) > 0.3
+    assert _lash_strip_contrast(a, lit=True) < 0.15
+
+
+def test_at_rest_only_the_mouths_inside_changes(people):
+    """Open eyes keep the lashes as painted (ICT's look, and the paint detection reads, are
+    main's); the pose only dims the mouth's inside behind closed lips; the paint is untouched.
+    Actors with neither a mouth inside nor lashes have no pose layer."""
+    a = people["ict"]
+    layer = pose_colors(a)
+    at_rest = shown_colors_at(a)
+    mouth = np.zeros(a.n_vertices, dtype=bool)
+    mouth[layer.rows[layer.mouth]] = True
+    np.testing.assert_array_equal(at_rest[~mouth], a.shown_colors[~mouth])
+    assert (at_rest[mouth] <= a.shown_colors[mouth]).all()
+    assert (at_rest[mouth].sum(axis=1) < 0.11 * a.shown_colors[mouth].sum(axis=1) + 1e-9).all()
+    normals = vertex_normals(a.points, a.faces)
+    kept = normals.copy()
+    layer.normals(normals, layer.openings(a.points))
+    np.testing.assert_array_equal(normals, kept)
+    assert len(layer.upper) >= 10 and np.median(layer.rest_gap) < 1.0     # the lips' slit, across the mouth
+    for name in ("lee", "ada"):
+        assert pose_colors(fc.builtin_actor(name)) is None
+
+
+def test_face_space_faces_follow_their_pose():
+    """The layer comes from the regions, landmarks and targets every ICT face shares: a random
+    face's teeth are dark behind its closed lips, lit when its mouth opens (AI)."""
+    face = fc.FaceSpace().sample(7)
+    assert _teeth_seen(face, face.points, shown_colors_at(face))[1] < 0.3
+    points = fc.apply_parameters(face, dict(fc.expression_library(face)["AI"].parameters), clamp=True)
+    assert _teeth_seen(face, points, shown_colors_at(face, points))[1] > 1.0
