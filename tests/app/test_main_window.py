@@ -372,3 +372,24 @@ def test_the_background_preference_is_read_at_start(qtbot, monkeypatch):
         window.compare.action.setChecked(False)
         window.document.undo_stack.setClean()
         window.close()
+
+
+def test_the_viewport_lights_the_mouth_by_the_pose(window):
+    """The viewport shows ICT's teeth dark behind its closed lips and white in AI (the colours
+    that follow the pose, ``facecore.pose_colors``), a selection's highlight drawn over them."""
+    ict = fc.builtin_actor("ict")
+    window.document.new_project([ict])
+    viewport = window.viewport
+    teeth = ict.regions["teeth"].indices
+    front = teeth[ict.points[teeth, 2] > ict.points[teeth, 2].max() - 1.5]
+    shown = lambda: np.asarray(viewport.mesh.point_data["display"])[front].astype(int).sum(axis=1).mean()
+    assert shown() < 0.12 * 765
+    ai = fc.apply_parameters(ict, dict(fc.expression_library(ict)["AI"].parameters), clamp=True)
+    viewport.set_points(ai)
+    assert shown() > 0.7 * 765
+    viewport.set_highlight(ict.regions["lips"])
+    viewport.set_points(ict.points)
+    assert shown() < 0.12 * 765
+    lips = ict.regions["lips"].indices
+    highlighted = np.asarray(viewport.mesh.point_data["display"])[lips].astype(int)
+    assert np.abs(highlighted - ict.shown_colors[lips] * 255).sum(axis=1).mean() > 60   # still highlighted
