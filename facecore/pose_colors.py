@@ -1,5 +1,5 @@
 """Shown colours that follow the pose: the mouth's inside lit through the lips' opening, the
-lashes fading into the lid as the eye shuts.
+lashes fading into the lid as the eye shuts, a scan's stretched mouth line dark as an opening.
 
 ``Actor.shading`` is one baked light per vertex whatever the pose, and ``Actor.colors`` is the
 paint that face detection reads. Two things a face shows depend on the pose instead:
@@ -15,6 +15,9 @@ paint that face detection reads. Two things a face shows depend on the pose inst
   fade into the skin towards their tips only so far (further, in the paint, moved ICT's detected
   landmarks); as the lids meet they fade further, into the lower lid's skin seen under them,
   and their normals turn to that skin's (``PoseColors.normals``), so they are lit as it is.
+- **A scan's mouth line.** Lee's scan has no cut between its lips: an open mouth stretches
+  the skin along its shut line into a pink membrane. Where that skin stretches it is the
+  mouth's opening, and goes the dark of a mouth's inside by how far it stretched.
 
 ``pose_colors(actor)`` gives the layer (or None when the actor has neither part); the
 renderer and the viewport ask it each frame for the rows it recolours and the lash normals. ``shown_colors_at``
@@ -35,6 +38,9 @@ COLUMN_SPREAD_MM = 6.0    # how far along the mouth an opening lights the inside
 SHUT_LIGHT = 0.1          # the share of its light the mouth's inside keeps behind shut lips
 OPEN_GAP_MM = (0.6, 5.0)  # the lips' opening (over its rest) from which light gets in, and fully
 UNDER_LASHES_MM = 1.0     # how far under the shut lashes' lower edge the skin they fade into is
+MEMBRANE_BAND_MM = 2.5    # how far from the line between a scan's closed lips its membrane lies
+MEMBRANE_STRETCH = (2.0, 4.0)   # its area over its rest from which it starts to go dark, and is
+MOUTH_DARK = (0.20, 0.06, 0.06)  # the inside of a mouth
 SHUT_LIDS = (0.15, 0.6)   # lid gap (share of its rest): lashes fully faded below, as painted above
 
 
@@ -58,7 +64,11 @@ class PoseColors:
     lash_fade : (L,) float, how far each has faded into that skin with the eye shut (its
     painted fade at least); lash_dark : (L, 3) the lashes' own colour, at their roots;
     lash_card : (L,) int, the card (connected strip of lash triangles) of each;
-    lid_upper, lid_lower : (E,) int lid margin vertices, lid_rest : (E,) mm their gaps at rest.
+    lid_upper, lid_lower : (E,) int lid margin vertices, lid_rest : (E,) mm their gaps at rest;
+    membrane : (B,) int positions in ``rows`` of the skin between closed lips of a mouth with no
+    inside (a scan's); membrane_faces : (G, 3) int its triangles; membrane_incidence : (B, G)
+    sparse, a third of each triangle's area to each of its corners; membrane_rest : (B,) mm^2
+    the area so gathered at rest.
     """
 
     rows: np.ndarray
@@ -76,13 +86,25 @@ class PoseColors:
     lid_upper: np.ndarray
     lid_lower: np.ndarray
     lid_rest: np.ndarray
+    membrane: np.ndarray
+    membrane_faces: np.ndarray
+    membrane_incidence: object
+    membrane_rest: np.ndarray
 
     def openings(self, points: np.ndarray) -> np.ndarray:
         """(C + E,) mm: the lips' gaps and the lids' gaps at ``points`` (V, 3): what the colours
         depend on (callers skip a frame whose openings did not change)."""
         p = np.asarray(points)
         return np.concatenate([np.linalg.norm(p[self.upper] - p[self.lower], axis=1),
-                               np.linalg.norm(p[self.lid_upper] - p[self.lid_lower], axis=1)])
+                               np.linalg.norm(p[self.lid_upper] - p[self.lid_lower], axis=1),
+                               self._stretch(p)[:1] if len(self.membrane) else np.zeros(0)])
+
+    def _stretch(self, p: np.ndarray) -> np.ndarray:
+        """(B,) the membrane's vertices' areas over their rest areas (its mean first)."""
+        t = p[self.membrane_faces]
+        area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+        ratio = (self.membrane_incidence @ area) / self.membrane_rest
+        return np.concatenate([[ratio.mean()], ratio])
 
     def colors(self, points: np.ndarray, shown: np.ndarray, openings: np.ndarray | None = None) -> np.ndarray:
         """(K, 3) the colours of ``rows`` at ``points`` (V, 3), from the actor's colours as shown
@@ -100,6 +122,11 @@ class PoseColors:
             shut = shut[self.lash_side][:, None]
             faded = self.lash_dark * (1.0 - self.lash_fade[:, None]) + shown[self.lash_skin] * self.lash_fade[:, None]
             out[self.lashes] = shown[self.rows[self.lashes]] * (1.0 - shut) + faded * shut
+        if len(self.membrane):
+            # the skin between a scan's closed lips, stretched as its mouth opens, is where the
+            # mouth's inside shows: dark as the inside of a mouth, by how far it stretched
+            dark = smooth_between(*MEMBRANE_STRETCH, self._stretch(np.asarray(points))[1:])[:, None]
+            out[self.membrane] = shown[self.rows[self.membrane]] * (1.0 - dark) + np.asarray(MOUTH_DARK) * dark
         return out
 
     def normals(self, normals: np.ndarray, openings: np.ndarray) -> None:
@@ -128,8 +155,9 @@ class PoseColors:
 def pose_colors(actor: Actor) -> PoseColors | None:
     """The actor's pose-dependent colours (cached per actor), or None when it has neither a
     mouth inside behind lips (regions ``MOUTH_INSIDE`` and ``lips``, a ``jawOpen`` target to
-    tell the lips apart) nor lashes on lids (``*_eyelashes`` regions, ``*_upper_eyelid`` /
-    ``*_lower_eyelid`` landmarks, a ``face`` region to fade into)."""
+    tell the lips apart), nor lashes on lids (``*_eyelashes`` regions, ``*_upper_eyelid`` /
+    ``*_lower_eyelid`` landmarks, a ``face`` region to fade into), nor (with no mouth inside)
+    the outer lip outline's landmarks of a scan (``outer_upper_lip_k`` / ``outer_lower_lip_k``)."""
     return derived(actor, "pose_colors", lambda: _build(actor))
 
 
@@ -149,14 +177,57 @@ def _build(actor: Actor) -> PoseColors | None:
     empty = np.zeros(0, dtype=np.int64)
     mouth_rows, upper, lower, rest_gap, spread = _mouth(actor)
     lash_rows, side, skin, fade, dark, card, lid_up, lid_lo, lid_rest = _lashes(actor)
-    if not len(mouth_rows) and not len(lash_rows):
+    band, band_faces, incidence, band_rest = _membrane(actor) if not len(mouth_rows) else _no_membrane()
+    if not len(mouth_rows) and not len(lash_rows) and not len(band):
         return None
-    rows = np.concatenate([mouth_rows, lash_rows]).astype(np.int64)
+    rows = np.concatenate([mouth_rows, lash_rows, band]).astype(np.int64)
     return PoseColors(rows=rows, mouth=np.arange(len(mouth_rows)), upper=upper, lower=lower, rest_gap=rest_gap,
                       spread=spread, lashes=len(mouth_rows) + np.arange(len(lash_rows)), lash_side=side,
                       lash_skin=skin, lash_fade=fade, lash_dark=dark, lash_card=card,
                       lid_upper=lid_up if len(lash_rows) else empty, lid_lower=lid_lo if len(lash_rows) else empty,
-                      lid_rest=lid_rest)
+                      lid_rest=lid_rest, membrane=len(mouth_rows) + len(lash_rows) + np.arange(len(band)),
+                      membrane_faces=band_faces, membrane_incidence=incidence, membrane_rest=band_rest)
+
+
+def _no_membrane():
+    return np.zeros(0, dtype=np.int64), np.zeros((0, 3), dtype=np.int64), None, np.zeros(0)
+
+
+def _membrane(actor: Actor):
+    """(band (B,), its triangles (G, 3), incidence (B, G), rest areas (B,)): the skin inside
+    the outer lip outline (landmarks ``outer_upper_lip_k`` / ``outer_lower_lip_k``, a scan's
+    lips), within ``MEMBRANE_BAND_MM`` of the line between its lips (the landmarks
+    ``upper_lip`` and ``lower_lip`` at the middle, the outline's corners at the ends)."""
+    from scipy import sparse
+
+    from .builtin import OUTER_LIP_POINTS, lip_outline, polygon_distance
+
+    marks = actor.landmarks
+    if not {"upper_lip", "lower_lip", "outer_upper_lip_0"} <= set(marks) or any(
+            f"outer_{part}_lip_{k}" not in marks for part in ("upper", "lower") for k in range(OUTER_LIP_POINTS)):
+        return _no_membrane()
+    p = actor.points
+    outline = lip_outline(actor)
+    right, left = outline[0], outline[OUTER_LIP_POINTS - 1]
+    middle = 0.5 * (p[marks["upper_lip"]] + p[marks["lower_lip"]])
+    # the mouth line: a parabola through the corners and the middle, as seen from the front
+    line_y = np.interp(p[:, 0], [right[0], middle[0], left[0]], [right[1], middle[1], left[1]])
+    front = p[:, 2] > middle[2] - 10.0
+    band = np.flatnonzero((polygon_distance(p[:, :2], outline) < 0) & front
+                          & (np.abs(p[:, 1] - line_y) < MEMBRANE_BAND_MM))
+    if not len(band):
+        return _no_membrane()
+    faces = np.asarray(actor.faces)
+    local = np.full(actor.n_vertices, -1, dtype=np.int64)
+    local[band] = np.arange(len(band))
+    touching = faces[(local[faces] >= 0).any(axis=1)]
+    corners = local[touching]
+    keep = corners >= 0
+    incidence = sparse.csr_matrix((np.full(keep.sum(), 1.0 / 3.0), (corners[keep], np.nonzero(keep)[0])),
+                                  shape=(len(band), len(touching)))
+    t = p[touching]
+    area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+    return band, touching, incidence, np.maximum(incidence @ area, 1e-9)
 
 
 def _mouth(actor: Actor):

@@ -94,7 +94,7 @@ def test_shut_lashes_lie_on_the_lid_as_its_skin(people, name):
 def test_at_rest_only_the_mouths_inside_changes(people):
     """Open eyes keep the lashes as painted (ICT's look, and the paint detection reads, are
     main's); the pose only dims the mouth's inside behind closed lips; the paint is untouched.
-    Actors with neither a mouth inside nor lashes have no pose layer."""
+    Actors with none of the parts the layer changes have no pose layer."""
     a = people["ict"]
     layer = pose_colors(a)
     at_rest = shown_colors_at(a)
@@ -108,8 +108,7 @@ def test_at_rest_only_the_mouths_inside_changes(people):
     layer.normals(normals, layer.openings(a.points))
     np.testing.assert_array_equal(normals, kept)
     assert len(layer.upper) >= 10 and np.median(layer.rest_gap) < 1.0     # the lips' slit, across the mouth
-    for name in ("lee", "ada"):
-        assert pose_colors(fc.builtin_actor(name)) is None
+    assert pose_colors(fc.builtin_actor("ada")) is None    # her lips meet at rest, her lids have no lash cards
 
 
 def test_face_space_faces_follow_their_pose():
@@ -119,3 +118,25 @@ def test_face_space_faces_follow_their_pose():
     assert _teeth_seen(face, face.points, shown_colors_at(face))[1] < 0.3
     points = fc.apply_parameters(face, dict(fc.expression_library(face)["AI"].parameters), clamp=True)
     assert _teeth_seen(face, points, shown_colors_at(face, points))[1] > 1.0
+
+
+def test_a_scans_stretched_mouth_line_is_a_dark_opening():
+    """Lee's scan has no cut between its lips: opening the mouth stretches the skin along the
+    shut line into a pink membrane. Where it stretches (over twice its area at rest) it shows
+    as the mouth's dark inside; at rest, and with the lips pressed, it keeps its colours."""
+    lee = fc.builtin_actor("lee")
+    layer = pose_colors(lee)
+    band = np.zeros(lee.n_vertices, dtype=bool)
+    band[layer.rows[layer.membrane]] = True
+    np.testing.assert_array_equal(shown_colors_at(lee), lee.shown_colors)
+    library = fc.expression_library(lee)
+    for name, darker in (("AI", True), ("O", True), ("MBP", False)):
+        points = fc.apply_parameters(lee, dict(library[name].parameters), clamp=True)
+        centre = 0.5 * (points[lee.landmarks["upper_lip"]] + points[lee.landmarks["lower_lip"]])
+        image, on = _pixels_of(lee, points, lee.shown_colors, band, centre, 25.0)
+        after, _ = _pixels_of(lee, points, shown_colors_at(lee, points), band, centre, 25.0)
+        before, now = image[on].sum(axis=1).mean(), after[on].sum(axis=1).mean()
+        if darker:
+            assert on.sum() > 200 and now < 0.6 * before, name
+        else:
+            assert now > 0.9 * before, name
