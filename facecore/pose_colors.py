@@ -2,7 +2,7 @@
 lashes fading into the lid as the eye shuts, a scan's stretched mouth line dark as an opening.
 
 ``Actor.shading`` is one baked light per vertex whatever the pose, and ``Actor.colors`` is the
-paint that face detection reads. Two things a face shows depend on the pose instead:
+paint that face detection reads. Three things a face shows depend on the pose instead:
 
 - **The light in the mouth.** A mouth's inside is lit through the lips' opening. At rest ICT's
   lips stand 0.8 mm apart, and the front teeth seen through that slit are the ones that show
@@ -19,9 +19,10 @@ paint that face detection reads. Two things a face shows depend on the pose inst
   the skin along its shut line into a pink membrane. Where that skin stretches it is the
   mouth's opening, and goes the dark of a mouth's inside by how far it stretched.
 
-``pose_colors(actor)`` gives the layer (or None when the actor has neither part); the
-renderer and the viewport ask it each frame for the rows it recolours and the lash normals. ``shown_colors_at``
-is the whole picture's colours at a pose. Vectorised: a few (C,) gaps and a (K, C) product.
+``pose_colors(actor)`` gives the layer (or None when the actor has none of these parts); the
+renderer and the viewport ask it each frame for the rows it recolours and the lash normals;
+``shown_colors_at`` is the whole picture's colours at a pose. Vectorised: a few (C,) gaps, a
+(K, C) product and the areas of a few hundred triangles.
 """
 from __future__ import annotations
 
