@@ -479,6 +479,8 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     exact = median_edge(target.index.points, target.index.faces) > \
         COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
     smooth_x0 = ltl @ x0
+    fit_ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
+    released = np.zeros(n, dtype=bool)
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
         for _ in range(iterations):
@@ -487,6 +489,15 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             normal_a = vertex_normals(x, faces)[skin_ids]
             ok = np.zeros(n, dtype=bool)
             ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+            if FIT_RELEASE and level >= FIT_RELEASE_FROM:
+                bad = _bad_triangles(a.points[idx], start[idx], x, faces)
+                if bad.any():
+                    near = np.zeros(n)
+                    near[faces[bad].reshape(-1)] = 1.0
+                    for _ in range(FIT_RELEASE):
+                        near = fit_ring @ near
+                    released |= near > 0
+                ok &= ~released
             w = sparse.diags(ok.astype(np.float64))
             system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
             rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
@@ -502,6 +513,14 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     # grows by RELAX_GROW rings the next pass (conjugate gradients on the whole body barely move
     # such a patch: its error is the smoothest there is)
     ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
+    if FOLLOW_ARAP:
+        from ..topology import edges as mesh_edges
+        from .arap import deform
+
+        nodata = np.ones(n, dtype=bool)
+        nodata[skin_ids] = False
+        x = deform(start[idx], x, nodata, mesh_edges(faces), np.zeros((int(nodata.sum()), 3)),
+                   np.zeros(int(nodata.sum())), 1.0, FOLLOW_ARAP, _factorize, SETTLE_SCALE)
     loose = np.zeros(n, dtype=bool)
     for relax_pass in range(RELAX_PASSES):
         bad = _bad_triangles(a.points[idx], start[idx], x, faces)
@@ -514,15 +533,20 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         loose |= grow > 0
         log.debug("relax pass %d: %d bad triangles, %d loose of %d", relax_pass, bad.sum(), loose.sum(), n)
         step.check()
-        x = _solve_patch(lap, x, start[idx], loose)
+        x = _relax_patch(a, lap, x, start[idx], loose, idx, faces, skin_ids, target, exact, reject,
+                         (rows, landmark_targets))
         step(0.95)
     if loose.any():
         x = _settle(a, x, start[idx], loose, idx, faces, skin_ids, target, exact, reject, step)
+    if UNTANGLE_ROUNDS:
+        x, untangled = _untangle(a.points[idx], start[idx], x, faces, ring)
+        loose |= untangled
     # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
-    ok &= ~loose
-    if loose.any():
-        patch = np.flatnonzero(loose & np.isin(np.arange(n), skin_ids))
+    recheck = loose | released
+    ok &= ~recheck
+    if recheck.any():
+        patch = np.flatnonzero(recheck & np.isin(np.arange(n), skin_ids))
         _, distance, normal_b, border = _matches(target, x[patch], True)
         normal_a = vertex_normals(x, faces)[patch]
         near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
@@ -606,6 +630,77 @@ def _settle(a: Actor, x: np.ndarray, rest: np.ndarray, loose: np.ndarray, idx: n
         log.debug("settle: %d matched, %d folded", int((weight * good > 0).sum()), int(folded.sum()))
         x = trial
     return x
+
+
+RELAX_MODE = "own"      # experiment switch
+RELAX_ARAP_STEPS = 8
+ANCHOR_RINGS = 0
+ANCHOR_WEIGHT = 3.0
+RELAX_PINS = 0.0
+FIT_RELEASE = 0
+FOLLOW_ARAP = 0
+UNTANGLE_ROUNDS = 0
+UNTANGLE_RINGS = 1
+
+
+def _untangle(home, rest, x, faces, ring):
+    """(x with what still folds filled harmonically, (n,) bool the vertices moved)."""
+    n = len(x)
+    moved = np.zeros(n, dtype=bool)
+    adjacency = (ring - sparse.identity(n, format="csr")).tocsr()
+    degree = np.asarray(adjacency.sum(axis=1)).ravel()
+    lap = (sparse.diags(degree) - adjacency).tocsr()
+    for k in range(UNTANGLE_ROUNDS):
+        bad = _bad_triangles(home, rest, x, faces)
+        if not bad.any():
+            break
+        grow = np.zeros(n)
+        grow[faces[bad].reshape(-1)] = 1.0
+        for _ in range(UNTANGLE_RINGS + k):
+            grow = ring @ grow
+        region = grow > 0
+        moved |= region
+        ids, held = np.flatnonzero(region), np.flatnonzero(~region)
+        lr = lap[ids][:, ids].tocsc()
+        rhs = -(lap[ids][:, held] @ x[held])
+        x = x.copy()
+        x[ids] = _factorize(lr)(rhs)
+        log.debug("untangle %d: %d bad, %d moved", k, bad.sum(), region.sum())
+    return x, moved
+FIT_RELEASE_FROM = 2
+
+
+def _relax_patch(a, lap, x, rest, loose, idx, faces, skin_ids, target, exact, reject, landmarks):
+    """(n, 3) x with its loose patches solved again (see _fit)."""
+    from ..topology import edges as mesh_edges
+    from .arap import deform
+
+    y = _solve_patch(lap, x, rest, loose)
+    if RELAX_MODE == "own":
+        return y
+    edges = mesh_edges(faces)
+    free = loose.copy()
+    weights = np.zeros(int(free.sum()))
+    targets = np.zeros((len(weights), 3))
+    if ANCHOR_RINGS:
+        ring = actor_adjacency(a)[idx][:, idx].astype(np.float64) + sparse.identity(len(x), format="csr")
+        grow = loose.astype(float)
+        for _ in range(ANCHOR_RINGS):
+            grow = ring @ grow
+        free = grow > 0
+        ids = np.flatnonzero(free)
+        skin = np.zeros(len(x), bool)
+        skin[skin_ids] = True
+        anchor = free & ~loose & skin
+        y[free & ~loose] = x[free & ~loose]
+        on_b, distance, normal_b, border = _matches(target, x[ids], exact)
+        normal_a = vertex_normals(x, faces)[ids]
+        good = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+        weights = np.where(anchor[ids] & good, ANCHOR_WEIGHT, 0.0)
+        targets = on_b
+    init = y if RELAX_MODE == "arap_lap" else x
+    pins = (landmarks[0], landmarks[1], RELAX_PINS) if RELAX_PINS else None
+    return deform(rest, init, free, edges, targets, weights, 1.0, RELAX_ARAP_STEPS, _factorize, SETTLE_SCALE, pins)
 
 
 def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: np.ndarray) -> np.ndarray:
