@@ -59,7 +59,7 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
 RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) are solved again ...
-RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
+RELAX_GROW = 0                      # ... growing by 2 rings each pass they still fold
 RELAX_COVER = 0.7                   # see the end of _fit
 RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
 SETTLE_ROUNDS = 6      # the relaxed patches are pulled back onto B this many rounds (see _settle) ...
@@ -215,7 +215,12 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
     fitted = _carry_parts(a, start, fitted, body)
     on_b, local, bary, distance = target.index.closest(fitted)
-    covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local, bary)
+    if RECHECK_EXACT_BORDER:
+        edge_or_corner = (target.border_edges[local] & (bary < 1e-9)).any(axis=1) | (
+            target.boundary[target.index.faces[local]] & (bary > 1 - 1e-9)).any(axis=1)
+        covered = matched & (distance < _coverage_limit(b)) & ~edge_or_corner
+    else:
+        covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local, bary)
     tri = target.triangle_ids[local]
     inner = ~skin_a   # eyeballs, teeth, sockets: their counterpart is whatever part of B is nearest
     if inner.any():
@@ -530,6 +535,8 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
         grow[faces[bad].reshape(-1)] = 1.0
         for _ in range(RELAX_RINGS + RELAX_GROW * relax_pass):   # rings, not vertices
             grow = ring @ grow
+        if not (grow > 0)[~loose].any() and relax_pass:
+            break   # the same patches: solved again they come out the same
         loose |= grow > 0
         log.debug("relax pass %d: %d bad triangles, %d loose of %d", relax_pass, bad.sum(), loose.sum(), n)
         step.check()
@@ -545,9 +552,15 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     # compatible normals, not on B's border) has its counterpart there: it counts as matched
     recheck = loose | released
     ok &= ~recheck
+    if RECHECK_ALL:
+        recheck = ~ok
     if recheck.any():
         patch = np.flatnonzero(recheck & np.isin(np.arange(n), skin_ids))
         _, distance, normal_b, border = _matches(target, x[patch], True)
+        if RECHECK_EXACT_BORDER:
+            _, local, bary, _ = target.index.closest(x[patch])
+            border = (target.border_edges[local] & (bary < 1e-9)).any(axis=1) | (
+                target.boundary[target.index.faces[local]] & (bary > 1 - 1e-9)).any(axis=1)
         normal_a = vertex_normals(x, faces)[patch]
         near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
         ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
@@ -638,9 +651,13 @@ ANCHOR_RINGS = 0
 ANCHOR_WEIGHT = 3.0
 RELAX_PINS = 0.0
 FIT_RELEASE = 0
-FOLLOW_ARAP = 0
-UNTANGLE_ROUNDS = 0
+FOLLOW_ARAP = 10
+UNTANGLE_ROUNDS = 8
 UNTANGLE_RINGS = 1
+RECHECK_ALL = 1
+RECHECK_EXACT_BORDER = 1
+UNTANGLE_ARAP = 10
+UNTANGLE_GROW = 1
 
 
 def _untangle(home, rest, x, faces, ring):
@@ -650,13 +667,16 @@ def _untangle(home, rest, x, faces, ring):
     adjacency = (ring - sparse.identity(n, format="csr")).tocsr()
     degree = np.asarray(adjacency.sum(axis=1)).ravel()
     lap = (sparse.diags(degree) - adjacency).tocsr()
-    for k in range(UNTANGLE_ROUNDS):
+    best, best_count = x, None
+    for k in range(UNTANGLE_ROUNDS + 1):
         bad = _bad_triangles(home, rest, x, faces)
-        if not bad.any():
+        if best_count is None or bad.sum() < best_count:
+            best, best_count, best_moved = x, bad.sum(), moved.copy()
+        if not bad.any() or k == UNTANGLE_ROUNDS:
             break
         grow = np.zeros(n)
         grow[faces[bad].reshape(-1)] = 1.0
-        for _ in range(UNTANGLE_RINGS + k):
+        for _ in range(UNTANGLE_RINGS + UNTANGLE_GROW * k):
             grow = ring @ grow
         region = grow > 0
         moved |= region
@@ -665,8 +685,14 @@ def _untangle(home, rest, x, faces, ring):
         rhs = -(lap[ids][:, held] @ x[held])
         x = x.copy()
         x[ids] = _factorize(lr)(rhs)
+        if UNTANGLE_ARAP:
+            from ..topology import edges as mesh_edges
+            from .arap import deform
+
+            x = deform(rest, x, region, mesh_edges(faces), np.zeros((len(ids), 3)), np.zeros(len(ids)), 1.0,
+                       UNTANGLE_ARAP, _factorize, SETTLE_SCALE)
         log.debug("untangle %d: %d bad, %d moved", k, bad.sum(), region.sum())
-    return x, moved
+    return best, best_moved
 FIT_RELEASE_FROM = 2
 
 
