@@ -59,7 +59,7 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
 RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) are solved again ...
-RELAX_GROW = 0                      # ... growing by 2 rings each pass they still fold
+RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
 RELAX_COVER = 0.7                   # see the end of _fit
 RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
 SETTLE_ROUNDS = 6      # the relaxed patches are pulled back onto B this many rounds (see _settle) ...
@@ -533,7 +533,7 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             break
         grow = np.zeros(n)
         grow[faces[bad].reshape(-1)] = 1.0
-        for _ in range(RELAX_RINGS + RELAX_GROW * relax_pass):   # rings, not vertices
+        for _ in range(RELAX_RINGS + RELAX_GROW * min(relax_pass, RELAX_GROW_PASSES)):   # rings, not vertices
             grow = ring @ grow
         if not (grow > 0)[~loose].any() and relax_pass:
             break   # the same patches: solved again they come out the same
@@ -655,6 +655,7 @@ FOLLOW_ARAP = 10
 UNTANGLE_ROUNDS = 8
 UNTANGLE_RINGS = 1
 RECHECK_ALL = 1
+RELAX_GROW_PASSES = 4
 RECHECK_EXACT_BORDER = 1
 UNTANGLE_ARAP = 10
 UNTANGLE_GROW = 1
