@@ -65,7 +65,7 @@ def edge_targets(rest: np.ndarray, transforms: np.ndarray, edges: np.ndarray) ->
 
 def deform(rest: np.ndarray, x: np.ndarray, free: np.ndarray, edges: np.ndarray, targets: np.ndarray,
            weights: np.ndarray, stiffness: float, iterations: int, factorize,
-           scale: tuple[float, float] | None = (0.5, 2.0), pins=None) -> np.ndarray:
+           scale: tuple[float, float] | None = (0.5, 2.0)) -> np.ndarray:
     """(n, 3) ``x`` with its ``free`` (n,) bool vertices moved by ``iterations`` local/global steps
     of the energy above (edge terms weighted ``stiffness``², data terms ``weights``), the others held.
 
@@ -91,20 +91,10 @@ def deform(rest: np.ndarray, x: np.ndarray, free: np.ndarray, edges: np.ndarray,
     inc = incidence(touching, len(ids)).tocsc()
     a_free, a_held = inc[:, np.flatnonzero(sub_free)], inc[:, np.flatnonzero(~sub_free)]
     # a piece with neither a held neighbour nor data stays put (the tiny pull to where it is)
-    system = (stiffness ** 2) * (a_free.T @ a_free) + sparse.diags(np.asarray(weights, float) + 1e-8)
-    data = np.asarray(weights, float)[:, None] * targets + 1e-8 * x[free_ids]
-    if pins is not None:
-        # surface points (rows of barycentric weights) pulled onto targets: the landmark pairs
-        rows, pin_targets, pin_weight = pins
-        rows = sparse.csr_matrix(rows)
-        rows_free, rows_held = rows[:, free_ids], rows[:, np.flatnonzero(~free)]
-        touch = np.asarray(abs(rows_free).sum(axis=1)).ravel() > 0
-        if touch.any():
-            rows_free, rows_held = rows_free[touch], rows_held[touch]
-            system = system + (pin_weight ** 2) * (rows_free.T @ rows_free)
-            data = data + (pin_weight ** 2) * (rows_free.T @ (pin_targets[touch] - rows_held @ x[~free]))
-    solve = factorize(sparse.csc_matrix(system))
+    system = ((stiffness ** 2) * (a_free.T @ a_free) + sparse.diags(np.asarray(weights, float) + 1e-8)).tocsc()
+    solve = factorize(system)
     sub_rest, sub = rest[ids], x[ids].copy()
+    data = np.asarray(weights, float)[:, None] * targets + 1e-8 * x[free_ids]
     for _ in range(iterations):   # local/global steps, not a loop over vertices
         transforms = best_similarities(sub_rest, sub, stars, scale)
         d = edge_targets(sub_rest, transforms, touching) - a_held @ sub[~sub_free]

@@ -12,10 +12,13 @@ tools (Wrap; Amberg et al.'s non-rigid ICP; 3D morphable-model pipelines) do it:
    with the landmarks kept as soft constraints (a target much coarser than A, such as
    MediaPipe's 468-point mask, is matched on its triangles);
 5. the patches that fold at some t of the morph, or tear an edge, let go of their matches and
-   are solved exactly toward A's own shape carried by their surroundings, growing until none does;
+   are solved exactly toward A's own shape carried by their surroundings, growing (up to a
+   bound, so that they do not float off B) while they fold;
 6. then they settle back onto B as rigidly as possible (``arap.py``: each one-ring turns and
    scales as B's surface asks, which a Laplacian term does not let it), round by round, a
-   patch that would fold again keeping its place.
+   patch that would fold again keeping its place;
+7. what still folds (a crumple in a crease of a coarse scan) is filled in harmonically and
+   relaxed as rigidly as possible, a few rings at a time.
 
 The skin (what is fitted) is the outer surface: a "skin" region when the actor has one, else
 the parts of its largest connected piece that face outwards. Inner parts (mouth socket, a
@@ -59,7 +62,11 @@ OPENINGS = (("the right eye", "right_upper_lid", "right_lower_lid", 0.75),
 CLOSED = 0.6   # this much less open than on the other face counts as closed (a closed-eyed scan
 #                reads about half as open as an open eye: the detector guesses the lids)
 RELAX_PASSES, RELAX_RINGS = 12, 3   # folded patches (and 3 rings round them) are solved again ...
-RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold
+RELAX_GROW = 2                      # ... growing by 2 rings each pass they still fold, ...
+RELAX_GROW_PASSES = 4               # ... for 4 passes at most (see _fit)
+FOLLOW_STEPS = 10      # ARAP steps that carry the parts with no match (see _fit)
+UNTANGLE_ROUNDS = 8    # rounds of the last fold repair (see _untangle) ...
+UNTANGLE_STEPS = 10    # ... each a harmonic fill and this many ARAP steps
 RELAX_COVER = 0.7                   # see the end of _fit
 RELAX_STRETCH = 3.5                 # an edge this much longer than in A is torn: its patch is solved again
 SETTLE_ROUNDS = 6      # the relaxed patches are pulled back onto B this many rounds (see _settle) ...
@@ -212,15 +219,11 @@ def correspond(a: Actor, b: Actor, landmarks=None, progress: Callable[[float], N
     lm_rows = _landmark_rows(a, la[kept])
     if follow is not None:
         untrusted = untrusted | follow
-    fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step)
+    fitted, matched = _fit(a, start, warped, body, skin_a & ~untrusted, target, lm_rows, lb[kept], step,
+                           skin_a & untrusted)
     fitted = _carry_parts(a, start, fitted, body)
     on_b, local, bary, distance = target.index.closest(fitted)
-    if RECHECK_EXACT_BORDER:
-        edge_or_corner = (target.border_edges[local] & (bary < 1e-9)).any(axis=1) | (
-            target.boundary[target.index.faces[local]] & (bary > 1 - 1e-9)).any(axis=1)
-        covered = matched & (distance < _coverage_limit(b)) & ~edge_or_corner
-    else:
-        covered = matched & (distance < _coverage_limit(b)) & ~_on_border(target, on_b, local, bary)
+    covered = matched & (distance < _coverage_limit(b)) & ~_past_border(target, local, bary)
     tri = target.triangle_ids[local]
     inner = ~skin_a   # eyeballs, teeth, sockets: their counterpart is whatever part of B is nearest
     if inner.any():
@@ -460,10 +463,12 @@ def _laplacian(actor: Actor, body: np.ndarray) -> sparse.csr_matrix:
 
 
 def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin: np.ndarray, target: _Target,
-         landmark_rows: sparse.csr_matrix, landmark_targets: np.ndarray, step: _Steps) -> np.ndarray:
+         landmark_rows: sparse.csr_matrix, landmark_targets: np.ndarray, step: _Steps,
+         unmatched_skin: np.ndarray | None = None) -> np.ndarray:
     """(V, 3) the warped A with its body fitted onto B's skin (the rest as warped), and (V,) bool
-    the vertices that kept a trusted match to the end; ``start`` is A rigidly in B's frame, the
-    orientation no fitted triangle may turn against."""
+    the vertices that end on B with a counterpart there; ``start`` is A rigidly in B's frame, the
+    orientation no fitted triangle may turn against. ``unmatched_skin`` (V,) bool: A's outer skin
+    given no match (lids open on A and closed on B, pockets the caller lets follow)."""
     idx = np.flatnonzero(body)
     n = len(idx)
     lap = _laplacian(a, body)
@@ -484,8 +489,6 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     exact = median_edge(target.index.points, target.index.faces) > \
         COARSE * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
     smooth_x0 = ltl @ x0
-    fit_ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
-    released = np.zeros(n, dtype=bool)
     for level, (stiffness, iterations) in enumerate(SCHEDULE):
         reject = size * (0.08 / (level + 1))   # matches farther than this are not trusted
         for _ in range(iterations):
@@ -494,15 +497,6 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             normal_a = vertex_normals(x, faces)[skin_ids]
             ok = np.zeros(n, dtype=bool)
             ok[skin_ids] = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-            if FIT_RELEASE and level >= FIT_RELEASE_FROM:
-                bad = _bad_triangles(a.points[idx], start[idx], x, faces)
-                if bad.any():
-                    near = np.zeros(n)
-                    near[faces[bad].reshape(-1)] = 1.0
-                    for _ in range(FIT_RELEASE):
-                        near = fit_ring @ near
-                    released |= near > 0
-                ok &= ~released
             w = sparse.diags(ok.astype(np.float64))
             system = (stiffness ** 2) * ltl + w + (LANDMARK_WEIGHT ** 2) * rtr
             rhs = (stiffness ** 2) * smooth_x0 + ok[:, None] * on_b + (LANDMARK_WEIGHT ** 2) * (rows.T @ landmark_targets)
@@ -518,14 +512,18 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
     # grows by RELAX_GROW rings the next pass (conjugate gradients on the whole body barely move
     # such a patch: its error is the smoothest there is)
     ring = actor_adjacency(a)[body][:, body].astype(np.float64) + sparse.identity(n, format="csr")
-    if FOLLOW_ARAP:
+    if unmatched_skin is not None and unmatched_skin[idx].any():
+        # skin with no match (a closed-eyed scan's lids, the pockets behind A's face) and the inner
+        # parts follow the fitted skin as rigidly as possible: laid along a surface that turns
+        # (fran's smile, her closed lids) the Laplacian term's unrotated detail folded there (on
+        # fran 98 of 155 folded triangles touched the pockets, 37 lay round the closed eyes)
         from ..topology import edges as mesh_edges
         from .arap import deform
 
         nodata = np.ones(n, dtype=bool)
         nodata[skin_ids] = False
         x = deform(start[idx], x, nodata, mesh_edges(faces), np.zeros((int(nodata.sum()), 3)),
-                   np.zeros(int(nodata.sum())), 1.0, FOLLOW_ARAP, _factorize, SETTLE_SCALE)
+                   np.zeros(int(nodata.sum())), 1.0, FOLLOW_STEPS, _factorize, SETTLE_SCALE)
     loose = np.zeros(n, dtype=bool)
     for relax_pass in range(RELAX_PASSES):
         bad = _bad_triangles(a.points[idx], start[idx], x, faces)
@@ -533,37 +531,36 @@ def _fit(a: Actor, start: np.ndarray, warped: np.ndarray, body: np.ndarray, skin
             break
         grow = np.zeros(n)
         grow[faces[bad].reshape(-1)] = 1.0
+        # the rings stop growing after RELAX_GROW_PASSES passes: grown on (to 21 rings round a
+        # fold), the patches solved toward A's own shape floated off B (on fran 8,534 of ICT's
+        # 14,062 body vertices let go, and her landmarks with them)
         for _ in range(RELAX_RINGS + RELAX_GROW * min(relax_pass, RELAX_GROW_PASSES)):   # rings, not vertices
             grow = ring @ grow
-        if not (grow > 0)[~loose].any() and relax_pass:
+        if relax_pass and not (grow > 0)[~loose].any():
             break   # the same patches: solved again they come out the same
         loose |= grow > 0
         log.debug("relax pass %d: %d bad triangles, %d loose of %d", relax_pass, bad.sum(), loose.sum(), n)
         step.check()
-        x = _relax_patch(a, lap, x, start[idx], loose, idx, faces, skin_ids, target, exact, reject,
-                         (rows, landmark_targets))
+        x = _solve_patch(lap, x, start[idx], loose)
         step(0.95)
     if loose.any():
         x = _settle(a, x, start[idx], loose, idx, faces, skin_ids, target, exact, reject, step)
-    if UNTANGLE_ROUNDS:
-        x, untangled = _untangle(a.points[idx], start[idx], x, faces, ring)
-        loose |= untangled
-    # a solved patch that lies on B's surface all the same (within RELAX_COVER of A's median edge,
-    # compatible normals, not on B's border) has its counterpart there: it counts as matched
-    recheck = loose | released
-    ok &= ~recheck
-    if RECHECK_ALL:
-        recheck = ~ok
-    if recheck.any():
-        patch = np.flatnonzero(recheck & np.isin(np.arange(n), skin_ids))
-        _, distance, normal_b, border = _matches(target, x[patch], True)
-        if RECHECK_EXACT_BORDER:
-            _, local, bary, _ = target.index.closest(x[patch])
-            border = (target.border_edges[local] & (bary < 1e-9)).any(axis=1) | (
-                target.boundary[target.index.faces[local]] & (bary > 1 - 1e-9)).any(axis=1)
+    step.check()
+    x, untangled = _untangle(a.points[idx], start[idx], x, faces, ring)
+    loose |= untangled
+    # a skin vertex that lies on B's surface at the end (within RELAX_COVER of A's median edge,
+    # compatible normals, not past B's border) has its counterpart there: it counts as matched,
+    # whether it was solved again (steps 5-7) or lost its match in the fit's last round (on a
+    # coarse scan a vertex's closest point jumps between facets; on fran 170 such vertices)
+    ok &= ~loose
+    patch = np.flatnonzero(~ok & np.isin(np.arange(n), skin_ids))
+    if len(patch):
+        _, distance, normal_b, _ = _matches(target, x[patch], True)
+        _, local, bary, _ = target.index.closest(x[patch])
         normal_a = vertex_normals(x, faces)[patch]
         near = distance < RELAX_COVER * median_edge(start, a.faces[skin[a.faces].all(axis=1)])
-        ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
+        ok[patch] = near & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~_past_border(
+            target, local, bary)
     out = warped.copy()
     out[idx] = x
     matched = np.zeros(a.n_vertices, dtype=bool)
@@ -645,89 +642,44 @@ def _settle(a: Actor, x: np.ndarray, rest: np.ndarray, loose: np.ndarray, idx: n
     return x
 
 
-RELAX_MODE = "own"      # experiment switch
-RELAX_ARAP_STEPS = 8
-ANCHOR_RINGS = 0
-ANCHOR_WEIGHT = 3.0
-RELAX_PINS = 0.0
-FIT_RELEASE = 0
-FOLLOW_ARAP = 10
-UNTANGLE_ROUNDS = 8
-UNTANGLE_RINGS = 1
-RECHECK_ALL = 1
-RELAX_GROW_PASSES = 4
-RECHECK_EXACT_BORDER = 1
-UNTANGLE_ARAP = 10
-UNTANGLE_GROW = 1
+def _untangle(home: np.ndarray, rest: np.ndarray, x: np.ndarray, faces: np.ndarray,
+              ring: sparse.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """((n, 3) the fit ``x`` with what still folds (``_bad_triangles`` from ``home`` against
+    ``rest``, (F, 3) ``faces``) repaired, (n,) bool the vertices moved).
 
+    Each round the folded triangles and 1 + k rings round them (round k) are filled harmonically
+    from their border (a membrane through it, which a crumple in a crease does not survive) and
+    then relaxed toward A's shape as rigidly as possible (``arap.deform``, no data: the
+    membrane's few rings are close to B). The round that leaves the fewest folds is kept.
+    ``ring`` : (n, n) the adjacency plus the identity."""
+    from ..topology import edges as mesh_edges
+    from .arap import deform
 
-def _untangle(home, rest, x, faces, ring):
-    """(x with what still folds filled harmonically, (n,) bool the vertices moved)."""
     n = len(x)
-    moved = np.zeros(n, dtype=bool)
     adjacency = (ring - sparse.identity(n, format="csr")).tocsr()
-    degree = np.asarray(adjacency.sum(axis=1)).ravel()
-    lap = (sparse.diags(degree) - adjacency).tocsr()
-    best, best_count = x, None
-    for k in range(UNTANGLE_ROUNDS + 1):
+    lap = (sparse.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency).tocsr()
+    edges = mesh_edges(faces)
+    moved = np.zeros(n, dtype=bool)
+    best, best_moved, fewest = x, moved, None
+    for k in range(UNTANGLE_ROUNDS + 1):   # rounds of repair, not a loop over vertices
         bad = _bad_triangles(home, rest, x, faces)
-        if best_count is None or bad.sum() < best_count:
-            best, best_count, best_moved = x, bad.sum(), moved.copy()
+        if fewest is None or bad.sum() < fewest:
+            best, best_moved, fewest = x, moved.copy(), int(bad.sum())
         if not bad.any() or k == UNTANGLE_ROUNDS:
             break
         grow = np.zeros(n)
         grow[faces[bad].reshape(-1)] = 1.0
-        for _ in range(UNTANGLE_RINGS + UNTANGLE_GROW * k):
+        for _ in range(1 + k):   # rings, not vertices
             grow = ring @ grow
         region = grow > 0
         moved |= region
         ids, held = np.flatnonzero(region), np.flatnonzero(~region)
-        lr = lap[ids][:, ids].tocsc()
-        rhs = -(lap[ids][:, held] @ x[held])
         x = x.copy()
-        x[ids] = _factorize(lr)(rhs)
-        if UNTANGLE_ARAP:
-            from ..topology import edges as mesh_edges
-            from .arap import deform
-
-            x = deform(rest, x, region, mesh_edges(faces), np.zeros((len(ids), 3)), np.zeros(len(ids)), 1.0,
-                       UNTANGLE_ARAP, _factorize, SETTLE_SCALE)
-        log.debug("untangle %d: %d bad, %d moved", k, bad.sum(), region.sum())
+        x[ids] = _factorize(lap[ids][:, ids])(-(lap[ids][:, held] @ x[held]))
+        x = deform(rest, x, region, edges, np.zeros((len(ids), 3)), np.zeros(len(ids)), 1.0, UNTANGLE_STEPS,
+                   _factorize, SETTLE_SCALE)
+        log.debug("untangle round %d: %d folded, %d moved", k, bad.sum(), region.sum())
     return best, best_moved
-FIT_RELEASE_FROM = 2
-
-
-def _relax_patch(a, lap, x, rest, loose, idx, faces, skin_ids, target, exact, reject, landmarks):
-    """(n, 3) x with its loose patches solved again (see _fit)."""
-    from ..topology import edges as mesh_edges
-    from .arap import deform
-
-    y = _solve_patch(lap, x, rest, loose)
-    if RELAX_MODE == "own":
-        return y
-    edges = mesh_edges(faces)
-    free = loose.copy()
-    weights = np.zeros(int(free.sum()))
-    targets = np.zeros((len(weights), 3))
-    if ANCHOR_RINGS:
-        ring = actor_adjacency(a)[idx][:, idx].astype(np.float64) + sparse.identity(len(x), format="csr")
-        grow = loose.astype(float)
-        for _ in range(ANCHOR_RINGS):
-            grow = ring @ grow
-        free = grow > 0
-        ids = np.flatnonzero(free)
-        skin = np.zeros(len(x), bool)
-        skin[skin_ids] = True
-        anchor = free & ~loose & skin
-        y[free & ~loose] = x[free & ~loose]
-        on_b, distance, normal_b, border = _matches(target, x[ids], exact)
-        normal_a = vertex_normals(x, faces)[ids]
-        good = (distance < reject) & ((normal_a * normal_b).sum(axis=1) > NORMAL_COMPATIBILITY) & ~border
-        weights = np.where(anchor[ids] & good, ANCHOR_WEIGHT, 0.0)
-        targets = on_b
-    init = y if RELAX_MODE == "arap_lap" else x
-    pins = (landmarks[0], landmarks[1], RELAX_PINS) if RELAX_PINS else None
-    return deform(rest, init, free, edges, targets, weights, 1.0, RELAX_ARAP_STEPS, _factorize, SETTLE_SCALE, pins)
 
 
 def _solve_patch(lap: sparse.csr_matrix, x: np.ndarray, x0: np.ndarray, loose: np.ndarray) -> np.ndarray:
@@ -838,6 +790,16 @@ def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray, barycen
     d = np.where(border, d, np.inf).min(axis=1)
     edge = np.linalg.norm(corners[:, 0] - corners[:, 1], axis=1)
     return on_edge | (d < 0.3 * edge)
+
+
+def _past_border(target: _Target, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:
+    """(N,) True where closest points (on the indexed ``triangles``, at ``barycentric`` (N, 3))
+    lie exactly on B's open border, on a border edge or at a border corner: where a point beyond
+    the border lands (the rule the coverage measure, ``coverage.on_border``, applies). The fit's
+    data term keeps a wider margin (``_on_border``)."""
+    on_edge = (target.border_edges[triangles] & (barycentric < 1e-9)).any(axis=1)
+    corner = (target.boundary[target.index.faces[triangles]] & (barycentric > 1 - 1e-9)).any(axis=1)
+    return on_edge | corner
 
 
 def _carry_parts(a: Actor, start: np.ndarray, fitted: np.ndarray, body: np.ndarray) -> np.ndarray:
