@@ -198,30 +198,18 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
         return fit["mean_mm"] <= 0.5 and fit["p95_mm"] <= 2.0 and (
             "landmark_gap_median_mm" not in fit or fit["landmark_gap_median_mm"] <= 0.02 * fit["interocular_mm"])
 
-    # Diagnosed (each scan registered alone, the uncovered vertices drawn): the scans' faces are
-    # there and their landmarks sit on them; the fit's fold relaxation (correspondence._fit, step
-    # 5) is what leaves them. It re-solves the patches round a fold toward ICT's own shape,
-    # growing by 2 rings a pass while they fold, and the grown patches float off the scan
-    # (``face_uncovered_off_scan``: over 2 mm off) and drop their landmarks. ICT's pockets behind
-    # its face (lid margins, nostrils, the lips' inner sides) now follow the fit instead of
-    # folding onto the scan's front (``register.template_pockets``): MakeHuman's head meets the
-    # coverage (was 94.5 %). What still folds: fran's lid rims round its closed eyes, its lips
-    # and nostrils (the grown patches took 8,500 of ICT's 14,062 body vertices, so its landmark
-    # gaps are those of let-go patches; without the growth it covered 96.6 %, mean 0.13 mm, but
-    # 1.2 % of the triangles folded), ada's ears (a patch grown from the left one covers her cheek).
-    # The settle step (issue 11: relaxed patches brought back onto the scan as rigidly as
-    # possible) then lifted ada, MediaPipe's masks and MakeHuman's head; with the jaw's
-    # contour-placed oval points the canonical mask's fit is short again (it met the bounds in
-    # between, at mean 0.33 mm: these fits move with micrometres of the template's landmarks).
-    fit_short = {"fran_cut": "landmark gaps' median 8.3 mm (2 % of its eyes' distance: 1.8 mm), mean 0.57 mm, "
-                             "95th percentile 2.04 mm",
-                 "canonical_face_model": "mean 0.60 mm, 95th percentile 2.09 mm"}
-    # the share of ICT's face covered where the scan has one, and of that face the share the fit
-    # left off the scan (measured; before the pockets followed: ada 0.724, 0.212; MediaPipe's
-    # 0.809, 0.162 and with irises 0.888, 0.084; fran 0.362, 0.624; before the settle step ada
-    # 0.852, MediaPipe's 0.912 and 0.917, fran 0.383)
-    coverage_short = {"ada": (0.919, 0.008), "canonical_face_model": (0.857, 0.117),
-                      "face_model_with_iris": (0.948, 0.022), "fran_cut": (0.353, 0.634)}
+    # Measured, each scan alone through this code path (coverage; mean / p95 mm; landmark gaps'
+    # median; flipped): Lee 0.990, 0.30 / 1.05, 0.007; identity000 0.994; MakeHuman's head 0.984,
+    # 0.35 / 1.30; ada 0.963, 0.15 / 0.68; MediaPipe's masks 0.962 and 0.967, 0.08 / 0.33 and
+    # 0.09 / 0.49; fran 0.957, 0.20 / 0.70, 0.55 mm, 0.018 %. Before the fold repair stayed on
+    # the scan (correspondence._fit: the data-less parts follow as rigidly as possible, the relaxed
+    # patches stop growing after 4 passes, what still folds is filled a few rings at a time, every
+    # skin vertex ending on the scan counts) fran covered 0.353 (0.634 of her face over 2 mm off it,
+    # landmark gaps 8.3 mm), the canonical mask 0.857 (mean 0.60, p95 2.09 mm), ada 0.919 and the
+    # mask with irises 0.948. A scan short of a bound goes in these two tables with by how much, and
+    # is checked to be short, so that the test turns red the day it meets it.
+    fit_short: dict = {}
+    coverage_short: dict = {}   # name: (coverage, share of the face left off the scan)
     for name, fit in fits.items():
         assert fit_met(fit) != (name in fit_short), (name, fit_short.get(name), fit)
         assert fit["covered_vertices"] > 1000 and 80 <= fit["interocular_mm"] <= 110, (name, fit)   # in mm
@@ -235,7 +223,7 @@ def test_register_the_real_faces_generated_faces_and_a_non_face(client, tmp_path
             assert abs(fit["face_uncovered_off_scan"] - off) <= 0.05, (name, fit)
         else:
             assert fit["face_coverage"] >= 0.95, (name, fit)
-        assert fit["flipped_skin_triangles"] <= (0.001 if name == "fran_cut" else 0.0005), (name, fit)   # fran 0.058 %
+        assert fit["flipped_skin_triangles"] <= 0.0005, (name, fit)   # fran 0.018 % (was 0.058 %)
     # the body was cut to its head and neck, fran's scan (wound inside out) turned the right way
     # out (it was fitted on 102 of ICT's vertices, now on over 3,000), nothing else changed
     assert [n for n in fits if fits[n]["head_cropped"]] == ["base"]
