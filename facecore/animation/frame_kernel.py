@@ -8,12 +8,11 @@ frame's steps and ``frame`` runs them on the support's rows and writes the (V, 3
    each term one vectorised loop over a run of rows (or the sines numpy computed, ``terms`` 0);
 2. the block (S, 3), the support's rest rows, changed by the program's steps in order: the
    jaw's turn, a shape target added, the lips' gap measured and their closing set, a sum of
-   translation fields (a sparse product, entries in the matrix's stored order as scipy's
-   ``csr_matvec``), a lid's turn about the x axis, a lid's lift, an eye's turn;
+   translation fields (a sparse product, row by row, each row's fields in order as scipy's
+   ``csr_matvec`` added them), a lid's turn about the x axis, a lid's lift, an eye's turn;
 3. one pass over the V rows: each row from the block (in the support) or the rest points,
-   then as the head moves it: left (outside the head), turned (the head at weight 1) or turned
-   by its own angle (the fading rows). Without the head's turn, the rest points copied and the
-   block written over the support.
+   then as the head moves it: left (outside the head, or no head's turn), turned (the head at
+   weight 1) or turned by its own angle (the fading rows).
 
 The arithmetic is the numpy evaluation's, operation by operation in the same order (no
 fastmath: no reassociation, no fused multiply-add of the compiler's choosing). Where numpy
@@ -89,37 +88,38 @@ def _series(angles, sin, cos, start, stop, terms, coefficients):
 
 
 @numba.njit
-def _sum_into(block, starts, rows, data, positions, coefficients):
-    """block[positions] += the fields' sum (``frame_plan._Sum``): field j's entries
-    starts[j]:starts[j + 1] at ``rows`` of the sum (row i n + r: coordinate i of position r),
-    nothing when every coefficient is 0. Each row's total is 0 plus its fields' products in
-    field order, as scipy's ``csr_matvec`` summed it; a field at 0 adds nothing to it (its
-    products are zeros, which leave a total as it is), so it is skipped."""
-    n = len(positions)
-    totals = np.zeros(3 * n)
+def _sum_into(block, starts, fields, data, positions, coefficients):
+    """block[positions] += the fields' sum (``frame_plan._Sum``), nothing when every
+    coefficient is 0: row r of the sum is its entries starts[r]:starts[r + 1], each a field
+    ``fields[k]`` and its (3,) unit displacement there ``data[k]``, in field order. Each row's
+    total is 0 plus its fields' products in field order, as scipy's ``csr_matvec`` summed them
+    field by field; a field at 0 (or a coordinate it leaves) adds a zero product, which leaves a
+    total as it is (a total that starts at +0 is never -0), so it needs no test."""
     nonzero = False
     for j in range(len(coefficients)):
-        c = coefficients[j]
-        if c == 0.0:
-            continue
-        nonzero = True
-        for k in range(starts[j], starts[j + 1]):
-            totals[rows[k]] += data[k] * c
+        nonzero = nonzero or coefficients[j] != 0.0
     if not nonzero:
         return
-    for i in range(3):
-        for r in range(n):
-            block[positions[r], i] += totals[i * n + r]
+    for r in range(len(positions)):
+        t0 = t1 = t2 = 0.0
+        for k in range(starts[r], starts[r + 1]):
+            c = coefficients[fields[k]]
+            t0 += data[k, 0] * c
+            t1 += data[k, 1] * c
+            t2 += data[k, 2] * c
+        p = positions[r]
+        block[p, 0] += t0
+        block[p, 1] += t1
+        block[p, 2] += t2
 
 
 @_compiled
 def frame(layout, angles, sums, program, head):
     """(V, 3) float64: the frame's points (module docstring).
 
-    layout (per rig): rest (V, 3), rest_block (S, 3); the output's runs without and with the
-    head's turn (R, 4): first row, end, its position in the block (-1: from the rest points),
-    how it moves (-2 not, -1 with the head, else by its own angle, the run's first's index);
-    the jaw's positions (J,) and Rodrigues terms along, ortho,
+    layout (per rig): rest (V, 3), rest_block (S, 3); each row's position in the block (V,)
+    (-1: not in it, from the rest points) and how the head's turn moves it (V,) (-2 not, -1
+    with the head, else by its own angle, that angle's index); the jaw's positions (J,) and Rodrigues terms along, ortho,
     cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
     positions, centres (4, 3); the lifts' tags (2 + 1,) into positions and stretches, centres
     (2, 3); the eyeballs' tags (2 + 1,) into positions; the lips' positions (2,) and the
@@ -128,13 +128,13 @@ def frame(layout, angles, sums, program, head):
     angles: the sources (2, A) (row 1 the lids' weights, which an opening lid turns by), spans'
     starts and ends (6 + 1,); per frame: each span's source row, whether it turns (6,), its
     three factors (6, 3), the series' terms (0: numpy's sines given), the given sin and cos (A,).
-    sums: the early and the late sum: (fields' starts (C + 1,), their entries' rows and values,
-    positions (R,), coefficients (C,)).
+    sums: the early and the late sum: (rows' starts (R + 1,), their entries' fields (N,) and
+    unit displacements (N, 3), the rows' positions (R,), the fields' coefficients (C,)).
     program: steps (P, 2) (step, argument) and values (P,); eyes' turns (2, 3, 3), shifts (2, 3).
     head: whether it turns, its turn (3, 3), shift (3,), pivot (3,), and [k k^T; [k]x] (6, 3)
     of its axis k.
     """
-    (rest, rest_block, copy_runs, head_runs, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
+    (rest, rest_block, local, kind, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
      lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch, lift_centre,
      ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
     sources, span_ptr, span_source, span_on, span_factors, terms, coefficients, given_sin, given_cos = angles
@@ -216,35 +216,41 @@ def frame(layout, angles, sums, program, head):
                 for d in range(3):
                     block[p, d] = _dot3(m, d, x, y, z) + eye_shift[arg, d]
 
-    # 3. the output, run by run: rows in a run come from one source, consecutive there, and
-    # move alike
+    # 3. the output, row by row (flat indices: the compiler keeps the row's three coordinates
+    # at constant offsets): from the block (rows in the support) or the rest points, then as
+    # the head moves it. One pass with a test per row cost half the pass run by run, whose
+    # runs here average a dozen rows (the support and the head's kinds interleave)
     out = np.empty_like(rest)
-    runs = head_runs if turns else copy_runs
+    flat, src, blk = out.reshape(out.size), rest.reshape(rest.size), block.reshape(block.size)
     c0, c1, c2 = pivot[0], pivot[1], pivot[2]
     s0, s1, s2 = shift[0], shift[1], shift[2]
-    for r in range(len(runs)):
-        a, n, j, how = runs[r, 0], runs[r, 1] - runs[r, 0], runs[r, 2], runs[r, 3]
-        src = block[j:j + n] if j >= 0 else rest[a:a + n]
-        dst = out[a:a + n]
-        if how == -2:
-            for k in range(n):
-                dst[k, 0] = src[k, 0]
-                dst[k, 1] = src[k, 1]
-                dst[k, 2] = src[k, 2]
-        elif how == -1:
-            for k in range(n):
-                x, y, z = src[k, 0], src[k, 1], src[k, 2]
-                dst[k, 0] = _dot3(turn, 0, x, y, z) + s0
-                dst[k, 1] = _dot3(turn, 1, x, y, z) + s1
-                dst[k, 2] = _dot3(turn, 2, x, y, z) + s2
-        else:   # Rodrigues about the axis through the pivot (``frame_plan``'s numpy turn before)
-            sn, cs = sin[how:how + n], cos[how:how + n]
-            for k in range(n):
-                rx, ry, rz = src[k, 0] - c0, src[k, 1] - c1, src[k, 2] - c2
-                a0 = _dot3(parts, 0, rx, ry, rz)
-                a1 = _dot3(parts, 1, rx, ry, rz)
-                a2 = _dot3(parts, 2, rx, ry, rz)
-                dst[k, 0] = ((rx - a0) * cs[k] + (a0 + c0)) + _dot3(parts, 3, rx, ry, rz) * sn[k]
-                dst[k, 1] = ((ry - a1) * cs[k] + (a1 + c1)) + _dot3(parts, 4, rx, ry, rz) * sn[k]
-                dst[k, 2] = ((rz - a2) * cs[k] + (a2 + c2)) + _dot3(parts, 5, rx, ry, rz) * sn[k]
+    m00, m01, m02, m10, m11, m12 = turn[0, 0], turn[0, 1], turn[0, 2], turn[1, 0], turn[1, 1], turn[1, 2]
+    m20, m21, m22 = turn[2, 0], turn[2, 1], turn[2, 2]
+    p00, p01, p02, p10, p11, p12 = parts[0, 0], parts[0, 1], parts[0, 2], parts[1, 0], parts[1, 1], parts[1, 2]
+    p20, p21, p22, p30, p31, p32 = parts[2, 0], parts[2, 1], parts[2, 2], parts[3, 0], parts[3, 1], parts[3, 2]
+    p40, p41, p42, p50, p51, p52 = parts[4, 0], parts[4, 1], parts[4, 2], parts[5, 0], parts[5, 1], parts[5, 2]
+    for i in range(len(local)):
+        j = local[i]
+        if j >= 0:
+            x, y, z = blk[3 * j], blk[3 * j + 1], blk[3 * j + 2]
+        else:
+            x, y, z = src[3 * i], src[3 * i + 1], src[3 * i + 2]
+        how = kind[i] if turns else -2
+        if how == -1:   # the matrix's rows times (x, y, z), as BLAS sums them (``_dot3``)
+            flat[3 * i] = _fma(m02, z, _fma(m01, y, m00 * x)) + s0
+            flat[3 * i + 1] = _fma(m12, z, _fma(m11, y, m10 * x)) + s1
+            flat[3 * i + 2] = _fma(m22, z, _fma(m21, y, m20 * x)) + s2
+        elif how >= 0:   # Rodrigues about the axis through the pivot (``frame_plan``'s numpy turn before)
+            rx, ry, rz = x - c0, y - c1, z - c2
+            a0 = _fma(p02, rz, _fma(p01, ry, p00 * rx))
+            a1 = _fma(p12, rz, _fma(p11, ry, p10 * rx))
+            a2 = _fma(p22, rz, _fma(p21, ry, p20 * rx))
+            sn, cs = sin[how], cos[how]
+            flat[3 * i] = ((rx - a0) * cs + (a0 + c0)) + _fma(p32, rz, _fma(p31, ry, p30 * rx)) * sn
+            flat[3 * i + 1] = ((ry - a1) * cs + (a1 + c1)) + _fma(p42, rz, _fma(p41, ry, p40 * rx)) * sn
+            flat[3 * i + 2] = ((rz - a2) * cs + (a2 + c2)) + _fma(p52, rz, _fma(p51, ry, p50 * rx)) * sn
+        else:
+            flat[3 * i] = x
+            flat[3 * i + 1] = y
+            flat[3 * i + 2] = z
     return out

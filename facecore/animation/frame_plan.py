@@ -82,29 +82,25 @@ def _ragged(parts: list, width: int | None = None) -> tuple[np.ndarray, np.ndarr
 
 
 class _Sum:
-    """Displacement fields added in one sparse product: delta = M @ c on the block's rows that
-    any field moves (``positions`` (R,)), M (3R, C) holding field j's (K, 3) unit displacement
-    in column j, coordinate-major (row i * R + r), c (C,) the frame's coefficients. ``column``:
-    field key -> column."""
+    """Displacement fields added in one sparse product: delta = M c on the block's rows that
+    any field moves (``positions`` (R,)), c (C,) the frame's coefficients, M stored by row:
+    row r's entries starts[r]:starts[r + 1], each a field (its column j) and that field's
+    (3,) unit displacement there, in field order, the order the rig summed them in before.
+    ``column``: field key -> column."""
 
     def __init__(self, fields: list, local: np.ndarray):
         self.column = {key: j for j, (key, _, _) in enumerate(fields)}
         positions = np.unique(np.concatenate([local[idx] for _, idx, _ in fields])) if fields else _NOTHING
-        n = len(positions)
-        rows, cols, vals = [_NOTHING], [_NOTHING], [np.zeros(0)]
-        for j, (_, idx, unit) in enumerate(fields):
-            at = np.searchsorted(positions, local[idx])
-            rows.append((np.arange(3)[:, None] * n + at).ravel())
-            cols.append(np.full(3 * len(idx), j))
-            vals.append(np.asarray(unit, dtype=np.float64).T.ravel())
-        # a row's entries stay in field order, the order the rig summed them in before
-        matrix = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                                   shape=(3 * n, len(fields)))
-        matrix.eliminate_zeros()
-        # by field: the kernel adds each field's products to the rows' totals in field order
-        matrix = matrix.tocsc()
-        matrix.sort_indices()
-        self.arrays = (_ints(matrix.indptr), _ints(matrix.indices), _floats(matrix.data), _ints(positions))
+        at = [np.searchsorted(positions, local[idx]) for _, idx, _ in fields]
+        rows = np.concatenate(at + [_NOTHING])
+        cols = np.concatenate([np.full(len(a), j) for j, a in enumerate(at)] + [_NOTHING])
+        data = np.concatenate([np.asarray(unit, dtype=np.float64).reshape(-1, 3) for _, _, unit in fields]
+                              + [np.zeros((0, 3))])
+        # a field's rows are its region's, each once: sorted by row, then field, every (row,
+        # field) pair is one entry
+        order = np.lexsort((cols, rows))
+        starts = np.searchsorted(rows[order], np.arange(len(positions) + 1))
+        self.arrays = (_ints(starts), _ints(cols[order]), _floats(data[order]), _ints(positions))
 
     def with_coefficients(self, coefficients: np.ndarray) -> tuple:
         return (*self.arrays, coefficients)
@@ -209,7 +205,7 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, _floats(rest[self.support]), _runs(local, np.full(self.n, -2)), _runs(local, kind),
+        self.layout = (rest, _floats(rest[self.support]), _ints(local), _ints(kind),
                        _ints(jaw_pos),
                        *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
@@ -412,20 +408,6 @@ class FramePlan:
         kind[head.part] = spans.total + np.arange(len(head.part))
         spans.add(head.part_w)
         return kind
-
-
-def _runs(local: np.ndarray, kind: np.ndarray) -> np.ndarray:
-    """(R, 4) int64 the output's runs of rows (``frame_kernel.frame``): first row, end, the
-    first's position in the block or -1, its kind; a run ends where the next row comes from the
-    other source or moves otherwise. Within a run the positions (the support is sorted) and the
-    fading rows' angles (the head's fading rows are) go up one by one."""
-    if not len(local):
-        return np.zeros((0, 4), dtype=np.int64)
-    how = np.where(kind >= 0, 0, kind)
-    inside = local >= 0
-    change = np.flatnonzero((inside[1:] != inside[:-1]) | (how[1:] != how[:-1])) + 1
-    starts = np.concatenate([[0], change])
-    return _ints(np.stack([starts, np.concatenate([change, [len(local)]]), local[starts], kind[starts]], axis=1))
 
 
 class _Spans:
