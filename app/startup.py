@@ -20,6 +20,7 @@ import time
 from PySide6 import QtCore
 
 import facecore as fc
+from facecore import mesh_normals
 from facecore.animation import frame_plan
 from facecore.interpolation import morph
 
@@ -138,9 +139,12 @@ class QtStartup(QtCore.QObject):
 
 
 def _load_kernels(cancelled) -> None:
-    """Every compiled kernel the editor runs: the transforms', the rig's frame, the morph's blend."""
+    """Every compiled kernel the editor runs: the transforms', the rig's frame, the view's normals,
+    the morph's blend."""
     fc.transforms.warm_up(cancelled)
     if not cancelled():
         frame_plan.warm_up()
+    if not cancelled():
+        mesh_normals.warm_up()
     if not cancelled():
         morph.warm_up()

@@ -18,7 +18,8 @@ from PySide6.QtOpenGLWidgets import QOpenGLWidget
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
 from facecore.rendering import card_faces
-from facecore.topology import face_incidence, vertex_normals
+from facecore.mesh_normals import MeshNormals
+from facecore.topology import vertex_normals
 from facecore.units import face_length
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
@@ -145,7 +146,7 @@ class QtViewport(QtWidgets.QWidget):
         self.mesh = None   # pv.PolyData once an actor is shown
         self._mesh_actor = None
         self._base_rgb = None
-        self._incidence = None
+        self._normals: MeshNormals | None = None
         self._highlight = None
         self.tool = "navigate"
         self.show_landmarks = False
@@ -228,8 +229,10 @@ class QtViewport(QtWidgets.QWidget):
             return
         points = np.array(actor.points)
         self.mesh = pv.PolyData.from_regular_faces(points, np.asarray(actor.faces))
-        self._incidence = face_incidence(np.asarray(actor.faces), actor.n_vertices)
-        self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces, self._incidence)
+        # the first normals in numpy (a first face shown loads no compiled code), the next ones
+        # (dial steps, played frames) compiled, from the mesh's own VTK arrays: bit for bit the same
+        self._normals = MeshNormals(actor.faces, actor.n_vertices)
+        self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces)
         self.mesh.point_data.active_normals_name = "Normals"
         self._base_rgb = np.asarray(actor.shown_colors) * 255.0
         self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
@@ -276,10 +279,10 @@ class QtViewport(QtWidgets.QWidget):
         """Write new (V, 3) points (and normals) into the mesh and render: one dial step."""
         if self.mesh is None:
             return
-        self.mesh.points[:] = points
-        # straight into VTK's array (its numpy view): no (V, 3) temporary, no second copy
-        vertex_normals(np.asarray(points), self.actor.faces, self._incidence,
-                       out=self.mesh.point_data["Normals"])
+        view = np.asarray(self.mesh.points)   # VTK's points (a base ndarray: the kernel's one type)
+        view[...] = points
+        # from VTK's points straight into VTK's normals: no (V, 3) temporary, no second copy
+        self._normals.into(view, out=np.asarray(self.mesh.point_data["Normals"]))
         self.mesh.GetPoints().Modified()
         self.mesh.GetPointData().GetNormals().Modified()
         self._refresh_overlays()

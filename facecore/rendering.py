@@ -18,7 +18,8 @@ from .actor import Actor
 from .cameras import CAMERAS, PinholeCamera, camera_position
 from .errors import FaceError
 from .files.atomic import resolve_target
-from .topology import face_incidence, vertex_normals
+from .mesh_normals import MeshNormals
+from .topology import vertex_normals
 
 FORMATS = (".mp4", ".gif", ".png")
 
@@ -50,6 +51,12 @@ class FrameRenderer:
             self.plotter.disable_anti_aliasing()
             self.plotter.enable_anti_aliasing("fxaa")
         self.plotter.set_background(background)
+        # no frustum culling: the culler asks each actor for its bounds every render, and a
+        # mesh whose points moved recomputes them over its cells (VTK 9's bounds of the points
+        # that cells use), a sixth of a played 100k-vertex frame; an actor out of view draws
+        # no pixel, so the pictures are the same
+        for renderer in self.plotter.renderers:
+            renderer.GetCullers().RemoveAllItems()
         self.show(actor)
 
     def show(self, actor: Actor) -> None:
@@ -59,14 +66,14 @@ class FrameRenderer:
         self.plotter.clear_actors()
         self.meshes = []
         self._faces = np.asarray(actor.faces)
-        self._incidence = face_incidence(self._faces, actor.n_vertices)
+        self._normals = MeshNormals(self._faces, actor.n_vertices)
         rgb = (np.asarray(actor.shown_colors) * 255).astype(np.uint8)
         cards = card_faces(actor)
-        self._sides = []   # (view, PolyData) of the faces' other sides, moved with the mesh
+        self._sides = []   # PolyData of the faces' other sides, sharing the meshes' points and normals
         for k, view in enumerate(self.views):
             self.plotter.subplot(0, k)
             mesh = pv.PolyData.from_regular_faces(np.array(actor.points), self._faces)
-            mesh.point_data["Normals"] = vertex_normals(np.asarray(actor.points), self._faces, self._incidence)
+            mesh.point_data["Normals"] = vertex_normals(np.asarray(actor.points), self._faces)
             mesh.point_data.active_normals_name = "Normals"
             mesh.point_data["rgb"] = rgb
             vtk_actor = self.plotter.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.15, specular_power=12,
@@ -85,14 +92,16 @@ class FrameRenderer:
             self.meshes.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices
-        self._normal_arrays = [mesh.point_data["Normals"] for mesh in self.meshes]
+        # numpy views of each view's VTK points and normals (base ndarrays: the kernel's one type)
+        self._arrays = [(np.asarray(mesh.points), np.asarray(mesh.point_data["Normals"])) for mesh in self.meshes]
 
     def _part(self, pv, mesh, keep: np.ndarray):
-        """A PolyData of the mesh's points and its faces where ``keep`` (F,) bool, with the
-        mesh's normals; its points follow the mesh in ``frame``."""
+        """A PolyData of the mesh's faces where ``keep`` (F,) bool that shares the mesh's points
+        and normals (the same VTK arrays: it follows ``frame`` with nothing copied, and its
+        mapper draws from the mesh's uploaded buffers)."""
         part = pv.PolyData.from_regular_faces(np.array(mesh.points), self._faces[keep])
-        part.point_data["Normals"] = np.array(mesh.point_data["Normals"])
-        part.point_data.active_normals_name = "Normals"
+        part.SetPoints(mesh.GetPoints())
+        part.GetPointData().SetNormals(mesh.GetPointData().GetNormals())
         self._sides.append(part)
         return part
 
@@ -175,19 +184,18 @@ class FrameRenderer:
             points = np.asarray(points, dtype=float)
             if points.shape != (self.n_vertices, 3):
                 raise FaceError(f"points must have shape {(self.n_vertices, 3)}, got {points.shape}")
-            # the normals are computed straight into the first view's VTK array (no copy)
-            normals = vertex_normals(points, self._faces, self._incidence, out=self._normal_arrays[0])
-            for mesh, array in zip(self.meshes, self._normal_arrays):
-                mesh.points[:] = points
-                if array is not normals:
-                    array[:] = normals
+            # the points copied into the first view's VTK array, the normals computed from
+            # there straight into its normals (the kernel's one type of arguments, no copy);
+            # other views get copies, the faces' other sides share the arrays
+            first, normals = self._arrays[0]
+            first[...] = points
+            self._normals.into(first, out=normals)
+            for mesh, (p, n) in zip(self.meshes, self._arrays):
+                if p is not first:
+                    p[...] = first
+                    n[...] = normals
                 mesh.GetPoints().Modified()
                 mesh.GetPointData().GetNormals().Modified()
-            for part in self._sides:
-                part.points[:] = points
-                part.point_data["Normals"][:] = normals
-                part.GetPoints().Modified()
-                part.GetPointData().GetNormals().Modified()
         self.plotter.render()
         return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
 

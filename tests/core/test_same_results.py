@@ -388,6 +388,47 @@ def test_vertex_normals_as_before(ada):
     close(vertex_normals(lonely, faces), topology_v0.vertex_normals(lonely, faces), tol=0)
 
 
+def test_compiled_normals_as_before(ada):
+    """``MeshNormals`` (the renderer's and the view's, compiled) computes numpy's normals bit for
+    bit: real faces deformed, faces that name a corner twice or three times, an isolated vertex,
+    and points and outputs of other types (converted, never compiled for again)."""
+    from reference import topology_v0
+
+    from facecore import _normals_kernel, mesh_normals
+
+    mesh_normals.warm_up()
+    signatures = list(_normals_kernel.vertex_normals.signatures)
+    small = fc.generate_face(vertices=6000, name="small")
+    for actor in (ada, fc.builtin_actor("bruno"), small):
+        faces = np.asarray(actor.faces)
+        normals = mesh_normals.MeshNormals(faces, actor.n_vertices)
+        for values in ({}, {"VERTICAL_JAW": 0.8, "HEAD_TURN": 0.4, "LEFT_ZYGOMATIC": 1.0, "RIGHT_EYELID": 0.9}):
+            points = fc.apply_parameters(actor, values)
+            old = topology_v0.vertex_normals(points, faces)
+            close(normals.into(points), old, tol=0)
+            out = np.zeros((actor.n_vertices, 3))
+            assert normals.into(points, out=out) is out
+            close(out, old, tol=0)
+    rng = np.random.default_rng(4)
+    points = rng.normal(size=(40, 3))
+    faces = rng.integers(0, 39, size=(90, 3)).astype(np.int32)   # vertex 39 in no face
+    faces[:8, 1] = faces[:8, 0]
+    faces[8:12, 2] = faces[8:12, 1]
+    faces[12:14, 2] = faces[12:14, 0]
+    faces[14:16] = faces[14:16, :1]
+    old = topology_v0.vertex_normals(points, faces)
+    assert (old[39] == [0.0, 0.0, 1.0]).all()
+    normals = mesh_normals.MeshNormals(faces, 40)
+    frozen = points.copy()
+    frozen.flags.writeable = False
+    fortran = np.zeros((40, 3), order="F")
+    for given, out in ((points, None), (frozen, None), (points.T.copy().T, fortran), (points, np.zeros((40, 3)))):
+        close(normals.into(given, out=out), old, tol=0)
+    assert _normals_kernel.vertex_normals.signatures == signatures and len(signatures) == 1
+    with pytest.raises(fc.FaceError, match="outside"):
+        mesh_normals.MeshNormals(faces, 30)
+
+
 def test_frame_with_normals_written_in_place_is_the_frame_as_before(ada):
     """The renderer computes the normals straight into VTK's array: the image is the one the
     copying renderer made."""
