@@ -114,7 +114,7 @@ def _sum_into(block, starts, fields, data, positions, coefficients):
 
 
 @_compiled
-def frame(layout, angles, sums, program, head):
+def frame(layout, angles, sums, program, head, scratch):
     """(V, 3) float64: the frame's points (module docstring).
 
     layout (per rig): rest (V, 3), rest_block (S, 3); each row's position in the block (V,)
@@ -133,6 +133,9 @@ def frame(layout, angles, sums, program, head):
     program: steps (P, 2) (step, argument) and values (P,); eyes' turns (2, 3, 3), shifts (2, 3).
     head: whether it turns, its turn (3, 3), shift (3,), pivot (3,), and [k k^T; [k]x] (6, 3)
     of its axis k.
+    scratch: the calling thread's arrays, written over: the block (S, 3) and the angles, their
+    sines and cosines (A,) each (``frame_plan``: reused frame after frame, warm in the cache
+    and paged in, where fresh ones cost a tenth of the frame on a 100k-vertex face).
     """
     (rest, rest_block, local, kind, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
      lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch, lift_centre,
@@ -149,8 +152,7 @@ def frame(layout, angles, sums, program, head):
     if terms == 0:
         sin, cos = given_sin, given_cos
     else:
-        turned = np.empty(n_angles)
-        sin, cos = np.empty(n_angles), np.empty(n_angles)
+        turned, sin, cos = scratch[1], scratch[2], scratch[3]
         for s in range(N_SPANS):
             if not span_on[s]:
                 continue
@@ -162,7 +164,8 @@ def frame(layout, angles, sums, program, head):
             _series(turned, sin, cos, a, b, terms, coefficients)
 
     # 2. the block
-    block = rest_block.copy()
+    block = scratch[0]
+    block[...] = rest_block
     gap0 = gap1 = gap2 = 0.0
     for step in range(len(steps)):
         what, arg, value = steps[step, 0], steps[step, 1], values[step]

@@ -24,6 +24,7 @@ takes numpy's sine and cosine for all of them.
 from __future__ import annotations
 
 import math
+import threading
 from types import SimpleNamespace
 
 import numpy as np
@@ -120,6 +121,7 @@ class FramePlan:
 
     def __init__(self, rig):
         self.rig, self.n = rig, rig.n
+        self._local = threading.local()
         rest = _floats(rig.rest)
         local = self._support(rig)
         self.early = _Sum(rig.early_fields, local)
@@ -336,7 +338,18 @@ class FramePlan:
             head = (1, head_turn, self.pivot - head_turn @ self.pivot, self.pivot,
                     np.vstack([axis[:, None] * axis, _cross_matrix(axis)]))
         return kernel.frame(self.layout, angles, (self.early.with_coefficients(sums[0]),
-                                                  self.late.with_coefficients(sums[1])), program, head)
+                                                  self.late.with_coefficients(sums[1])), program, head,
+                            self._scratch())
+
+    def _scratch(self) -> tuple:
+        """The calling thread's scratch arrays for the kernel (``frame_kernel.frame``): the block
+        (S, 3) and the angles, sines and cosines (A,), made on the thread's first frame (a
+        background job and the editor's thread may evaluate one rig at once)."""
+        arrays = getattr(self._local, "arrays", None)
+        if arrays is None:
+            arrays = self._local.arrays = (np.empty((len(self.support), 3)), np.empty(self.n_angles),
+                                           np.empty(self.n_angles), np.empty(self.n_angles))
+        return arrays
 
     def _sines(self, on: list, source: list, factors: list) -> tuple:
         """(terms, the series' coefficients, sin, cos): the series to ``terms`` terms for the
