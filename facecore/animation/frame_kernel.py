@@ -100,17 +100,18 @@ def _sum_into(block, starts, fields, data, positions, coefficients):
         nonzero = nonzero or coefficients[j] != 0.0
     if not nonzero:
         return
+    flat, unit = block.reshape(block.size), data.reshape(data.size)   # flat: rows at constant offsets
     for r in range(len(positions)):
         t0 = t1 = t2 = 0.0
         for k in range(starts[r], starts[r + 1]):
             c = coefficients[fields[k]]
-            t0 += data[k, 0] * c
-            t1 += data[k, 1] * c
-            t2 += data[k, 2] * c
-        p = positions[r]
-        block[p, 0] += t0
-        block[p, 1] += t1
-        block[p, 2] += t2
+            t0 += unit[3 * k] * c
+            t1 += unit[3 * k + 1] * c
+            t2 += unit[3 * k + 2] * c
+        p = 3 * positions[r]
+        flat[p] += t0
+        flat[p + 1] += t1
+        flat[p + 2] += t2
 
 
 @_compiled
@@ -171,11 +172,13 @@ def frame(layout, angles, sums, program, head, scratch):
         what, arg, value = steps[step, 0], steps[step, 1], values[step]
         if what == JAW:
             base = span_ptr[JAW_SPAN]
+            blk, along = block.reshape(block.size), jaw_along.reshape(jaw_along.size)
+            ortho, cross = jaw_ortho.reshape(jaw_ortho.size), jaw_cross.reshape(jaw_cross.size)
             for k in range(len(jaw_pos)):
-                p = jaw_pos[k]
+                p = 3 * jaw_pos[k]
                 sn, cs = sin[base + k], cos[base + k]
                 for d in range(3):
-                    block[p, d] = (jaw_ortho[k, d] * cs + jaw_along[k, d]) + jaw_cross[k, d] * sn
+                    blk[p + d] = (ortho[3 * k + d] * cs + along[3 * k + d]) + cross[3 * k + d] * sn
         elif what == TARGET:
             for k in range(t_ptr[arg], t_ptr[arg + 1]):
                 p = t_pos[k]
