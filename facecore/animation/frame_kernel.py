@@ -149,7 +149,6 @@ def frame(layout, angles, sums, program, head, scratch):
     turns, turn, shift, pivot, parts = head
 
     # 1. the angles, their sines and cosines
-    n_angles = sources.shape[1]
     if terms == 0:
         sin, cos = given_sin, given_cos
     else:
