@@ -19,7 +19,8 @@ import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
 from facecore.pose_colors import pose_colors, shown_colors_at
 from facecore.rendering import card_faces
-from facecore.topology import face_incidence, vertex_normals
+from facecore.mesh_normals import MeshNormals
+from facecore.topology import vertex_normals
 from facecore.units import face_length
 
 HIGHLIGHT = np.array([255.0, 140.0, 0.0])   # orange, like Blender's selection
@@ -147,7 +148,7 @@ class QtViewport(QtWidgets.QWidget):
         self._mesh_actor = None
         self._base_rgb = None
         self._shown, self._pose, self._openings = None, None, None
-        self._incidence = None
+        self._normals: MeshNormals | None = None
         self._highlight = None
         self.tool = "navigate"
         self.show_landmarks = False
@@ -230,8 +231,10 @@ class QtViewport(QtWidgets.QWidget):
             return
         points = np.array(actor.points)
         self.mesh = pv.PolyData.from_regular_faces(points, np.asarray(actor.faces))
-        self._incidence = face_incidence(np.asarray(actor.faces), actor.n_vertices)
-        self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces, self._incidence)
+        # the first normals in numpy (a first face shown loads no compiled code), the next ones
+        # (dial steps, played frames) compiled, from the mesh's own VTK arrays: bit for bit the same
+        self._normals = MeshNormals(actor.faces, actor.n_vertices)
+        self.mesh.point_data["Normals"] = vertex_normals(points, actor.faces)
         self.mesh.point_data.active_normals_name = "Normals"
         # the colours as shown at rest, and the rows that follow the pose (the light in the
         # mouth, the lashes over shut lids: facecore.pose_colors)
@@ -284,10 +287,10 @@ class QtViewport(QtWidgets.QWidget):
         """Write new (V, 3) points (and normals) into the mesh and render: one dial step."""
         if self.mesh is None:
             return
-        self.mesh.points[:] = points
-        # straight into VTK's array (its numpy view): no (V, 3) temporary, no second copy
-        vertex_normals(np.asarray(points), self.actor.faces, self._incidence,
-                       out=self.mesh.point_data["Normals"])
+        view = np.asarray(self.mesh.points)   # VTK's points (a base ndarray: the kernel's one type)
+        view[...] = points
+        # from VTK's points straight into VTK's normals: no (V, 3) temporary, no second copy
+        self._normals.into(view, out=np.asarray(self.mesh.point_data["Normals"]))
         self.mesh.GetPoints().Modified()
         self.mesh.GetPointData().GetNormals().Modified()
         self._follow_pose(points)
