@@ -17,15 +17,9 @@ from .compare import CompareView
 from .document import FaceDocument
 from .importface import ImportedMesh, QtImportFaceDialog, read_for_import
 from .panels.actors import QtActorList
-from .panels.expressions import QtExpressionsPanel
-from .panels.facespace import QtFaceSpacePanel
-from .panels.parameters import QtParametersPanel
-from .panels.script import QtScriptPanel
-from .panels.morph import QtMorphPanel
 from .panels.regions import QtRegionsPanel
 from .panels.selection import QtSelectionPanel
 from .panels.transform import QtTransformPanel
-from .panels.shapes import QtExpressionShapesPanel
 from .recent import RecentFiles, settings
 from .stripview import QtStripView
 from .viewport import QtViewport
@@ -37,6 +31,30 @@ WORKSPACES = {
     "morph": ("Actors", "Morph", "Face space", "Expression shapes", "History"),
     "animate": ("Actors", "Parameters", "Expressions", "Timeline", "History"),
 }
+# the docks whose panels are built when their workspace first shows (or a panel is first used):
+# the window opens on Sculpt, and building these six took a third of the time before it showed
+DEFERRED = {
+    "morph": ("Morph", "Face space", "Expression shapes"),
+    "animate": ("Parameters", "Expressions", "Timeline"),
+}
+
+
+class _Deferred:
+    """A panel of a workspace built on first use: reading ``window.morph_panel`` builds the
+    morph workspace's panels (``QtMainWindow.build_workspace``) if they are not built yet."""
+
+    def __init__(self, workspace: str):
+        self.workspace = workspace
+
+    def __set_name__(self, owner, name: str) -> None:
+        self.attribute = "_" + name
+
+    def __get__(self, window, owner=None):
+        if window is None:
+            return self
+        if self.attribute not in window.__dict__:
+            window.build_workspace(self.workspace)
+        return window.__dict__[self.attribute]
 
 
 def _tip(action: QtGui.QAction, what: str | None = None) -> None:
@@ -61,6 +79,13 @@ def _unique(*sequences) -> list[QtGui.QKeySequence]:
 
 
 class QtMainWindow(QtWidgets.QMainWindow):
+    morph_panel = _Deferred("morph")
+    face_space_panel = _Deferred("morph")
+    expression_shapes_panel = _Deferred("morph")
+    parameters_panel = _Deferred("animate")
+    expressions_panel = _Deferred("animate")
+    script_panel = _Deferred("animate")
+
     def __init__(self, parent=None):
         super().__init__(parent)
         self.setObjectName("mainWindow")
@@ -98,18 +123,14 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.resizeDocks([self.docks["Actors"], self.docks["Select"]], [230, 400], QtCore.Qt.Horizontal)
         self.docks["Select"].setMinimumWidth(390)
         self.docks["Transform"].setMinimumWidth(390)
-        self.morph_panel = QtMorphPanel(self.document)
-        self.parameters_panel = QtParametersPanel(self.document)
-        self.expressions_panel = QtExpressionsPanel(self.document, self.parameters_panel)
-        self.script_panel = QtScriptPanel(self.document, self.expressions_panel, self.parameters_panel)
-        self._dock("Morph", self.morph_panel, QtCore.Qt.RightDockWidgetArea)
-        self._dock("Parameters", self.parameters_panel, QtCore.Qt.RightDockWidgetArea)
-        self._dock("Expressions", self.expressions_panel, QtCore.Qt.LeftDockWidgetArea)
-        self._dock("Timeline", self.script_panel, QtCore.Qt.BottomDockWidgetArea)
-        self.face_space_panel = QtFaceSpacePanel(self.document)
-        self._dock("Face space", self.face_space_panel, QtCore.Qt.RightDockWidgetArea)
-        self.expression_shapes_panel = QtExpressionShapesPanel(self.document)
-        self._dock("Expression shapes", self.expression_shapes_panel, QtCore.Qt.RightDockWidgetArea)
+        # the other workspaces' docks, empty until their panels are built (build_workspace)
+        self._built: set[str] = set()
+        self._dock("Morph", None, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Parameters", None, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Expressions", None, QtCore.Qt.LeftDockWidgetArea)
+        self._dock("Timeline", None, QtCore.Qt.BottomDockWidgetArea)
+        self._dock("Face space", None, QtCore.Qt.RightDockWidgetArea)
+        self._dock("Expression shapes", None, QtCore.Qt.RightDockWidgetArea)
         # hidden before they are tabbed: Qt 6.12 leaves a ghost of the tab bar of visible docks
         # tabbed and then hidden before the first layout, painted over the Actors list in Sculpt
         for title in ("Morph", "Face space", "Expression shapes"):
@@ -132,7 +153,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._update_title()
 
     # layout ----------------------------------------------------------------------------------
-    def _dock(self, title: str, widget: QtWidgets.QWidget, area) -> QtWidgets.QDockWidget:
+    def _dock(self, title: str, widget: QtWidgets.QWidget | None, area) -> QtWidgets.QDockWidget:
+        """A dock of ``widget`` in a scroll area; with None, an empty one that ``_fill`` fills."""
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(f"dock{title}")
         # every dock scrolls: a tall panel never forces the window past a laptop's 800 px
@@ -140,17 +162,58 @@ class QtMainWindow(QtWidgets.QMainWindow):
         scroll.setObjectName(f"scroll{title}")
         scroll.setWidgetResizable(True)
         scroll.setFrameShape(QtWidgets.QFrame.NoFrame)
-        scroll.setWidget(widget)
         scroll.setMinimumHeight(60)
         if area != QtCore.Qt.BottomDockWidgetArea:   # side docks scroll down, never sideways
             scroll.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
-            scroll.setMinimumWidth(widget.minimumSizeHint().width() + scroll.verticalScrollBar().sizeHint().width())
         dock.setWidget(scroll)
         dock.setFeatures(QtWidgets.QDockWidget.DockWidgetMovable | QtWidgets.QDockWidget.DockWidgetFloatable
                          | QtWidgets.QDockWidget.DockWidgetClosable)
         self.addDockWidget(area, dock)
         self.docks[title] = dock
+        if widget is not None:
+            self._fill(title, widget)
         return dock
+
+    def _fill(self, title: str, widget: QtWidgets.QWidget) -> None:
+        scroll = self.docks[title].widget()
+        scroll.setWidget(widget)
+        if scroll.horizontalScrollBarPolicy() == QtCore.Qt.ScrollBarAlwaysOff:
+            scroll.setMinimumWidth(widget.minimumSizeHint().width() + scroll.verticalScrollBar().sizeHint().width())
+
+    def build_workspace(self, name: str) -> None:
+        """Build the panels of workspace ``name`` ("morph", "animate") into their docks, once:
+        on its first show, or when one of its panels is first used (``window.morph_panel``).
+        They start from the document as it is then, as a panel built with the window would be
+        after the signals it received."""
+        if name in self._built or name not in DEFERRED:
+            return
+        self._built.add(name)
+        if name == "morph":
+            from .panels.facespace import QtFaceSpacePanel
+            from .panels.morph import QtMorphPanel
+            from .panels.shapes import QtExpressionShapesPanel
+
+            self._morph_panel = QtMorphPanel(self.document)
+            self._face_space_panel = QtFaceSpacePanel(self.document)
+            self._expression_shapes_panel = QtExpressionShapesPanel(self.document)
+            panels = (self._morph_panel, self._face_space_panel, self._expression_shapes_panel)
+            self._connect_morph()
+        else:
+            from .panels.expressions import QtExpressionsPanel
+            from .panels.parameters import QtParametersPanel
+            from .panels.script import QtScriptPanel
+
+            self._parameters_panel = QtParametersPanel(self.document)
+            self._expressions_panel = QtExpressionsPanel(self.document, self._parameters_panel)
+            self._script_panel = QtScriptPanel(self.document, self._expressions_panel, self._parameters_panel)
+            panels = (self._parameters_panel, self._expressions_panel, self._script_panel)
+            self._connect_animate()
+        for title, panel in zip(DEFERRED[name], panels):
+            self._fill(title, panel)
+
+    def is_built(self, name: str) -> bool:
+        """Whether workspace ``name``'s panels exist (Sculpt's always do)."""
+        return name not in DEFERRED or name in self._built
 
     def _build_status_bar(self) -> None:
         bar = self.statusBar()
@@ -183,6 +246,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         and composition), animate (parameters, expressions, timeline)."""
         if name not in WORKSPACES:
             raise fc.FaceError(f"no workspace {name!r}; the workspaces are {', '.join(WORKSPACES)}")
+        self.build_workspace(name)   # before its docks show: never an empty dock on screen
         previous, self.workspace = self.workspace, name
         self.workspace_actions[name].setChecked(True)
         shown = WORKSPACES[name]
@@ -202,7 +266,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.resizeDocks([self.docks[t] for t in ("Actors", "History", "Expressions")], [100, 80, 400],
                              QtCore.Qt.Vertical)
             self.script_panel.show_frame()
-        else:
+        elif self.is_built("animate"):
             self.script_panel.pause()
         if name != "morph":
             self.strip_view.hide()
@@ -339,8 +403,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
             panel.tool_requested.connect(v.set_tool)
             panel.error.connect(self.show_status_error)
         self.regions_panel.error.connect(self.show_status_error)
-        self.face_space_panel.error.connect(self.show_status_error)
-        self.expression_shapes_panel.error.connect(self.show_status_error)
         v.vertex_picked.connect(self.selection_panel.on_vertex_picked)
         v.landmark_moved.connect(self._on_landmark_moved)
         v.point_picked.connect(self.selection_panel.on_point_picked)
@@ -355,24 +417,34 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.transform_panel.markers_changed.connect(self._on_markers)
         v.plane_changed.connect(self.transform_panel.on_plane_changed)
         self.actor_list.import_button.clicked.connect(self.import_dialog)
-        m = self.morph_panel
+        self.docks["Select"].visibilityChanged.connect(lambda on: on and self.selection_panel.activate())
+        self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel.update_plane_widget())
+        for workspace, titles in DEFERRED.items():   # a dock shown from the View menu: its panel too
+            for title in titles:
+                self.docks[title].visibilityChanged.connect(
+                    lambda on, w=workspace: on and self.build_workspace(w))
+
+    def _connect_morph(self) -> None:
+        v, m = self.viewport, self._morph_panel
         m.show_actor.connect(self._show_other_actor)
         m.show_error_map.connect(self._show_error_map)
         m.show_strip.connect(self._show_strip)
         m.show_bands.connect(self._show_bands)
         m.show_overlay.connect(v.show_wire_overlay)
         v.band_moved.connect(m.on_band_moved)
-        m.error.connect(self.show_status_error)
         m.status_message.connect(lambda text: self.statusBar().showMessage(text, 8000))
-        for panel in (self.parameters_panel, self.expressions_panel, self.script_panel):
+        for panel in (m, self._face_space_panel, self._expression_shapes_panel):
             panel.error.connect(self.show_status_error)
-        self.parameters_panel.values_changed.connect(self._on_parameter_values)
-        self.parameters_panel.define_requested.connect(self._define_rig_part)
-        self.expressions_panel.apply_requested.connect(self.parameters_panel.set_values)
-        self.script_panel.frame_ready.connect(self._on_animation_frame)
-        self.script_panel.status.connect(lambda text: self.statusBar().showMessage(text, 3000))
-        self.docks["Select"].visibilityChanged.connect(lambda on: on and self.selection_panel.activate())
-        self.docks["Transform"].visibilityChanged.connect(lambda on: self.transform_panel.update_plane_widget())
+
+    def _connect_animate(self) -> None:
+        parameters, expressions, script = self._parameters_panel, self._expressions_panel, self._script_panel
+        for panel in (parameters, expressions, script):
+            panel.error.connect(self.show_status_error)
+        parameters.values_changed.connect(self._on_parameter_values)
+        parameters.define_requested.connect(self._define_rig_part)
+        expressions.apply_requested.connect(parameters.set_values)
+        script.frame_ready.connect(self._on_animation_frame)
+        script.status.connect(lambda text: self.statusBar().showMessage(text, 3000))
 
     # document -> view ------------------------------------------------------------------------
     def _on_current_changed(self, name: str) -> None:
@@ -745,8 +817,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
             event.ignore()
             return
         self._save_settings()
-        self.script_panel.pause()
-        self.expressions_panel.shutdown()
+        if self.is_built("animate"):
+            self.script_panel.pause()
+            self.expressions_panel.shutdown()
         self.document.jobs.shutdown()
         self.compare.close()
         self.viewport.close()

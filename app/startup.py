@@ -20,8 +20,6 @@ import time
 from PySide6 import QtCore
 
 import facecore as fc
-from facecore.animation import frame_plan
-from facecore.interpolation import morph
 
 log = logging.getLogger(__name__)
 
@@ -139,6 +137,9 @@ class QtStartup(QtCore.QObject):
 
 def _load_kernels(cancelled) -> None:
     """Every compiled kernel the editor runs: the transforms', the rig's frame, the morph's blend."""
+    from facecore.animation import frame_plan   # here, not at the top: the window shows before they load
+    from facecore.interpolation import morph
+
     fc.transforms.warm_up(cancelled)
     if not cancelled():
         frame_plan.warm_up()

@@ -51,8 +51,12 @@ class QtViewKeyRouter(QtCore.QObject):
         self.attached = False
 
     def attach(self) -> None:
-        """Filter the application's events from now on (the viewport calls it when first shown:
-        while the window is built, thousands of events passed through this filter for nothing)."""
+        """Filter the application's events from now on. The viewport calls it once it is shown
+        and has its interactor: while the window is built, thousands of events passed through
+        this filter for nothing, and before the interactor exists nothing is hovered and no edit
+        made. Attached during the start, the filter cost the window 0.1 s before it showed:
+        handing Qt's private objects (the window's QWidgetWindow...) to Python makes PySide6
+        create the wrapper classes of every widget type it might be, and their enums."""
         if not self.attached:
             QtWidgets.QApplication.instance().installEventFilter(self)
             self.attached = True
@@ -173,7 +177,8 @@ class QtViewport(QtWidgets.QWidget):
 
     def showEvent(self, event) -> None:
         super().showEvent(event)
-        self.key_router.attach()
+        if self._plotter is not None:
+            self.key_router.attach()
 
     @property
     def plotter(self):
@@ -208,6 +213,8 @@ class QtViewport(QtWidgets.QWidget):
         self._plotter.interactor.installEventFilter(self)
         self._plotter.interactor.setMouseTracking(True)
         self._apply_tool()
+        if self.isVisible():
+            self.key_router.attach()
 
     # showing an actor --------------------------------------------------------------------------
     def show_actor(self, actor: fc.Actor | None, reset_camera: bool = True) -> None:

@@ -12,83 +12,54 @@ Importing facecore first runs BLAS (OpenBLAS) on one thread unless OPENBLAS_NUM_
 already set: see ``_threads``.
 """
 from . import _threads  # noqa: F401, I001  (before numpy loads OpenBLAS)
-from .actor import Actor
-from .animation import (
-    AMA_PROCEDURES,
-    BASIC_PARAMETERS,
-    RIG_LANDMARKS,
-    RIG_REGIONS,
-    ActorBlend,
-    Expression,
-    Key,
-    Player,
-    RigProblem,
-    Script,
-    Sound,
-    apply_parameters,
-    auto_rig,
-    basic_parameters,
-    expression_library,
-    inbetween_actor,
-    inbetween_script,
-    render_frame,
-    speech_from_audio,
-    speech_track,
-    validate_rig,
-)
-from .animation.arkit import ARKIT_BLENDSHAPES
-from .animation.export import export_gltf, export_point_cache
-from .animation.livelink import import_arkit, read_live_link_csv
-from .builtin import builtin_actor, builtin_actors
-from .errors import FaceError
-from .face import FaceLandmarks, Similarity, crop_head, detect_landmarks, head_region, normalize_face
-from .facespace import FaceSpace
-from .files.meshes import load_actor, save_actor
-from .files.project import SUFFIX as PROJECT_SUFFIX
-from .files.project import Project, load_project, save_project
-from .generator import Conformation, generate_face
-from .interpolation.bands import BANDS, band_levels, face_bands
-from .interpolation.correspondence import Correspondence, correspond
-from .interpolation.grid import Grid, generate_grid, grid_error
-from .interpolation.grid_morph import GridMorph, compose_grid, correspondence, inbetween
-from .interpolation.morph import Morph, compose
-from .interpolation.planes import Plane, parallel_planes, radial_planes
-from .interpolation.profiles import Profile, profiles
-from .landmarks import estimate_landmarks
-from .operations import (
-    Operation,
-    adapt_operation,
-    apply_operation,
-    apply_recipe,
-    apply_transform,
-    record,
-    replay,
-)
-from .regions import Region
-from .selection import (
-    evaluate_selection,
-    grow_region,
-    mirror_region,
-    select_box,
-    select_circle,
-    select_connected,
-    select_hue,
-    select_landmarks,
-    select_region,
-    select_sphere,
-    select_vertices,
-    shrink_region,
-    soften,
-    symmetry_map,
-)
-from .transforms import (
-    TRANSFORMS,
-    ease,
-    guided_translation,
-    percentage_to_vertex,
-    scale_to_plane,
-    variable_translation,
-)
+from ._lazy import lazy_exports
+
+# Each name is imported from its module on first use (facecore._lazy.lazy_exports): the editor's
+# window needs a few of them before it shows, and importing all of them (the correspondence,
+# the face detection, speech, export) cost a third of its start. fc.<submodule> imports it too.
+_EXPORTS = {
+    ".actor": ("Actor",),
+    ".animation.procedures": ("AMA_PROCEDURES", "apply_parameters", "basic_parameters"),
+    ".animation.rig": ("BASIC_PARAMETERS", "RIG_LANDMARKS", "RIG_REGIONS", "RigProblem", "auto_rig",
+                       "validate_rig"),
+    ".animation.inbetween": ("ActorBlend", "inbetween_actor", "inbetween_script"),
+    ".animation.expression": ("Expression", "expression_library"),
+    ".animation.keys": ("Key",),
+    ".animation.playback": ("Player", "render_frame"),
+    ".animation.script": ("Script",),
+    ".animation.sound": ("Sound",),
+    ".animation.lipsync": ("speech_from_audio",),
+    ".animation.speech": ("speech_track",),
+    ".animation.arkit": ("ARKIT_BLENDSHAPES",),
+    ".animation.export": ("export_gltf", "export_point_cache"),
+    ".animation.livelink": ("import_arkit", "read_live_link_csv"),
+    ".builtin": ("builtin_actor", "builtin_actors"),
+    ".errors": ("FaceError",),
+    ".face.detect": ("FaceLandmarks", "detect_landmarks"),
+    ".face.frame": ("Similarity", "normalize_face"),
+    ".face.head": ("crop_head", "head_region"),
+    ".facespace": ("FaceSpace",),
+    ".files.meshes": ("load_actor", "save_actor"),
+    ".files.project": ("SUFFIX as PROJECT_SUFFIX", "Project", "load_project", "save_project"),
+    ".generator": ("Conformation", "generate_face"),
+    ".interpolation.bands": ("BANDS", "band_levels", "face_bands"),
+    ".interpolation.correspondence": ("Correspondence", "correspond"),
+    ".interpolation.grid": ("Grid", "generate_grid", "grid_error"),
+    ".interpolation.grid_morph": ("GridMorph", "compose_grid", "correspondence", "inbetween"),
+    ".interpolation.morph": ("Morph", "compose"),
+    ".interpolation.planes": ("Plane", "parallel_planes", "radial_planes"),
+    ".interpolation.profiles": ("Profile", "profiles"),
+    ".landmarks": ("estimate_landmarks",),
+    ".operations": ("Operation", "adapt_operation", "apply_operation", "apply_recipe", "apply_transform", "record",
+                    "replay"),
+    ".regions": ("Region",),
+    ".selection": ("evaluate_selection", "grow_region", "mirror_region", "select_box", "select_circle",
+                   "select_connected", "select_hue", "select_landmarks", "select_region", "select_sphere",
+                   "select_vertices", "shrink_region", "soften", "symmetry_map"),
+    ".transforms": ("TRANSFORMS", "ease", "guided_translation", "percentage_to_vertex", "scale_to_plane",
+                    "variable_translation"),
+}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __version__ = "0.1.0"
 
@@ -119,11 +90,3 @@ __all__ = [
     "select_sphere", "select_vertices", "shrink_region", "soften", "symmetry_map", "variable_translation",
 ]
 
-
-def __getattr__(name):
-    # fc.batch is imported on first use: the batch engine is not needed to use the model
-    if name == "batch":
-        import importlib
-
-        return importlib.import_module(".batch", __name__)
-    raise AttributeError(f"module 'facecore' has no attribute {name!r}")

@@ -52,3 +52,40 @@ def lazy_callable(module: str, name: str):
     call.__name__ = call.__qualname__ = name
     call.__doc__ = f"``{module}.{name}``, imported on its first call."
     return call
+
+
+def lazy_exports(package: str, exports: dict[str, tuple[str, ...]]):
+    """``(__getattr__, __dir__)`` for a package whose public names are imported on first use.
+
+    ``exports`` maps each submodule (relative, ``".actor"``) to the names the package re-exports
+    from it: ``fc.Actor`` imports ``facecore.actor`` the first time it is read and then is an
+    ordinary attribute of the package. A name that is none of these but a submodule's
+    (``fc.transforms``) imports that submodule, as an eager ``from . import`` used to provide
+    it. ``from facecore import Actor`` works through the same hook. A name may be renamed as an
+    import renames it: ``"SUFFIX as PROJECT_SUFFIX"``.
+    """
+    where = {}   # exported name -> (module, its name there)
+    for module, names in exports.items():
+        for entry in names:
+            own, _, exported = entry.partition(" as ")
+            where[exported or own] = (module, own)
+
+    def __getattr__(name: str):
+        if name not in where:
+            if name.startswith("__"):
+                raise AttributeError(f"module {package!r} has no attribute {name!r}")
+            try:
+                return importlib.import_module(f"{package}.{name}")
+            except ModuleNotFoundError as exc:
+                if exc.name != f"{package}.{name}":
+                    raise   # the submodule exists but something it imports does not
+                raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+        module, own = where[name]
+        value = getattr(importlib.import_module(module, package), own)
+        setattr(importlib.import_module(package), name, value)   # later reads skip this hook
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted(set(importlib.import_module(package).__dict__) | set(where))
+
+    return __getattr__, __dir__

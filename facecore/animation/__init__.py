@@ -1,21 +1,22 @@
 """Facial animation, the design's three levels: parameters (AMA procedures on a rigged actor),
 expressions (phonemes, emotions) and scripts (keys on tracks, inbetweened), plus actors
 interpolated at every level, speech, and export."""
-from .expression import Expression, arpabet_map, blend, expression_library
-from .inbetween import ActorBlend, BlendedScript, inbetween_actor, inbetween_script
-from .keys import INTERPOLATIONS, Key, evaluate_track
-from .lipsync import Phone, align, phone_keys, recognise, speech_from_audio
-from .playback import Player, render_frame
-from .procedures import (
-           AMA_PROCEDURES,
-           apply_parameters,
-           basic_parameters,
-           parameter_ranges,
-)
-from .rig import BASIC_PARAMETERS, RIG_LANDMARKS, RIG_REGIONS, RigProblem, auto_rig, validate_rig
-from .script import Script, script_from_json, script_to_json
-from .sound import Sound, envelope, mix
-from .speech import phonemes, speech_track
+from .._lazy import lazy_exports
+
+# imported on first use (facecore._lazy.lazy_exports): a slider panel needs the procedures'
+# table, not the inbetweens, lip sync or export
+__getattr__, __dir__ = lazy_exports(__name__, {
+    ".expression": ("Expression", "arpabet_map", "blend", "expression_library"),
+    ".inbetween": ("ActorBlend", "BlendedScript", "inbetween_actor", "inbetween_script"),
+    ".keys": ("INTERPOLATIONS", "Key", "evaluate_track"),
+    ".lipsync": ("Phone", "align", "phone_keys", "recognise", "speech_from_audio"),
+    ".playback": ("Player", "render_frame"),
+    ".procedures": ("AMA_PROCEDURES", "apply_parameters", "basic_parameters", "parameter_ranges"),
+    ".rig": ("BASIC_PARAMETERS", "RIG_LANDMARKS", "RIG_REGIONS", "RigProblem", "auto_rig", "validate_rig"),
+    ".script": ("Script", "script_from_json", "script_to_json"),
+    ".sound": ("Sound", "envelope", "mix"),
+    ".speech": ("phonemes", "speech_track"),
+})
 
 __all__ = ["AMA_PROCEDURES", "ActorBlend", "BASIC_PARAMETERS", "BlendedScript", "Expression", "INTERPOLATIONS",
            "Key", "Phone", "Player", "RIG_LANDMARKS", "RIG_REGIONS", "Script", "Sound", "align", "apply_parameters", "arpabet_map",
