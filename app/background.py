@@ -17,11 +17,8 @@ from __future__ import annotations
 
 import atexit
 import logging
-import multiprocessing
 import threading
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures import TimeoutError as FutureTimeout
-from concurrent.futures.process import BrokenProcessPool
+from typing import TYPE_CHECKING
 
 from PySide6 import QtCore
 
@@ -29,6 +26,9 @@ import facecore as fc
 from facecore.errors import Cancelled
 
 from . import workers
+
+if TYPE_CHECKING:
+    from concurrent.futures import ProcessPoolExecutor
 
 log = logging.getLogger(__name__)
 
@@ -162,6 +162,10 @@ _POLL_S = 0.05   # how soon a Cancel reaches the process
 def _pool() -> tuple[ProcessPoolExecutor, object]:
     global _POOL, _FLAG
     if _POOL is None:
+        # imported with the first process job: multiprocessing cost the window's start 30 ms
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
         context = multiprocessing.get_context("spawn")
         _FLAG = context.Event()
         _POOL = ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=workers.init,
@@ -174,6 +178,9 @@ def _in_process(function, args: tuple, cancelled):
     """Run ``function(*args)`` in the worker process, passing the job's Cancel on; its result, or
     its exception (``Cancelled`` once the flag stopped it) raised here."""
     global _POOL
+    from concurrent.futures import TimeoutError as FutureTimeout
+    from concurrent.futures.process import BrokenProcessPool
+
     with _POOL_LOCK:
         pool, flag = _pool()
         flag.clear()

@@ -6,6 +6,8 @@ without them; once it is on screen and its event loop runs, a background job imp
 modules and builds the actors, and back on the GUI thread (Qt widgets are made there only) the
 viewport makes its interactor, the project opens and the face is rendered. Until then the
 viewport is a plain area in the background's colour, and menus, docks and workspaces answer.
+The window is built with the Sculpt workspace's panels only; once the face is shown, the Morph
+and Animate workspaces' panels are built behind it (or at once when the user goes there first).
 
 With ``--verbose`` the start logs "window shown after" (on screen, the event loop running),
 "interactive after" (the face shown and pickable) and the event loop's longest pause while the
@@ -20,6 +22,8 @@ import time
 from PySide6 import QtCore
 
 import facecore as fc
+
+from .mainwindow import DEFERRED
 
 log = logging.getLogger(__name__)
 
@@ -123,6 +127,20 @@ class QtStartup(QtCore.QObject):
         log.info("interactive after %.2f s (the face shown)", time.perf_counter() - self.started)
         self._warm_up()
         self.face_shown.emit()
+        QtCore.QTimer.singleShot(0, self._build_workspaces)
+
+    def _build_workspaces(self) -> None:
+        """The other workspaces' panels, built behind the shown face one per turn of the event
+        loop (input is answered in between), so that the first F2 or F3 does not build them:
+        the window showed before them (``QtMainWindow.build_workspace``)."""
+        window = self.window
+        pending = [name for name in DEFERRED if not window.is_built(name)]
+        if not pending or not window.isVisible():
+            return
+        started = time.perf_counter()
+        window.build_workspace(pending[0])
+        log.info("the %s workspace's panels built in %.2f s", pending[0], time.perf_counter() - started)
+        QtCore.QTimer.singleShot(0, self._build_workspaces)
 
     def _warm_up(self) -> None:
         """The transforms' and the rig's compiled kernels (numba: seconds to load, more to
