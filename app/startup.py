@@ -33,6 +33,7 @@ VIEW_MODULES = ("pyvista", "pyvistaqt", "vtkmodules.vtkRenderingCore", "vtkmodul
                 "vtkmodules.vtkRenderingAnnotation", "vtkmodules.vtkCommonCore",
                 "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial")
 TICK_MS = 50   # the pause meter's timer: coarse, as each tick takes the interpreter from the background job
+LOADING = "Loading the 3D view and the built-in faces…"   # the status bar's until the face shows
 
 
 def import_view_modules() -> None:
@@ -87,6 +88,7 @@ class QtStartup(QtCore.QObject):
         self.meter: QtPauseMeter | None = None
         self.shown_after: float | None = None
         self.pause: float | None = None
+        window.statusBar().showMessage(LOADING)   # in the first frame: the empty view is loading
         QtCore.QTimer.singleShot(0, self._wait_exposed)
 
     def _wait_exposed(self) -> None:
@@ -121,6 +123,9 @@ class QtStartup(QtCore.QObject):
         log.info("the event loop's longest pause while the view loaded: %.0f ms", 1000 * self.pause)
 
     def _finish(self) -> None:
+        bar = self.window.statusBar()
+        if bar.currentMessage() == LOADING:   # not a message shown since (a file being opened)
+            bar.clearMessage()
         if self.then is not None:
             self.then(self.window)
         QtCore.QCoreApplication.processEvents()

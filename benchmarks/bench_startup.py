@@ -4,6 +4,12 @@ alone and to importing the window's module, each in a fresh process in the same 
 display: Xvfb). The editor also logs the longest pause of its event loop while the 3D view's
 modules and the face load behind the window: how well it answers meanwhile.
 
+"Window shown" is the editor's first frame on screen with its event loop running: menus,
+toolbar and the Sculpt workspace's docks drawn and answering input, the 3D view an empty area in
+the background's colour and the status bar saying that the view and the faces are loading (the
+Morph and Animate panels are built after the face shows, or on a first F2 / F3 before that).
+"Face shown" is the built-in face rendered and pickable.
+
 Every process runs with its bytecode cached, as an installed editor has it (a warm-up round
 fills a cache of its own in a temporary folder, not counted): with PYTHONDONTWRITEBYTECODE set,
 each start would compile the sources again.
