@@ -35,6 +35,19 @@ def test_importing_the_window_loads_no_heavy_library(tmp_path):
     assert _run(code, tmp_path) == "[]"
 
 
+# what the first window does not need: loaded behind it (facecore's names load on first use)
+LATER = ("facecore.interpolation.correspondence", "facecore.interpolation.morph", "facecore.face.detect",
+         "facecore.animation.inbetween", "facecore.animation.lipsync", "facecore.animation.export",
+         "app.panels.morph", "app.panels.script", "app.panels.parameters", "multiprocessing")
+
+
+def test_building_the_window_loads_only_what_the_sculpt_workspace_needs(tmp_path):
+    code = ("import sys\nfrom PySide6 import QtWidgets\nqapp = QtWidgets.QApplication([])\n"
+            "import app.mainwindow, app.startup, app.__main__\nwindow = app.mainwindow.QtMainWindow()\n"
+            f"print([m for m in {LATER!r} if m in sys.modules])\n")
+    assert _run(code, tmp_path) == "[]"
+
+
 CHILD = """
 import sys, time
 from PySide6 import QtCore, QtGui, QtWidgets
@@ -162,3 +175,26 @@ def test_a_failed_start_says_so_and_leaves_a_working_view(fresh_window, qtbot, m
     assert fresh_window.viewport.has_plotter
     fresh_window.document.new_project([fc.builtin_actor("ada")])   # a file opened next shows
     assert fresh_window.viewport.mesh.n_points == fresh_window.document.actor.n_vertices
+
+
+def test_the_other_workspaces_panels_are_built_on_first_use(fresh_window, qtbot):
+    """The window opens with the Sculpt panels only; the Morph panels are built when Morph first
+    shows, from the document as it is then, and answer it from there on; a panel read before
+    (``window.parameters_panel``) builds its workspace at once."""
+    window = fresh_window
+    assert not window.is_built("morph") and not window.is_built("animate")
+    assert window.docks["Morph"].widget().widget() is None   # the dock's scroll area, empty
+    assert not window.viewport.key_router.attached            # no interactor yet: no key routing
+    window.document.new_project([fc.builtin_actor("ada"), fc.builtin_actor("bruno")])
+    assert window.viewport.key_router.attached
+    window.workspace_actions["morph"].trigger()
+    assert window.is_built("morph") and not window.is_built("animate")
+    panel = window.morph_panel
+    assert window.docks["Morph"].widget().widget() is panel and panel.isVisible()
+    assert [panel.a_combo.itemText(i) for i in range(panel.a_combo.count())] == ["ada", "bruno"]
+    window.document.add_actor(fc.builtin_actor("ada"))
+    assert panel.a_combo.count() == 3                           # connected to the document
+    sliders = window.parameters_panel.sliders                  # read: the animate panels are built
+    assert window.is_built("animate") and set(sliders) == set(fc.AMA_PROCEDURES)
+    window.parameters_panel.error.emit("a test message")        # its signals reach the window
+    assert window.last_error == "a test message"
