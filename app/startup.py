@@ -33,6 +33,7 @@ VIEW_MODULES = ("pyvista", "pyvistaqt", "vtkmodules.vtkRenderingCore", "vtkmodul
                 "vtkmodules.vtkRenderingAnnotation", "vtkmodules.vtkCommonCore",
                 "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial")
 TICK_MS = 50   # the pause meter's timer: coarse, as each tick takes the interpreter from the background job
+BUILD_AFTER_MS = 500   # the other workspaces' panels are built this long after the face shows
 LOADING = "Loading the 3D view and the built-in faces…"   # the status bar's until the face shows
 
 
@@ -132,7 +133,8 @@ class QtStartup(QtCore.QObject):
         log.info("interactive after %.2f s (the face shown)", time.perf_counter() - self.started)
         self._warm_up()
         self.face_shown.emit()
-        QtCore.QTimer.singleShot(0, self._build_workspaces)
+        # a moment after the face: a screenshot run (its shot at 300 ms) has closed by then
+        QtCore.QTimer.singleShot(BUILD_AFTER_MS, self._build_workspaces)
 
     def _build_workspaces(self) -> None:
         """The other workspaces' panels, built behind the shown face one per turn of the event
