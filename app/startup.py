@@ -6,6 +6,8 @@ without them; once it is on screen and its event loop runs, a background job imp
 modules and builds the actors, and back on the GUI thread (Qt widgets are made there only) the
 viewport makes its interactor, the project opens and the face is rendered. Until then the
 viewport is a plain area in the background's colour, and menus, docks and workspaces answer.
+The window is built with the Sculpt workspace's panels only; once the face is shown, the Morph
+and Animate workspaces' panels are built behind it (or at once when the user goes there first).
 
 With ``--verbose`` the start logs "window shown after" (on screen, the event loop running),
 "interactive after" (the face shown and pickable) and the event loop's longest pause while the
@@ -20,10 +22,8 @@ import time
 from PySide6 import QtCore
 
 import facecore as fc
-from facecore import mesh_normals
-from facecore.animation import frame_plan
-from facecore.interpolation import morph
-from facecore.pose_colors import pose_colors
+
+from .mainwindow import DEFERRED
 
 log = logging.getLogger(__name__)
 
@@ -33,6 +33,8 @@ VIEW_MODULES = ("pyvista", "pyvistaqt", "vtkmodules.vtkRenderingCore", "vtkmodul
                 "vtkmodules.vtkRenderingAnnotation", "vtkmodules.vtkCommonCore",
                 "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial")
 TICK_MS = 50   # the pause meter's timer: coarse, as each tick takes the interpreter from the background job
+BUILD_AFTER_MS = 500   # the other workspaces' panels are built this long after the face shows
+LOADING = "Loading the 3D view and the built-in faces…"   # the status bar's until the face shows
 
 
 def import_view_modules() -> None:
@@ -44,6 +46,8 @@ def import_view_modules() -> None:
 
 def load_builtins(cancelled=lambda: False) -> list[fc.Actor]:
     """The view's modules imported, then the built-in actors of a new project (a background job)."""
+    from facecore.pose_colors import pose_colors
+
     import_view_modules()
     actors = [fc.builtin_actor(name) for name in fc.builtin_actors()]
     # the first face's pose layer (its lips' pairs, its lashes' skin: 0.05 s, and the reading of
@@ -91,6 +95,7 @@ class QtStartup(QtCore.QObject):
         self.meter: QtPauseMeter | None = None
         self.shown_after: float | None = None
         self.pause: float | None = None
+        window.statusBar().showMessage(LOADING)   # in the first frame: the empty view is loading
         QtCore.QTimer.singleShot(0, self._wait_exposed)
 
     def _wait_exposed(self) -> None:
@@ -125,12 +130,30 @@ class QtStartup(QtCore.QObject):
         log.info("the event loop's longest pause while the view loaded: %.0f ms", 1000 * self.pause)
 
     def _finish(self) -> None:
+        bar = self.window.statusBar()
+        if bar.currentMessage() == LOADING:   # not a message shown since (a file being opened)
+            bar.clearMessage()
         if self.then is not None:
             self.then(self.window)
         QtCore.QCoreApplication.processEvents()
         log.info("interactive after %.2f s (the face shown)", time.perf_counter() - self.started)
         self._warm_up()
         self.face_shown.emit()
+        # a moment after the face: a screenshot run (its shot at 300 ms) has closed by then
+        QtCore.QTimer.singleShot(BUILD_AFTER_MS, self._build_workspaces)
+
+    def _build_workspaces(self) -> None:
+        """The other workspaces' panels, built behind the shown face one per turn of the event
+        loop (input is answered in between), so that the first F2 or F3 does not build them:
+        the window showed before them (``QtMainWindow.build_workspace``)."""
+        window = self.window
+        pending = [name for name in DEFERRED if not window.is_built(name)]
+        if not pending or not window.isVisible():
+            return
+        started = time.perf_counter()
+        window.build_workspace(pending[0])
+        log.info("the %s workspace's panels built in %.2f s", pending[0], time.perf_counter() - started)
+        QtCore.QTimer.singleShot(0, self._build_workspaces)
 
     def _warm_up(self) -> None:
         """The transforms' and the rig's compiled kernels (numba: seconds to load, more to
@@ -146,6 +169,10 @@ class QtStartup(QtCore.QObject):
 def _load_kernels(cancelled) -> None:
     """Every compiled kernel the editor runs: the transforms', the rig's frame, the view's normals,
     the morph's blend."""
+    from facecore import mesh_normals   # here, not at the top: the window shows before they load
+    from facecore.animation import frame_plan
+    from facecore.interpolation import morph
+
     fc.transforms.warm_up(cancelled)
     if not cancelled():
         frame_plan.warm_up()
