@@ -207,13 +207,15 @@ class FrameRenderer:
             part.point_data["rgb"][rows] = values
             part.GetPointData().GetArray("rgb").Modified()
 
-    def _follow_pose(self, points: np.ndarray) -> None:
-        """Recolour the rows that follow the pose (``facecore.pose_colors``) when the lips' or
-        lids' openings changed since the last frame."""
+    def _follow_pose(self, points: np.ndarray, normals: np.ndarray) -> None:
+        """The rows that follow the pose (``facecore.pose_colors``): the lashes' ``normals``
+        (V, 3, written in place) over shut lids, lit as the lid under them; their colours,
+        recomputed when the lips' or lids' openings changed since the last frame."""
         self._points = points
         if self._pose is None:
             return
         openings = self._pose.openings(points)
+        self._pose.normals(normals, openings)
         if self._openings is not None and np.allclose(openings, self._openings, rtol=0.0, atol=0.01):
             return
         self._openings = openings
@@ -231,15 +233,13 @@ class FrameRenderer:
             first, normals = self._arrays[0]
             first[...] = points
             self._normals.into(first, out=normals)
-            if self._pose is not None:   # the lashes over shut lids lit as the lid under them
-                self._pose.normals(normals, self._pose.openings(points))
+            self._follow_pose(points, normals)
             for mesh, (p, n) in zip(self.meshes, self._arrays):
                 if p is not first:
                     p[...] = first
                     n[...] = normals
                 mesh.GetPoints().Modified()
                 mesh.GetPointData().GetNormals().Modified()
-            self._follow_pose(points)
         self.plotter.render()
         return np.asarray(self.plotter.screenshot(return_img=True))[..., :3].copy()
 
