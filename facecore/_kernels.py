@@ -334,6 +334,65 @@ def lerp3(start1, delta1, out1, start2, delta2, out2, start3, delta3, out3, t):
         out3[i] = delta3[i] * t + start3[i]
 
 
+@numba.njit(inline="always")
+def _csr_times(indptr, indices, data, p, q, i):
+    """Row i of q = A p for a CSR matrix A and (n, 3) p, summed from 0 in the row's stored order
+    (scipy's ``csr_matvecs``)."""
+    q0 = q1 = q2 = 0.0
+    for e in range(indptr[i], indptr[i + 1]):
+        j, a = indices[e], data[e]
+        q0 += a * p[j, 0]
+        q1 += a * p[j, 1]
+        q2 += a * p[j, 2]
+    q[i, 0], q[i, 1], q[i, 2] = q0, q1, q2
+
+
+@_compiled
+def conjugate_gradients(indptr, indices, data, inv_diag, rhs, x, limit, maxiter):
+    """Jacobi-preconditioned block conjugate gradients for the SPD CSR matrix (``indptr``,
+    ``indices``, ``data``; int64, int64, float64) and (n, 3) ``rhs``, from the guess ``x`` (n, 3),
+    updated in place: stopped when every column's squared residual is at most ``limit`` (3,), or
+    after ``maxiter`` iterations. numpy's steps (``correspondence.conjugate_gradients``'s former
+    form) fused into three passes an iteration, each dot product summed in order as einsum does."""
+    n, k = rhs.shape
+    r, z, p, q = np.empty((n, k)), np.empty((n, k)), np.empty((n, k)), np.empty((n, k))
+    rz, rr, pq = np.zeros(k), np.zeros(k), np.zeros(k)
+    for i in range(n):
+        _csr_times(indptr, indices, data, x, q, i)
+        for c in range(k):
+            r[i, c] = rhs[i, c] - q[i, c]
+            z[i, c] = inv_diag[i] * r[i, c]
+            p[i, c] = z[i, c]
+            rz[c] += r[i, c] * z[i, c]
+            rr[c] += r[i, c] * r[i, c]
+    for _ in range(maxiter):
+        done = True
+        for c in range(k):
+            done = done and rr[c] <= limit[c]
+        if done:
+            break
+        pq[:] = 0.0
+        for i in range(n):
+            _csr_times(indptr, indices, data, p, q, i)
+            for c in range(k):
+                pq[c] += p[i, c] * q[i, c]
+        alpha = rz / np.where(pq != 0, pq, 1.0)
+        rz_new = np.zeros(k)
+        rr[:] = 0.0
+        for i in range(n):
+            for c in range(k):
+                x[i, c] += alpha[c] * p[i, c]
+                r[i, c] -= alpha[c] * q[i, c]
+                z[i, c] = inv_diag[i] * r[i, c]
+                rz_new[c] += r[i, c] * z[i, c]
+                rr[c] += r[i, c] * r[i, c]
+        beta = rz_new / np.where(rz != 0, rz, 1.0)
+        for i in range(n):
+            for c in range(k):
+                p[i, c] = p[i, c] * beta[c] + z[i, c]
+        rz[:] = rz_new
+
+
 # profiles ---------------------------------------------------------------------------------------
 @_compiled
 def rank_chains(succ, pred, head, position, cycle):

@@ -739,41 +739,28 @@ def _factorize(matrix: sparse.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
     return lambda rhs: lu.solve(np.asarray(rhs, dtype=np.float64))
 
 
-def _column_dots(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(k,) the dot products of the columns of two (n, k) arrays (einsum: no (n, k) temporary)."""
-    return np.einsum("ij,ij->j", u, v)
-
-
 def conjugate_gradients(matrix: sparse.csr_matrix, rhs: np.ndarray, x: np.ndarray, rtol: float = 1e-5,
                         maxiter: int = 300) -> np.ndarray:
-    """Solve ``matrix @ x = rhs`` for an SPD (n, n) matrix and (n, k) right-hand sides at once,
-    by Jacobi-preconditioned conjugate gradients from the guess ``x`` (n, k): one sparse product
+    """Solve ``matrix @ x = rhs`` for an SPD (n, n) matrix and (n, 3) right-hand sides at once,
+    by Jacobi-preconditioned conjugate gradients from the guess ``x`` (n, 3): one sparse product
     serves every column, so the three coordinates cost little more than one. (Stopped at
     ``maxiter`` on the fit's stiffest bi-Laplacian systems, it leaves their smoothest error,
     millimetres: the fit was tuned so. Solved exactly there, by a factorisation per stiffness,
     the fit took a third of the time but folded more: ICT onto MediaPipe's mask covered 85 %
-    instead of 92 %, and three of the batch's scans flipped over 0.1 % of their triangles.)"""
-    inv_diag = 1.0 / np.where(matrix.diagonal() > 0, matrix.diagonal(), 1.0)[:, None]
-    x = x.copy()
-    r = rhs - matrix @ x
-    z = inv_diag * r
-    p = z.copy()
-    rz = _column_dots(r, z)
+    instead of 92 %, and three of the batch's scans flipped over 0.1 % of their triangles.)
+    Compiled (``_kernels.conjugate_gradients``): numpy's steps, in numpy's order, bit for bit,
+    in half the time (the sparse product and three fused passes an iteration)."""
+    from .. import _kernels   # numba: loaded with the first registration, not with facecore
+
+    if rhs.ndim != 2 or rhs.shape[1] != 3 or x.shape != rhs.shape:
+        raise FaceError(f"conjugate gradients solve (n, 3) systems; got rhs {rhs.shape} and x {x.shape}")
+    diagonal = matrix.diagonal()
     limit = (rtol * np.linalg.norm(rhs, axis=0)) ** 2
-    for _ in range(maxiter):   # iterations of the solver, not a loop over vertices
-        if np.all(_column_dots(r, r) <= limit):
-            break
-        q = matrix @ p
-        pq = _column_dots(p, q)
-        alpha = rz / np.where(pq != 0, pq, 1.0)
-        x += alpha * p
-        r -= alpha * q
-        np.multiply(inv_diag, r, out=z)
-        rz_new = _column_dots(r, z)
-        p *= rz_new / np.where(rz != 0, rz, 1.0)
-        p += z
-        rz = rz_new
-    return x
+    out = np.array(x, dtype=np.float64, order="C")
+    _kernels.conjugate_gradients(matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64),
+                                 np.asarray(matrix.data, dtype=np.float64), 1.0 / np.where(diagonal > 0, diagonal, 1.0),
+                                 np.ascontiguousarray(rhs, dtype=np.float64), out, limit, maxiter)
+    return out
 
 
 def _on_border(target: _Target, on_b: np.ndarray, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:

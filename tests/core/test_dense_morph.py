@@ -227,6 +227,16 @@ def test_the_fits_solvers_solve_its_systems():
     assert np.abs(system @ exact - rhs).max() < 1e-10 * scale
     found = conjugate_gradients(system, rhs, actor.points.copy(), rtol=1e-10, maxiter=2000)
     assert np.abs(found - exact).max() < 1e-6 * scale
+    # the compiled solver is numpy's, step for step: the same solution bit for bit, stopped by
+    # its tolerance or after a few iterations
+    from reference import conjugate_gradients_v0
+
+    guess = actor.points + rng.normal(0, 0.5, actor.points.shape)
+    for rtol, maxiter in ((1e-5, 300), (1e-5, 7), (1e-12, 40)):
+        ours = conjugate_gradients(system, rhs, guess, rtol=rtol, maxiter=maxiter)
+        assert np.array_equal(ours, conjugate_gradients_v0.conjugate_gradients(system, rhs, guess, rtol, maxiter))
+    with pytest.raises(fc.FaceError, match=r"\(n, 3\)"):
+        conjugate_gradients(system, rhs[:, :2], guess[:, :2])
 
 
 def test_grid_method_is_the_designs_pipeline():
