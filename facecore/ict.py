@@ -460,8 +460,11 @@ def identity_fit(neutral: np.ndarray, points: np.ndarray, rows: np.ndarray | Non
     vertices ``rows`` (K,) only when given."""
     offset = np.asarray(points, dtype=np.float64) - neutral
     if rows is None:
-        a, gram = _mode_matrix(), _gram()
-        return np.linalg.solve(gram, a.astype(np.float64) @ offset.reshape(-1))
+        # the projection in float32, the modes' own precision: cast to float64 the (M, 3V) modes
+        # took 0.08 s a fit (the editor fits on every edit of an ICT face); the weights move by
+        # about 1e-5 sigma
+        projection = _mode_matrix() @ offset.reshape(-1).astype(np.float32)
+        return np.linalg.solve(_gram(), projection.astype(np.float64))
     # a part of the face, matched by a registration: ridge, as a N(0, 1) prior on the weights
     # against FIT_NOISE_MM of matching noise (plain least squares reaches 20 sigma on Lee)
     a = identity_modes()[:, rows].astype(np.float64).reshape(len(identity_modes()), -1)
