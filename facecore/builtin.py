@@ -188,10 +188,12 @@ def _region_from_weights(weights: np.ndarray, name: str):
 def build_lee_actor(glb_path: Path) -> Actor:
     """The Lee Perry-Smith scan in the project frame: millimetres (scaled so that the face
     measures 120 mm from nasion to menton, an adult's), x = 0 on the symmetry plane, y = 0 at
-    eye level, rigged automatically."""
+    eye level, its sealed mouth cut open with an inside (``_cut_lee_mouth``), rigged
+    automatically."""
     from .animation.rig import auto_rig, face_scale
     from .files.meshes import load_actor
     from .landmarks import estimate_landmarks, key_levels
+    from .regions import Region
 
     raw = load_actor(glb_path, name="lee")
     p = np.array(raw.points)
@@ -217,16 +219,132 @@ def build_lee_actor(glb_path: Path) -> Actor:
     tip = p[marks["nose_tip"]]
     near = midline[np.linalg.norm(p[midline, 1:] - tip[1:], axis=1) < 10.0]
     marks["nose_tip"] = int(near[np.argmax(p[near, 2])])
-    # the scan's mouth is closed (no cut between the lips): the lip margins are the midline
-    # vertices just above and below the mouth line
-    mouth = p[marks["mouth"]]
-    front = np.flatnonzero((np.abs(p[:, 0]) < 1.5) & (p[:, 2] > mouth[2] - 8.0) & (np.abs(p[:, 1] - mouth[1]) < 6.0))
-    above, below = front[p[front, 1] > mouth[1] + 0.5], front[p[front, 1] < mouth[1] - 0.5]
-    marks["upper_lip"] = int(above[np.argmin(p[above, 1])])
-    marks["lower_lip"] = int(below[np.argmax(p[below, 1])])
     marks.pop("mouth")
-    lee = auto_rig(Actor(p, raw.faces, name="lee", landmarks=marks))
-    return lee.replace(colors=_scan_colors(lee))
+    # the mouth as the mesh has it (``facecore.scan_mouth``): open between the lips, each
+    # rolling back into the mouth, a bag of its own behind them; the lip margins on the lips
+    # the mesh puts them on, the bag painted as the mouth's inside, teeth added behind the lips
+    inside, line = _lee_mouth(placed, found, marks)
+    marks["upper_lip"], marks["lower_lip"] = line["upper_lip"], line["lower_lip"]
+    # the detected rig landmarks are the scan's own (the rig detecting them again on the scan
+    # with its teeth moved Lee's lid contours by a vertex or two)
+    marks = {**found.rig_landmarks(placed), **marks}
+    lee = auto_rig(inside.replace(landmarks=marks))
+    # the teeth are rigid: the lower row (and the tongue) turns wholly with the jaw, the upper
+    # row not at all
+    jaw = lee.regions["jaw"].dense()
+    jaw[lee.regions["upper_teeth"].indices] = 0.0
+    jaw[lee.regions["lower_teeth"].indices] = jaw[lee.regions["tongue"].indices] = 1.0
+    regions = {**lee.regions, "jaw": Region.from_weights(jaw, dict(lee.regions["jaw"].source))}
+    colors = np.array(_scan_colors(lee))
+    colors[line["painted"]] = line["colors"]
+    return lee.replace(regions=regions, colors=colors)
+
+
+SLIT_MM = 1.0   # the lips' inner walls nearer each other than this are shut at rest
+INSIDE_MARGIN_MM = 1.5      # how far behind the skin in front of it the teeth lie, at least
+LIP_WALL_DARK = 0.75        # how much darker than the lips their inner walls are, deep in the mouth
+BAG_FADE_MM, BAG_BACK = 25.0, 0.12   # how fast a scan's mouth bag darkens behind the lips, and its darkest
+TEETH_ARCH = (1.0, 16.0)   # the rows' half width (a share of the mouth's) and how far back their ends lie, mm
+# the rows' biting edges above the lips' line: the upper row's just above it, behind the scan's
+# lips (standing 0.1-0.3 mm apart at rest: at the generator's 2.5 mm below it, the front teeth
+# showed through that slit as white specks between the shut lips)
+TEETH_EDGES_MM = (-2.5, -3.5)
+TEETH_SHADE, TEETH_FADE_MM = 0.3, 8.0   # the teeth's darkest behind the front ones, and how fast they get there
+TONGUE_MM = (None, 5.0, 24.0)        # the tongue's half thickness and half length (its width the teeth's)
+
+
+def _lee_mouth(placed: Actor, found, marks: dict) -> tuple[Actor, dict]:
+    """(the scan with rows of teeth appended behind its lips and its mouth parts as regions
+    (``mouth_socket`` the scan's own bag, ``upper_teeth``, ``lower_teeth``, ``teeth``), no paint
+    yet (the rig's face detection then sees the scan as before); {"upper_lip", "lower_lip":
+    the lips' margins on the midline, "painted": (N,) the vertices painted here, "colors":
+    (N, 3) theirs}). ``found``: the detected landmarks on ``placed``; ``marks`` its landmarks.
+
+    The teeth are the generator's (``mouth_inside``) on the lips' meeting line, pushed back
+    until they lie ``INSIDE_MARGIN_MM`` behind the skin in front of them (the scan's lower lip
+    recedes 6 mm behind the meeting line: at the generator's depth they showed through it).
+    The bag goes from the socket's dark red behind the lips to near black in the throat; the
+    lips' inner walls darken from the lips' colour the further they lie behind the skin in front."""
+    from .animation.rig import face_scale
+    from .generator.head import SOCKET_COLOR, TONGUE_COLOR, mouth_inside, tongue
+    from .regions import Region
+    from .scan_mouth import close_slit, front_depth, lip_margin_vertices, mouth_parts
+    from scipy.sparse.csgraph import dijkstra
+
+    from .topology import actor_components, actor_edge_graph
+
+    p = np.asarray(placed.points)
+    n = len(p)
+    v = found.vertices
+    s = face_scale(placed.replace(landmarks=marks))
+    middle = 0.5 * (found.points[13] + found.points[14])
+    graph = actor_edge_graph(placed)
+    upper, lower = lip_margin_vertices(p, graph, int(v[0]), int(v[17]), middle, 0.05 * s)
+    labels = actor_components(placed)
+    tip, chin = p[marks["nose_tip"]], p[marks["chin"]]
+    bag = mouth_parts(p, labels, int(labels[marks["nose_tip"]]),
+                      np.array([-0.4 * s, chin[1] - 0.1 * s, -np.inf]), np.array([0.4 * s, tip[1], np.inf]),
+                      float(p[upper, 2]))
+    if not len(bag):
+        raise FaceError("the scan has no mouth parts behind its lips")
+    skin_faces = np.asarray(placed.faces)[(labels[np.asarray(placed.faces)] == labels[upper]).all(axis=1)]
+    # the lips' inner walls: the skin inside the lip outline hidden behind other skin
+    outline = np.r_[found.group("outer_upper_lip")[:, :2], found.group("outer_lower_lip")[::-1, :2]]
+    lips = np.flatnonzero((labels == labels[upper]) & (polygon_distance(p[:, :2], outline) < 0.0))
+    behind = front_depth(p, skin_faces, p[lips]) - p[lips, 2]
+    walls = lips[behind > 0.3]
+    dark = LIP_WALL_DARK * smooth_between(0.3, 0.05 * s, behind[behind > 0.3])
+    wall_rgb = np.asarray(ict.LIP_COLOR) * (1.0 - dark[:, None])
+    # ... shut at rest where they stand a hair's breadth apart
+    d_up, d_low = dijkstra(graph, indices=[int(v[0]), int(v[17])], limit=0.5 * s)
+    p = close_slit(p, walls[d_up[walls] < d_low[walls]], walls[d_low[walls] < d_up[walls]], SLIT_MM)
+    # the lips' meeting line, as the detector's inner lip contours have it (x increasing)
+    inner = 0.5 * (found.group("inner_upper_lip") + found.group("inner_lower_lip"))
+    line = inner[np.argsort(inner[:, 0])][:, :2]
+    right, left = p[v[61]], p[v[291]]
+    # the rows reach the mouth corners and curve back behind them (the generator's narrower
+    # rows ended inside the opening, a white end seen from three-quarter)
+    pieces = mouth_inside(0.5 * float(left[0] - right[0]), line, float(middle[1]), float(p[upper, 2]),
+                          arch=TEETH_ARCH[0], arch_depth=TEETH_ARCH[1], edges=TEETH_EDGES_MM)
+    points, faces, colors = [p], [np.asarray(placed.faces)], []
+    regions, offset = {}, n
+    for name in ("upper_teeth", "lower_teeth"):
+        q, f, rgb = pieces[name]
+        ahead = q[:, 2] - (front_depth(p, skin_faces, q) - INSIDE_MARGIN_MM)
+        q = q - np.array([0.0, 0.0, max(float(ahead.max()), 0.0)])
+        # the side teeth in the cheeks' shadow (lit as the front ones, the lower row's far end
+        # showed through the opening in three-quarter view as a white hook)
+        rgb = rgb * (TEETH_SHADE + (1 - TEETH_SHADE) * np.exp(-(q[:, 2].max() - q[:, 2]) / TEETH_FADE_MM))[:, None]
+        regions[name] = np.arange(offset, offset + len(q))
+        points.append(q)   # centred on x = 0, the scan's mirror plane
+        faces.append(f + offset)
+        colors.append(rgb)
+        offset += len(q)
+    regions["teeth"] = np.r_[regions["upper_teeth"], regions["lower_teeth"]]
+    # the tongue, lying in the lower teeth's arch, its top a little below their biting edges
+    low = points[-1]
+    arch = 0.5 * np.ptp(low[:, 0])
+    front = low[np.argmax(low[:, 2])]
+    q, f = tongue(np.array([0.0, low[:, 1].max() - TONGUE_MM[1] - 1.0, front[2] - 2.0]),
+                  (0.85 * arch, TONGUE_MM[1], TONGUE_MM[2]))
+    regions["tongue"] = np.arange(offset, offset + len(q))
+    deep = front[2] - q[:, 2]
+    colors.append(np.asarray(TONGUE_COLOR) * (0.35 + 0.65 * np.exp(-deep / BAG_FADE_MM))[:, None])
+    points.append(q)
+    faces.append(f + offset)
+    offset += len(q)
+    regions["mouth_socket"] = bag
+    # the bag: dark red just behind the lips, darker the deeper (it reaches 70 mm back, the
+    # throat: over its whole depth, as the generator's shallow bag, it was black at the lips)
+    deep = np.clip(p[upper, 2] - p[bag, 2], 0.0, None)
+    bag_rgb = np.asarray(SOCKET_COLOR) * (BAG_BACK + (1 - BAG_BACK) * np.exp(-deep / BAG_FADE_MM))[:, None]
+    total = offset
+    inside = Actor(np.vstack(points), np.vstack(faces), name="lee",
+                   regions={name: Region(idx, total, source={"method": "region", "name": name})
+                            for name, idx in regions.items()})
+    painted = np.r_[n + np.arange(total - n), bag, walls]
+    return inside, {"upper_lip": upper, "lower_lip": lower, "painted": painted,
+                    "colors": np.vstack([*colors, bag_rgb, wall_rgb])}
 
 
 def _mirror_offset(points: np.ndarray, rounds: int = 8) -> float:

@@ -198,13 +198,15 @@ def _membrane(actor: Actor):
     """(band (B,), its triangles (G, 3), incidence (B, G), rest areas (B,)): the skin inside
     the outer lip outline (landmarks ``outer_upper_lip_k`` / ``outer_lower_lip_k``, a scan's
     lips), within ``MEMBRANE_BAND_MM`` of the line between its lips (the landmarks
-    ``upper_lip`` and ``lower_lip`` at the middle, the outline's corners at the ends)."""
+    ``upper_lip`` and ``lower_lip`` at the middle, the outline's corners at the ends). None for
+    a mouth with an inside of its own (a ``mouth_socket`` region: Lee's bag, found since): its
+    open lips show that."""
     from scipy import sparse
 
     from .builtin import OUTER_LIP_POINTS, lip_outline, polygon_distance
 
     marks = actor.landmarks
-    if not {"upper_lip", "lower_lip", "outer_upper_lip_0"} <= set(marks) or any(
+    if "mouth_socket" in actor.regions or not {"upper_lip", "lower_lip", "outer_upper_lip_0"} <= set(marks) or any(
             f"outer_{part}_lip_{k}" not in marks for part in ("upper", "lower") for k in range(OUTER_LIP_POINTS)):
         return _no_membrane()
     p = actor.points

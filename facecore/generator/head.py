@@ -434,33 +434,57 @@ def _tooth_arch(half_width: float, z_front: float, y_edge, height: float, depth:
 
 
 def _mouth_inside(shape: HeadShape) -> dict:
-    """The inside of the mouth, seen when the lips part: a socket (a closed ellipsoid bag behind
-    the lips, dark red going to near black at the back) and the upper and lower teeth (two
-    slabs bent round an arch, off-white, greyer towards the back), all inside the head. Without
-    them an open mouth showed the inside of the head's skin, a black slot. Returns {part:
-    (points (N, 3), faces (F, 3) facing out, colours (N, 3))}."""
-    c = shape.c
-    half = c.mouth_width / 2.0
+    """The inside of the generated mouth (``mouth_inside`` on its lips' line)."""
     ym = shape.y_mouth
     z_lip = shape.depth_at(np.array([[0.0, ym]]), with_lids=False)[0]
+    return mouth_inside(shape.c.mouth_width / 2.0, shape.mouth_line(101), ym, z_lip)
+
+
+def mouth_inside(half: float, line: np.ndarray, y_mouth: float, z_lip: float, arch: float = 0.72,
+                 arch_depth: float = 9.0, edges=(-2.5, -3.5)) -> dict:
+    """The inside of a mouth, seen when the lips part: a socket (a closed ellipsoid bag behind
+    the lips, dark red going to near black at the back) and the upper and lower teeth (two
+    slabs bent round an arch, off-white, greyer towards the back), all inside the head. Without
+    them an open mouth showed the inside of the head's skin, a black slot.
+
+    half : mm, half the mouth's width; line : (N, 2) x, y of the closed lips' meeting line,
+    right corner to left (x increasing); y_mouth : mm, the mouth's level (the socket's centre
+    lies 3 mm below it); z_lip : mm, the front of the lips on the midline; arch : the upper
+    row's half width, a share of ``half``; arch_depth : mm, how much further back the rows'
+    ends are than their middle; edges : mm, the upper and lower rows' biting edges above the
+    lips' line (below it: negative).
+    Returns {part: (points (N, 3), faces (F, 3) facing out, colours (N, 3))}."""
     radii = np.array([half + 2.0, 16.0, 22.0])
-    centre = np.array([0.0, ym - 3.0, z_lip - 6.0 - radii[2]])
+    centre = np.array([0.0, y_mouth - 3.0, z_lip - 6.0 - radii[2]])
     unit, faces, _ = _eyeball(np.zeros(3), 1.0, np.radians(60.0), np.radians(30.0), segments=20)
     bag = centre + unit * radii
     front = (bag[:, 2] - (centre[2] - radii[2])) / (2 * radii[2])     # 0 at the back, 1 at the front
     socket_rgb = np.asarray(SOCKET_COLOR) * (0.05 + 0.95 * front[:, None] ** 1.5)
     parts = {"mouth_socket": (bag, _outward(bag, faces, centre), socket_rgb)}
-    arch = 0.72 * half
-    line = shape.mouth_line(101)
+    arch = arch * half
     # the biting edges follow the lips' meeting line, the upper row showing 2.5 mm below
-    # the upper lip when the lips part
+    # the upper lip when the lips part (by default)
     along = lambda offset: (lambda x: np.interp(x, line[:, 0], line[:, 1]) + offset)
-    for name, y_edge, height, z_front, width in (("upper_teeth", along(-2.5), 9.5, z_lip - 4.5, arch),
-                                                 ("lower_teeth", along(-3.5), -6.0, z_lip - 6.0, 0.94 * arch)):
-        pts, fcs, s = _tooth_arch(width, z_front, y_edge, height)
+    for name, y_edge, height, z_front, width in (("upper_teeth", along(edges[0]), 9.5, z_lip - 4.5, arch),
+                                                 ("lower_teeth", along(edges[1]), -6.0, z_lip - 6.0, 0.94 * arch)):
+        pts, fcs, s = _tooth_arch(width, z_front, y_edge, height, depth=arch_depth)
         rgb = np.asarray(TEETH_COLOR) * (1 - 0.55 * s[:, None] ** 2)
         parts[name] = (pts, _outward(pts, fcs, pts.mean(axis=0) + np.array([0.0, 0.0, -20.0])), rgb)
     return parts
+
+
+TONGUE_COLOR = (0.80, 0.42, 0.44)
+
+
+def tongue(tip: np.ndarray, radii) -> tuple[np.ndarray, np.ndarray]:
+    """A tongue: a flattened ellipsoid lying back from its ``tip`` (3,), its front-most point,
+    with ``radii`` (3,) mm (half its width, half its thickness, half its length). Returns
+    points (N, 3) and triangles (F, 3) facing out."""
+    radii = np.asarray(radii, dtype=float)
+    centre = np.asarray(tip, dtype=float) - np.array([0.0, 0.0, radii[2]])
+    unit, faces, _ = _eyeball(np.zeros(3), 1.0, np.radians(60.0), np.radians(30.0), segments=20)
+    points = centre + unit * radii
+    return points, _outward(points, faces, centre)
 
 
 def _outward(points: np.ndarray, faces: np.ndarray, inside: np.ndarray) -> np.ndarray:

@@ -7,7 +7,9 @@ import pytest
 import facecore as fc
 from facecore import builtin, ict
 from facecore.animation.arkit import PROCEDURE_TARGETS
+from facecore.scan_mouth import front_depth
 from facecore.selection import rgb_to_hsv
+from facecore.topology import actor_components
 
 from facehelpers import shared_face
 
@@ -209,8 +211,10 @@ def test_people_are_visibly_different_builds(ict_actor):
 
 
 def test_lee_is_a_millimetre_scan_in_the_frame():
+    """The scan's 9,279 vertices, then the teeth and tongue added behind its lips."""
     lee = fc.builtin_actor("lee")
-    assert lee.n_vertices == 9279
+    added = np.r_[lee.regions["teeth"].indices, lee.regions["tongue"].indices]
+    assert lee.n_vertices == 9279 + len(added) and np.array_equal(np.sort(added), np.arange(9279, lee.n_vertices))
     tip, chin = lee.points[lee.landmarks["nose_tip"]], lee.points[lee.landmarks["chin"]]
     assert 2.2 * np.linalg.norm(tip - chin) == pytest.approx(120.0, rel=0.05)
     assert abs(tip[0]) < 3 and tip[1] < 0
@@ -304,7 +308,13 @@ def test_lee_lips_are_coloured_inside_their_detected_outline():
         assert np.linalg.norm(marks - found.group(f"outer_{part}_lip"), axis=1).max() < 2.5   # mm
     p, c = lee.points, lee.colors
     d = builtin.polygon_distance(p[:, :2], builtin.lip_outline(lee))
-    front = p[:, 2] > p[lee.landmarks["upper_lip"], 2] - 10
+    # the skin a front view shows (the lips' inner walls, the mouth's bag, teeth and tongue
+    # behind them have colours of their own: test_lee_opens_his_mouth_onto_its_inside)
+    labels = actor_components(lee)
+    skin_faces = lee.faces[(labels[lee.faces] == labels[lee.landmarks["nose_tip"]]).all(axis=1)]
+    front = (labels == labels[lee.landmarks["nose_tip"]]) & (p[:, 2] > p[lee.landmarks["upper_lip"], 2] - 10)
+    near = np.flatnonzero(front & (np.abs(d) < 12.0))
+    front[near[p[near, 2] < front_depth(p, skin_faces, p[near]) - 0.3]] = False
     lip = 0.2 * np.asarray(builtin.SCAN_SKIN) + 0.8 * np.asarray(ict.LIP_COLOR)
     inside, outside = front & (d < -1.0), front & (d > 1.0)
     assert inside.sum() > 40
@@ -467,3 +477,76 @@ def test_face_space_refuses_bad_input(space):
         space.at(np.zeros(space.n_modes + 1))
     with pytest.raises(fc.FaceError, match="sigma must be"):
         space.sample(1, sigma=-1)
+
+
+def _skin_faces(actor):
+    labels = actor_components(actor)
+    return actor.faces[(labels[actor.faces] == labels[actor.landmarks["nose_tip"]]).all(axis=1)]
+
+
+def test_lee_presses_his_lips_without_tearing_the_chin():
+    """MBP on Lee: no skin triangle below his lips turns over, none stretches to 2.5 times its
+    area, and the lip regions keep to their lips. His mesh is open between the lips (each lip's
+    inner wall 36 mm from the other's along the mesh, round a mouth corner): the old build
+    took it for a sealed mouth and put the lower lip's margin on the upper lip's inner wall,
+    so the rig's upper lip region reached 43 mm down the chin at full weight and MBP tore it
+    (69 triangles turned over, one stretched 13 times)."""
+    lee = fc.builtin_actor("lee")
+    p, marks = lee.points, lee.landmarks
+    faces = _skin_faces(lee)
+    pressed = fc.apply_parameters(lee, dict(fc.expression_library(lee)["MBP"].parameters))
+
+    def area(q):
+        return np.cross(q[faces[:, 1]] - q[faces[:, 0]], q[faces[:, 2]] - q[faces[:, 0]])
+
+    chin = p[faces].mean(axis=1)[:, 1] < p[marks["lower_lip"], 1] - 2.0
+    before, after = area(p), area(pressed)
+    assert ((before * after).sum(axis=1)[chin] < 0).sum() == 0
+    ratio = np.linalg.norm(after, axis=1) / np.linalg.norm(before, axis=1)
+    assert ratio.max() < 2.5, ratio.max()                                  # 1.8 measured
+    upper, lower = lee.regions["upper_lip"], lee.regions["lower_lip"]
+    assert p[upper.indices, 1].min() > p[marks["lower_lip"], 1] - 5.0      # was 43 mm below
+    assert p[lower.indices, 1].max() < p[marks["upper_lip"], 1] + 12.0
+    assert p[marks["upper_lip"], 1] >= p[marks["lower_lip"], 1] - 0.5      # each on its own lip
+
+
+def test_lee_opens_his_mouth_onto_its_inside():
+    """The scan's own mouth bag (two sheets behind the lips, 60 mm deep) is painted as a mouth's
+    inside, dark red going black down the throat (it was skin, and an open mouth showed it
+    stretched pink between the lips); teeth and a tongue sit behind the lips, hidden at rest,
+    inside the head (behind the skin in front of them). Measured on the numpy rasteriser's
+    front view of the mouth (0.2 mm a pixel). The lips' inner walls stand 0.1-0.8 mm apart
+    behind their meeting line: shut at rest (``scan_mouth.close_slit``) 10 pixels of teeth
+    still show between them, at 11-12 mm either side of the middle (18 before; none at the
+    renderer's closest zoom)."""
+    from facecore.face.raster import Camera, rasterize, triangle_reach
+
+    lee = fc.builtin_actor("lee")
+    p, marks = lee.points, lee.landmarks
+    bag = lee.regions["mouth_socket"].indices
+    assert len(bag) > 300 and not np.isin(bag, _skin_faces(lee)).any()
+    assert lee.colors[bag].sum(axis=1).mean() < 0.5                      # skin's is 2.05
+    assert (lee.colors[bag, 0] > 2 * lee.colors[bag, 1]).all()           # red, not grey
+    added = {name: lee.regions[name].indices for name in ("upper_teeth", "lower_teeth", "tongue")}
+    skin = _skin_faces(lee)
+    for name, idx in added.items():   # behind the skin in front of them
+        assert (p[idx, 2] < front_depth(p, skin, p[idx]) - 1.0).all(), name
+    part = np.zeros(lee.n_vertices, dtype=int)
+    for k, name in enumerate(("mouth_socket", "upper_teeth", "lower_teeth", "tongue"), start=1):
+        part[lee.regions[name].indices] = k
+    library = fc.expression_library(lee)
+    for pose, least in (("rest", None), ("AI", 3000), ("O", 1500), ("E", 800)):
+        q = p if pose == "rest" else fc.apply_parameters(lee, dict(library[pose].parameters))
+        centre = 0.5 * (q[marks["upper_lip"]] + q[marks["lower_lip"]])
+        r = rasterize(q, lee.faces, Camera(np.eye(3), centre, 25.0, 240), lee.colors, layers=False,
+                      reach=lambda: triangle_reach(q, lee.faces))
+        hit = r.triangle >= 0
+        seen = np.zeros(hit.shape, dtype=int)
+        seen[hit] = part[lee.faces[r.triangle[hit]]].max(axis=1)
+        if least is None:   # the shut lips hide the teeth and tongue, but for specks
+            assert (seen >= 2).sum() <= 12, np.unique(seen, return_counts=True)
+            continue
+        assert (seen > 0).sum() > least, (pose, (seen > 0).sum())
+        assert (seen == 2).sum() > 100, pose                              # the upper teeth show
+        inside = r.image[seen == 1]
+        assert inside.sum(axis=1).mean() < 0.6, pose                      # the bag seen is dark

@@ -120,23 +120,12 @@ def test_face_space_faces_follow_their_pose():
     assert _teeth_seen(face, points, shown_colors_at(face, points))[1] > 1.0
 
 
-def test_a_scans_stretched_mouth_line_is_a_dark_opening():
-    """Lee's scan has no cut between its lips: opening the mouth stretches the skin along the
-    shut line into a pink membrane. Where it stretches (over twice its area at rest) it shows
-    as the mouth's dark inside; at rest, and with the lips pressed, it keeps its colours."""
+def test_a_scan_with_a_mouth_of_its_own_shows_it():
+    """Lee's lips are open between them, his mouth's own bag behind (found since the membrane
+    layer was made for him, when his mouth was taken for sealed): no pose layer darkens his
+    stretched skin any more; his open mouth shows its painted inside as it is
+    (test_builtin_faces.py::test_lee_opens_his_mouth_onto_its_inside)."""
     lee = fc.builtin_actor("lee")
-    layer = pose_colors(lee)
-    band = np.zeros(lee.n_vertices, dtype=bool)
-    band[layer.rows[layer.membrane]] = True
-    np.testing.assert_array_equal(shown_colors_at(lee), lee.shown_colors)
-    library = fc.expression_library(lee)
-    for name, darker in (("AI", True), ("O", True), ("MBP", False)):
-        points = fc.apply_parameters(lee, dict(library[name].parameters), clamp=True)
-        centre = 0.5 * (points[lee.landmarks["upper_lip"]] + points[lee.landmarks["lower_lip"]])
-        image, on = _pixels_of(lee, points, lee.shown_colors, band, centre, 25.0)
-        after, _ = _pixels_of(lee, points, shown_colors_at(lee, points), band, centre, 25.0)
-        before, now = image[on].sum(axis=1).mean(), after[on].sum(axis=1).mean()
-        if darker:
-            assert on.sum() > 200 and now < 0.6 * before, name
-        else:
-            assert now > 0.9 * before, name
+    assert "mouth_socket" in lee.regions and pose_colors(lee) is None
+    points = fc.apply_parameters(lee, dict(fc.expression_library(lee)["AI"].parameters))
+    np.testing.assert_array_equal(shown_colors_at(lee, points), lee.shown_colors)
