@@ -303,6 +303,43 @@ def estimate_rig_landmarks(actor: Actor) -> dict:
     return out
 
 
+def mouth_border_halves(actor: Actor) -> tuple[np.ndarray, np.ndarray] | None:
+    """(upper, lower): the vertices of the two lips' cut edges, when the mouth is a cut in the
+    mesh (the generator's faces): the open border through the landmarks ``upper_lip`` and
+    ``lower_lip`` split at the mouth corners (``mouth_right``, ``mouth_left``, left out of
+    both); None when the lips' margins are not on one border loop with the corners between
+    them (a scan, ICT)."""
+    from scipy import sparse
+
+    from ..topology import border_vertices
+
+    marks = actor.landmarks
+    names = ("upper_lip", "lower_lip", "mouth_right", "mouth_left")
+    if any(name not in marks for name in names):
+        return None
+    up, low, right, left = (int(marks[name]) for name in names)
+    n = actor.n_vertices
+    on = border_vertices(actor.faces, n)
+    if not on[[up, low, right, left]].all():
+        return None
+    f = np.asarray(actor.faces)
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    key, count = np.unique(e[:, 0].astype(np.int64) * n + e[:, 1], return_counts=True)
+    single = key[count == 1]
+    a, b = single // n, single % n
+    # the border with the corners taken out: the two lips' edges fall apart
+    keep = ~np.isin(a, [right, left]) & ~np.isin(b, [right, left])
+    graph = sparse.coo_matrix((np.ones(keep.sum()), (a[keep], b[keep])), shape=(n, n))
+    labels = csgraph.connected_components(graph, directed=False)[1]
+    if labels[up] == labels[low]:
+        return None
+    upper, lower = np.flatnonzero(labels == labels[up]), np.flatnonzero(labels == labels[low])
+    ends = lambda side: set(np.r_[a[np.isin(b, side)], b[np.isin(a, side)]].tolist())
+    if not ({right, left} <= ends(upper) and {right, left} <= ends(lower)):
+        return None
+    return upper, lower
+
+
 def _nearer(actor: Actor, a: int, b: int, limit: float) -> tuple[np.ndarray, np.ndarray]:
     """(V,) geodesic distances from vertex a and from vertex b (inf beyond ``limit``): along the
     surface, a lip is far from the other lip (the mouth is a cut) and a lid from the other lid."""
@@ -468,7 +505,21 @@ def rig_regions(actor: Actor) -> dict:
         inside = (x > xs.min()) & (x < xs.max())
         y_line = np.where(inside, np.interp(x, xs[order], ys[order]), y_line)
     front = skin & (z > P["nose_tip"][2] - 0.45 * s)
-    d_up, d_low = _nearer(actor, marks["upper_lip"], marks["lower_lip"], 0.6 * s)
+    edges_of_mouth = mouth_border_halves(actor)
+    if edges_of_mouth is None:
+        d_up, d_low = _nearer(actor, marks["upper_lip"], marks["lower_lip"], 0.6 * s)
+    else:
+        # nearer one lip's whole cut edge than the other's: near a corner the two lips' mid
+        # points are about as far, and skin on the lower lip by bruno's corners went with the
+        # upper one (no jaw: a notch in the opening's corner)
+        d_up, d_low = _nearer_paths(actor, *edges_of_mouth, 0.6 * s)
+        # ... and the line between the lips is the cut itself, corner to corner (the detected
+        # inner contours stood 2 mm and more above bruno's cut by the corners: the upper lip's
+        # edge there turned with the jaw)
+        cut = p[np.r_[edges_of_mouth[0], marks["mouth_right"], marks["mouth_left"]]]
+        order = np.argsort(cut[:, 0])
+        inside = (x > cut[:, 0].min()) & (x < cut[:, 0].max())
+        y_line = np.where(inside, np.interp(x, cut[order, 0], cut[order, 1]), y_line)
     upper_side = (d_up < d_low) | (np.isinf(d_low) & (y >= y_line))
     lower_side = (d_low < d_up) | (np.isinf(d_up) & (y < y_line))
     lateral = 1 - smooth_between(1.0, 1.6, np.abs(u))

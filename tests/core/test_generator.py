@@ -122,3 +122,23 @@ def test_the_mouth_has_an_inside(name):
     assert np.linalg.norm(moved, axis=1).min() > 2
     d = lambda q: np.linalg.norm(q[lower][:, None] - q[lower][None], axis=2)
     np.testing.assert_allclose(d(opened), d(p), atol=1e-6)
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_the_mouth_opens_without_a_notch_at_its_corners(name):
+    """The jaw turns the lower lip's cut edge and never the upper's: the rig splits the lips by
+    which cut edge a vertex is nearer along the mesh (``rig.mouth_border_halves``), the line
+    between them the cut itself. Split by the two lips' mid points, two upper-edge vertices by
+    the left corner (about as far from either) turned with the jaw (weight 0.13-0.15) and
+    dropped 2 mm in AI: a notch in the opening's corner."""
+    from facecore.animation.rig import mouth_border_halves
+
+    a = fc.builtin_actor(name)
+    upper, lower = mouth_border_halves(a)
+    assert len(upper) == len(lower) > 15
+    jaw = a.regions["jaw"].dense()
+    assert jaw[upper].max() == 0.0 and jaw[lower].min() > 0.3
+    p = a.points
+    q = fc.apply_parameters(a, dict(fc.expression_library(a)["AI"].parameters))
+    assert (q[upper, 1] - p[upper, 1]).min() > 0.0          # the upper edge only rises (its raisers)
+    assert (q[lower, 1] - p[lower, 1]).max() < -3.0         # the lower edge drops along its length
