@@ -15,9 +15,11 @@ paint that face detection reads. Three things a face shows depend on the pose in
   fade into the skin towards their tips only so far (further, in the paint, moved ICT's detected
   landmarks); as the lids meet they fade further, into the lower lid's skin seen under them,
   and their normals turn to that skin's (``PoseColors.normals``), so they are lit as it is.
-- **A scan's mouth line.** Lee's scan has no cut between its lips: an open mouth stretches
+- **A scan's mouth line.** A scan with no cut between its lips: an open mouth stretches
   the skin along its shut line into a pink membrane. Where that skin stretches it is the
-  mouth's opening, and goes the dark of a mouth's inside by how far it stretched.
+  mouth's opening, and goes the dark of a mouth's inside by how far it stretched. (Made for
+  Lee when his mouth was taken for sealed; his mesh is open between the lips with a bag of
+  its own, his ``mouth_socket``, and a mouth with an inside has no membrane.)
 
 ``pose_colors(actor)`` gives the layer (or None when the actor has none of these parts); the
 renderer and the viewport ask it each frame for the rows it recolours and the lash normals;
