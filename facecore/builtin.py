@@ -293,11 +293,14 @@ def _lee_mouth(placed: Actor, found, marks: dict) -> tuple[Actor, dict]:
     lips = np.flatnonzero((labels == labels[upper]) & (polygon_distance(p[:, :2], outline) < 0.0))
     behind = front_depth(p, skin_faces, p[lips]) - p[lips, 2]
     walls = lips[behind > 0.3]
-    dark = LIP_WALL_DARK * smooth_between(0.3, 0.05 * s, behind[behind > 0.3])
-    wall_rgb = np.asarray(ict.LIP_COLOR) * (1.0 - dark[:, None])
     # ... shut at rest where they stand a hair's breadth apart
     d_up, d_low = dijkstra(graph, indices=[int(v[0]), int(v[17])], limit=0.5 * s)
     p = close_slit(p, walls[d_up[walls] < d_low[walls]], walls[d_low[walls] < d_up[walls]], SLIT_MM)
+    # (painted as they lie now)
+    behind = front_depth(p, skin_faces, p[lips]) - p[lips, 2]
+    walls = lips[behind > 0.3]
+    dark = LIP_WALL_DARK * smooth_between(0.3, 0.05 * s, behind[behind > 0.3])
+    wall_rgb = np.asarray(ict.LIP_COLOR) * (1.0 - dark[:, None])
     # the lips' meeting line, as the detector's inner lip contours have it (x increasing)
     inner = 0.5 * (found.group("inner_upper_lip") + found.group("inner_lower_lip"))
     line = inner[np.argsort(inner[:, 0])][:, :2]
