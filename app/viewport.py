@@ -18,7 +18,7 @@ from PySide6.QtOpenGLWidgets import QOpenGLWidget
 import facecore as fc
 from facecore.cameras import CAMERAS, camera_position
 from facecore.pose_colors import pose_colors, shown_colors_at
-from facecore.rendering import card_faces
+from facecore.rendering import MOUTH_LIGHTING, SKIN_LIGHTING, card_faces, mouth_faces
 from facecore.mesh_normals import MeshNormals
 from facecore.topology import vertex_normals
 from facecore.units import face_length
@@ -150,6 +150,7 @@ class QtViewport(QtWidgets.QWidget):
         self.actor: fc.Actor | None = None
         self.mesh = None   # pv.PolyData once an actor is shown
         self._mesh_actor = None
+        self._drawn = {}   # VTK actor of the face -> (C,) the actor's face of each of its cells
         self._base_rgb = None
         self._shown, self._pose, self._openings = None, None, None
         self._normals: MeshNormals | None = None
@@ -224,7 +225,7 @@ class QtViewport(QtWidgets.QWidget):
         """Build the mesh for a new actor (topology changed), or clear the view."""
         if actor is None and self._plotter is None:
             # nothing drawn yet (the interactor comes with the first face): nothing to clear
-            self.actor, self.mesh, self._mesh_actor = None, None, None
+            self.actor, self.mesh, self._mesh_actor, self._drawn = None, None, None, {}
             return
         import pyvista as pv
 
@@ -233,6 +234,7 @@ class QtViewport(QtWidgets.QWidget):
         self._wire_overlay = False
         self.actor = actor
         self.mesh = None
+        self._drawn = {}
         if actor is None:
             self.plotter.render()
             return
@@ -250,9 +252,19 @@ class QtViewport(QtWidgets.QWidget):
         self._openings = None if self._pose is None else self._pose.openings(points)
         self._base_rgb = shown_colors_at(actor, points) * 255.0
         self.mesh.point_data["display"] = self._base_rgb.astype(np.uint8)
-        self._mesh_actor = self.plotter.add_mesh(self.mesh, scalars="display", rgb=True, name="face",
-                                                 specular=0.15, specular_power=12, reset_camera=False,
-                                                 culling="back")
+        # the mouth's inside (ICT's) apart, lit as a cavity is (rendering.MOUTH_LIGHTING), as
+        # the offscreen renderer draws it; both parts pick (``_drawn`` maps their cells)
+        mouth = mouth_faces(actor)
+        face = self.mesh if not mouth.any() else self._shared_part(pv, ~mouth)
+        self._mesh_actor = self.plotter.add_mesh(face, scalars="display", rgb=True, name="face",
+                                                 reset_camera=False, culling="back", **SKIN_LIGHTING)
+        self._drawn = {self._mesh_actor: np.flatnonzero(~mouth)}
+        if mouth.any():
+            inside_actor = self.plotter.add_mesh(self._shared_part(pv, mouth), scalars="display", rgb=True,
+                                                 name="mouth-inside", reset_camera=False, culling="back",
+                                                 **MOUTH_LIGHTING)
+            inside_actor.prop.interpolation = "gouraud"
+            self._drawn[inside_actor] = np.flatnonzero(mouth)
         # the surface seen from inside (an opened mouth, an eye socket) is a dark cavity; thin
         # cards (ICT's lash strips) are seen from both sides in their own colour: their backs
         # drawn dark made a heavy black band along the lids
@@ -364,13 +376,15 @@ class QtViewport(QtWidgets.QWidget):
 
     def set_wireframe(self, on: bool) -> None:
         if self._mesh_actor is not None:
-            self._mesh_actor.prop.show_edges = on
-            self._mesh_actor.prop.edge_color = "#202020"
+            for drawn in self._drawn:
+                drawn.prop.show_edges = on
+                drawn.prop.edge_color = "#202020"
             self.plotter.render()
 
     def set_smooth(self, smooth: bool) -> None:
         if self._mesh_actor is not None:
-            self._mesh_actor.prop.interpolation = "gouraud" if smooth else "flat"
+            for drawn in self._drawn:
+                drawn.prop.interpolation = "gouraud" if smooth else "flat"
             self.plotter.render()
 
     def set_show_landmarks(self, on: bool) -> None:
@@ -678,10 +692,11 @@ class QtViewport(QtWidgets.QWidget):
             return None
         if not self._picker.Pick(x, y, 0, self.plotter.renderer) or self._picker.GetCellId() < 0:
             return None
-        if self._picker.GetActor() is not self._mesh_actor:
+        cells = self._drawn.get(self._picker.GetActor())
+        if cells is None:
             return None
         position = np.array(self._picker.GetPickPosition())
-        corners = np.asarray(self.actor.faces)[self._picker.GetCellId()]
+        corners = np.asarray(self.actor.faces)[cells[self._picker.GetCellId()]]
         nearest = corners[np.argmin(np.linalg.norm(self.mesh.points[corners] - position, axis=1))]
         return int(nearest), position
 

@@ -44,6 +44,10 @@ UNDER_LASHES_MM = 1.0     # how far under the shut lashes' lower edge the skin t
 MEMBRANE_BAND_MM = 2.5    # how far from the line between a scan's closed lips its membrane lies
 MEMBRANE_STRETCH = (2.0, 4.0)   # its area over its rest from which it starts to go dark, and is
 MOUTH_DARK = (0.20, 0.06, 0.06)  # the inside of a mouth
+TEETH_SHADOW = (1.0, 0.78, 0.66)  # the light on teeth deep in a mouth: bounced off its red walls
+TEETH_LIT = 0.7            # the brightness (mean of R, G, B) from which teeth take the light as it is
+BETWEEN_TEETH_MM = (1.0, 3.0)   # gum this near a second tooth is in the gap between two: dark
+BETWEEN_TEETH_SHADE = 0.3  # the light the gum keeps deep in that gap
 SHUT_LIDS = (0.15, 0.6)   # lid gap (share of its rest): lashes fully faded below, as painted above
 
 
@@ -60,7 +64,9 @@ class PoseColors:
     rows : (K,) int, the vertices recoloured (the mouth's inside, then the lashes);
     mouth : (M,) int positions in ``rows`` of the mouth's inside; upper, lower : (C,) int
     inner-lip vertex pairs; rest_gap : (C,) mm; spread : (M, C) float, each inside vertex's
-    weights over the pairs (rows sum to 1);
+    weights over the pairs (rows sum to 1); teeth : (T,) int positions in ``rows`` of the
+    teeth (``_teeth_in_shadow``); gum_shade : (M,) float, the light each inside vertex keeps
+    in the gaps between teeth (1 but on the gum between two teeth);
     lashes : (L,) int positions in ``rows`` of the lash vertices; lash_side : (L,) int, which
     lid pair (index into lid_upper/lid_lower/lid_rest) each follows; lash_skin : (L,) int, the
     skin vertex each fades into (the lower lid's, seen just under the shut lashes);
@@ -80,6 +86,8 @@ class PoseColors:
     lower: np.ndarray
     rest_gap: np.ndarray
     spread: np.ndarray
+    teeth: np.ndarray
+    gum_shade: np.ndarray
     lashes: np.ndarray
     lash_side: np.ndarray
     lash_skin: np.ndarray
@@ -118,7 +126,8 @@ class PoseColors:
         if len(self.mouth):
             lit = smooth_between(*OPEN_GAP_MM, gaps[:len(self.upper)] - self.rest_gap)
             light = SHUT_LIGHT + (1.0 - SHUT_LIGHT) * (self.spread @ lit)
-            out[self.mouth] = shown[self.rows[self.mouth]] * light[:, None]
+            out[self.mouth] = shown[self.rows[self.mouth]] * (light * self.gum_shade)[:, None]
+            out[self.teeth] = _teeth_in_shadow(out[self.teeth])
         if len(self.lashes):
             lids = gaps[len(self.upper):] / self.lid_rest
             shut = 1.0 - smooth_between(*SHUT_LIDS, lids)
@@ -155,6 +164,33 @@ class PoseColors:
         normals[rows] = turned / np.maximum(np.linalg.norm(turned, axis=1, keepdims=True), 1e-12)
 
 
+def _teeth_in_shadow(colors: np.ndarray) -> np.ndarray:
+    """(T, 3) the teeth's colours (T, 3) as a mouth's inside lights them: the less light a tooth
+    gets, the more of it is bounced off the mouth's red walls (``TEETH_SHADOW``). Dimmed alone,
+    off-white went to a cold grey: ICT's side teeth, deep in the mouth, read from
+    three-quarter view as a grey heap among the red of the mouth, not as its teeth."""
+    lit = np.clip(colors.mean(axis=1, keepdims=True) / TEETH_LIT, 0.0, 1.0)
+    return colors * (np.asarray(TEETH_SHADOW) * (1.0 - lit) + lit)
+
+
+def _between_teeth(points: np.ndarray, teeth: np.ndarray, tooth: np.ndarray, gums: np.ndarray) -> np.ndarray:
+    """(G,) the light each of the gum vertices ``gums`` (G,) keeps in the gaps between the teeth:
+    ``BETWEEN_TEETH_SHADE`` on gum as near a second tooth as ``BETWEEN_TEETH_MM[0]``, 1 from
+    ``BETWEEN_TEETH_MM[1]`` on (points (V, 3) mm; teeth (T,) vertices, tooth (T,) which tooth
+    each is on). The gum between two front teeth, lit through the lips as the teeth are, drew
+    a pink wedge up between ICT's lower incisors in O (nora's and omar's most)."""
+    from scipy.spatial import cKDTree
+
+    far = BETWEEN_TEETH_MM[1]
+    distance, nearest = cKDTree(points[teeth]).query(points[gums], k=32, distance_upper_bound=far)
+    found = np.isfinite(distance)
+    which = np.where(found, tooth[np.minimum(nearest, len(teeth) - 1)], -1)
+    # the nearest vertex of another tooth than the nearest one (query's answers come nearest first)
+    second = np.where(found & (which != which[:, :1]), distance, np.inf).min(axis=1)
+    gap = 1.0 - smooth_between(*BETWEEN_TEETH_MM, np.minimum(second, far))
+    return 1.0 - (1.0 - BETWEEN_TEETH_SHADE) * gap
+
+
 def pose_colors(actor: Actor) -> PoseColors | None:
     """The actor's pose-dependent colours (cached per actor), or None when it has neither a
     mouth inside behind lips (regions ``MOUTH_INSIDE`` and ``lips``, a ``jawOpen`` target to
@@ -179,13 +215,15 @@ def shown_colors_at(actor: Actor, points: np.ndarray | None = None) -> np.ndarra
 def _build(actor: Actor) -> PoseColors | None:
     empty = np.zeros(0, dtype=np.int64)
     mouth_rows, upper, lower, rest_gap, spread = _mouth(actor)
+    teeth, gum_shade = _teeth_and_gums(actor, mouth_rows)
     lash_rows, side, skin, fade, dark, card, lid_up, lid_lo, lid_rest = _lashes(actor)
     band, band_faces, incidence, band_rest = _membrane(actor) if not len(mouth_rows) else _no_membrane()
     if not len(mouth_rows) and not len(lash_rows) and not len(band):
         return None
     rows = np.concatenate([mouth_rows, lash_rows, band]).astype(np.int64)
     return PoseColors(rows=rows, mouth=np.arange(len(mouth_rows)), upper=upper, lower=lower, rest_gap=rest_gap,
-                      spread=spread, lashes=len(mouth_rows) + np.arange(len(lash_rows)), lash_side=side,
+                      spread=spread, teeth=teeth, gum_shade=gum_shade,
+                      lashes=len(mouth_rows) + np.arange(len(lash_rows)), lash_side=side,
                       lash_skin=skin, lash_fade=fade, lash_dark=dark, lash_card=card,
                       lid_upper=lid_up if len(lash_rows) else empty, lid_lower=lid_lo if len(lash_rows) else empty,
                       lid_rest=lid_rest, membrane=len(mouth_rows) + len(lash_rows) + np.arange(len(band)),
@@ -267,6 +305,23 @@ def _mouth(actor: Actor):
     weight = np.exp(-0.5 * ((p[inside, 0][:, None] - centre_x[None, :]) / COLUMN_SPREAD_MM) ** 2)
     spread = weight / weight.sum(axis=1, keepdims=True)
     return inside, up.astype(np.int64), lo.astype(np.int64), gap[first], spread
+
+
+def _teeth_and_gums(actor: Actor, inside: np.ndarray):
+    """(teeth (T,) positions in ``inside`` (M,) of the mouth's inside vertices of the ``teeth``
+    region, gum shade (M,): ``_between_teeth`` on the ``gums_and_tongue`` region's, 1 elsewhere),
+    from the actor's own points (a face-space person's teeth and gums stand apart as its own)."""
+    shade = np.ones(len(inside))
+    regions = actor.regions
+    if not len(inside) or "teeth" not in regions:
+        return np.zeros(0, dtype=np.int64), shade
+    teeth = regions["teeth"].indices
+    position = np.full(actor.n_vertices, -1, dtype=np.int64)
+    position[inside] = np.arange(len(inside))
+    if "gums_and_tongue" in regions:
+        gums = regions["gums_and_tongue"].indices
+        shade[position[gums]] = _between_teeth(actor.points, teeth, _cards(actor.faces, teeth), gums)
+    return position[teeth], shade
 
 
 def _lashes(actor: Actor):

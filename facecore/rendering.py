@@ -76,6 +76,7 @@ class FrameRenderer:
         self._openings = None
         rgb = (shown_colors_at(actor) * 255).astype(np.uint8)
         cards = card_faces(actor)
+        mouth = mouth_faces(actor)
         self._sides = []   # PolyData of the faces' other sides, sharing the meshes' points and normals
         self._rgb_parts = []   # the PolyData that carry the vertex colours ("rgb")
         for k, view in enumerate(self.views):
@@ -84,8 +85,13 @@ class FrameRenderer:
             mesh.point_data["Normals"] = vertex_normals(np.asarray(actor.points), self._faces)
             mesh.point_data.active_normals_name = "Normals"
             mesh.point_data["rgb"] = rgb
-            vtk_actor = self.plotter.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.15, specular_power=12,
-                                              culling="back")
+            if mouth.any():
+                # the mouth's inside apart, lit as a cavity is (MOUTH_LIGHTING)
+                self._lit_part(pv, mesh, mouth, rgb, culling="back", **MOUTH_LIGHTING)
+                vtk_actor = self._lit_part(pv, mesh, ~mouth, rgb, culling="back", **SKIN_LIGHTING)
+            else:
+                vtk_actor = self.plotter.add_mesh(mesh, scalars="rgb", rgb=True, culling="back", **SKIN_LIGHTING)
+                self._rgb_parts.append(mesh)
             # the same surface seen from inside (the mouth cavity when the jaw opens) is dark;
             # thin cards (eyelashes) are seen from both sides in their own colour: their backs
             # drawn dark made a heavy black band along the lids
@@ -93,24 +99,29 @@ class FrameRenderer:
             self.plotter.add_mesh(inside, color=(0.16, 0.05, 0.05), culling="front", ambient=0.2, diffuse=0.5,
                                   specular=0.0)
             if cards.any():
-                backs = self._part(pv, mesh, cards)
-                backs.point_data["rgb"] = rgb
-                backs_actor = self.plotter.add_mesh(backs, scalars="rgb", rgb=True, specular=0.0, culling="front")
-                # lit with the mesh's vertex normals (flat shading lit each triangle alone), and
-                # recoloured where it is drawn: add_mesh draws a copy of its colours
-                backs_actor.prop.interpolation = "gouraud"
-                shown = backs_actor.mapper.dataset
-                self._sides[-1] = shown
-                self._rgb_parts.append(shown)
+                self._lit_part(pv, mesh, cards, rgb, culling="front", specular=0.0)
             vtk_actor.prop.interpolation = "gouraud"
             self.meshes.append(mesh)
-            self._rgb_parts.append(mesh)
             self._place_camera(view)
         self.n_vertices = actor.n_vertices
         # numpy views of each view's VTK points and normals (base ndarrays: the kernel's one type)
         self._arrays = [(np.asarray(mesh.points), np.asarray(mesh.point_data["Normals"])) for mesh in self.meshes]
         if self._pose is not None:
             self._openings = self._pose.openings(self._points)
+
+    def _lit_part(self, pv, mesh, keep: np.ndarray, rgb: np.ndarray, **props):
+        """Draw the mesh's faces where ``keep`` (F,) bool in the vertex colours ``rgb`` (V, 3)
+        uint8, lit with the mesh's vertex normals (flat shading lit each triangle alone) and
+        ``props`` (add_mesh's culling, ambient, diffuse, specular ...); recoloured where it is
+        drawn (add_mesh draws a copy of its colours). Returns the VTK actor."""
+        part = self._part(pv, mesh, keep)
+        part.point_data["rgb"] = rgb
+        vtk_actor = self.plotter.add_mesh(part, scalars="rgb", rgb=True, **props)
+        vtk_actor.prop.interpolation = "gouraud"
+        shown = vtk_actor.mapper.dataset
+        self._sides[-1] = shown
+        self._rgb_parts.append(shown)
+        return vtk_actor
 
     def _part(self, pv, mesh, keep: np.ndarray):
         """A PolyData of the mesh's faces where ``keep`` (F,) bool that shares the mesh's points
@@ -252,6 +263,29 @@ class FrameRenderer:
 
     def __exit__(self, *exc):
         self.close()
+
+
+# how the skin and the mouth's inside take the lights. No light reaches into a mouth straight:
+# inside it is lit by what the lips and cheeks let through and bounce (the shading and the
+# pose's light in its colours). Lit as the skin, the three lights' highlights and shadows on
+# ICT's coarse molar cusps (white specular on teeth shaded to a third) drew the side teeth
+# seen from three-quarter view as a grey-white jagged heap
+SKIN_LIGHTING = dict(specular=0.15, specular_power=12)
+MOUTH_LIGHTING = dict(ambient=0.45, diffuse=0.6, specular=0.0)
+
+
+def mouth_faces(actor: Actor) -> np.ndarray:
+    """(F,) bool: the faces of a mouth's inside, lit as a cavity (``MOUTH_LIGHTING``): all
+    three corners in the regions ``pose_colors.MOUTH_INSIDE`` (ICT's mouth socket, gums and
+    tongue, teeth), for an actor that has them all; none otherwise."""
+    from .pose_colors import MOUTH_INSIDE
+
+    inside = np.zeros(actor.n_vertices, dtype=bool)
+    if not all(name in actor.regions for name in MOUTH_INSIDE):
+        return np.zeros(len(actor.faces), dtype=bool)
+    for name in MOUTH_INSIDE:
+        inside[actor.regions[name].indices] = True
+    return inside[np.asarray(actor.faces)].all(axis=1)
 
 
 def card_faces(actor: Actor) -> np.ndarray:
