@@ -167,7 +167,7 @@ def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray 
                     blink: np.ndarray | None = None, directions: int = 64) -> np.ndarray:
     """(V,) ambient occlusion (``facecore.occlusion``, 1: open sky) to darken ICT's colours by.
 
-    Skin and eyes take the largest of the neutral's, the open mouth's and the shut eyes' (a
+    The lash cards block no sky (``lash_faces``). Skin and eyes take the largest of the neutral's, the open mouth's and the shut eyes' (a
     vertex seen in any of them is not in a hole: the inner lips show when the mouth opens, the
     lid's crease when the eye shuts); the mouth's inside (socket, gums and tongue, teeth),
     hidden behind closed lips, takes the open mouth's (``jaw_open``: the mouth at its widest), scaled so that its best-lit part (the
@@ -178,12 +178,16 @@ def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray 
     (ICT's jawOpen, mouthUpperUp and mouthLowerDown at 1) and shut the eyes (eyeBlink_L + _R)."""
     from .occlusion import ambient_occlusion
 
-    out = ambient_occlusion(points, faces, directions=directions)
+    # the lash cards are hair, which lets the light through: as occluders, the lids' skin under
+    # them went dark (0.3 of its sky, against 0.7 without), and over a shut eye that skin,
+    # showing between the lashes laid on it, was a mottled patch
+    occluders = ~lash_faces(faces)
+    out = ambient_occlusion(points, faces, directions=directions, occluders=occluders)
     if blink is not None:
-        out = np.maximum(out, ambient_occlusion(points + blink, faces, directions=directions))
+        out = np.maximum(out, ambient_occlusion(points + blink, faces, directions=directions, occluders=occluders))
     if jaw_open is None:
         return out
-    opened = ambient_occlusion(points + jaw_open, faces, directions=directions)
+    opened = ambient_occlusion(points + jaw_open, faces, directions=directions, occluders=occluders)
     out = np.maximum(out, opened)
     a, b = PARTS["teeth"]
     front = points[a:b, 2].max()
@@ -192,6 +196,16 @@ def occlusion_layer(points: np.ndarray, faces: np.ndarray, jaw_open: np.ndarray 
         depth = _smooth(front - 45.0, front - 3.0, points[a:b, 2])
         out[a:b] = np.clip(opened[a:b] / OPEN_MOUTH_SEEN, 0.0, 1.0) * depth
     return teeth_in_shadow(out, points, faces)
+
+
+def lash_faces(faces: np.ndarray) -> np.ndarray:
+    """(F,) bool: ICT's lash cards' faces (all corners in an ``*_eyelashes`` part), faces (F, 3)."""
+    faces = np.asarray(faces)
+    out = np.zeros(len(faces), dtype=bool)
+    for side in ("left", "right"):
+        a, b = PARTS[f"{side}_eyelashes"]
+        out |= ((faces >= a) & (faces < b)).all(axis=1)
+    return out
 
 
 TEETH_SMOOTHING = 6     # passes of neighbour averaging over the teeth's occlusion

@@ -42,12 +42,15 @@ def _camera_along(direction: np.ndarray, center: np.ndarray, half_width: float, 
 
 
 def ambient_occlusion(points: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None,
-                      directions: int = 96, size: int = 640, tolerance: float = 1.0) -> np.ndarray:
+                      directions: int = 96, size: int = 640, tolerance: float = 1.0,
+                      occluders: np.ndarray | None = None) -> np.ndarray:
     """(V,) ambient occlusion in [0, 1] of each vertex (1: sees the whole sky over its normal).
 
     points : (V, 3) float, any unit (``tolerance`` in the same unit);  faces : (F, 3) int;
     normals : (V, 3) unit vertex normals (area-weighted ones by default);
-    directions : how many directions over the sphere;  size : the depth maps' side in pixels.
+    directions : how many directions over the sphere;  size : the depth maps' side in pixels;
+    occluders : (F,) bool, the faces that block the sky (all by default: hair cards, which
+    let most light through, are left out).
     """
     from .face.raster import rasterize, vertex_normals
 
@@ -58,6 +61,11 @@ def ambient_occlusion(points: np.ndarray, faces: np.ndarray, normals: np.ndarray
     if directions < 6:
         raise FaceError(f"directions must be at least 6, got {directions}")
     n = vertex_normals(points, faces) if normals is None else np.asarray(normals, dtype=np.float64)
+    if occluders is not None:
+        occluders = np.asarray(occluders, dtype=bool)
+        if occluders.shape != (len(faces),):
+            raise FaceError(f"occluders must be one bool per face ({len(faces)},), got {occluders.shape}")
+        faces = faces[occluders]
     center = 0.5 * (points.min(axis=0) + points.max(axis=0))
     half = 0.5 * float(np.linalg.norm(np.ptp(points, axis=0))) * 1.02
     seen = np.zeros(len(points))
