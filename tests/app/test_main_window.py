@@ -393,3 +393,29 @@ def test_the_viewport_lights_the_mouth_by_the_pose(window):
     lips = ict.regions["lips"].indices
     highlighted = np.asarray(viewport.mesh.point_data["display"])[lips].astype(int)
     assert np.abs(highlighted - ict.shown_colors[lips] * 255).sum(axis=1).mean() > 60   # still highlighted
+
+
+def test_the_viewport_lights_the_mouths_inside_as_the_renderer_does(window):
+    """ICT's mouth inside is drawn apart, lit as a cavity (``rendering.MOUTH_LIGHTING``, as the
+    offscreen renderer draws it), on the face's own points and colours; a click into the open
+    mouth picks a vertex of its inside there, a click on the nose the nose's."""
+    from facecore.rendering import MOUTH_LIGHTING, mouth_faces
+
+    ict = fc.builtin_actor("ict")
+    window.document.new_project([ict])
+    viewport = window.viewport
+    inside = viewport.plotter.actors["mouth-inside"]
+    part = inside.GetMapper().GetInput()
+    assert part.GetNumberOfCells() == mouth_faces(ict).sum() > 5000
+    assert inside.prop.specular == MOUTH_LIGHTING["specular"] and inside.prop.ambient == MOUTH_LIGHTING["ambient"]
+    assert part.GetPoints() is viewport.mesh.GetPoints()
+    assert part.GetPointData().GetArray("display") is viewport.mesh.GetPointData().GetArray("display")
+    ai = fc.apply_parameters(ict, dict(fc.expression_library(ict)["AI"].parameters), clamp=True)
+    viewport.set_points(ai)
+    inside_rows = np.concatenate([ict.regions[name].indices for name in ("mouth_socket", "gums_and_tongue", "teeth")])
+    m = ict.landmarks
+    for vertex, rows in (((m["upper_lip"], m["lower_lip"]), inside_rows), ((m["nose_tip"],), ict.regions["face"].indices)):
+        (x0, y0), (x1, y1) = viewport.display_position(vertex[0]), viewport.display_position(vertex[-1])
+        hit = viewport.pick(*viewport._display(QtCore.QPointF(0.5 * (x0 + x1), 0.5 * (y0 + y1))))
+        assert hit is not None and hit[0] in rows
+        assert np.linalg.norm(ai[hit[0]] - hit[1]) < 3.0      # the picked vertex is where the click hit

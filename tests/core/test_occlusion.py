@@ -23,6 +23,10 @@ def test_a_convex_surface_sees_its_whole_sky_and_what_is_inside_none():
     assert ao[len(outer.vertices):].max() == 0.0
     alone = ambient_occlusion(inner.vertices, inner.faces, directions=32, size=256)
     assert alone.min() > 0.9
+    # a shell that blocks no sky (``occluders``: hair cards): the inside sees all of it, as alone
+    open_shell = ambient_occlusion(points, faces, directions=32, size=256,
+                                   occluders=np.arange(len(faces)) >= len(outer.faces))
+    assert open_shell.min() > 0.9
 
 
 def test_the_bottom_of_a_pit_sees_less_than_its_rim():
@@ -51,3 +55,5 @@ def test_bad_input_is_refused():
         ambient_occlusion(np.zeros((4, 2)), np.zeros((1, 3), int))
     with pytest.raises(fc.FaceError, match="directions must be"):
         ambient_occlusion(np.zeros((3, 3)), np.array([[0, 1, 2]]), directions=2)
+    with pytest.raises(fc.FaceError, match="occluders"):
+        ambient_occlusion(np.eye(3), np.array([[0, 1, 2]]), occluders=np.ones(2, dtype=bool))

@@ -129,3 +129,72 @@ def test_a_scan_with_a_mouth_of_its_own_shows_it():
     assert "mouth_socket" in lee.regions and pose_colors(lee) is None
     points = fc.apply_parameters(lee, dict(fc.expression_library(lee)["AI"].parameters))
     np.testing.assert_array_equal(shown_colors_at(lee, points), lee.shown_colors)
+
+
+def _lower_half_of_the_shut_lashes(actor):
+    """(the picture of ICT's shut left eye lit from the camera with the pose's colours and lash
+    normals, (S, S) bool: the pixels of the lower half of the lashes' strip, where they lie over
+    the lower lid, whatever shows there, the lashes or the lid's skin between them)."""
+    from scipy import ndimage
+
+    points = fc.apply_parameters(actor, {"LEFT_EYELID": 1.0, "RIGHT_EYELID": 1.0})
+    m = actor.landmarks
+    lash = np.zeros(actor.n_vertices, dtype=bool)
+    lash[actor.regions["left_eyelashes"].indices] = True
+    normals = vertex_normals(points, actor.faces)
+    layer = pose_colors(actor)
+    layer.normals(normals, layer.openings(points))
+    centre = 0.5 * (points[m["left_eye_inner"]] + points[m["left_eye_outer"]])
+    image, on = _pixels_of(actor, points, shown_colors_at(actor, points), lash, centre, 14.0, normals)
+    rows, cols = np.nonzero(on)
+    top, bottom = np.full(on.shape[1], on.shape[0]), np.full(on.shape[1], -1)
+    np.minimum.at(top, cols, rows)
+    np.maximum.at(bottom, cols, rows)
+    row = np.arange(on.shape[0])[:, None]
+    lower = (row > 0.5 * (top + bottom)[None, :]) & (row <= bottom[None, :]) & (bottom >= 0)[None, :]
+    return image, ndimage.binary_erosion(lower)
+
+
+@pytest.mark.parametrize("name", ICT_PEOPLE)
+def test_a_shut_lid_is_one_clean_skin(people, name):
+    """Shut, the upper lashes lie over the lower lid, faded into its skin; the lid's skin shows
+    between them. The skin under the lashes was in their shadow (the cards counted as occluders
+    of its ambient light: 0.3 of its sky, 0.7 without), so the strip was a mottled patch of
+    light lashes and dark skin: over its lower half the light varied by 11-15 % of its mean
+    (3.0-3.3 % at a scale of a few pixels); now 5.5-7.5 % (1.1-1.4 %)."""
+    from scipy import ndimage
+
+    image, lower = _lower_half_of_the_shut_lashes(people[name])
+    light = image.mean(axis=2)
+    fine = light - ndimage.gaussian_filter(light, 2.0)
+    assert lower.sum() > 3000
+    assert light[lower].std() < 0.09 * light[lower].mean()
+    assert fine[lower].std() < 0.02 * light[lower].mean()
+
+
+@pytest.mark.parametrize("name", ICT_PEOPLE)
+def test_the_gum_between_the_lower_front_teeth_is_in_their_shadow(people, name):
+    """In O the lower lip drops off the lower incisors, and the gum between the two central
+    ones reaches up between them: lit through the lips as the teeth are, a pink wedge (its
+    light 0.63-0.65 of the teeth's, nearly all of it pink). The gum that near a second tooth is
+    in the gap between the two, dark: 0.31-0.35 of the teeth's light, a sixth of it pink."""
+    from scipy import ndimage
+
+    a = people[name]
+    points = fc.apply_parameters(a, dict(fc.expression_library(a)["O"].parameters), clamp=True)
+    gums, teeth = (np.isin(np.arange(a.n_vertices), a.regions[part].indices) for part in ("gums_and_tongue", "teeth"))
+    colors = shown_colors_at(a, points)
+    centre = points[a.landmarks["lower_lip"]] + (0.0, 3.0, 0.0)
+    image, on_gums = _pixels_of(a, points, colors, gums, centre, 8.0)
+    _, on_teeth = _pixels_of(a, points, colors, teeth, centre, 8.0)
+    # gum with teeth left and right of it in its row and above it (across a gap of a few pixels)
+    left = np.maximum.accumulate(on_teeth, axis=1)
+    right = np.maximum.accumulate(on_teeth[:, ::-1], axis=1)[:, ::-1]
+    wide = ndimage.binary_dilation(on_teeth, structure=np.ones((1, 7), bool))
+    above = np.maximum.accumulate(ndimage.binary_erosion(wide, iterations=2), axis=0)
+    between = on_gums & left & right & above
+    light = image.mean(axis=2)
+    pink = between & (light > 0.25) & (image[..., 0] > 1.2 * image[..., 2])
+    assert between.sum() > 300
+    assert light[between].mean() < 0.45 * light[on_teeth].mean()
+    assert pink.sum() < 0.3 * between.sum()

@@ -211,3 +211,53 @@ def test_a_renderer_shows_another_mesh_in_its_window(ada, bruno):
             renderer.frame(ada.points)              # ada's mesh is gone: bruno's vertex count now
     assert np.abs(first.astype(int) - expected).mean() > 5          # ada and bruno look different
     assert np.abs(shown.astype(int) - expected).max() <= 2, np.abs(shown.astype(int) - expected).max()
+
+
+def _flat_mask(renderer, actor, points, rows) -> np.ndarray:
+    """(H, W) bool: the pixels of the renderer's picture at ``points`` that show the vertices
+    ``rows`` (drawn white and unlit, everything else black), the renderer's colours put back."""
+    flags = np.zeros((actor.n_vertices, 3))
+    flags[rows] = 1.0
+    props = [a.GetProperty() for r in renderer.plotter.renderers for a in r.GetActors()]
+    lit = [p.GetLighting() for p in props]
+    for p in props:
+        p.SetLighting(False)
+    pose, renderer._pose = renderer._pose, None
+    renderer.set_colors(flags)
+    mask = renderer.frame(points).min(axis=2) > 200
+    renderer._pose = pose
+    renderer.set_colors(actor.shown_colors)
+    for p, on in zip(props, lit):
+        p.SetLighting(on)
+    return mask
+
+
+def test_the_side_teeth_are_teeth_in_the_mouths_shadow():
+    """From three-quarter view in AI the far side's teeth show across the mouth, deep in it.
+    Lit as the skin (the three lights' highlights and shadows on ICT's coarse cusps) and dimmed
+    to grey, they read as a grey-white jagged heap: their pixels nearly grey ((R - B) / mean
+    0.10) and rough (the mean |Laplacian| of their light 0.15 of its mean). Lit as a cavity
+    (``rendering.MOUTH_LIGHTING``), in the warm light bounced off the mouth's red: 0.42 and 0.10."""
+    pytest.importorskip("pyvista")
+    from facecore.rendering import MOUTH_LIGHTING, FrameRenderer, mouth_faces
+
+    actor = fc.builtin_actor("ict")
+    ai = fc.apply_parameters(actor, dict(fc.expression_library(actor)["AI"].parameters), clamp=True)
+    teeth = actor.regions["teeth"].indices
+    z = actor.points[teeth, 2]
+    m = actor.landmarks
+    with FrameRenderer(actor, (480, 480), ["three-quarter"]) as renderer:
+        renderer.focus(0.5 * (ai[m["upper_lip"]] + ai[m["lower_lip"]]), 4.5)
+        side = _flat_mask(renderer, actor, ai, teeth[z < z.max() - 8])
+        image = renderer.frame(ai).astype(float)
+        mouth = [a for a in renderer.plotter.renderer.GetActors() if a.GetMapper().GetInput().GetNumberOfCells()
+                 == mouth_faces(actor).sum()]
+    assert len(mouth) == 1 and mouth[0].GetProperty().GetSpecular() == MOUTH_LIGHTING["specular"]
+    light = image.mean(axis=2)
+    inner = side & np.roll(side, 1, 0) & np.roll(side, -1, 0) & np.roll(side, 1, 1) & np.roll(side, -1, 1)
+    laplacian = np.abs(4 * light - np.roll(light, 1, 0) - np.roll(light, -1, 0) - np.roll(light, 1, 1)
+                       - np.roll(light, -1, 1))
+    assert side.sum() > 1000
+    warmth = ((image[side, 0] - image[side, 2]) / np.maximum(light[side], 1.0)).mean()
+    assert warmth > 0.3
+    assert laplacian[inner].mean() < 0.12 * light[side].mean()
