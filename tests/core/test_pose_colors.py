@@ -39,7 +39,7 @@ def _teeth_seen(actor, points, colors):
 def test_closed_lips_hide_the_teeth_and_open_ones_show_them(people, name):
     """ICT's lips stand 0.8 mm apart at rest: with the baked light alone the front teeth seen
     through the slit drew a white line between closed lips (their mean colour 1.7-2.2 of 3); lit
-    through the lips' opening they are dark (0.17-0.22), and as white as before once the mouth
+    through the lips' opening they are dark (0.17-0.22), and as bright as before once the mouth
     opens (AI)."""
     a = people[name]
     library = fc.expression_library(a)
@@ -51,7 +51,8 @@ def test_closed_lips_hide_the_teeth_and_open_ones_show_them(people, name):
     assert _teeth_seen(a, smile, shown_colors_at(a, smile))[1] < 0.4
     points = fc.apply_parameters(a, dict(library["AI"].parameters), clamp=True)
     count, lit = _teeth_seen(a, points, shown_colors_at(a, points))
-    assert count > 1000 and lit >= 0.99 * _teeth_seen(a, points, a.shown_colors)[1] > 1.0
+    # (a little less blue: the teeth deep in the mouth take its warm light, ``_teeth_in_shadow``)
+    assert count > 1000 and lit >= 0.95 * _teeth_seen(a, points, a.shown_colors)[1] > 1.0
 
 
 def _lash_strip_contrast(actor, lit: bool) -> float:
