@@ -45,7 +45,7 @@ def main(argv=None) -> int:
 
             offer_recovery(window)   # after a crash: the autosaved work, with when it was saved
         if args.file:
-            window.open_file(args.file, wait=bool(args.screenshot))
+            window.open_file(args.file, wait=bool(args.screenshot), ask=not args.screenshot)
         if args.workspace != "sculpt":
             show_demo(window, args.workspace)
         if args.screenshot:

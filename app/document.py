@@ -50,6 +50,7 @@ class FaceDocument(QtCore.QObject):
         self.selection: fc.Region | None = None
         self.path: Path | None = None
         self._session = 0  # transform session: consecutive dial releases merge into one step
+        self._morphs: list = []   # dense fc.Morphs prepared this session, the latest first (see reusable_morph)
 
     @QtCore.Slot(bool)
     def _on_clean_changed(self, clean: bool) -> None:
@@ -118,6 +119,7 @@ class FaceDocument(QtCore.QObject):
         self.project = project
         self.path = path
         self.selection = None
+        self._morphs = []
         self.undo_stack.clear()
         self._push_history(project)
         self.actors_changed.emit()
@@ -260,6 +262,40 @@ class FaceDocument(QtCore.QObject):
             self.project.extras.pop("morph", None)
         else:
             self.project.extras["morph"] = record
+
+    # prepared morphs, reused -----------------------------------------------------------------
+    MORPHS_KEPT = 4   # a dense morph of ICT holds a few MB: the last few prepared are enough
+
+    def remember_morph(self, morph) -> None:
+        """Keep a prepared dense morph (A's mesh) for ``reusable_morph``; others are ignored."""
+        if isinstance(morph, fc.Morph) and morph.topology == "a":
+            kept = [m for m in self._morphs if not (m.actor_a is morph.actor_a and m.actor_b is morph.actor_b)]
+            self._morphs = [morph, *kept][:self.MORPHS_KEPT]
+
+    def reusable_morph(self, a: fc.Actor, b: fc.Actor):
+        """A function, to call off the GUI thread, that gives the dense morph of ``a`` onto ``b``
+        (in a's mesh) already prepared, or None: one prepared this session (while both actors
+        are the very ones it was made of: an edit makes a new actor), else the project's saved
+        morph when it is of a onto b and its correspondence was made for both faces as they are
+        now (``Correspondence.from_record`` checks the meshes' digests; decoding it takes a
+        fraction of a second, registering again a minute)."""
+        for morph in self._morphs:
+            if morph.actor_a is a and morph.actor_b is b:
+                return lambda: morph
+        record = self.morph_record
+        if not (isinstance(record, dict) and record.get("method") == "dense" and record.get("topology", "a") == "a"
+                and record.get("a") == a.name and record.get("b") == b.name):
+            return lambda: None
+
+        def decode():
+            from facecore.interpolation.correspondence import Correspondence
+
+            try:
+                saved = Correspondence.from_record(record.get("fit"), a, b)
+            except fc.FaceError:   # damaged: computed again, as for a changed face
+                return None
+            return None if saved is None else fc.Morph(a, b, correspondence=saved)
+        return decode
 
     def save_expression(self, name: str, values: dict) -> None:
         """Add or replace one of the actor's own expressions (undoable)."""

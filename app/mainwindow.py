@@ -110,6 +110,11 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.transform_panel = QtTransformPanel(self.document)
         self.history_view = QtWidgets.QUndoView(self.document.undo_stack)
         self.history_view.setEmptyLabel("<original>")
+        # a long step ("similarity: face found looking -Y; unit: cm -> mm; ...") wraps in the
+        # dock's width instead of widening the list under a sideways scrollbar
+        self.history_view.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
+        self.history_view.setWordWrap(True)
+        self.history_view.setResizeMode(QtWidgets.QListView.Adjust)
         self.docks = {}
         self.compare = CompareView(self, self.document, self.viewport, self.splitter)
         self._dock("Actors", self.actor_list, QtCore.Qt.LeftDockWidgetArea)
@@ -614,9 +619,22 @@ class QtMainWindow(QtWidgets.QMainWindow):
         if path:
             self.open_file(path)
 
-    def open_file(self, path, wait: bool = False) -> None:
-        """Open a project or mesh in the background; errors show a message, the open project stays."""
+    def open_file(self, path, wait: bool = False, ask: bool = True) -> None:
+        """Open a project or mesh in the background; errors show a message, the open project stays.
+        A mesh opens as File ▸ Import brings it in (``import_file``), as a new unsaved project of
+        that one actor: its face found, shown in the frame in millimetres at its real size, with
+        Apply / Keep as it is (``ask`` False: applied without asking, for ``--screenshot``)."""
         path = Path(path)
+        if path.suffix.lower() != fc.PROJECT_SUFFIX:
+            def place(actor):
+                self.document.set_project(fc.Project([actor]), None)
+                self.recent.add(path)
+                return self.document.current
+
+            self._start(f"Opening {path.name}…", lambda: read_for_import(path),
+                        lambda imported: self._imported(imported, place, "Open", ask), f"Cannot open {path.name}",
+                        wait)
+            return
 
         def done(result):
             self.document.set_project(*result)
@@ -634,29 +652,49 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """Import a mesh in the background, looking for its face; when the face needs turning or
         its unit converting, ``import_face_dialog`` shows what was found, with Apply / Keep as it is."""
         path = Path(path)
-        self._start(f"Importing {path.name}…", lambda: read_for_import(path), self._imported,
+        self._start(f"Importing {path.name}…", lambda: read_for_import(path),
+                    lambda imported: self._imported(imported, self.document.add_actor, "Import"),
                     f"Cannot import {path.name}", wait)
 
-    def _imported(self, imported: ImportedMesh) -> None:
+    def _imported(self, imported: ImportedMesh, place, verb: str, ask: bool = True) -> None:
+        """What to do with a mesh read for import or open: ``place(actor)`` (adds it to the
+        project, or opens it as one) once it is known which; says in the status bar what became
+        of the file."""
+        done = "opened" if verb == "Open" else "imported"
         if imported.framed is None:
-            self.document.add_actor(imported.raw)
-            self.statusBar().showMessage(f"{imported.path.name}: imported as it is ({imported.reason})", 8000)
+            name = place(imported.in_mm)
+            if imported.unit == "mm":
+                text = f"{name}: no face found ({imported.reason}); {done} as it is, in mm"
+            elif imported.in_mm is imported.raw:
+                text = f"{name}: no face found ({imported.reason}); {done} as it is (its size gives no unit)"
+            else:
+                text = (f"{name}: no face found ({imported.reason}); {done} in mm, taking the file to be in "
+                        f"{imported.unit} (Edit ▸ Undo keeps the file's own numbers)")
+            self.statusBar().showMessage(text, 10000)
             return
-        if imported.changes_nothing:
-            self.document.add_actor(imported.framed)
-            self.statusBar().showMessage(f"{imported.path.name}: {imported.similarity.describe()}", 6000)
+        if imported.changes_nothing or not ask:
+            actor = imported.choice(True, head_only=True)
+            name = place(actor)
+            self.statusBar().showMessage(self._import_text(name, imported, actor, done), 8000)
             return
-        self.import_face_dialog = QtImportFaceDialog(imported, self)
-        self.import_face_dialog.chosen.connect(self._import_chosen)
+        self.import_face_dialog = QtImportFaceDialog(imported, self, verb)
+        self.import_face_dialog.chosen.connect(lambda actor: self._import_chosen(actor, place, done))
         self.import_face_dialog.open()
 
-    def _import_chosen(self, actor: fc.Actor) -> None:
+    def _import_chosen(self, actor: fc.Actor, place, done: str = "imported") -> None:
         dialog, self.import_face_dialog = self.import_face_dialog, None
-        name = self.document.add_actor(actor)
+        name = place(actor)
         if dialog is not None:   # what became of the file, in the status bar (the dialog has gone)
-            framed = actor is dialog.imported.framed
-            self.statusBar().showMessage(f"{name}: {dialog.imported.similarity.describe()}" if framed else
-                                         f"{name}: imported as the file has it", 6000)
+            self.statusBar().showMessage(self._import_text(name, dialog.imported, actor, done), 8000)
+
+    @staticmethod
+    def _import_text(name: str, imported: ImportedMesh, actor: fc.Actor, done: str = "imported") -> str:
+        """The status line of an imported or opened face: what was done to it."""
+        framed = actor is imported.framed or (imported.head is not None and actor is imported.head[1])
+        text = f"{name}: {imported.similarity.describe()}" if framed else f"{name}: {done} as the file has it"
+        if imported.head is not None and any(actor is part for part in imported.head):
+            text += f"; head and neck only ({actor.n_vertices:,} of {imported.raw.n_vertices:,} vertices)"
+        return text
 
     def import_animation_dialog(self) -> None:
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Import animation (Live Link Face CSV)",

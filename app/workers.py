@@ -41,9 +41,12 @@ def _with_figures(morph):
     return morph, {"face_covered": face, "skin_covered": float(c.covered[outer_skin(mesh)].mean())}
 
 
-def prepare_morph(a: fc.Actor, b: fc.Actor, options: dict, cancel=cancel_requested):
-    """The morph of a and b (``fc.Morph`` options) with its figures (see ``_with_figures``)."""
-    return _with_figures(fc.Morph(a, b, **options, cancel=cancel))
+def prepare_morph(a: fc.Actor, b: fc.Actor, options: dict, cancel=cancel_requested, reuse=None):
+    """The morph of a and b (``fc.Morph`` options) with its figures (see ``_with_figures``);
+    ``reuse`` (in a thread only: ``FaceDocument.reusable_morph``) gives one already prepared, or
+    None to compute it."""
+    morph = reuse() if reuse is not None else None
+    return _with_figures(morph if morph is not None else fc.Morph(a, b, **options, cancel=cancel))
 
 
 def restore_morph(a: fc.Actor, b: fc.Actor, record: dict, cancel=cancel_requested):

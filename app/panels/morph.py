@@ -11,6 +11,7 @@ from facecore.interpolation.grid import half_and_half
 from facecore.units import length_unit
 
 from .. import workers
+from ..progress import ProgressRelay, close_progress, open_progress, show_fraction
 from ..widgets import QtAnchorField, refill_combo, set_tooltips, signals_blocked
 
 STRIP = (0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 1.0)
@@ -31,12 +32,6 @@ def _dense_summary(morph, figures: dict) -> str:
     gap = c.distance[c.covered].mean() if c.covered.any() else 0.0
     return (f"dense: {morph.mesh.n_vertices:,} vertices, {covered}, mean distance to {morph.other.name} "
             f"{gap:.2f} {length_unit(morph.other)}")
-
-class _Progress(QtCore.QObject):
-    """Carries the registration's progress from its thread to the GUI thread (a signal emitted
-    in another thread is queued to this object, which lives on the GUI thread)."""
-
-    advanced = QtCore.Signal(float)   # the fraction done, 0 to 1
 
 
 class QtMorphPanel(QtWidgets.QWidget):
@@ -61,7 +56,7 @@ class QtMorphPanel(QtWidgets.QWidget):
         self._grid_views_of, self._grid_views_cache = None, None
         self.job = None
         self.progress: QtWidgets.QProgressDialog | None = None
-        self._progress = _Progress(self)
+        self._progress = ProgressRelay(self)
         self._progress.advanced.connect(self._on_progress)
         self.a_combo, self.b_combo = QtWidgets.QComboBox(), QtWidgets.QComboBox()
         self.a_combo.setObjectName("morphA")
@@ -271,6 +266,11 @@ class QtMorphPanel(QtWidgets.QWidget):
         method = self.method.currentText()
         if method == "dense":   # the registration says how far it is (the grids, in a process, cannot)
             options = {"progress": self._progress.advanced.emit}
+            # a morph of a onto b prepared already (by Turn into, or saved in the project) is reused
+            reuse = self.document.reusable_morph(a, b)
+            self._run_preparation(a, b, True, lambda *args, cancel: workers.prepare_morph(*args, cancel, reuse),
+                                  (a, b, options), wait)
+            return
         else:
             options = dict(planes=self.planes.value(), m=self.points.value(), spacing=self.spacing.currentText(),
                            method=method, levels_a=self.levels.get(a.name), levels_b=self.levels.get(b.name),
@@ -318,18 +318,10 @@ class QtMorphPanel(QtWidgets.QWidget):
             self.job.wait_delivered()
 
     def _open_progress(self, label: str, on_cancel=None) -> None:
-        """The cancellable progress dialog of a long job, shown at once; its Cancel calls
-        ``on_cancel`` (default ``_cancel``, a preparation's)."""
-        self.progress = QtWidgets.QProgressDialog(label, "Cancel", 0, 0, self)
-        self.progress.setWindowModality(QtCore.Qt.WindowModal)
-        self.progress.setMinimumDuration(0)
-        self.progress.setAutoClose(False)   # closed when the result is in, not when the bar is full
-        self.progress.setAutoReset(False)
-        self.progress.canceled.connect(on_cancel or self._cancel)
+        """The cancellable progress dialog of a long job, shown at once (``app.progress``); its
+        Cancel calls ``on_cancel`` (default ``_cancel``, a preparation's)."""
         self.status_message.emit(label)
-        # shown before the worker starts: once it runs, the dialog's own timer came seconds late
-        self.progress.show()
-        QtWidgets.QApplication.processEvents(QtCore.QEventLoop.ExcludeUserInputEvents)
+        self.progress = open_progress(self, label, on_cancel or self._cancel)
 
     def _on_project_changed(self) -> None:
         """Another project: its morph set-up, if it saved one, comes back; else nothing is prepared."""
@@ -346,11 +338,7 @@ class QtMorphPanel(QtWidgets.QWidget):
 
     def _on_progress(self, fraction: float) -> None:
         """The dialog's bar from busy to a percentage once the registration reports one."""
-        if self.progress is None:
-            return
-        if self.progress.maximum() == 0:
-            self.progress.setRange(0, 100)
-        self.progress.setValue(round(100 * min(max(fraction, 0.0), 1.0)))
+        show_fraction(self.progress, fraction)
 
     def _cancel(self) -> None:
         """The progress dialog's Cancel: the morph stops at its next check (well within a second)."""
@@ -360,16 +348,15 @@ class QtMorphPanel(QtWidgets.QWidget):
         self.prepare_button.setEnabled(True)
 
     def _close_progress(self) -> None:
-        if self.progress is not None:
-            self.progress.canceled.disconnect()
-            self.progress.close()
-            self.progress = None
+        close_progress(self.progress)
+        self.progress = None
 
     def _prepared(self, result) -> None:
         morph, figures = result
         self._close_progress()
         self.prepare_button.setEnabled(True)
         self.morph = morph
+        self.document.remember_morph(morph)
         self.document.set_morph_record(morph.record(), f"Prepare the morph of {morph.actor_a.name} and "
                                                        f"{morph.actor_b.name}")
         grid_error = self.grid_error = figures.get("grid")
@@ -604,11 +591,17 @@ class QtMorphPanel(QtWidgets.QWidget):
                         return fc.compose_grid(base, sources, feather=feather, planes=planes, m=m, cancel=cancelled)
                 else:
                     report = self._progress.advanced.emit
+                    # a source A was already registered onto (this morph's B, a Turn into's
+                    # partner, the project's saved morph) is not registered again
+                    distinct = {id(source): source for source in sources.values()}.values()
+                    finders = [self.document.reusable_morph(base, source) for source in distinct]
 
                     def work(cancelled):
-                        return fc.compose(base, sources, feather=feather, cancel=cancelled, progress=report)
-                # each source is registered onto A (a minute for a scan onto ICT): a dialog that
-                # says so, with Cancel, and no second composition started meanwhile
+                        morphs = [m for m in (find() for find in finders) if m is not None]
+                        return fc.compose(base, sources, feather=feather, morphs=morphs, cancel=cancelled,
+                                          progress=report)
+                # each other source is registered onto A (a minute for a scan onto ICT): a dialog
+                # that says so, with Cancel, and no second composition started meanwhile
                 parts = ", ".join(f"{part} of {source.name}" for part, source in sources.items())
                 self._open_progress(f"Composing {name}: {parts}…", lambda: self.job is not None and self.job.cancel())
                 self.compose_button.setEnabled(False)

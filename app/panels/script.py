@@ -16,6 +16,7 @@ from .. import dialogs
 from ..audio import QtSoundPlayer
 from ..partner import PartnerBlend
 from ..playback import PlaybackClock
+from ..progress import close_progress, open_progress, show_fraction
 from ..timeline import QtCurveView, QtTimeline
 from ..widgets import refill_combo, set_tooltips, signals_blocked
 from .expressions import QtExpressionsPanel
@@ -39,6 +40,7 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.expressions = expressions
         self.parameters = parameters
         self.partner = PartnerBlend(document.jobs, self)
+        self.partner_progress: QtWidgets.QProgressDialog | None = None   # open while Turn into registers
         self._player: fc.Player | None = None
         self._script: fc.Script | None = None
         self.timeline = QtTimeline()
@@ -121,7 +123,9 @@ class QtScriptPanel(QtWidgets.QWidget):
         self.speech.lip_sync_requested.connect(self.lip_sync_dialog)
         self.timeline.audio_dropped.connect(self.import_audio)
         self.partner.ready.connect(self._on_partner_ready)
-        self.partner.failed.connect(self.error)
+        self.partner.failed.connect(self._on_partner_failed)
+        self.partner.progressed.connect(lambda fraction: show_fraction(self.partner_progress, fraction))
+        self.partner.cancelled.connect(self._on_partner_cancelled)
         self.play_button.clicked.connect(self.toggle_play)
         self.stop_button.clicked.connect(self.stop)
         self.fps_spin.valueChanged.connect(self._on_fps)
@@ -165,6 +169,7 @@ class QtScriptPanel(QtWidgets.QWidget):
     def _actor_changed(self) -> None:
         self._player = None
         self.partner.clear()
+        self._close_partner_progress()
         with signals_blocked(self.partner_combo):
             self.partner_combo.setCurrentIndex(0)
         self._refresh_partners()
@@ -177,22 +182,49 @@ class QtScriptPanel(QtWidgets.QWidget):
 
     def choose_partner(self, name: str, wait: bool = False) -> None:
         """Turn the edited actor into actor ``name`` as the 'actor' track keys l (no such actor:
-        nobody); ``wait`` blocks until the blend is ready."""
+        nobody); ``wait`` blocks until the blend is ready. A registration shows its progress
+        with Cancel (a minute for ICT onto a scan); a morph of the two prepared already (in the
+        Morph workspace, or saved in the project) is reused."""
         self.partner.clear()
+        self._close_partner_progress()
         self._player = None
         actors = self.document.project.actors
         if name not in actors or self.document.actor is None:
             self.show_frame()
             return
         a, b = self.document.actor, actors[name]
-        self.status.emit(f"preparing {a.name} → {b.name}…")
-        self.partner.prepare(a, b, wait)
+        label = f"Preparing {a.name} → {b.name}…"
+        self.status.emit(label)
+        self.partner_progress = open_progress(self, label, self.partner.cancel)
+        self.partner.prepare(a, b, wait, reuse=self.document.reusable_morph(a, b))
+
+    def _close_partner_progress(self) -> None:
+        close_progress(self.partner_progress)
+        self.partner_progress = None
 
     def _on_partner_ready(self, blend) -> None:
+        self._close_partner_progress()
         self._player = None
+        self.document.remember_morph(blend.morph)   # Prepare, compose and the next Turn into reuse it
         a, b = self.partner.pair
         self.status.emit(f"{a.name} turns into {b.name} as the 'actor' track keys l")
         self.show_frame()
+
+    def _on_partner_failed(self, message: str) -> None:
+        self._close_partner_progress()
+        self._reset_partner_combo()
+        self.error.emit(message)
+
+    def _on_partner_cancelled(self) -> None:
+        self._close_partner_progress()
+        self._reset_partner_combo()
+        self.status.emit("Turn into cancelled")
+        self.show_frame()
+
+    def _reset_partner_combo(self) -> None:
+        """Back to (nobody): no blend was made."""
+        with signals_blocked(self.partner_combo):
+            self.partner_combo.setCurrentIndex(0)
 
     def player(self) -> fc.Player | None:
         actor = self.document.actor

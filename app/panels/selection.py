@@ -20,6 +20,11 @@ from ..widgets import QtAnchorField, refill_combo, signals_blocked
 MODES = ("replace", "add", "remove")
 BRUSH_MM = 12.0   # the default brush radius on an average face
 FALLOFF_MM = 10.0   # the default falloff radius on an average face
+# Soft selection is on from the start, measured along the surface: a hard selection's edge tore
+# the face where a transform moved it (a designer expects a nose pulled forward to blend into
+# the cheeks, as in a sculpting tool), and across a gap the falloff would drag the other lip or
+# lid along. 10 mm is about a nostril's width: local, yet past the tear. O turns it off.
+FALLOFF_ON, FALLOFF_CONNECTED = True, True
 
 
 def combine(current: fc.Region | None, region: fc.Region, mode: str) -> fc.Region:
@@ -102,9 +107,9 @@ class QtSelectionPanel(QtWidgets.QWidget):
         box = QtWidgets.QGroupBox("Falloff")
         box.setObjectName("falloffBox")
         box.setCheckable(True)
-        box.setChecked(False)
-        box.setToolTip("Proportional editing: soften every selection with a falloff, so transforms blend "
-                       "into the face instead of tearing it (O in the viewport)")
+        box.setChecked(FALLOFF_ON)
+        box.setToolTip("Proportional editing (on by default): soften every selection with a falloff, so "
+                       "transforms blend into the face instead of tearing it (O in the viewport turns it off)")
         self.falloff_radius = _spin(0.0, 1000, FALLOFF_MM, 1, 1, " mm")   # the actor's unit: _fit_lengths
         self.falloff_radius.setObjectName("falloffRadius")
         self.falloff_radius.setToolTip("How far the falloff reaches beyond the selection, in the actor's "
@@ -117,6 +122,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         self.falloff_connected.setObjectName("falloffConnected")
         self.falloff_connected.setToolTip("Measure along the surface: the falloff never jumps to the other "
                                           "lip, an eyeball or another separate part")
+        self.falloff_connected.setChecked(FALLOFF_CONNECTED)
         row = QtWidgets.QHBoxLayout(box)
         row.setContentsMargins(6, 2, 6, 2)
         row.addWidget(QtWidgets.QLabel("Radius"))
@@ -204,7 +210,13 @@ class QtSelectionPanel(QtWidgets.QWidget):
             lo.valueChanged.connect(self._on_box_spins)
             hi.valueChanged.connect(self._on_box_spins)
         grid.addWidget(_hint("Drag the box's faces in the viewport, or type the six thresholds."), 3, 0, 1, 4)
-        grid.setRowStretch(4, 1)
+        # a pair typed half way (from above to) is said here, quietly, and selects nothing yet:
+        # the designer is still typing the other end, it is no error
+        self.box_note = _hint("")
+        self.box_note.setObjectName("boxNote")
+        self.box_note.setStyleSheet("color: #e69138")
+        grid.addWidget(self.box_note, 4, 0, 1, 4)
+        grid.setRowStretch(5, 1)
         return page
 
     def _circle_tab(self) -> QtWidgets.QWidget:
@@ -439,10 +451,25 @@ class QtSelectionPanel(QtWidgets.QWidget):
         return [s.value() for s in self.box_spins]
 
     def _on_box_spins(self) -> None:
+        if self._box_pending():
+            return
         self.box_widget_moved.emit(self.box_bounds())
         self._select_box()
 
+    def _box_pending(self) -> bool:
+        """Whether a pair of thresholds is crossed (from above to): then the tab says so and the
+        box waits for the other end (the selection and the box widget stay as they were)."""
+        bounds = self.box_bounds()
+        crossed = [axis for k, axis in enumerate("XYZ") if bounds[2 * k] > bounds[2 * k + 1]]
+        unit = self.box_spins[0].suffix().strip()
+        self.box_note.setText("; ".join(f"{axis} from {bounds[2 * k]:g} is above to {bounds[2 * k + 1]:g} {unit}"
+                                        for k, axis in enumerate("XYZ") if axis in crossed)
+                              + (": the box selects once each from is at most its to" if crossed else ""))
+        return bool(crossed)
+
     def _select_box(self) -> None:
+        if self._box_pending():
+            return
         bounds = self.box_bounds()
         self._apply(lambda a, s: fc.select_box(a, *bounds))
 

@@ -22,6 +22,9 @@ connected_components = lazy_callable("scipy.sparse.csgraph", "connected_componen
 # the head-and-neck box in the face frame, in interocular distances from the eyes' mid point:
 # (x half width, y above the eyes, y below the eyes (the neck's cut), z behind the eyes)
 HEAD_BOX = (1.25, 1.9, 2.6, 3.0)
+# a mesh holds more than a head (a whole body, a bust) when over this share of its vertices
+# lie outside the head box: MakeHuman's body 69 %, Lee's head and shoulders 7 %, the others 0
+BODY_SHARE = 0.2
 
 
 def head_region(actor: Actor, landmarks: FaceLandmarks | None = None) -> Region:
@@ -59,6 +62,13 @@ def head_box(actor: Actor, landmarks: FaceLandmarks | None = None) -> np.ndarray
     q = (actor.points - origin) @ axes.T / d
     half, above, below, behind = HEAD_BOX
     return (np.abs(q[:, 0]) <= half) & (q[:, 1] <= above) & (q[:, 1] >= -below) & (q[:, 2] >= -behind)
+
+
+def holds_body(actor: Actor, landmarks: FaceLandmarks | None = None) -> bool:
+    """Whether the mesh holds more than a head and neck (a whole body, a bust): over
+    ``BODY_SHARE`` of its vertices lie outside the head box about the detected face
+    (``head_box``), so that ``crop_head`` is worth offering."""
+    return float(head_box(actor, landmarks).mean()) < 1.0 - BODY_SHARE
 
 
 def crop_head(actor: Actor, landmarks: FaceLandmarks | None = None) -> tuple[Actor, np.ndarray]:

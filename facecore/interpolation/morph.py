@@ -291,25 +291,36 @@ def _averaging(actor: Actor):
     return (sparse.diags(1.0 / degree) @ adj).tocsr()
 
 
-def compose(base: Actor, parts: dict, feather: float = 2.0, **options) -> Actor:
+def compose(base: Actor, parts: dict, feather: float = 2.0, morphs=(), **options) -> Actor:
     """A new actor from parts of several faces: ``parts`` = {band or region name: source actor}.
 
     Every source is registered onto the base's mesh (a dense Morph) and placed on the base's
     face by the landmark similarity; each part takes the source's shape over its band or region,
     feathered over ``feather`` rings so the seams are smooth. The result has the base's mesh,
     every vertex and region of it, and the base's colours (a nose from B, not B's complexion).
+
+    morphs : prepared dense Morphs to reuse: one from ``base`` (the same object, in its mesh)
+        onto a part's source (the same object) stands for that source's registration, which is
+        then not computed again (the editor passes the morph it prepared or the project saved).
+    options : for the Morphs computed (``progress``, ``cancel``, ...).
     """
     if not isinstance(base, Actor):
         raise FaceError(f"base must be an Actor, got {type(base).__name__}")
     if not parts:
         raise FaceError("parts is empty: give at least one {part name: source actor}")
+    prepared: dict[int, Morph] = {}
+    for morph in morphs:
+        if not isinstance(morph, Morph):
+            raise FaceError(f"morphs must hold dense Morphs, got {type(morph).__name__}")
+        if morph.actor_a is base and morph.topology == "a":
+            prepared.setdefault(id(morph.actor_b), morph)
     morphs: dict[int, Morph] = {}
     points = base.points.copy()
     for part, source in parts.items():
         if not isinstance(source, Actor):
             raise FaceError(f"parts[{part!r}] must be an Actor, got {type(source).__name__}")
         if id(source) not in morphs:
-            morphs[id(source)] = Morph(base, source, **options)
+            morphs[id(source)] = prepared.get(id(source)) or Morph(base, source, **options)
         morph = morphs[id(source)]
         placed = _placed_on(base, morph)
         weight = morph.t_field(0.0, {part: 1.0}, feather)

@@ -4,7 +4,9 @@ import pytest
 from PySide6 import QtCore, QtGui, QtWidgets
 
 import facecore as fc
+from app.panels.selection import FALLOFF_MM
 from app.viewport import influence_colours
+from facecore.units import face_length
 
 
 def select_tab(window, name, qtbot):
@@ -41,6 +43,8 @@ def vertex_position(window, vertex):
 
 
 def test_falloff_on_a_box_selection_gives_facecores_soft_weights(window, qtbot):
+    """Soft selection is on from the start, face-sized and along the surface (a hard edge tore
+    the face where a transform moved it); O turns it off."""
     panel, ada = window.selection_panel, window.document.actor
     select_tab(window, "Box", qtbot)
     assert window.document.selection is None   # opening the tab selects nothing
@@ -48,15 +52,22 @@ def test_falloff_on_a_box_selection_gives_facecores_soft_weights(window, qtbot):
     for spin, value in zip(panel.box_spins, bounds):
         type_into(qtbot, spin, f"{value}")
     hard = fc.select_box(ada, *bounds)
-    assert window.document.selection == hard
-    # Alt+wheel over the face turns the falloff on and grows its radius by 10 %
     radius = panel.falloff_radius.value()
+    assert panel.falloff_box.isChecked() and panel.falloff_connected.isChecked()
+    assert radius == pytest.approx(face_length(ada, FALLOFF_MM), abs=0.05) and 7.0 < radius < 13.0   # about 10 mm
+    assert window.document.selection == fc.soften(ada, hard, radius, "smooth", connected=True)
+    # a translation of the soft selection blends into the face: no edge at the box's rim tears
+    moved = fc.apply_transform(ada, "variable_translation", window.document.selection,
+                               translation=[0, 0, 8.0], variation=0.0)
+    torn = fc.apply_transform(ada, "variable_translation", hard, translation=[0, 0, 8.0], variation=0.0)
+    assert _longest_stretch(ada, moved) < 0.5 * _longest_stretch(ada, torn)
+    # Alt+wheel over the face grows its radius by 10 %
     wheel(window.viewport.plotter.interactor, QtCore.QPoint(50, 50), 1, QtCore.Qt.AltModifier)
     shown = 0.6 * 10.0 ** -panel.falloff_radius.decimals()   # the field rounds to its decimals
     assert panel.falloff_box.isChecked() and panel.falloff_radius.value() == pytest.approx(1.1 * radius, abs=shown)
     type_into(qtbot, panel.falloff_radius, "15")
-    qtbot.mouseClick(panel.falloff_connected, QtCore.Qt.LeftButton, pos=QtCore.QPoint(6, 6))
-    expected = fc.soften(ada, hard, 15.0, "smooth", connected=True)
+    qtbot.mouseClick(panel.falloff_connected, QtCore.Qt.LeftButton, pos=QtCore.QPoint(6, 6))   # straight-line
+    expected = fc.soften(ada, hard, 15.0, "smooth", connected=False)
     assert window.document.selection == expected and len(expected) > len(hard)
     # the influence is drawn as the colour ramp, weight by weight
     shown = window.viewport.mesh.point_data["display"][expected.indices].astype(float)
@@ -65,7 +76,41 @@ def test_falloff_on_a_box_selection_gives_facecores_soft_weights(window, qtbot):
     # the curve changes the same core
     panel.falloff_curve.setFocus()
     qtbot.keyClick(panel.falloff_curve, QtCore.Qt.Key_Down)   # smooth -> sphere
-    assert window.document.selection == fc.soften(ada, hard, 15.0, "sphere", connected=True)
+    assert window.document.selection == fc.soften(ada, hard, 15.0, "sphere", connected=False)
+    # O over the face: the hard selection
+    activate(window, qtbot)
+    interactor = window.viewport.plotter.interactor
+    qtbot.mouseMove(interactor, interactor.rect().center())
+    qtbot.keyClick(interactor, QtCore.Qt.Key_O)
+    assert not panel.falloff_box.isChecked() and window.document.selection == hard
+
+
+def test_a_box_end_typed_past_the_other_waits_quietly(window, qtbot):
+    """Typing Z from 60 while Z to still reads 10 is half a box being typed, not an error: the
+    tab says which pair is crossed, the selection and the box widget wait, and typing the
+    other end selects."""
+    panel, ada = window.selection_panel, window.document.actor
+    select_tab(window, "Box", qtbot)
+    hard = [-12, 12, -30, 5, -10, 10]
+    for spin, value in zip(panel.box_spins, hard):
+        type_into(qtbot, spin, f"{value}")
+    before, error = window.document.selection, getattr(window, "last_error", None)
+    type_into(qtbot, panel.box_spins[4], "60")          # Z from, past Z to (10)
+    assert window.document.selection is before and getattr(window, "last_error", None) == error
+    assert "Z from 60 is above to 10" in panel.box_note.text() and panel.box_note.isVisible()
+    assert "must not exceed" not in window.statusBar().currentMessage()
+    type_into(qtbot, panel.box_spins[5], "200")         # the other end: a box again
+    assert panel.box_note.text() == ""
+    expected = panel.soften(fc.select_box(ada, -12, 12, -30, 5, 60, 200))
+    assert window.document.selection == expected
+
+
+def _longest_stretch(before, after) -> float:
+    """The largest growth of an edge's length (mm) from ``before`` to ``after``."""
+    f = before.faces
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    length = lambda p: np.linalg.norm(p[edges[:, 0]] - p[edges[:, 1]], axis=1)
+    return float((length(after.points) - length(before.points)).max())
 
 
 def test_switching_tabs_never_changes_the_selection(window, qtbot):
@@ -73,7 +118,7 @@ def test_switching_tabs_never_changes_the_selection(window, qtbot):
     window.selection_panel.vertex_spec.setText("100-345")
     qtbot.keyClick(window.selection_panel.vertex_spec, QtCore.Qt.Key_Return)
     chosen = window.document.selection
-    assert len(chosen) == 246
+    assert set(range(100, 346)) <= set(chosen.indices.tolist())   # with the falloff's soft rim
     for name in ("Box", "Circle", "Colour", "Sets", "Brush", "Box", "Vertices"):
         select_tab(window, name, qtbot)
         assert window.document.selection is chosen, name
@@ -284,6 +329,11 @@ def test_every_workspace_fits_1280_by_800(window, qtbot, workspace, tmp_path):
                 if not reachable(window, control):
                     hidden.append(f"{dock.objectName()}: {type(control).__name__} {control.objectName()!r}")
     assert not hidden, hidden
+    # no slider squeezed beside its neighbours (the morph's and the expression blend's were 25 px)
+    squeezed = [f"{slider.objectName() or slider.toolTip()[:40]!r}: {slider.width()} px"
+                for title in WORKSPACES[workspace] for slider in window.docks[title].findChildren(QtWidgets.QSlider)
+                if slider.isVisibleTo(window.docks[title]) and slider.width() < 100]
+    assert not squeezed, squeezed
     window.grab().save(str(tmp_path / f"{workspace}-1280x800.png"))
 
 

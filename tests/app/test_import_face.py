@@ -69,3 +69,27 @@ def test_a_mesh_with_no_face_is_imported_as_it_is(window, qtbot, tmp_path):
     assert window.import_face_dialog is None and window.document.current == "ball"
     assert "imported as it is" in window.statusBar().currentMessage()
     assert "no face" in window.statusBar().currentMessage()
+
+
+def test_a_body_is_offered_as_its_head_and_neck(window, qtbot):
+    """MakeHuman's base.obj is a whole body with its helper geometry: the dialog offers "Head and
+    neck only", ticked, and previews what each choice adds; Apply adds the head and neck alone,
+    upright and in mm."""
+    window.import_file(shared_face("makehuman-hm08/base.obj"), wait=True)
+    dialog = _dialog(window, qtbot)
+    raw = dialog.imported.raw
+    assert dialog.head_check.isVisible() and dialog.head_check.isChecked()
+    assert f"of {raw.n_vertices:,} vertices" in dialog.head_check.text()
+    head_preview = dialog.preview.image.copy()
+    qtbot.mouseClick(dialog.head_check, QtCore.Qt.LeftButton, pos=QtCore.QPoint(6, 6))   # the whole body
+    assert not dialog.head_check.isChecked() and dialog.preview.image != head_preview
+    qtbot.mouseClick(dialog.head_check, QtCore.Qt.LeftButton, pos=QtCore.QPoint(6, 6))
+    assert dialog.head_check.isChecked() and dialog.preview.image == head_preview
+    qtbot.mouseClick(dialog.apply_button, QtCore.Qt.LeftButton)
+    head = window.document.actor
+    assert head.n_vertices < 0.5 * raw.n_vertices
+    assert "head and neck only" in window.statusBar().currentMessage()
+    assert head.history and head.history[-1].transform == "similarity"   # one undoable edit, as any import
+    marks = fc.detect_landmarks(head)
+    assert 80 < marks.interocular() < 110                                # a person's size, in mm
+    assert 180 < np.ptp(head.points[:, 1]) < 400                         # a head and neck, not a body

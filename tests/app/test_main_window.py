@@ -10,6 +10,18 @@ def select_tab(window, name):
     tabs.setCurrentIndex([tabs.tabText(i) for i in range(tabs.count())].index(name))
 
 
+def hard_selection(window, qtbot):
+    """Turn the falloff (on by default) off with O over the face: the tools' own selections,
+    to compare with facecore's selection functions."""
+    assert window.selection_panel.falloff_box.isChecked()
+    interactor = window.viewport.plotter.interactor
+    window.activateWindow()   # window shortcuts need the active window (Xvfb has no window manager)
+    qtbot.waitUntil(lambda: QtWidgets.QApplication.activeWindow() is window, timeout=3000)
+    qtbot.mouseMove(interactor, interactor.rect().center())
+    qtbot.keyClick(interactor, QtCore.Qt.Key_O)
+    assert not window.selection_panel.falloff_box.isChecked()
+
+
 def test_starts_on_the_builtin_actors(window):
     window.new_project()                          # what File > New and the editor's start open
     assert list(window.document.project.actors) == fc.builtin_actors()
@@ -32,6 +44,7 @@ def click_vertex(window, qtbot, vertex, modifier=QtCore.Qt.NoModifier):
 
 def test_click_picks_the_vertex_under_the_mouse(window, qtbot):
     select_tab(window, "Vertices")
+    hard_selection(window, qtbot)
     ada = window.document.actor
     tip = ada.landmarks["nose_tip"]
     click_vertex(window, qtbot, tip)
@@ -48,6 +61,7 @@ def test_click_picks_the_vertex_under_the_mouse(window, qtbot):
 
 def test_vertex_numbers_field(window, qtbot):
     select_tab(window, "Vertices")
+    hard_selection(window, qtbot)
     window.selection_panel.vertex_spec.setText("0-9, 20")
     qtbot.mouseClick(window.selection_panel.vertex_select, QtCore.Qt.LeftButton)
     np.testing.assert_array_equal(window.document.selection.indices, list(range(10)) + [20])
@@ -57,8 +71,9 @@ def test_vertex_numbers_field(window, qtbot):
     assert "does not exist" in window.last_error
 
 
-def test_box_tool_matches_facecore(window):
+def test_box_tool_matches_facecore(window, qtbot):
     select_tab(window, "Box")
+    hard_selection(window, qtbot)
     assert window.viewport.box_widget is not None
     bounds = [-20, 20, -60, 0, 60, 200]
     for spin, value in zip(window.selection_panel.box_spins, bounds):
@@ -69,8 +84,9 @@ def test_box_tool_matches_facecore(window):
     assert window.selection_panel.box_spins[0].value() == -10
 
 
-def test_circle_tool_matches_facecore(window):
+def test_circle_tool_matches_facecore(window, qtbot):
     select_tab(window, "Circle")
+    hard_selection(window, qtbot)
     panel = window.selection_panel
     panel.circle_a.setText("nose_tip")
     panel.circle_b.set_vertex(window.document.actor.landmarks["chin"])
@@ -93,8 +109,9 @@ def test_circle_anchor_picked_on_the_face(window, qtbot):
     assert window.viewport.tool == "navigate"
 
 
-def test_colour_tool_matches_facecore(window):
+def test_colour_tool_matches_facecore(window, qtbot):
     select_tab(window, "Colour")
+    hard_selection(window, qtbot)
     panel = window.selection_panel
     panel.tolerance.setValue(12)
     panel.min_saturation.setValue(0.4)
@@ -117,8 +134,9 @@ def test_colour_sampled_on_the_face(window, qtbot):
     assert panel.hue.value() == pytest.approx(hue, abs=0.01)
 
 
-def test_set_operations_between_regions(window):
+def test_set_operations_between_regions(window, qtbot):
     select_tab(window, "Sets")
+    hard_selection(window, qtbot)
     panel = window.selection_panel
     ada = window.document.actor
     panel.set_a.setCurrentText("lips")
@@ -136,6 +154,7 @@ def test_set_operations_between_regions(window):
 
 def test_brush_and_rubber_band(window, qtbot):
     select_tab(window, "Brush")
+    hard_selection(window, qtbot)
     panel = window.selection_panel
     panel.brush_radius.setValue(10)
     panel.brush_falloff.setCurrentText("smooth")

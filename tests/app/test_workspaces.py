@@ -335,6 +335,60 @@ def test_inbetween_actor_plays_with_keyed_l(animating):
     assert animating.viewport.actor.n_vertices == panel.blend.at(0.5).n_vertices
 
 
+def _choose_partner_by_keys(panel, qtbot, name):
+    """Pick ``name`` in the Turn into list with the keyboard, as a user does."""
+    combo = panel.partner_combo
+    combo.setFocus()
+    while combo.currentText() != name:
+        qtbot.keyClick(combo, QtCore.Qt.Key_Down)
+
+
+def test_turn_into_shows_its_progress_and_cancel_stops_it(animating, qtbot):
+    """Turn into registers ada onto bruno (a minute and more for a scan onto ICT): a progress
+    dialog at once, a percentage from the registration, and Cancel stops the registration
+    itself; no partner is kept and the list says nobody again."""
+    panel = animating.script_panel
+    _choose_partner_by_keys(panel, qtbot, "bruno")
+    job, dialog = panel.partner.job, panel.partner_progress
+    assert job is not None and dialog is not None and dialog.isVisible()
+    assert "ada → bruno" in dialog.labelText()
+    qtbot.waitUntil(lambda: dialog.maximum() == 100 and dialog.value() > 0, timeout=60000)
+    qtbot.mouseClick(dialog.findChild(QtWidgets.QPushButton), QtCore.Qt.LeftButton)   # Cancel
+    assert job.is_cancelled() and job.wait_delivered()
+    assert panel.blend is None and panel.partner_progress is None and not panel.partner.preparing
+    assert panel.partner_combo.currentText() == "(nobody)" and job not in animating.document.jobs.running
+    assert animating.statusBar().currentMessage() == "Turn into cancelled"
+
+
+def test_turn_into_reuses_the_prepared_morph(morphing, qtbot):
+    """After Prepare (ada onto bruno), Turn into bruno registers nothing again: the blend is
+    the prepared morph itself."""
+    prepared = morphing.morph_panel.morph
+    morphing.set_workspace("animate")
+    script = morphing.script_panel
+    _choose_partner_by_keys(script, qtbot, "bruno")
+    script.partner.job.wait_delivered()
+    assert script.blend is not None and script.blend.morph is prepared
+
+
+def test_the_projects_saved_morph_is_reused_while_both_faces_are_unchanged(morphing, qtbot):
+    """A project's saved correspondence of ada onto bruno serves Turn into and compose after
+    reopening (decoded in a fraction of a second, not registered again), and only while both
+    faces are the ones it was made for."""
+    from app.document import FaceDocument
+
+    record = morphing.document.morph_record
+    ada, bruno = (morphing.document.project.actors[n] for n in ("ada", "bruno"))
+    fresh = FaceDocument()   # a reopened project: nothing prepared in memory yet
+    fresh.set_project(fc.Project([ada, bruno], extras={"morph": record}), None)
+    morph = fresh.reusable_morph(ada, bruno)()
+    assert isinstance(morph, fc.Morph)
+    np.testing.assert_array_equal(morph.correspondence.fitted, morphing.morph_panel.morph.correspondence.fitted)
+    assert fresh.reusable_morph(bruno, ada)() is None           # the other way round is another fit
+    edited = ada.evolve(points=fc.actor.frozen(ada.points + 0.5))
+    assert fresh.reusable_morph(edited, bruno)() is None        # ada changed since: registered again
+
+
 def test_export_a_short_video(animating, tmp_path):
     import imageio_ffmpeg
 
@@ -430,18 +484,22 @@ def test_the_morph_set_up_is_saved_with_the_project(morphing_grid, tmp_path):
 
 
 def test_compose_parts_taken_from_other_actors(morphing):
+    """Bruno's nose onto ada, in the background with a dialog; bruno, the prepared morph's B, is
+    not registered onto ada again (the dialog never gets a percentage: no registration ran)."""
     panel, document = morphing.morph_panel, morphing.document
     rows = [panel.parts.item(r, 0).text() for r in range(panel.parts.rowCount())]
     panel.parts.cellWidget(rows.index("nose"), 2).setCurrentText("bruno")
-    assert panel.compose() is None                 # bruno is being registered onto ada
-    assert panel.progress.isVisible() and "nose of bruno" in panel.progress.labelText()
+    assert panel.compose() is None                 # in the background
+    dialog = panel.progress
+    assert dialog.isVisible() and "nose of bruno" in dialog.labelText()
     assert not panel.compose_button.isEnabled()    # no second composition meanwhile
     panel.job.wait_delivered()
     assert panel.progress is None and panel.compose_button.isEnabled()
+    assert dialog.maximum() == 0                   # busy to the end: nothing was registered
     name = "ada composed"
     ada, bruno = document.project.actors["ada"], document.project.actors["bruno"]
-    expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value())
-    np.testing.assert_allclose(document.project.actors[name].points, expected.points)
+    expected = fc.compose(ada, {"nose": bruno}, feather=panel.feather.value(), morphs=[panel.morph])
+    np.testing.assert_array_equal(document.project.actors[name].points, expected.points)
 
 
 def test_a_saved_script_comes_back_with_its_project(animating, tmp_path):

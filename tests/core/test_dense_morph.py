@@ -74,14 +74,38 @@ def test_dense_inbetween_carries_regions_landmarks_and_colours(ada_bruno):
     assert blend.n_vertices == ada.n_vertices and not fc.validate_rig(blend)
 
 
-def test_compose_keeps_the_base_mesh_whole(ada_bruno):
+@pytest.fixture(scope="module")
+def bruno_nose(ada_bruno):
+    """ada with bruno's nose, bruno registered onto ada afresh."""
     ada, bruno, _ = ada_bruno
-    composed = fc.compose(ada, {"nose": bruno})
+    return fc.compose(ada, {"nose": bruno})
+
+
+def test_compose_keeps_the_base_mesh_whole(ada_bruno, bruno_nose):
+    ada, bruno, _ = ada_bruno
+    composed = bruno_nose
     assert np.array_equal(composed.faces, ada.faces) and len(composed.regions["lips"]) == len(ada.regions["lips"])
     nose = fc.face_bands(ada)["nose"].mask()
     forehead = fc.face_bands(ada)["forehead"].mask()
     assert np.abs(composed.points[nose] - ada.points[nose]).max() > 1.0
     assert np.abs(composed.points[forehead] - ada.points[forehead]).max() < 0.05
+
+
+def test_compose_reuses_a_prepared_morph(ada_bruno, bruno_nose):
+    """A prepared morph of the base onto a source stands for that source's registration: with
+    it, a Cancel that is always set stops nothing (no registration runs) and the result is the
+    composition computed afresh; without it, the registration starts and is cancelled."""
+    ada, bruno, morph = ada_bruno
+    always = lambda: True   # noqa: E731
+    reused = fc.compose(ada, {"nose": bruno}, morphs=[morph], cancel=always)
+    np.testing.assert_array_equal(reused.points, bruno_nose.points)
+    with pytest.raises(Cancelled):
+        fc.compose(ada, {"nose": bruno}, cancel=always)
+    # a morph of another base, or onto another actor, is not taken for bruno's
+    with pytest.raises(Cancelled):
+        fc.compose(ada, {"nose": bruno.replace(name="bruno")}, morphs=[morph], cancel=always)
+    with pytest.raises(fc.FaceError, match="dense Morphs"):
+        fc.compose(ada, {"nose": bruno}, morphs=["bruno"])
 
 
 def test_same_mesh_blends_vertex_by_vertex():

@@ -20,7 +20,6 @@ from ..items import Item, safe_name, write_json, write_png
 from ..shared import SharedActor, SharedSpace
 from ..spec import Spec
 
-BODY_SHARE = 0.2   # measured share outside the head box: see open_scan
 OFF_SCAN_MM = 2.0  # an uncovered vertex this far from the scan was left off it by the fit (fit_figures)
 
 
@@ -73,18 +72,18 @@ def open_scan(path: str):
       ICT's vertices.
     - A mesh that holds more than a head (a whole body, a bust) is cut to its head and neck
       (``fc.crop_head``), as the dense morph expects: the template is a head, and the rest of
-      a body would draw its fit away. "More than a head": over BODY_SHARE of its vertices lie
+      a body would draw its fit away. "More than a head": over ``face.head.BODY_SHARE`` of its vertices lie
       outside the head box about the detected face (``face.head.HEAD_BOX``; MakeHuman's body
       69 %, Lee's head and shoulders 7 %, the others 0).
     """
     from ...face.frame import normalize_face
-    from ...face.head import crop_head, head_box
+    from ...face.head import crop_head, holds_body
     from ...files.meshes import load_actor
 
     raw = load_actor(path)
     scan = normalize_face(raw)[0]
     flipped = not np.array_equal(scan.faces, raw.faces)
-    if head_box(scan).mean() >= 1.0 - BODY_SHARE:
+    if not holds_body(scan):
         return scan, flipped, False
     return crop_head(scan)[0], flipped, True
 
