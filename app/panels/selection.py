@@ -101,7 +101,7 @@ class QtSelectionPanel(QtWidgets.QWidget):
         self.tabs.currentChanged.connect(self._on_tab_changed)
         document.selection_changed.connect(self._on_selection_changed)
         document.current_changed.connect(lambda name: self._on_actor_changed())
-        document.actor_changed.connect(lambda name: self._refresh_region_names())
+        document.actor_changed.connect(lambda name: self._on_actor_edited())
 
     def _falloff_box(self) -> QtWidgets.QGroupBox:
         box = QtWidgets.QGroupBox("Falloff")
@@ -343,6 +343,12 @@ class QtSelectionPanel(QtWidgets.QWidget):
                 self.box_spins[2 * axis + 1].setValue(centre[axis] + half[axis])
         if self.tabs.currentIndex() == 1:
             self.box_widget_requested.emit(self.box_bounds())
+
+    def _on_actor_edited(self) -> None:
+        self._refresh_region_names()
+        actor = self.document.actor
+        if actor is not None and self.brush_radius.suffix() != f" {length_unit(actor)}":
+            self._fit_lengths(actor)   # its unit changed (a unit conversion undone): the fields follow
 
     def _fit_lengths(self, actor) -> None:
         """Lengths in the actor's unit, and the brush's and the falloff's defaults proportionate to

@@ -76,6 +76,9 @@ class QtTransformPanel(QtWidgets.QWidget):
         self.symmetric.toggled.connect(lambda on: self.document.end_session())
         document.selection_changed.connect(self._on_selection_changed)
         document.current_changed.connect(lambda name: self._defaults())
+        # an edit that changes the actor's unit (an opened scan's cm -> mm undone) resizes the dials
+        document.actor_changed.connect(lambda name: name == document.current and self._unit_changed()
+                                       and self._defaults())
         self._defaults()
 
     # building ---------------------------------------------------------------------------------
@@ -181,6 +184,10 @@ class QtTransformPanel(QtWidgets.QWidget):
         self.document.end_session()
 
     # anchors and the plane -------------------------------------------------------------------
+    def _unit_changed(self) -> bool:
+        actor = self.document.actor
+        return actor is not None and self.dials["tx"].spin.suffix() != f" {length_unit(actor)}"
+
     def _defaults(self) -> None:
         actor = self.document.actor
         for field in self.anchors.values():

@@ -93,7 +93,7 @@ def test_a_face_opened_from_the_file_menu_is_shown_in_mm_at_real_size(window, qt
     assert window.document.undo_stack.isClean()   # a file just opened has nothing unsaved
     window.document.undo_stack.undo()             # the file's own numbers
     np.testing.assert_allclose(window.document.actor.points, as_saved.points, atol=1e-9)
-    assert panel.brush_radius.suffix() == " cm"
+    assert panel.brush_radius.suffix() == " cm" and window.transform_panel.dials["tx"].spin.suffix() == " cm"
 
 
 def test_a_mesh_with_no_face_opens_in_mm_from_its_size(window, qtbot, tmp_path):
