@@ -56,11 +56,14 @@ def test_falloff_on_a_box_selection_gives_facecores_soft_weights(window, qtbot):
     assert panel.falloff_box.isChecked() and panel.falloff_connected.isChecked()
     assert radius == pytest.approx(face_length(ada, FALLOFF_MM), abs=0.05) and 7.0 < radius < 13.0   # about 10 mm
     assert window.document.selection == fc.soften(ada, hard, radius, "smooth", connected=True)
-    # a translation of the soft selection blends into the face: no edge at the box's rim tears
+    # pulled 8 mm forward, the hard box tears at its rim (an edge's one end moves 8 mm, the other
+    # stays); the soft selection spreads the pull over the falloff (on ada's coarse nose base, 5
+    # to 10 mm edges, an edge takes at most two thirds of it)
     moved = fc.apply_transform(ada, "variable_translation", window.document.selection,
                                translation=[0, 0, 8.0], variation=0.0)
     torn = fc.apply_transform(ada, "variable_translation", hard, translation=[0, 0, 8.0], variation=0.0)
-    assert _longest_stretch(ada, moved) < 0.5 * _longest_stretch(ada, torn)
+    assert _largest_tear(ada, torn) == pytest.approx(8.0)
+    assert _largest_tear(ada, moved) < 0.7 * 8.0
     # Alt+wheel over the face grows its radius by 10 %
     wheel(window.viewport.plotter.interactor, QtCore.QPoint(50, 50), 1, QtCore.Qt.AltModifier)
     shown = 0.6 * 10.0 ** -panel.falloff_radius.decimals()   # the field rounds to its decimals
@@ -105,12 +108,12 @@ def test_a_box_end_typed_past_the_other_waits_quietly(window, qtbot):
     assert window.document.selection == expected
 
 
-def _longest_stretch(before, after) -> float:
-    """The largest growth of an edge's length (mm) from ``before`` to ``after``."""
+def _largest_tear(before, after) -> float:
+    """The largest difference (mm) between how far the two ends of an edge moved."""
     f = before.faces
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    length = lambda p: np.linalg.norm(p[edges[:, 0]] - p[edges[:, 1]], axis=1)
-    return float((length(after.points) - length(before.points)).max())
+    moved = after.points - before.points
+    return float(np.linalg.norm(moved[edges[:, 0]] - moved[edges[:, 1]], axis=1).max())
 
 
 def test_switching_tabs_never_changes_the_selection(window, qtbot):
