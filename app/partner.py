@@ -51,11 +51,13 @@ class PartnerBlend(QtCore.QObject):
         if self.job is not None:
             self.progressed.emit(fraction)
 
-    def prepare(self, a: fc.Actor, b: fc.Actor, wait: bool = False, reuse=None) -> None:
+    def prepare(self, a: fc.Actor, b: fc.Actor, wait: bool = False, reuse=None, warm=()) -> None:
         """Start building the blend from ``a`` to ``b``; ``ready`` (or ``failed``) follows.
         ``reuse`` : a function giving the dense morph of a onto b already prepared, or None
         (``FaceDocument.reusable_morph``, called in the job's thread), so that the registration
-        is not made again. ``wait`` blocks until the result is delivered (scripts and tests)."""
+        is not made again. ``warm`` : the l values whose inbetween actors to make in the job too
+        (the playhead's: rigging one took 2 s on ICT, which froze the window when it showed).
+        ``wait`` blocks until the result is delivered (scripts and tests)."""
         self.clear()
         request = self._request
         report = self._relay.advanced.emit
@@ -64,7 +66,12 @@ class PartnerBlend(QtCore.QObject):
             morph = reuse() if reuse is not None else None
             if morph is None:
                 morph = fc.Morph(a, b, progress=report, cancel=cancelled)
-            return fc.ActorBlend(a, b, morph=morph)
+            blend = fc.ActorBlend(a, b, morph=morph)
+            for l in warm:
+                if cancelled():
+                    break
+                blend.at(l)   # cached in the blend
+            return blend
 
         def done(blend):
             if request == self._request:

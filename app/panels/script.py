@@ -196,7 +196,11 @@ class QtScriptPanel(QtWidgets.QWidget):
         label = f"Preparing {a.name} → {b.name}…"
         self.status.emit(label)
         self.partner_progress = open_progress(self, label, self.partner.cancel)
-        self.partner.prepare(a, b, wait, reuse=self.document.reusable_morph(a, b))
+        try:   # the inbetween actor the playhead shows first is made in the background too
+            warm = (fc.Player(a, self.script()).values_at(self.timeline.time)[1],)
+        except fc.FaceError:
+            warm = ()
+        self.partner.prepare(a, b, wait, reuse=self.document.reusable_morph(a, b), warm=warm)
 
     def _close_partner_progress(self) -> None:
         close_progress(self.partner_progress)

@@ -360,30 +360,26 @@ def test_turn_into_shows_its_progress_and_cancel_stops_it(animating, qtbot):
     assert animating.statusBar().currentMessage() == "Turn into cancelled"
 
 
-def test_turn_into_reuses_the_prepared_morph(morphing, qtbot):
+def test_turn_into_reuses_the_prepared_or_saved_morph(morphing, qtbot):
     """After Prepare (ada onto bruno), Turn into bruno registers nothing again: the blend is
-    the prepared morph itself."""
+    the prepared morph itself; a project's saved one serves as well."""
     prepared = morphing.morph_panel.morph
     morphing.set_workspace("animate")
     script = morphing.script_panel
     _choose_partner_by_keys(script, qtbot, "bruno")
     script.partner.job.wait_delivered()
     assert script.blend is not None and script.blend.morph is prepared
-
-
-def test_the_projects_saved_morph_is_reused_while_both_faces_are_unchanged(morphing, qtbot):
-    """A project's saved correspondence of ada onto bruno serves Turn into and compose after
-    reopening (decoded in a fraction of a second, not registered again), and only while both
-    faces are the ones it was made for."""
+    # a reopened project: its saved correspondence of ada onto bruno is decoded (a fraction of a
+    # second), not registered again, and only while both faces are the ones it was made for
     from app.document import FaceDocument
 
     record = morphing.document.morph_record
     ada, bruno = (morphing.document.project.actors[n] for n in ("ada", "bruno"))
-    fresh = FaceDocument()   # a reopened project: nothing prepared in memory yet
+    fresh = FaceDocument()   # nothing prepared in memory yet
     fresh.set_project(fc.Project([ada, bruno], extras={"morph": record}), None)
     morph = fresh.reusable_morph(ada, bruno)()
-    assert isinstance(morph, fc.Morph)
-    np.testing.assert_array_equal(morph.correspondence.fitted, morphing.morph_panel.morph.correspondence.fitted)
+    assert isinstance(morph, fc.Morph) and morph is not prepared
+    np.testing.assert_array_equal(morph.correspondence.fitted, prepared.correspondence.fitted)
     assert fresh.reusable_morph(bruno, ada)() is None           # the other way round is another fit
     edited = ada.evolve(points=fc.actor.frozen(ada.points + 0.5))
     assert fresh.reusable_morph(edited, bruno)() is None        # ada changed since: registered again
