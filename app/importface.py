@@ -90,12 +90,15 @@ def read_for_import(path) -> ImportedMesh:
         in_mm, unit = in_millimetres(raw, DECLARED_UNITS.get(path.suffix.lower()))
         return ImportedMesh(path, raw, reason=str(exc), in_mm=in_mm, unit=unit)
     head = None
-    if holds_body(plain, found):
-        # cut first, then framed: the head's own history is one similarity, as for any face
-        cut, vertices = crop_head(plain, found)   # its landmarks carried over: not detected again
-        head_framed = fc.normalize_face(cut)[0]
-        colors = frozen(raw.colors[vertices])
-        head = (cut.evolve(colors=colors), head_framed.evolve(colors=colors))
+    try:
+        if holds_body(plain, found):
+            # cut first, then framed: the head's own history is one similarity, as for any face
+            cut, vertices = crop_head(plain, found)   # its landmarks carried over: not detected again
+            head_framed = fc.normalize_face(cut)[0]
+            colors = frozen(raw.colors[vertices])
+            head = (cut.evolve(colors=colors), head_framed.evolve(colors=colors))
+    except fc.FaceError:   # no head to cut out after all: the mesh is offered whole
+        head = None
     return ImportedMesh(path, raw, framed.evolve(colors=raw.colors), similarity, head=head)
 
 

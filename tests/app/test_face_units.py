@@ -91,6 +91,13 @@ def test_a_face_opened_from_the_file_menu_is_shown_in_mm_at_real_size(window, qt
     assert 8.0 < panel.brush_radius.value() < 16.0 and 6.0 < panel.falloff_radius.value() < 14.0   # mm, face-sized
     assert window.transform_panel.dials["tx"].spin.suffix() == " mm"
     assert window.document.undo_stack.isClean()   # a file just opened has nothing unsaved
+    # the step in the History dock wraps in the dock's width: no sideways scrollbar
+    window.docks["History"].raise_()
+    view = window.history_view
+    qtbot.waitUntil(lambda: view.isVisible(), timeout=2000)
+    step = view.model().index(1, 0)
+    assert step.data().startswith("Similarity: face found looking")
+    assert view.visualRect(step).width() <= view.viewport().width() and view.horizontalScrollBar().maximum() == 0
     window.document.undo_stack.undo()             # the file's own numbers
     np.testing.assert_allclose(window.document.actor.points, as_saved.points, atol=1e-9)
     assert panel.brush_radius.suffix() == " cm" and window.transform_panel.dials["tx"].spin.suffix() == " cm"
