@@ -1,17 +1,17 @@
 """One frame of the compiled rig, evaluated on the vertices that move (``CompiledRig.apply``).
 
-``FramePlan(rig)`` lays out, once per rig, the rows that any procedure before the head's turn
-moves (the support S: jaw, lips, mouth corners, cheeks, lids, eyeballs, brows, the shape
-targets) as one block (S, 3), every procedure's rows as positions in it with their per-row
-data, and each row's kind under the head's turn. A frame then
+``FramePlan(rig)`` lays out, once per rig, every procedure's rows (jaw, lips, mouth corners,
+cheeks, lids, eyeballs, brows, the shape targets) with their per-row data, the sums of
+translation fields by classes of rows, and the head's turn as runs of the rows it turns wholly
+and its fading rows. A frame then
 
 1. decides, in Python, what the procedures do at these values, in their fixed order
    (``procedures`` module docstring): the per-row angles' factors, the coefficients of the
    translations summed before the lids and of the brows', the eyes' and the head's turns, and
    which shape targets are added where; this is the frame's program;
 2. runs it in one compiled call (``frame_kernel.frame``): the sines of every per-row angle in
-   one series evaluation, the procedures on the block, then one pass over the V rows that
-   takes each from the block or the rest points and turns it with the head.
+   one series evaluation, the procedures on their rows of a copy of the rest points, then the
+   head's turn of its rows in place.
 
 The arithmetic is the numpy frame plan's before it (``tests/core/reference/frame_plan_v2.py``),
 step for step and bit for bit where BLAS sums a 3x3 product as an FMA chain (``frame_kernel``).
@@ -62,7 +62,10 @@ _HEAD = ("HEAD_NOD", "HEAD_TURN", "HEAD_ROLL")
 # the spans of the frame's angles: the jaw's rows, each side's upper and lower lid (SIDES'
 # order), the head's fading rows
 _JAW_SPAN, _HEAD_SPAN, _N_SPANS = 0, 5, 6
-_COEFFICIENTS = np.array(_SIN_SERIES)
+# the series to n terms for the kernel: its coefficients padded with zeros to eleven
+# (``frame_kernel._sines``); numpy's sines given, none
+_COEFFICIENTS = {n: np.array(_SIN_SERIES[:n] + (0.0,) * (len(_SIN_SERIES) - n)) for n in _TERMS_UP_TO}
+_COEFFICIENTS[0] = np.zeros(len(_SIN_SERIES))
 _EMPTY = np.zeros(0)
 
 
@@ -83,25 +86,47 @@ def _ragged(parts: list, width: int | None = None) -> tuple[np.ndarray, np.ndarr
 
 
 class _Sum:
-    """Displacement fields added in one sparse product: delta = M c on the block's rows that
-    any field moves (``positions`` (R,)), c (C,) the frame's coefficients, M stored by row:
-    row r's entries starts[r]:starts[r + 1], each a field (its column j) and that field's
-    (3,) unit displacement there, in field order, the order the rig summed them in before.
-    ``column``: field key -> column."""
+    """Displacement fields added in one sparse product: delta = M c on the rows that any field
+    moves, c (C,) the frame's coefficients, the rows in classes (``frame_kernel._sum_into``):
+    the rows a class holds are moved by the same fields, and its (3,) unit displacements are
+    stored field after field, each field's over the class's rows in a row (one contiguous loop
+    a field in the kernel). Each row's fields stay in field order, the order the rig summed
+    them in before. ``column``: field key -> column; ``arrays``: the kernel's (classes' starts
+    (G + 1,), rows (R,), classes' field starts (G + 1,), fields (M,), units (3N,) flat);
+    ``widest``: the most rows in a class."""
 
-    def __init__(self, fields: list, local: np.ndarray):
+    def __init__(self, fields: list):
         self.column = {key: j for j, (key, _, _) in enumerate(fields)}
-        positions = np.unique(np.concatenate([local[idx] for _, idx, _ in fields])) if fields else _NOTHING
-        at = [np.searchsorted(positions, local[idx]) for _, idx, _ in fields]
-        rows = np.concatenate(at + [_NOTHING])
-        cols = np.concatenate([np.full(len(a), j) for j, a in enumerate(at)] + [_NOTHING])
-        data = np.concatenate([np.asarray(unit, dtype=np.float64).reshape(-1, 3) for _, _, unit in fields]
-                              + [np.zeros((0, 3))])
-        # a field's rows are its region's, each once: sorted by row, then field, every (row,
-        # field) pair is one entry
-        order = np.lexsort((cols, rows))
-        starts = np.searchsorted(rows[order], np.arange(len(positions) + 1))
-        self.arrays = (_ints(starts), _ints(cols[order]), _floats(data[order]), _ints(positions))
+        if not fields:
+            self.widest, self.arrays = 0, (_ints([0]), _NOTHING, _ints([0]), _NOTHING, np.zeros(0))
+            return
+        rows = np.unique(np.concatenate([np.asarray(idx, dtype=np.int64) for _, idx, _ in fields] + [_NOTHING]))
+        at = [np.searchsorted(rows, idx) for _, idx, _ in fields]
+        # each row's fields (a field's rows are its region's, each once), and the classes of
+        # rows with the same fields, in field order within each
+        moved = np.zeros((len(rows), len(fields)), dtype=bool)
+        for j, a in enumerate(at):
+            moved[a, j] = True
+        kinds, of_row = np.unique(moved, axis=0, return_inverse=True)
+        of_row = of_row.reshape(-1)
+        order = np.argsort(of_row, kind="stable")
+        classes = np.searchsorted(of_row[order], np.arange(len(kinds) + 1))
+        place = np.empty(len(rows), dtype=np.int64)
+        place[order] = np.arange(len(rows))   # each row's place among the classes' rows
+        class_fields = [np.flatnonzero(k) for k in kinds]
+        offsets = np.cumsum([0] + [3 * len(f) * (b - a) for f, a, b in zip(class_fields, classes, classes[1:])])
+        units = np.zeros(offsets[-1])
+        for j, ((_, _, unit), a) in enumerate(zip(fields, at)):
+            unit = np.asarray(unit, dtype=np.float64).reshape(-1, 3)
+            g = of_row[a]   # field j's rows' classes, and each row's place within its class
+            q = np.array([np.searchsorted(f, j) for f in class_fields], dtype=np.int64)[g]
+            within = place[a] - classes[g]
+            start = offsets[g] + 3 * q * (classes[g + 1] - classes[g]) + 3 * within
+            units[(start[:, None] + np.arange(3)).reshape(-1)] = unit.reshape(-1)
+        self.widest = int(np.diff(classes).max(initial=0))
+        self.arrays = (_ints(classes), _ints(rows[order]),
+                       _ints(np.cumsum([0] + [len(f) for f in class_fields])),
+                       _ints(np.concatenate(class_fields + [_NOTHING])), _floats(units))
 
     def with_coefficients(self, coefficients: np.ndarray) -> tuple:
         return (*self.arrays, coefficients)
@@ -123,9 +148,8 @@ class FramePlan:
         self.rig, self.n = rig, rig.n
         self._local = threading.local()
         rest = _floats(rig.rest)
-        local = self._support(rig)
-        self.early = _Sum(rig.early_fields, local)
-        self.late = _Sum(rig.late_fields, local)
+        self.early = _Sum(rig.early_fields)
+        self.late = _Sum(rig.late_fields)
         column = {**{k: (0, j) for k, j in self.early.column.items()},
                   **{k: (1, j) for k, j in self.late.column.items()}}
         self.n_fields = (len(self.early.column), len(self.late.column))
@@ -137,7 +161,7 @@ class FramePlan:
         for k, (name, region) in enumerate(_CLOSING):
             if region in rig.closing:
                 closing_cols[k] = [self.early.column[name, j] for j in range(3)]
-        lips = [local[rig.marks["upper_lip"]], local[rig.marks["lower_lip"]]] if rig.closing else [0, 0]
+        lips = [rig.marks["upper_lip"], rig.marks["lower_lip"]] if rig.closing else [0, 0]
         # the frame's angles, span by span (``_Spans``)
         spans = _Spans()
         span = spans.add
@@ -146,7 +170,7 @@ class FramePlan:
         self.has_jaw = rig.jaw is not None
         if self.has_jaw:
             _, along, ortho, cross, weights = rig.jaw
-            jaw_pos = local[rig.regions["jaw"].indices]
+            jaw_pos = rig.regions["jaw"].indices
             jaw_terms = [np.asarray(t).T for t in (along, ortho, cross)]
             span(weights)
         else:
@@ -163,7 +187,7 @@ class FramePlan:
                     span(np.zeros(0))
                     continue
                 idx, closing, weights, _ = lids[part]
-                lid_pos.append(local[idx])
+                lid_pos.append(idx)
                 lid_centre.append(lids["centre"])
                 span(closing, weights)
                 self.lids[tag]["parts"].append((2 * t + (part == "lower"), 1.0 if part == "upper" else -1.0,
@@ -171,7 +195,7 @@ class FramePlan:
             if lids is not None and lids["lift"] is not None:
                 rows, stretch, _ = lids["lift"]
                 rows, stretch = _once(np.asarray(rows), np.asarray(stretch, dtype=np.float64))
-                lift_pos.append(local[rows])
+                lift_pos.append(rows)
                 lift_stretch.append(stretch)
                 lift_centre.append(lids["centre"])
             else:
@@ -184,7 +208,7 @@ class FramePlan:
             ball = rig.regions.get(f"{tag}_eyeball")
             if ball is not None and tag in rig.eye_centre:
                 self.balls.add(tag)
-                ball_pos.append(local[ball.indices])
+                ball_pos.append(ball.indices)
             else:
                 ball_pos.append(_NOTHING)
         self.eye_centre = rig.eye_centre
@@ -194,9 +218,9 @@ class FramePlan:
         target_pos, target_delta = [], []
         for name, (rows, delta) in rig.targets.items():
             self.targets[name] = len(target_pos)
-            target_pos.append(local[rows])
+            target_pos.append(rows)
             target_delta.append(np.asarray(delta, dtype=np.float64))
-        kind = self._head(rig, spans)
+        head_rows = self._head(rig, spans)
         self.n_angles = spans.total
         self.span_ptr = _ints(np.concatenate([[0], np.cumsum(spans.sizes)]))
         # the largest |source| of each span, (2, 6): a frame's largest angle without computing
@@ -207,8 +231,7 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, _floats(rest[self.support]), _ints(local), _ints(kind),
-                       _ints(jaw_pos),
+        self.layout = (rest, *head_rows, _ints(jaw_pos),
                        *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
                        ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
@@ -342,12 +365,13 @@ class FramePlan:
                             self._scratch())
 
     def _scratch(self) -> tuple:
-        """The calling thread's scratch arrays for the kernel (``frame_kernel.frame``): the block
-        (S, 3) and the angles, sines and cosines (A,), made on the thread's first frame (a
-        background job and the editor's thread may evaluate one rig at once)."""
+        """The calling thread's scratch arrays for the kernel (``frame_kernel.frame``): a sum's
+        class totals (3 x its widest class,) and the angles' sines and cosines (A,), made on the
+        thread's first frame (a background job and the editor's thread may evaluate one rig at
+        once)."""
         arrays = getattr(self._local, "arrays", None)
         if arrays is None:
-            arrays = self._local.arrays = (np.empty((len(self.support), 3)), np.empty(self.n_angles),
+            arrays = self._local.arrays = (np.empty(3 * max(self.early.widest, self.late.widest)),
                                            np.empty(self.n_angles), np.empty(self.n_angles))
         return arrays
 
@@ -364,7 +388,7 @@ class FramePlan:
                 largest = max(largest, a * a)
         if largest <= _SERIES_LIMIT ** 2:
             terms = next(n for n, limit in _TERMS_UP_TO.items() if largest <= limit or n == len(_SIN_SERIES))
-            return terms, _COEFFICIENTS, _EMPTY, _EMPTY
+            return terms, _COEFFICIENTS[terms], _EMPTY, _EMPTY
         angles = np.zeros(self.n_angles)
         for s in range(_N_SPANS):
             if on[s]:
@@ -373,7 +397,7 @@ class FramePlan:
                 np.multiply(self.angle_sources[source[s], at], factors[s][0], out=a)
                 a *= factors[s][1]
                 a *= factors[s][2]
-        return 0, _COEFFICIENTS, np.sin(angles), np.cos(angles)
+        return 0, _COEFFICIENTS[0], np.sin(angles), np.cos(angles)
 
     def _as_target(self, name: str) -> bool:
         """Whether the procedure ``name`` is its shape target(s) alone, with no geometric form
@@ -385,42 +409,21 @@ class FramePlan:
         return name in targets or (target_weights(name, 0.0, targets, {}, {}) is not None
                                    and name not in ALSO_GEOMETRIC)
 
-    def _support(self, rig) -> np.ndarray:
-        """Set ``support`` (S,), the rows any procedure before the head's turn moves, in order;
-        returns (V,) each row's position in the block (-1: not in it)."""
-        groups = [idx for _, idx, _ in rig.early_fields + rig.late_fields]
-        if rig.jaw is not None:
-            groups.append(rig.regions["jaw"].indices)
-        for tag, _ in SIDES:
-            lids = rig.lids[tag]
-            if lids is not None:
-                groups += [lids["upper"][0], lids["lower"][0]]
-                if lids["lift"] is not None:
-                    groups.append(lids["lift"][0])
-            ball = rig.regions.get(f"{tag}_eyeball")
-            if ball is not None and tag in rig.eye_centre:
-                groups.append(ball.indices)
-        groups += [rows for rows, _ in rig.targets.values()]
-        if rig.closing:
-            groups.append(np.array([rig.marks["upper_lip"], rig.marks["lower_lip"]]))
-        self.support = _ints(np.unique(np.concatenate([np.asarray(g, dtype=np.int64) for g in groups] + [_NOTHING])))
-        local = np.full(rig.n, -1, dtype=np.int64)
-        local[self.support] = np.arange(len(self.support))
-        return local
-
-    def _head(self, rig, spans) -> np.ndarray:
-        """The head's turn laid out: (V,) each row's kind (-2 left where it is, -1 turned with
-        the head, else the index of its own angle: the fading rows, whose weights are the last
-        span of angles)."""
+    def _head(self, rig, spans) -> tuple:
+        """The head's turn laid out: the runs of rows it turns wholly (H, 2) [start, stop), its
+        fading rows (F,) and the indices of their own angles (F,), the last span of angles."""
         head = self.head = rig.regions.get("head")
-        kind = np.full(self.n, -2, dtype=np.int64)
         if head is None:
             spans.add(np.zeros(0))
-            return kind
+            return np.zeros((0, 2), dtype=np.int64), _NOTHING, _NOTHING
+        kind = np.full(self.n, -2, dtype=np.int64)   # -2 left, -1 turned wholly, else its angle
         kind[head.full] = -1
         kind[head.part] = spans.total + np.arange(len(head.part))
         spans.add(head.part_w)
-        return kind
+        edges = np.diff(np.concatenate([[0], (kind == -1).astype(np.int8), [0]]))
+        runs = np.stack([np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)], axis=1)
+        fading = np.flatnonzero(kind >= 0)
+        return _ints(runs), _ints(fading), _ints(kind[fading])
 
 
 class _Spans:

@@ -1,5 +1,5 @@
 """The rig's frame as one compiled call (``animation.frame_kernel``): its warm-up, and the plan's
-layout where a rig's data would otherwise be read twice. That its frames are the numpy
+layout (the sums by classes of rows, the head's runs). That its frames are the numpy
 evaluations' is ``test_same_results.test_apply_parameters_as_the_unplanned_evaluation``."""
 import numpy as np
 
@@ -33,37 +33,63 @@ def test_lift_rows_once_each_the_last_entry_kept():
     assert rows.tolist() == [5, 9, 2] and data.tolist() == [3.0, 4.0, 5.0]
 
 
-def test_sums_by_row_hold_every_field_of_a_row_in_field_order():
-    """A sum of fields is laid out by row: each row of the block that a field moves once, its
-    fields in order with their (3,) displacements, and the kernel's product M c is numpy's."""
-    local = np.array([-1, 0, 1, 2, -1, 3])
+def test_sums_by_class_hold_every_field_of_a_row_in_field_order():
+    """A sum of fields is laid out by classes of rows, the rows of a class moved by the same
+    fields: each row that a field moves once, its fields in order with their (3,) displacements
+    (field after field over the class's rows), and the kernel's product M c is numpy's."""
     fields = [("a", np.array([1, 3]), np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])),
               ("b", np.array([3, 5]), np.array([[0.5, 0.0, -1.0], [7.0, 8.0, 9.0]])),
               ("c", np.array([1]), np.array([[-2.0, 0.25, 0.0]]))]
-    starts, cols, data, positions = frame_plan._Sum(fields, local).arrays
-    assert positions.tolist() == [0, 2, 3] and starts.tolist() == [0, 2, 4, 5]
-    assert cols.tolist() == [0, 2, 0, 1, 1]
-    assert data.tolist() == [[1, 2, 3], [-2, 0.25, 0], [4, 5, 6], [0.5, 0, -1], [7, 8, 9]]
+    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields).arrays
+    # row 1: fields a, c; row 3: a, b; row 5: b, each its own class
+    found = {int(rows[a]): (cols[field_ptr[g]:field_ptr[g + 1]].tolist(), b - a)
+             for g, (a, b) in enumerate(zip(classes, classes[1:]))}
+    assert found == {1: ([0, 2], 1), 3: ([0, 1], 1), 5: ([1], 1)}
+    assert sorted(rows.tolist()) == [1, 3, 5] and len(units) == 3 * 5
     from facecore.animation import frame_kernel
 
-    block, c = np.arange(12.0).reshape(4, 3), np.array([0.5, -3.0, 2.0])
-    expected = block.copy()
+    points, c = np.arange(18.0).reshape(6, 3), np.array([0.5, -3.0, 2.0])
+    expected = points.copy()
     for (_, idx, unit), cj in zip(fields, c):
-        expected[local[idx]] += unit * cj
-    frame_kernel._sum_into(block, starts, cols, data, positions, c)
-    np.testing.assert_allclose(block, expected, rtol=0, atol=1e-15)
+        expected[idx] += unit * cj
+    frame_kernel._sum_into(points, classes, rows, field_ptr, cols, units, c, np.empty(3))
+    np.testing.assert_allclose(points, expected, rtol=0, atol=1e-15)
 
 
-def test_rows_codes_name_each_rows_source_and_turn():
-    """Each row's position in the block (-1: the rest points) and how the head turns it (-2 not,
-    -1 wholly, else the index of its own angle, after the other spans')."""
+def test_sums_by_class_on_a_real_face():
+    """The classes of a real rig's sums hold each of its rows once with every field that moves
+    it, the fields in order, and each field's units where the rig has them."""
+    rig = compiled_rig(fc.builtin_actor("bruno"))
+    fields = rig.early_fields
+    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields).arrays
+    assert len(np.unique(rows)) == len(rows) == len(np.unique(np.concatenate([f[1] for f in fields])))
+    offset = 0
+    for g, (a, b) in enumerate(zip(classes, classes[1:])):
+        class_rows, class_cols = rows[a:b], cols[field_ptr[g]:field_ptr[g + 1]]
+        assert (np.diff(class_cols) > 0).all()
+        for j in range(len(fields)):
+            _, idx, unit = fields[j]
+            inside = np.isin(class_rows, idx)
+            assert inside.all() == (j in class_cols) and (inside.all() or not inside.any())
+        for j in class_cols:
+            _, idx, unit = fields[j]
+            unit = np.asarray(unit).reshape(-1, 3)
+            order = np.searchsorted(idx, class_rows) if (np.diff(idx) > 0).all() else \
+                np.array([np.flatnonzero(idx == r)[0] for r in class_rows])
+            assert np.array_equal(units[offset:offset + 3 * (b - a)].reshape(-1, 3), unit[order])
+            offset += 3 * (b - a)
+    assert offset == len(units)
+
+
+def test_head_rows_name_each_rows_turn():
+    """The head's turn laid out: runs [start, stop) of the rows it turns wholly, its fading rows
+    with the indices of their own angles (after the other spans'), every other row left."""
     ada = fc.builtin_actor("ada")
     plan = compiled_rig(ada).plan
-    local, kind = plan.layout[2], plan.layout[3]
-    assert (local[plan.support] == np.arange(len(plan.support))).all()
-    assert (np.delete(local, plan.support) == -1).all()
+    runs, fading, angle = plan.layout[1:4]
     head = plan.head   # the rig's head: the rows it turns wholly and the fading ones
-    assert (kind[head.full] == -1).all()
-    assert kind[head.part].tolist() == list(range(plan.span_ptr[-2], plan.span_ptr[-1]))
-    outside = np.setdiff1d(np.arange(ada.n_vertices), np.r_[head.full, head.part])
-    assert (kind[outside] == -2).all()
+    wholly = np.concatenate([np.arange(a, b) for a, b in runs])
+    assert (runs[:, 0] < runs[:, 1]).all() and (runs[1:, 0] > runs[:-1, 1]).all()   # apart, in order
+    assert np.array_equal(wholly, np.setdiff1d(head.full, head.part))
+    assert np.array_equal(fading, np.sort(head.part))
+    assert angle.tolist() == list(range(plan.span_ptr[-2], plan.span_ptr[-1]))
