@@ -139,14 +139,13 @@ def frame(layout, angles, sums, program, head, scratch):
     columns in the early sum (2, 3), -1 for none; the targets (T + 1,) into rows and deltas
     (N, 3).
     angles: the sources (2, A) (row 1 the lids' weights, which an opening lid turns by), spans'
-    starts and ends (6 + 1,); per frame: each span's source row, whether it turns (6,), its
-    three factors (6, 3), the series' terms (0: numpy's sines given), its coefficients padded
+    starts and ends (6 + 1,); per frame: each span's source row, then whether it turns (12,),
+    its three factors (18,), the series' terms (0: numpy's sines given), its coefficients padded
     with zeros (11,), the given sin and cos (A,).
     sums: the early and the late sum (``_sum_into``: classes' starts (G + 1,), rows (R,),
     classes' field starts (G + 1,), fields (M,), units (3N,), the fields' coefficients (C,)).
-    program: steps (P, 2) (step, argument) and values (P,); eyes' turns (2, 3, 3), shifts (2, 3).
-    head: whether it turns, its turn (3, 3), shift (3,), pivot (3,), and [k k^T; [k]x] (6, 3)
-    of its axis k.
+    program: steps (2P,) (step, argument) and values (P,); eyes' turns (2, 3, 3), shifts (2, 3).
+    head: whether it turns, its turn (3, 3), shift (3,), pivot (3,) and axis (3,).
     scratch: the calling thread's arrays, written over: a sum's class totals (3 max rows,)
     and the angles' sines and cosines (A,) each (``frame_plan``: reused frame after frame, warm
     in the cache and paged in, where fresh ones cost a tenth of the frame on a 100k-vertex face).
@@ -154,12 +153,12 @@ def frame(layout, angles, sums, program, head, scratch):
     (rest, full_runs, fading, fading_angle, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
      lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch, lift_centre,
      ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
-    sources, span_ptr, span_source, span_on, span_factors, terms, coefficients, given_sin, given_cos = angles
+    sources, span_ptr, span_codes, span_factors, terms, coefficients, given_sin, given_cos = angles
     early_sum, late_sum = sums
     e_cls, e_pos, e_fptr, e_fld, e_val, early = early_sum
     l_cls, l_pos, l_fptr, l_fld, l_val, late = late_sum
     steps, values, eye_turn, eye_shift = program
-    turns, turn, shift, pivot, parts = head
+    turns, turn, shift, pivot, axis = head
     acc = scratch[0]
 
     # 1. the angles, their sines and cosines
@@ -168,15 +167,15 @@ def frame(layout, angles, sums, program, head, scratch):
     else:
         sin, cos = scratch[1], scratch[2]
         for s in range(N_SPANS):
-            if span_on[s]:
-                _sines(sources[span_source[s]], span_factors[s, 0], span_factors[s, 1], span_factors[s, 2],
+            if span_codes[N_SPANS + s]:
+                _sines(sources[span_codes[s]], span_factors[3 * s], span_factors[3 * s + 1], span_factors[3 * s + 2],
                        sin, cos, span_ptr[s], span_ptr[s + 1], coefficients)
 
     # 2. the procedures, on a copy of the rest points, each on its rows
     out = rest.copy()
     gap0 = gap1 = gap2 = 0.0
-    for step in range(len(steps)):
-        what, arg, value = steps[step, 0], steps[step, 1], values[step]
+    for step in range(len(values)):
+        what, arg, value = steps[2 * step], steps[2 * step + 1], values[step]
         if what == JAW:
             base = span_ptr[JAW_SPAN]
             flat, along = out.reshape(out.size), jaw_along.reshape(jaw_along.size)
@@ -246,9 +245,11 @@ def frame(layout, angles, sums, program, head, scratch):
             run[3 * i + 1] = _fma(m12, z, _fma(m11, y, m10 * x)) + s1
             run[3 * i + 2] = _fma(m22, z, _fma(m21, y, m20 * x)) + s2
     c0, c1, c2 = pivot[0], pivot[1], pivot[2]
-    p00, p01, p02, p10, p11, p12 = parts[0, 0], parts[0, 1], parts[0, 2], parts[1, 0], parts[1, 1], parts[1, 2]
-    p20, p21, p22, p30, p31, p32 = parts[2, 0], parts[2, 1], parts[2, 2], parts[3, 0], parts[3, 1], parts[3, 2]
-    p40, p41, p42, p50, p51, p52 = parts[4, 0], parts[4, 1], parts[4, 2], parts[5, 0], parts[5, 1], parts[5, 2]
+    # [k k^T; [k]x] (6, 3) of the axis k, entry by entry as numpy formed it
+    k0, k1, k2 = axis[0], axis[1], axis[2]
+    p00, p01, p02, p10, p11, p12 = k0 * k0, k0 * k1, k0 * k2, k1 * k0, k1 * k1, k1 * k2
+    p20, p21, p22, p30, p31, p32 = k2 * k0, k2 * k1, k2 * k2, 0.0, -k2, k1
+    p40, p41, p42, p50, p51, p52 = k2, 0.0, -k0, -k1, k0, 0.0
     for k in range(len(fading)):
         # Rodrigues about the axis through the pivot (``frame_plan``'s numpy turn before)
         i, how = fading[k], fading_angle[k]

@@ -32,14 +32,7 @@ import numpy as np
 from .._lazy import lazy_module
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES
-from .turns import (
-    _SERIES_LIMIT,
-    _SIN_SERIES,
-    _TERMS_UP_TO,
-    _axis_angle,
-    _cross_matrix,
-    rotation_matrix,
-)
+from .turns import _SERIES_LIMIT, _SIN_SERIES, _TERMS_UP_TO, _axis_angle, rotation_entries
 
 # scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs;
 # numba (the frame's kernel) on the first frame
@@ -67,6 +60,7 @@ _JAW_SPAN, _HEAD_SPAN, _N_SPANS = 0, 5, 6
 _COEFFICIENTS = {n: np.array(_SIN_SERIES[:n] + (0.0,) * (len(_SIN_SERIES) - n)) for n in _TERMS_UP_TO}
 _COEFFICIENTS[0] = np.zeros(len(_SIN_SERIES))
 _EMPTY = np.zeros(0)
+_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 
 
 def _ints(a) -> np.ndarray:
@@ -153,8 +147,10 @@ class FramePlan:
         column = {**{k: (0, j) for k, j in self.early.column.items()},
                   **{k: (1, j) for k, j in self.late.column.items()}}
         self.n_fields = (len(self.early.column), len(self.late.column))
-        # field name -> (sum, column, basic parameter)
+        # field name -> (sum, column, basic parameter); a procedure's: [(sum, column, basic)]
         self.fields = {name: (*column[name], basic) for name, (_, _, basic) in rig.fields.items()}
+        self.procedure_fields = {name: [self.fields[f] for f in names if f in self.fields]
+                                 for name, names in _TRANSLATIONS + tuple((b, (b,)) for b in _BROWS)}
         # CLOSE_*_LIP -> True when the rig has the lip (its columns in the early sum: below)
         self.closing = [(name, region in rig.closing) for name, region in _CLOSING]
         closing_cols = np.full((2, 3), -1, dtype=np.int64)
@@ -213,6 +209,9 @@ class FramePlan:
                 ball_pos.append(_NOTHING)
         self.eye_centre = rig.eye_centre
         self.pivot = _floats(rig.pivot)
+        # a frame's eyes and head that do not turn (the kernel only reads them)
+        self._still_eyes = (np.zeros((2, 3, 3)), np.zeros((2, 3)))
+        self._still_head = (0, np.eye(3), np.zeros(3), self.pivot, np.zeros(3))
         # the shape targets: name -> its index
         self.targets = {}
         target_pos, target_delta = [], []
@@ -244,44 +243,37 @@ class FramePlan:
         rig = self.rig
         value = values.get
         targets = self.targets
-        steps, amounts = [], []   # the frame's program
-        sums = (np.zeros(self.n_fields[0]), np.zeros(self.n_fields[1]))
+        steps, amounts = [], []   # the frame's program: steps flat (step, argument), their values
+        sums = ([0.0] * self.n_fields[0], [0.0] * self.n_fields[1])
 
-        def step(what, arg=0, amount=0.0):
-            steps.append((what, arg))
-            amounts.append(amount)
-
-        def field(name, amount):  # sets the field's coefficient in its sum
-            entry = self.fields.get(name)
-            if entry is not None and amount:
-                which, j, basic = entry
-                sums[which][j] = amount * basics[basic]
-
-        def add_target(name, amount):
+        def fields(name, amount):  # sets the coefficients of the procedure's fields in their sums
             if amount:
-                step(TARGET, targets[name], amount)
+                for which, j, basic in self.procedure_fields[name]:
+                    sums[which][j] = amount * basics[basic]
 
         def target(name, amount) -> bool:
             """Apply the procedure as its target(s); False when it keeps (also) its geometric form."""
             if not targets:
                 return False
             if name in targets:
-                add_target(name, amount)
-                return True
-            weights = target_weights(name, amount, targets, basics, values)
-            if weights is None:
-                return False
+                weights = [(name, amount)]
+            else:
+                weights = target_weights(name, amount, targets, basics, values)
+                if weights is None:
+                    return False
             for shape, weight in weights:
-                add_target(shape, weight)
-            return name not in ALSO_GEOMETRIC
+                if weight:
+                    steps.extend((TARGET, targets[shape]))
+                    amounts.append(weight)
+            return name in targets or name not in ALSO_GEOMETRIC
 
         # the frame's angles: each span's source and factors (the targets of the procedures
         # that have them are applied later, in their place in the order)
-        on, source, factors = [0] * _N_SPANS, [0] * _N_SPANS, [[1.0, 1.0, 1.0] for _ in range(_N_SPANS)]
+        on, source, factors = [0] * _N_SPANS, [0] * _N_SPANS, [1.0] * (3 * _N_SPANS)
         jaw = value("VERTICAL_JAW", 0.0)
         jaw_turns = jaw and self.has_jaw and not self._as_target("VERTICAL_JAW")
         if jaw_turns:
-            on[_JAW_SPAN], factors[_JAW_SPAN][0] = 1, jaw * math.radians(basics["JAW_MAX"])
+            on[_JAW_SPAN], factors[3 * _JAW_SPAN] = 1, jaw * math.radians(basics["JAW_MAX"])
         blinks = {}
         for tag, name in _EYELIDS:
             amount = value(name, 0.0)
@@ -294,74 +286,88 @@ class FramePlan:
                 # sign * (amount * closing), as the rows' turn took it (negation is exact); an
                 # opening lid by its weights, the widest opening and its share of it
                 s = 1 + part
-                on[s], factors[s][0] = 1, sign * amount
+                on[s], factors[3 * s] = 1, sign * amount
                 if not amount > 0:
-                    source[s], factors[s][1], factors[s][2] = 1, open_wide, share
-        head_turn = None
+                    source[s], factors[3 * s + 1], factors[3 * s + 2] = 1, open_wide, share
+        head_turns = False
         if self.head is not None:
-            nod, turn_, roll = (0.0 if self._as_target(name) else value(name, 0.0)
-                                for name in _HEAD)
-            if nod or turn_ or roll:
-                head_turn = (rotation_matrix([0, 0, 1], -math.radians(roll * basics["ROLL_MAX"]))
-                             @ rotation_matrix([0, 1, 0], math.radians(turn_ * basics["TURN_MAX"]))
-                             @ rotation_matrix([1, 0, 0], math.radians(nod * basics["NOD_MAX"])))
-                axis, angle = _axis_angle(head_turn)
-                on[_HEAD_SPAN], factors[_HEAD_SPAN][0] = 1, angle
-        angles = (self.angle_sources, self.span_ptr, _ints(source), _ints(on), _floats(factors),
+            nod, turn_, roll = (0.0 if self._as_target(name) else value(name, 0.0) for name in _HEAD)
+            head_turns = bool(nod or turn_ or roll)
+        matrices = []   # the frame's turns' entries (``turns.rotation_entries``), one array
+        if head_turns:
+            matrices += [rotation_entries(_Z, -math.radians(roll * basics["ROLL_MAX"])),
+                         rotation_entries(_Y, math.radians(turn_ * basics["TURN_MAX"])),
+                         rotation_entries(_X, math.radians(nod * basics["NOD_MAX"]))]
+        # the eyes' turns (horizontal, then vertical); a look given as a target turns by 0
+        looks = {}
+        for t, (tag, h_name, v_name) in enumerate(_EYES):
+            h, vv = value(h_name, 0.0), value(v_name, 0.0)
+            if targets:
+                h = 0.0 if self._as_target(h_name) else h
+                vv = 0.0 if self._as_target(v_name) else vv
+            if (h or vv) and tag in self.balls:
+                looks[t] = len(matrices)
+                matrices += [rotation_entries(_Y, math.radians(h * basics["H_MAX"])),
+                             rotation_entries(_X, -math.radians(vv * basics["V_MAX"]))]
+        matrices = np.array(matrices) if matrices else None
+        if head_turns:
+            head_turn = (matrices[0] @ matrices[1]) @ matrices[2]
+            axis, angle = _axis_angle(head_turn)
+            on[_HEAD_SPAN], factors[3 * _HEAD_SPAN] = 1, angle
+        angles = (self.angle_sources, self.span_ptr, _ints(source + on), _floats(factors),
                   *self._sines(on, source, factors))
 
         if not target("VERTICAL_JAW", jaw) and jaw_turns:
-            step(JAW)
+            steps.extend((JAW, 0)); amounts.append(0.0)
         if rig.closing:   # the gap the jaw left, measured before either lip moves
-            step(GAP)
+            steps.extend((GAP, 0)); amounts.append(0.0)
         for k, (name, has) in enumerate(self.closing):
             amount = value(name, 0.0)
             if target(name, amount) or not amount or not has:
                 continue
-            step(CLOSE, k, amount)
-        for name, names in _TRANSLATIONS:
+            steps.extend((CLOSE, k)); amounts.append(amount)
+        for name, _ in _TRANSLATIONS:
             amount = value(name, 0.0)
             if not target(name, amount):
-                for f in names:
-                    field(f, amount)
-        step(EARLY)
+                fields(name, amount)
+        steps.extend((EARLY, 0)); amounts.append(0.0)
         for t, (tag, name) in enumerate(_EYELIDS):
             if tag not in blinks:
                 target(name, value(name, 0.0))
                 continue
             for part, _, _ in self.lids[tag]["parts"]:
-                step(LID, part)
+                steps.extend((LID, part)); amounts.append(0.0)
             if blinks[tag] > 0 and self.lids[tag]["lift"]:   # the lids meet over the eyeball
-                step(LIFT, t, blinks[tag])
-        eye_turn, eye_shift = np.zeros((2, 3, 3)), np.zeros((2, 3))
+                steps.extend((LIFT, t)); amounts.append(blinks[tag])
+        eye_turn, eye_shift = self._still_eyes
+        if looks:
+            eye_turn, eye_shift = np.zeros((2, 3, 3)), np.zeros((2, 3))
         for t, (tag, h_name, v_name) in enumerate(_EYES):
-            h, vv = value(h_name, 0.0), value(v_name, 0.0)
-            h = 0.0 if target(h_name, h) else h
-            vv = 0.0 if target(v_name, vv) else vv
-            if (h or vv) and tag in self.balls:
-                turn = (rotation_matrix([0, 1, 0], math.radians(h * basics["H_MAX"]))
-                        @ rotation_matrix([1, 0, 0], -math.radians(vv * basics["V_MAX"])))
+            target(h_name, value(h_name, 0.0))
+            target(v_name, value(v_name, 0.0))
+            if t in looks:
+                k = looks[t]
+                turn = matrices[k] @ matrices[k + 1]
                 centre = self.eye_centre[tag]
                 eye_turn[t], eye_shift[t] = turn, centre - turn @ centre
-                step(EYE, t)
+                steps.extend((EYE, t)); amounts.append(0.0)
         for name in _BROWS:
             amount = value(name, 0.0)
             if not target(name, amount):
-                field(name, amount)
-        step(LATE)
+                fields(name, amount)
+        steps.extend((LATE, 0)); amounts.append(0.0)
         for name in rig.free_targets:
             target(name, value(name, 0.0))
         # the head turns last; a head parameter given as a target is that target instead
         for name in _HEAD:
             target(name, value(name, 0.0))
         program = (_ints(steps), _floats(amounts), eye_turn, eye_shift)
-        if head_turn is None:
-            head = (0, np.eye(3), np.zeros(3), self.pivot, np.zeros((6, 3)))
+        if head_turns:
+            head = (1, head_turn, self.pivot - head_turn @ self.pivot, self.pivot, axis)
         else:
-            head = (1, head_turn, self.pivot - head_turn @ self.pivot, self.pivot,
-                    np.vstack([axis[:, None] * axis, _cross_matrix(axis)]))
-        return kernel.frame(self.layout, angles, (self.early.with_coefficients(sums[0]),
-                                                  self.late.with_coefficients(sums[1])), program, head,
+            head = self._still_head
+        return kernel.frame(self.layout, angles, (self.early.with_coefficients(_floats(sums[0])),
+                                                  self.late.with_coefficients(_floats(sums[1]))), program, head,
                             self._scratch())
 
     def _scratch(self) -> tuple:
@@ -378,13 +384,14 @@ class FramePlan:
     def _sines(self, on: list, source: list, factors: list) -> tuple:
         """(terms, the series' coefficients, sin, cos): the series to ``terms`` terms for the
         frame's angles (``turns._sin_cos``: as many as the largest angle needs), or, with an
-        angle beyond its 1.5 rad, terms 0 and numpy's sines and cosines of them all."""
+        angle beyond its 1.5 rad, terms 0 and numpy's sines and cosines of them all. ``factors``
+        (18,): each span's three."""
         largest = 0.0
         for s in range(_N_SPANS):
             if on[s]:
-                a = self.largest[source[s]][s] * abs(factors[s][0])
-                a = a * abs(factors[s][1])
-                a = a * abs(factors[s][2])
+                a = self.largest[source[s]][s] * abs(factors[3 * s])
+                a = a * abs(factors[3 * s + 1])
+                a = a * abs(factors[3 * s + 2])
                 largest = max(largest, a * a)
         if largest <= _SERIES_LIMIT ** 2:
             terms = next(n for n, limit in _TERMS_UP_TO.items() if largest <= limit or n == len(_SIN_SERIES))
@@ -394,9 +401,9 @@ class FramePlan:
             if on[s]:
                 at = slice(self.span_ptr[s], self.span_ptr[s + 1])
                 a = angles[at]
-                np.multiply(self.angle_sources[source[s], at], factors[s][0], out=a)
-                a *= factors[s][1]
-                a *= factors[s][2]
+                np.multiply(self.angle_sources[source[s], at], factors[3 * s], out=a)
+                a *= factors[3 * s + 1]
+                a *= factors[3 * s + 2]
         return 0, _COEFFICIENTS[0], np.sin(angles), np.cos(angles)
 
     def _as_target(self, name: str) -> bool:

@@ -14,14 +14,19 @@ from .._rows import matrix_times
 
 def rotation_matrix(axis, angle: float) -> np.ndarray:
     """(3, 3) rotation by ``angle`` radians about the unit ``axis`` (right-handed)."""
+    return np.array(rotation_entries(axis, angle))
+
+
+def rotation_entries(axis, angle: float) -> list:
+    """``rotation_matrix``'s entries, [3][3] floats (a frame makes its turns one array)."""
     x, y, z = (float(a) for a in axis)
     c, s = math.cos(angle), math.sin(angle)
     t = 1 - c
     # c I + s [k]x + (1 - c) k k^T, entry by entry: a frame builds seven of these, and numpy's
     # small-array calls cost more than the arithmetic
-    return np.array([[c + t * (x * x), t * (x * y) - s * z, t * (x * z) + s * y],
-                     [t * (y * x) + s * z, c + t * (y * y), t * (y * z) - s * x],
-                     [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]])
+    return [[c + t * (x * x), t * (x * y) - s * z, t * (x * z) + s * y],
+            [t * (y * x) + s * z, c + t * (y * y), t * (y * z) - s * x],
+            [t * (z * x) - s * y, t * (z * y) + s * x, c + t * (z * z)]]
 
 
 def _cross_matrix(axis: np.ndarray) -> np.ndarray:
