@@ -150,16 +150,16 @@ def frame(layout, angles, sums, program, head, scratch):
     and the angles' sines and cosines (A,) each (``frame_plan``: reused frame after frame, warm
     in the cache and paged in, where fresh ones cost a tenth of the frame on a 100k-vertex face).
     """
-    (rest, full_runs, fading, fading_angle, jaw_pos, jaw_along, jaw_ortho, jaw_cross,
-     lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch, lift_centre,
-     ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
+    (rest, rest_block, support, support_kind, full_runs, still_runs, fading, fading_angle,
+     jaw_pos, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch,
+     lift_centre, ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
     sources, span_ptr, span_codes, span_factors, terms, coefficients, given_sin, given_cos = angles
     early_sum, late_sum = sums
     e_cls, e_pos, e_fptr, e_fld, e_val, early = early_sum
     l_cls, l_pos, l_fptr, l_fld, l_val, late = late_sum
     steps, values, eye_turn, eye_shift = program
     turns, turn, shift, pivot, axis = head
-    acc = scratch[0]
+    acc, block = scratch[0], scratch[3]
 
     # 1. the angles, their sines and cosines
     if terms == 0:
@@ -171,14 +171,14 @@ def frame(layout, angles, sums, program, head, scratch):
                 _sines(sources[span_codes[s]], span_factors[3 * s], span_factors[3 * s + 1], span_factors[3 * s + 2],
                        sin, cos, span_ptr[s], span_ptr[s + 1], coefficients)
 
-    # 2. the procedures, on a copy of the rest points, each on its rows
-    out = rest.copy()
+    # 2. the procedures, on the block of the rows they move
+    block.reshape(block.size)[:] = rest_block.reshape(rest_block.size)   # (flat: a plain copy loop)
     gap0 = gap1 = gap2 = 0.0
     for step in range(len(values)):
         what, arg, value = steps[2 * step], steps[2 * step + 1], values[step]
         if what == JAW:
             base = span_ptr[JAW_SPAN]
-            flat, along = out.reshape(out.size), jaw_along.reshape(jaw_along.size)
+            flat, along = block.reshape(block.size), jaw_along.reshape(jaw_along.size)
             ortho, cross = jaw_ortho.reshape(jaw_ortho.size), jaw_cross.reshape(jaw_cross.size)
             for k in range(len(jaw_pos)):
                 p = 3 * jaw_pos[k]
@@ -189,76 +189,104 @@ def frame(layout, angles, sums, program, head, scratch):
             for k in range(t_ptr[arg], t_ptr[arg + 1]):
                 p = t_pos[k]
                 for d in range(3):
-                    out[p, d] += value * t_delta[k, d]
+                    block[p, d] += value * t_delta[k, d]
         elif what == GAP:   # the lower lip less the upper, before either moves
-            gap0 = out[lips[1], 0] - out[lips[0], 0]
-            gap1 = out[lips[1], 1] - out[lips[0], 1]
-            gap2 = out[lips[1], 2] - out[lips[0], 2]
+            gap0 = block[lips[1], 0] - block[lips[0], 0]
+            gap1 = block[lips[1], 1] - block[lips[0], 1]
+            gap2 = block[lips[1], 2] - block[lips[0], 2]
         elif what == CLOSE:
             early[closing_cols[arg, 0]] = value * gap0
             early[closing_cols[arg, 1]] = value * gap1
             early[closing_cols[arg, 2]] = value * gap2
         elif what == EARLY:
-            _sum_into(out, e_cls, e_pos, e_fptr, e_fld, e_val, early, acc)
+            _sum_into(block, e_cls, e_pos, e_fptr, e_fld, e_val, early, acc)
         elif what == LATE:
-            _sum_into(out, l_cls, l_pos, l_fptr, l_fld, l_val, late, acc)
+            _sum_into(block, l_cls, l_pos, l_fptr, l_fld, l_val, late, acc)
         elif what == LID:   # ``frame_plan``'s turn about the x axis through the eye's centre
             c0, c1, c2 = lid_centre[arg, 0], lid_centre[arg, 1], lid_centre[arg, 2]
             base = span_ptr[1 + arg] - lid_ptr[arg]
             for k in range(lid_ptr[arg], lid_ptr[arg + 1]):
                 p = lid_pos[k]
                 sn, cs = sin[base + k], cos[base + k]
-                ry = out[p, 1] - c1
-                rz = out[p, 2] - c2
-                out[p, 0] = (out[p, 0] - c0) + c0
-                out[p, 1] = (ry * cs + c1) - rz * sn
-                out[p, 2] = (rz * cs + c2) + ry * sn
+                ry = block[p, 1] - c1
+                rz = block[p, 2] - c2
+                block[p, 0] = (block[p, 0] - c0) + c0
+                block[p, 1] = (ry * cs + c1) - rz * sn
+                block[p, 2] = (rz * cs + c2) + ry * sn
         elif what == LIFT:   # away from the turning axis by value x stretch
             c1, c2 = lift_centre[arg, 1], lift_centre[arg, 2]
             for k in range(lift_ptr[arg], lift_ptr[arg + 1]):
                 p = lift_pos[k]
                 f = value * lift_stretch[k]
-                out[p, 1] += (out[p, 1] - c1) * f
-                out[p, 2] += (out[p, 2] - c2) * f
+                block[p, 1] += (block[p, 1] - c1) * f
+                block[p, 2] += (block[p, 2] - c2) * f
         elif what == EYE:
             m = eye_turn[arg]
             for k in range(ball_ptr[arg], ball_ptr[arg + 1]):
                 p = ball_pos[k]
-                x, y, z = out[p, 0], out[p, 1], out[p, 2]
+                x, y, z = block[p, 0], block[p, 1], block[p, 2]
                 for d in range(3):
-                    out[p, d] = _dot3(m, d, x, y, z) + eye_shift[arg, d]
+                    block[p, d] = _dot3(m, d, x, y, z) + eye_shift[arg, d]
+    # 3. the output: the rows of the block and the rest points, as the head moves them
+    points = np.empty_like(rest)
+    flat, src, blk = points.reshape(points.size), rest.reshape(rest.size), block.reshape(block.size)
     if not turns:
-        return out
-
-    # 3. the head's turn, in place: the rows it turns wholly run by run (each run one loop of
-    # the same arithmetic), then its fading rows, each by its own angle
-    flat = out.reshape(out.size)
+        flat[:] = src
+        for j in range(len(support)):
+            p = 3 * support[j]
+            flat[p], flat[p + 1], flat[p + 2] = blk[3 * j], blk[3 * j + 1], blk[3 * j + 2]
+        return points
     s0, s1, s2 = shift[0], shift[1], shift[2]
     m00, m01, m02, m10, m11, m12 = turn[0, 0], turn[0, 1], turn[0, 2], turn[1, 0], turn[1, 1], turn[1, 2]
     m20, m21, m22 = turn[2, 0], turn[2, 1], turn[2, 2]
-    for r in range(len(full_runs)):
-        run = flat[3 * full_runs[r, 0]:3 * full_runs[r, 1]]   # a view from 0: the loop vectorises
-        for i in range(len(run) // 3):
-            # the matrix's rows times (x, y, z), as BLAS sums them (``_dot3``)
-            x, y, z = run[3 * i], run[3 * i + 1], run[3 * i + 2]
-            run[3 * i] = _fma(m02, z, _fma(m01, y, m00 * x)) + s0
-            run[3 * i + 1] = _fma(m12, z, _fma(m11, y, m10 * x)) + s1
-            run[3 * i + 2] = _fma(m22, z, _fma(m21, y, m20 * x)) + s2
     c0, c1, c2 = pivot[0], pivot[1], pivot[2]
     # [k k^T; [k]x] (6, 3) of the axis k, entry by entry as numpy formed it
     k0, k1, k2 = axis[0], axis[1], axis[2]
     p00, p01, p02, p10, p11, p12 = k0 * k0, k0 * k1, k0 * k2, k1 * k0, k1 * k1, k1 * k2
     p20, p21, p22, p30, p31, p32 = k2 * k0, k2 * k1, k2 * k2, 0.0, -k2, k1
     p40, p41, p42, p50, p51, p52 = k2, 0.0, -k0, -k1, k0, 0.0
+    # every row the head turns wholly, run by run from the rest points (the block's rows
+    # are written over below), and those it leaves
+    for r in range(len(full_runs)):
+        a, b = 3 * full_runs[r, 0], 3 * full_runs[r, 1]
+        run, base = flat[a:b], src[a:b]   # views from 0: the loop vectorises
+        for i in range(len(run) // 3):
+            # the matrix's rows times (x, y, z), as BLAS sums them (``_dot3``)
+            x, y, z = base[3 * i], base[3 * i + 1], base[3 * i + 2]
+            run[3 * i] = _fma(m02, z, _fma(m01, y, m00 * x)) + s0
+            run[3 * i + 1] = _fma(m12, z, _fma(m11, y, m10 * x)) + s1
+            run[3 * i + 2] = _fma(m22, z, _fma(m21, y, m20 * x)) + s2
+    for r in range(len(still_runs)):
+        a, b = 3 * still_runs[r, 0], 3 * still_runs[r, 1]
+        flat[a:b] = src[a:b]
+    # the fading rows outside the block, each by its own angle, then the block's rows
     for k in range(len(fading)):
+        p = 3 * fading[k]
+        sn, cs = sin[fading_angle[k]], cos[fading_angle[k]]
+        rx, ry, rz = src[p] - c0, src[p + 1] - c1, src[p + 2] - c2
         # Rodrigues about the axis through the pivot (``frame_plan``'s numpy turn before)
-        i, how = fading[k], fading_angle[k]
-        rx, ry, rz = flat[3 * i] - c0, flat[3 * i + 1] - c1, flat[3 * i + 2] - c2
         a0 = _fma(p02, rz, _fma(p01, ry, p00 * rx))
         a1 = _fma(p12, rz, _fma(p11, ry, p10 * rx))
         a2 = _fma(p22, rz, _fma(p21, ry, p20 * rx))
-        sn, cs = sin[how], cos[how]
-        flat[3 * i] = ((rx - a0) * cs + (a0 + c0)) + _fma(p32, rz, _fma(p31, ry, p30 * rx)) * sn
-        flat[3 * i + 1] = ((ry - a1) * cs + (a1 + c1)) + _fma(p42, rz, _fma(p41, ry, p40 * rx)) * sn
-        flat[3 * i + 2] = ((rz - a2) * cs + (a2 + c2)) + _fma(p52, rz, _fma(p51, ry, p50 * rx)) * sn
-    return out
+        flat[p] = ((rx - a0) * cs + (a0 + c0)) + _fma(p32, rz, _fma(p31, ry, p30 * rx)) * sn
+        flat[p + 1] = ((ry - a1) * cs + (a1 + c1)) + _fma(p42, rz, _fma(p41, ry, p40 * rx)) * sn
+        flat[p + 2] = ((rz - a2) * cs + (a2 + c2)) + _fma(p52, rz, _fma(p51, ry, p50 * rx)) * sn
+    for j in range(len(support)):
+        p, how = 3 * support[j], support_kind[j]
+        x, y, z = blk[3 * j], blk[3 * j + 1], blk[3 * j + 2]
+        if how == -1:
+            flat[p] = _fma(m02, z, _fma(m01, y, m00 * x)) + s0
+            flat[p + 1] = _fma(m12, z, _fma(m11, y, m10 * x)) + s1
+            flat[p + 2] = _fma(m22, z, _fma(m21, y, m20 * x)) + s2
+        elif how >= 0:
+            sn, cs = sin[how], cos[how]
+            rx, ry, rz = x - c0, y - c1, z - c2
+            a0 = _fma(p02, rz, _fma(p01, ry, p00 * rx))
+            a1 = _fma(p12, rz, _fma(p11, ry, p10 * rx))
+            a2 = _fma(p22, rz, _fma(p21, ry, p20 * rx))
+            flat[p] = ((rx - a0) * cs + (a0 + c0)) + _fma(p32, rz, _fma(p31, ry, p30 * rx)) * sn
+            flat[p + 1] = ((ry - a1) * cs + (a1 + c1)) + _fma(p42, rz, _fma(p41, ry, p40 * rx)) * sn
+            flat[p + 2] = ((rz - a2) * cs + (a2 + c2)) + _fma(p52, rz, _fma(p51, ry, p50 * rx)) * sn
+        else:
+            flat[p], flat[p + 1], flat[p + 2] = x, y, z
+    return points

@@ -23,6 +23,7 @@ takes numpy's sine and cosine for all of them.
 """
 from __future__ import annotations
 
+import bisect
 import math
 import threading
 from types import SimpleNamespace
@@ -59,6 +60,8 @@ _JAW_SPAN, _HEAD_SPAN, _N_SPANS = 0, 5, 6
 # (``frame_kernel._sines``); numpy's sines given, none
 _COEFFICIENTS = {n: np.array(_SIN_SERIES[:n] + (0.0,) * (len(_SIN_SERIES) - n)) for n in _TERMS_UP_TO}
 _COEFFICIENTS[0] = np.zeros(len(_SIN_SERIES))
+# the largest x^2 each number of terms takes, from the fewest (increasing)
+_FEWEST_TERMS, _TERM_LIMITS = min(_TERMS_UP_TO), [_TERMS_UP_TO[n] for n in sorted(_TERMS_UP_TO)]
 _EMPTY = np.zeros(0)
 _X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 
@@ -89,7 +92,7 @@ class _Sum:
     (G + 1,), rows (R,), classes' field starts (G + 1,), fields (M,), units (3N,) flat);
     ``widest``: the most rows in a class."""
 
-    def __init__(self, fields: list):
+    def __init__(self, fields: list, local: np.ndarray):
         self.column = {key: j for j, (key, _, _) in enumerate(fields)}
         if not fields:
             self.widest, self.arrays = 0, (_ints([0]), _NOTHING, _ints([0]), _NOTHING, np.zeros(0))
@@ -118,7 +121,7 @@ class _Sum:
             start = offsets[g] + 3 * q * (classes[g + 1] - classes[g]) + 3 * within
             units[(start[:, None] + np.arange(3)).reshape(-1)] = unit.reshape(-1)
         self.widest = int(np.diff(classes).max(initial=0))
-        self.arrays = (_ints(classes), _ints(rows[order]),
+        self.arrays = (_ints(classes), _ints(local[rows[order]]),
                        _ints(np.cumsum([0] + [len(f) for f in class_fields])),
                        _ints(np.concatenate(class_fields + [_NOTHING])), _floats(units))
 
@@ -142,8 +145,9 @@ class FramePlan:
         self.rig, self.n = rig, rig.n
         self._local = threading.local()
         rest = _floats(rig.rest)
-        self.early = _Sum(rig.early_fields)
-        self.late = _Sum(rig.late_fields)
+        local = self._support(rig)
+        self.early = _Sum(rig.early_fields, local)
+        self.late = _Sum(rig.late_fields, local)
         column = {**{k: (0, j) for k, j in self.early.column.items()},
                   **{k: (1, j) for k, j in self.late.column.items()}}
         self.n_fields = (len(self.early.column), len(self.late.column))
@@ -157,7 +161,7 @@ class FramePlan:
         for k, (name, region) in enumerate(_CLOSING):
             if region in rig.closing:
                 closing_cols[k] = [self.early.column[name, j] for j in range(3)]
-        lips = [rig.marks["upper_lip"], rig.marks["lower_lip"]] if rig.closing else [0, 0]
+        lips = [local[rig.marks["upper_lip"]], local[rig.marks["lower_lip"]]] if rig.closing else [0, 0]
         # the frame's angles, span by span (``_Spans``)
         spans = _Spans()
         span = spans.add
@@ -166,7 +170,7 @@ class FramePlan:
         self.has_jaw = rig.jaw is not None
         if self.has_jaw:
             _, along, ortho, cross, weights = rig.jaw
-            jaw_pos = rig.regions["jaw"].indices
+            jaw_pos = local[rig.regions["jaw"].indices]
             jaw_terms = [np.asarray(t).T for t in (along, ortho, cross)]
             span(weights)
         else:
@@ -183,7 +187,7 @@ class FramePlan:
                     span(np.zeros(0))
                     continue
                 idx, closing, weights, _ = lids[part]
-                lid_pos.append(idx)
+                lid_pos.append(local[idx])
                 lid_centre.append(lids["centre"])
                 span(closing, weights)
                 self.lids[tag]["parts"].append((2 * t + (part == "lower"), 1.0 if part == "upper" else -1.0,
@@ -191,7 +195,7 @@ class FramePlan:
             if lids is not None and lids["lift"] is not None:
                 rows, stretch, _ = lids["lift"]
                 rows, stretch = _once(np.asarray(rows), np.asarray(stretch, dtype=np.float64))
-                lift_pos.append(rows)
+                lift_pos.append(local[rows])
                 lift_stretch.append(stretch)
                 lift_centre.append(lids["centre"])
             else:
@@ -204,7 +208,7 @@ class FramePlan:
             ball = rig.regions.get(f"{tag}_eyeball")
             if ball is not None and tag in rig.eye_centre:
                 self.balls.add(tag)
-                ball_pos.append(ball.indices)
+                ball_pos.append(local[ball.indices])
             else:
                 ball_pos.append(_NOTHING)
         self.eye_centre = rig.eye_centre
@@ -217,9 +221,9 @@ class FramePlan:
         target_pos, target_delta = [], []
         for name, (rows, delta) in rig.targets.items():
             self.targets[name] = len(target_pos)
-            target_pos.append(rows)
+            target_pos.append(local[rows])
             target_delta.append(np.asarray(delta, dtype=np.float64))
-        head_rows = self._head(rig, spans)
+        head_rows = self._head(rig, spans, local)
         self.n_angles = spans.total
         self.span_ptr = _ints(np.concatenate([[0], np.cumsum(spans.sizes)]))
         # the largest |source| of each span, (2, 6): a frame's largest angle without computing
@@ -230,7 +234,7 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, *head_rows, _ints(jaw_pos),
+        self.layout = (rest, _floats(rest[self.support]), self.support, *head_rows, _ints(jaw_pos),
                        *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
                        ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
@@ -372,13 +376,14 @@ class FramePlan:
 
     def _scratch(self) -> tuple:
         """The calling thread's scratch arrays for the kernel (``frame_kernel.frame``): a sum's
-        class totals (3 x its widest class,) and the angles' sines and cosines (A,), made on the
-        thread's first frame (a background job and the editor's thread may evaluate one rig at
+        class totals (3 x its widest class,), the angles' sines and cosines (A,) and the block
+        (S, 3), made on the thread's first frame (a background job and the editor's thread may evaluate one rig at
         once)."""
         arrays = getattr(self._local, "arrays", None)
         if arrays is None:
             arrays = self._local.arrays = (np.empty(3 * max(self.early.widest, self.late.widest)),
-                                           np.empty(self.n_angles), np.empty(self.n_angles))
+                                           np.empty(self.n_angles), np.empty(self.n_angles),
+                                           np.empty((len(self.support), 3)))
         return arrays
 
     def _sines(self, on: list, source: list, factors: list) -> tuple:
@@ -394,7 +399,7 @@ class FramePlan:
                 a = a * abs(factors[3 * s + 2])
                 largest = max(largest, a * a)
         if largest <= _SERIES_LIMIT ** 2:
-            terms = next(n for n, limit in _TERMS_UP_TO.items() if largest <= limit or n == len(_SIN_SERIES))
+            terms = min(_FEWEST_TERMS + bisect.bisect_left(_TERM_LIMITS, largest), len(_SIN_SERIES))
             return terms, _COEFFICIENTS[terms], _EMPTY, _EMPTY
         angles = np.zeros(self.n_angles)
         for s in range(_N_SPANS):
@@ -416,21 +421,49 @@ class FramePlan:
         return name in targets or (target_weights(name, 0.0, targets, {}, {}) is not None
                                    and name not in ALSO_GEOMETRIC)
 
-    def _head(self, rig, spans) -> tuple:
-        """The head's turn laid out: the runs of rows it turns wholly (H, 2) [start, stop), its
-        fading rows (F,) and the indices of their own angles (F,), the last span of angles."""
+    def _support(self, rig) -> np.ndarray:
+        """Set ``support`` (S,), the rows any procedure before the head's turn moves, in order;
+        returns (V,) each row's position in the block (-1: not in it)."""
+        groups = [idx for _, idx, _ in rig.early_fields + rig.late_fields]
+        if rig.jaw is not None:
+            groups.append(rig.regions["jaw"].indices)
+        for tag, _ in SIDES:
+            lids = rig.lids[tag]
+            if lids is not None:
+                groups += [lids["upper"][0], lids["lower"][0]]
+                if lids["lift"] is not None:
+                    groups.append(lids["lift"][0])
+            ball = rig.regions.get(f"{tag}_eyeball")
+            if ball is not None and tag in rig.eye_centre:
+                groups.append(ball.indices)
+        groups += [rows for rows, _ in rig.targets.values()]
+        if rig.closing:
+            groups.append(np.array([rig.marks["upper_lip"], rig.marks["lower_lip"]]))
+        self.support = _ints(np.unique(np.concatenate([np.asarray(g, dtype=np.int64) for g in groups] + [_NOTHING])))
+        local = np.full(rig.n, -1, dtype=np.int64)
+        local[self.support] = np.arange(len(self.support))
+        return local
+
+    def _head(self, rig, spans, local: np.ndarray) -> tuple:
+        """The head's turn laid out: how it turns each row of the block (S,) (-2 not, -1
+        wholly, else the index of its own angle: the fading rows, whose weights are the last
+        span of angles); the runs [start, stop) of the rows it turns wholly (H, 2) and of those
+        it leaves (L, 2); its fading rows outside the block (F,) and their angles' indices (F,)."""
         head = self.head = rig.regions.get("head")
+        kind = np.full(self.n, -2, dtype=np.int64)
         if head is None:
             spans.add(np.zeros(0))
-            return np.zeros((0, 2), dtype=np.int64), _NOTHING, _NOTHING
-        kind = np.full(self.n, -2, dtype=np.int64)   # -2 left, -1 turned wholly, else its angle
-        kind[head.full] = -1
-        kind[head.part] = spans.total + np.arange(len(head.part))
-        spans.add(head.part_w)
-        edges = np.diff(np.concatenate([[0], (kind == -1).astype(np.int8), [0]]))
-        runs = np.stack([np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)], axis=1)
-        fading = np.flatnonzero(kind >= 0)
-        return _ints(runs), _ints(fading), _ints(kind[fading])
+        else:
+            kind[head.full] = -1
+            kind[head.part] = spans.total + np.arange(len(head.part))
+            spans.add(head.part_w)
+
+        def runs(rows: np.ndarray) -> np.ndarray:
+            edges = np.diff(np.concatenate([[0], rows.astype(np.int8), [0]]))
+            return _ints(np.stack([np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)], axis=1))
+
+        fading = np.flatnonzero((kind >= 0) & (local < 0))
+        return _ints(kind[self.support]), runs(kind == -1), runs(kind == -2), _ints(fading), _ints(kind[fading])
 
 
 class _Spans:

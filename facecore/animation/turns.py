@@ -97,7 +97,7 @@ def _axis_angle(matrix: np.ndarray) -> tuple[np.ndarray, float]:
     if angle < 1e-12:
         return np.array([1.0, 0, 0]), 0.0
     axis = np.array([m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]])
-    return axis / np.linalg.norm(axis), angle
+    return axis / math.sqrt(axis.dot(axis)), angle   # np.linalg.norm's sum and root, without its checks
 
 
 def _flat(indices: np.ndarray) -> np.ndarray:

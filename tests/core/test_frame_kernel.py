@@ -40,7 +40,7 @@ def test_sums_by_class_hold_every_field_of_a_row_in_field_order():
     fields = [("a", np.array([1, 3]), np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])),
               ("b", np.array([3, 5]), np.array([[0.5, 0.0, -1.0], [7.0, 8.0, 9.0]])),
               ("c", np.array([1]), np.array([[-2.0, 0.25, 0.0]]))]
-    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields).arrays
+    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields, np.arange(6)).arrays
     # row 1: fields a, c; row 3: a, b; row 5: b, each its own class
     found = {int(rows[a]): (cols[field_ptr[g]:field_ptr[g + 1]].tolist(), b - a)
              for g, (a, b) in enumerate(zip(classes, classes[1:]))}
@@ -61,7 +61,7 @@ def test_sums_by_class_on_a_real_face():
     it, the fields in order, and each field's units where the rig has them."""
     rig = compiled_rig(fc.builtin_actor("bruno"))
     fields = rig.early_fields
-    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields).arrays
+    classes, rows, field_ptr, cols, units = frame_plan._Sum(fields, np.arange(rig.n)).arrays
     assert len(np.unique(rows)) == len(rows) == len(np.unique(np.concatenate([f[1] for f in fields])))
     offset = 0
     for g, (a, b) in enumerate(zip(classes, classes[1:])):
@@ -82,14 +82,24 @@ def test_sums_by_class_on_a_real_face():
 
 
 def test_head_rows_name_each_rows_turn():
-    """The head's turn laid out: runs [start, stop) of the rows it turns wholly, its fading rows
-    with the indices of their own angles (after the other spans'), every other row left."""
+    """The block holds the rows any procedure moves; the head's turn is laid out as each block
+    row's kind (-2 left, -1 turned wholly, else the index of its own angle, after the other
+    spans'), the runs [start, stop) of the rows it turns wholly and of those it leaves, and its
+    fading rows outside the block with their angles."""
     ada = fc.builtin_actor("ada")
     plan = compiled_rig(ada).plan
-    runs, fading, angle = plan.layout[1:4]
+    rest, rest_block, support, kind, full, still, fading, angle = plan.layout[:8]
+    assert np.array_equal(rest_block, rest[support]) and (np.diff(support) > 0).all()
     head = plan.head   # the rig's head: the rows it turns wholly and the fading ones
-    wholly = np.concatenate([np.arange(a, b) for a, b in runs])
-    assert (runs[:, 0] < runs[:, 1]).all() and (runs[1:, 0] > runs[:-1, 1]).all()   # apart, in order
-    assert np.array_equal(wholly, np.setdiff1d(head.full, head.part))
-    assert np.array_equal(fading, np.sort(head.part))
-    assert angle.tolist() == list(range(plan.span_ptr[-2], plan.span_ptr[-1]))
+    every = np.full(ada.n_vertices, -2)
+    every[head.full] = -1
+    every[head.part] = np.arange(plan.span_ptr[-2], plan.span_ptr[-1])
+    assert np.array_equal(kind, every[support])
+
+    def rows(runs):
+        assert (runs[:, 0] < runs[:, 1]).all() and (runs[1:, 0] > runs[:-1, 1]).all()   # apart, in order
+        return np.concatenate([np.arange(a, b) for a, b in runs])
+
+    assert np.array_equal(rows(full), np.flatnonzero(every == -1))
+    assert np.array_equal(rows(still), np.flatnonzero(every == -2))
+    assert np.array_equal(fading, np.setdiff1d(head.part, support)) and np.array_equal(angle, every[fading])
