@@ -1,17 +1,20 @@
 """One frame of the rig as one compiled call (numba): ``frame_plan.FramePlan`` records the
-frame's steps and ``frame`` runs them on the rows that move and returns the (V, 3) points.
+frame's steps and ``frame`` runs them on the support's rows and writes the (V, 3) points.
 
 ``frame(layout, angles, sums, program, head, scratch)``:
 
 1. the frame's per-row angles (the jaw's, the lids', the head's fading rows') and their sines
    and cosines, ``turns._sin_cos``'s series to the given number of terms, span by span, in one
    vectorised loop (or the sines numpy computed, ``terms`` 0);
-2. a copy of the rest points, changed on the rows each step moves by the program's steps in
-   order: the jaw's turn, a shape target added, the lips' gap measured and their closing set,
-   a sum of translation fields (a sparse product, each row's fields in order as scipy's
-   ``csr_matvec`` added them), a lid's turn about the x axis, a lid's lift, an eye's turn;
-3. the head's turn in place: the rows it turns wholly, run by run, then its fading rows, each
-   by its own angle.
+2. the block (S, 3), the support's rest rows (the rows any procedure moves), changed by the
+   program's steps in order: the jaw's turn, a shape target added, the lips' gap measured and
+   their closing set, a sum of translation fields (a sparse product, each row's fields in
+   order as scipy's ``csr_matvec`` added them), a lid's turn about the x axis, a lid's lift,
+   an eye's turn;
+3. the output, as the head moves each row: the rows it turns wholly and those it leaves, run
+   by run from the rest points (one vectorised loop a run; the block's rows among them are
+   written over after), its fading rows outside the block, each by its own angle, then the
+   block's rows.
 
 The arithmetic is the numpy evaluation's, operation by operation in the same order (no
 fastmath: no reassociation, no fused multiply-add of the compiler's choosing). Where numpy
@@ -131,24 +134,28 @@ def _sum_into(points, classes, positions, field_ptr, fields, units, coefficients
 def frame(layout, angles, sums, program, head, scratch):
     """(V, 3) float64: the frame's points (module docstring).
 
-    layout (per rig): rest (V, 3); the head's turn: the runs of rows it turns wholly (H, 2)
-    [start, stop), its fading rows (F,) and their angles' indices (F,); the jaw's rows (J,) and
-    Rodrigues terms along, ortho, cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts
-    (4 + 1,) into their rows, centres (4, 3); the lifts' tags (2 + 1,) into rows and stretches,
-    centres (2, 3); the eyeballs' tags (2 + 1,) into rows; the lips' rows (2,) and the closing's
-    columns in the early sum (2, 3), -1 for none; the targets (T + 1,) into rows and deltas
-    (N, 3).
+    layout (per rig): rest (V, 3), rest_block (S, 3), the block's rows (S,); the head's turn
+    (``FramePlan._head``): how it turns each row of the block (S,) (-2 not, -1 with the head,
+    else by its own angle, that angle's index), the runs [start, stop) of the rows it turns
+    wholly (H, 2) and of those it leaves (L, 2), its fading rows outside the block (F,) and
+    their angles' indices (F,); the jaw's positions (J,) and Rodrigues terms along, ortho,
+    cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
+    positions, centres (4, 3); the lifts' tags (2 + 1,) into positions and stretches, centres
+    (2, 3); the eyeballs' tags (2 + 1,) into positions; the lips' positions (2,) and the
+    closing's columns in the early sum (2, 3), -1 for none; the targets (T + 1,) into
+    positions and deltas (N, 3). Positions are rows of the block.
     angles: the sources (2, A) (row 1 the lids' weights, which an opening lid turns by), spans'
     starts and ends (6 + 1,); per frame: each span's source row, then whether it turns (12,),
     its three factors (18,), the series' terms (0: numpy's sines given), its coefficients padded
     with zeros (11,), the given sin and cos (A,).
-    sums: the early and the late sum (``_sum_into``: classes' starts (G + 1,), rows (R,),
+    sums: the early and the late sum (``_sum_into``: classes' starts (G + 1,), positions (R,),
     classes' field starts (G + 1,), fields (M,), units (3N,), the fields' coefficients (C,)).
     program: steps (2P,) (step, argument) and values (P,); eyes' turns (2, 3, 3), shifts (2, 3).
     head: whether it turns, its turn (3, 3), shift (3,), pivot (3,) and axis (3,).
-    scratch: the calling thread's arrays, written over: a sum's class totals (3 max rows,)
-    and the angles' sines and cosines (A,) each (``frame_plan``: reused frame after frame, warm
-    in the cache and paged in, where fresh ones cost a tenth of the frame on a 100k-vertex face).
+    scratch: the calling thread's arrays, written over: a sum's class totals (3 max rows,),
+    the angles' sines and cosines (A,) each and the block (S, 3) (``frame_plan``: reused frame
+    after frame, warm in the cache and paged in, where fresh ones cost a tenth of the frame on a
+    100k-vertex face).
     """
     (rest, rest_block, support, support_kind, full_runs, still_runs, fading, fading_angle,
      jaw_pos, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch,

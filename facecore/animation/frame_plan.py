@@ -1,17 +1,19 @@
 """One frame of the compiled rig, evaluated on the vertices that move (``CompiledRig.apply``).
 
-``FramePlan(rig)`` lays out, once per rig, every procedure's rows (jaw, lips, mouth corners,
-cheeks, lids, eyeballs, brows, the shape targets) with their per-row data, the sums of
-translation fields by classes of rows, and the head's turn as runs of the rows it turns wholly
-and its fading rows. A frame then
+``FramePlan(rig)`` lays out, once per rig, the rows that any procedure before the head's turn
+moves (the support S: jaw, lips, mouth corners, cheeks, lids, eyeballs, brows, the shape
+targets) as one block (S, 3), every procedure's rows as positions in it with their per-row
+data, the sums of translation fields by classes of rows (the rows a class holds moved by the
+same fields), and the head's turn as the runs of rows it turns wholly or leaves, its fading
+rows, and each block row's kind. A frame then
 
 1. decides, in Python, what the procedures do at these values, in their fixed order
    (``procedures`` module docstring): the per-row angles' factors, the coefficients of the
    translations summed before the lids and of the brows', the eyes' and the head's turns, and
    which shape targets are added where; this is the frame's program;
 2. runs it in one compiled call (``frame_kernel.frame``): the sines of every per-row angle in
-   one series evaluation, the procedures on their rows of a copy of the rest points, then the
-   head's turn of its rows in place.
+   one vectorised series evaluation, the procedures on the block, then the output: the rest
+   points run by run as the head moves them, its fading rows, the block's rows.
 
 The arithmetic is the numpy frame plan's before it (``tests/core/reference/frame_plan_v2.py``),
 step for step and bit for bit where BLAS sums a 3x3 product as an FMA chain (``frame_kernel``).
@@ -88,9 +90,10 @@ class _Sum:
     the rows a class holds are moved by the same fields, and its (3,) unit displacements are
     stored field after field, each field's over the class's rows in a row (one contiguous loop
     a field in the kernel). Each row's fields stay in field order, the order the rig summed
-    them in before. ``column``: field key -> column; ``arrays``: the kernel's (classes' starts
-    (G + 1,), rows (R,), classes' field starts (G + 1,), fields (M,), units (3N,) flat);
-    ``widest``: the most rows in a class."""
+    them in before. ``local`` (V,): each row's position in the block. ``column``: field key ->
+    column; ``arrays``: the kernel's (classes' starts (G + 1,), their rows' positions (R,),
+    classes' field starts (G + 1,), fields (M,), units (3N,) flat); ``widest``: the most rows
+    in a class."""
 
     def __init__(self, fields: list, local: np.ndarray):
         self.column = {key: j for j, (key, _, _) in enumerate(fields)}
