@@ -138,8 +138,8 @@ def frame(layout, angles, sums, program, head, scratch):
     (``FramePlan._head``): how it turns each row of the block (S,) (-2 not, -1 with the head,
     else by its own angle, that angle's index), the runs [start, stop) of the rows it turns
     wholly (H, 2) and of those it leaves (L, 2), its fading rows outside the block (F,) and
-    their angles' indices (F,); the jaw's positions (J,) and Rodrigues terms along, ortho,
-    cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
+    their angles' indices (F,); the jaw's positions (J,), their angles' indices in its span
+    (J,) and Rodrigues terms along, ortho, cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
     positions, centres (4, 3); the lifts' tags (2 + 1,) into positions and stretches, centres
     (2, 3); the eyeballs' tags (2 + 1,) into positions; the lips' positions (2,) and the
     closing's columns in the early sum (2, 3), -1 for none; the targets (T + 1,) into
@@ -158,7 +158,7 @@ def frame(layout, angles, sums, program, head, scratch):
     100k-vertex face).
     """
     (rest, rest_block, support, support_kind, full_runs, still_runs, fading, fading_angle,
-     jaw_pos, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch,
+     jaw_pos, jaw_angle, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch,
      lift_centre, ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
     sources, span_ptr, span_codes, span_factors, terms, coefficients, given_sin, given_cos = angles
     early_sum, late_sum = sums
@@ -189,7 +189,7 @@ def frame(layout, angles, sums, program, head, scratch):
             ortho, cross = jaw_ortho.reshape(jaw_ortho.size), jaw_cross.reshape(jaw_cross.size)
             for k in range(len(jaw_pos)):
                 p = 3 * jaw_pos[k]
-                sn, cs = sin[base + k], cos[base + k]
+                sn, cs = sin[base + jaw_angle[k]], cos[base + jaw_angle[k]]
                 for d in range(3):
                     flat[p + d] = (ortho[3 * k + d] * cs + along[3 * k + d]) + cross[3 * k + d] * sn
         elif what == TARGET:

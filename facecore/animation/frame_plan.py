@@ -169,12 +169,15 @@ class FramePlan:
         spans = _Spans()
         span = spans.add
 
-        jaw_pos, jaw_terms = _NOTHING, [np.zeros((0, 3))] * 3
+        # the jaw's and the head's fading rows' angles are their weights' (times the frame's
+        # factors): each weight once, each row its weight's index (half the sines to take)
+        jaw_pos, jaw_angle, jaw_terms = _NOTHING, _NOTHING, [np.zeros((0, 3))] * 3
         self.has_jaw = rig.jaw is not None
         if self.has_jaw:
             _, along, ortho, cross, weights = rig.jaw
             jaw_pos = local[rig.regions["jaw"].indices]
             jaw_terms = [np.asarray(t).T for t in (along, ortho, cross)]
+            weights, jaw_angle = np.unique(np.asarray(weights, dtype=np.float64), return_inverse=True)
             span(weights)
         else:
             span(np.zeros(0))
@@ -237,7 +240,7 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, _floats(rest[self.support]), self.support, *head_rows, _ints(jaw_pos),
+        self.layout = (rest, _floats(rest[self.support]), self.support, *head_rows, _ints(jaw_pos), _ints(jaw_angle.reshape(-1)),
                        *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
                        ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
@@ -458,8 +461,9 @@ class FramePlan:
             spans.add(np.zeros(0))
         else:
             kind[head.full] = -1
-            kind[head.part] = spans.total + np.arange(len(head.part))
-            spans.add(head.part_w)
+            weights, angle = np.unique(np.asarray(head.part_w, dtype=np.float64), return_inverse=True)
+            kind[head.part] = spans.total + angle.reshape(-1)
+            spans.add(weights)
 
         def runs(rows: np.ndarray) -> np.ndarray:
             edges = np.diff(np.concatenate([[0], rows.astype(np.int8), [0]]))

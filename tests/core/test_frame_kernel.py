@@ -83,9 +83,9 @@ def test_sums_by_class_on_a_real_face():
 
 def test_head_rows_name_each_rows_turn():
     """The block holds the rows any procedure moves; the head's turn is laid out as each block
-    row's kind (-2 left, -1 turned wholly, else the index of its own angle, after the other
-    spans'), the runs [start, stop) of the rows it turns wholly and of those it leaves, and its
-    fading rows outside the block with their angles."""
+    row's kind (-2 left, -1 turned wholly, else the index of its own angle: its weight's, each
+    weight once after the other spans'), the runs [start, stop) of the rows it turns wholly and
+    of those it leaves, and its fading rows outside the block with their angles."""
     ada = fc.builtin_actor("ada")
     plan = compiled_rig(ada).plan
     rest, rest_block, support, kind, full, still, fading, angle = plan.layout[:8]
@@ -93,8 +93,15 @@ def test_head_rows_name_each_rows_turn():
     head = plan.head   # the rig's head: the rows it turns wholly and the fading ones
     every = np.full(ada.n_vertices, -2)
     every[head.full] = -1
-    every[head.part] = np.arange(plan.span_ptr[-2], plan.span_ptr[-1])
-    assert np.array_equal(kind, every[support])
+    every[head.part] = 0
+    assert np.array_equal(kind < 0, every[support] < 0) and (kind[kind < 0] == every[support][kind < 0]).all()
+    # a fading row's angle is its weight's (each weight once, after the other spans')
+    fade = head.part[np.isin(head.part, support)]
+    angles = kind[np.searchsorted(support, fade)]
+    assert (angles >= plan.span_ptr[-2]).all() and (angles < plan.span_ptr[-1]).all()
+    assert np.array_equal(plan.angle_sources[0, angles], head.part_w[np.isin(head.part, support)])
+    assert plan.span_ptr[-1] - plan.span_ptr[-2] == len(np.unique(head.part_w))
+    every[head.part] = np.searchsorted(np.unique(head.part_w), head.part_w) + plan.span_ptr[-2]
 
     def rows(runs):
         assert (runs[:, 0] < runs[:, 1]).all() and (runs[1:, 0] > runs[:-1, 1]).all()   # apart, in order
@@ -103,3 +110,4 @@ def test_head_rows_name_each_rows_turn():
     assert np.array_equal(rows(full), np.flatnonzero(every == -1))
     assert np.array_equal(rows(still), np.flatnonzero(every == -2))
     assert np.array_equal(fading, np.setdiff1d(head.part, support)) and np.array_equal(angle, every[fading])
+    assert np.array_equal(kind, every[support])
