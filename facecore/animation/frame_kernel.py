@@ -139,11 +139,11 @@ def frame(layout, angles, sums, program, head, scratch):
     else by its own angle, that angle's index), the runs [start, stop) of the rows it turns
     wholly (H, 2) and of those it leaves (L, 2), its fading rows outside the block (F,) and
     their angles' indices (F,); the jaw's positions (J,), their angles' indices in its span
-    (J,) and Rodrigues terms along, ortho, cross (J, 3) (``procedures.CompiledRig.jaw``); the lids' parts (4 + 1,) into their
-    positions, centres (4, 3); the lifts' tags (2 + 1,) into positions and stretches, centres
-    (2, 3); the eyeballs' tags (2 + 1,) into positions; the lips' positions (2,) and the
-    closing's columns in the early sum (2, 3), -1 for none; the targets (T + 1,) into
-    positions and deltas (N, 3). Positions are rows of the block.
+    (J,) and Rodrigues terms along, ortho, cross (J, 3) (``procedures.CompiledRig.jaw``); the
+    lids' parts (4 + 1,) into their positions, centres (4, 3); the lifts' tags (2 + 1,) into
+    positions and stretches, centres (2, 3); the eyeballs' tags (2 + 1,) into positions; the
+    lips' positions (2,) and the closing's columns in the early sum (2, 3), -1 for none; the
+    targets (T + 1,) into positions and deltas (N, 3). Positions are rows of the block.
     angles: the sources (2, A) (row 1 the lids' weights, which an opening lid turns by), spans'
     starts and ends (6 + 1,); per frame: each span's source row, then whether it turns (12,),
     its three factors (18,), the series' terms (0: numpy's sines given), its coefficients padded
@@ -158,8 +158,9 @@ def frame(layout, angles, sums, program, head, scratch):
     100k-vertex face).
     """
     (rest, rest_block, support, support_kind, full_runs, still_runs, fading, fading_angle,
-     jaw_pos, jaw_angle, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre, lift_ptr, lift_pos, lift_stretch,
-     lift_centre, ball_ptr, ball_pos, lips, closing_cols, t_ptr, t_pos, t_delta) = layout
+     jaw_pos, jaw_angle, jaw_along, jaw_ortho, jaw_cross, lid_ptr, lid_pos, lid_centre,
+     lift_ptr, lift_pos, lift_stretch, lift_centre, ball_ptr, ball_pos, lips, closing_cols,
+     t_ptr, t_pos, t_delta) = layout
     sources, span_ptr, span_codes, span_factors, terms, coefficients, given_sin, given_cos = angles
     early_sum, late_sum = sums
     e_cls, e_pos, e_fptr, e_fld, e_val, early = early_sum

@@ -35,7 +35,13 @@ import numpy as np
 from .._lazy import lazy_module
 from .arkit import ALSO_GEOMETRIC, target_weights
 from .rig import SIDES
-from .turns import _SERIES_LIMIT, _SIN_SERIES, _TERMS_UP_TO, _axis_angle, rotation_entries
+from .turns import (
+    _SERIES_LIMIT,
+    _SIN_SERIES,
+    _TERMS_UP_TO,
+    _axis_angle,
+    rotation_entries,
+)
 
 # scipy is imported on first use (facecore._lazy): it is most of what importing facecore costs;
 # numba (the frame's kernel) on the first frame
@@ -240,8 +246,9 @@ class FramePlan:
         lift_ptr, lift_pos = _ragged(lift_pos)
         ball_ptr, ball_pos = _ragged(ball_pos)
         target_ptr, target_pos = _ragged(target_pos)
-        self.layout = (rest, _floats(rest[self.support]), self.support, *head_rows, _ints(jaw_pos), _ints(jaw_angle.reshape(-1)),
-                       *(_floats(t) for t in jaw_terms), lid_ptr, _ints(lid_pos), _floats(lid_centre),
+        self.layout = (rest, _floats(rest[self.support]), self.support, *head_rows,
+                       _ints(jaw_pos), _ints(jaw_angle.reshape(-1)), *(_floats(t) for t in jaw_terms),
+                       lid_ptr, _ints(lid_pos), _floats(lid_centre),
                        lift_ptr, _ints(lift_pos), _floats(np.concatenate(lift_stretch)), _floats(lift_centre),
                        ball_ptr, _ints(ball_pos), _ints(lips), closing_cols,
                        target_ptr, _ints(target_pos), _floats(np.concatenate(target_delta + [np.zeros((0, 3))])))

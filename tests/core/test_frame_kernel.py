@@ -1,6 +1,8 @@
 """The rig's frame as one compiled call (``animation.frame_kernel``): its warm-up, and the plan's
 layout (the sums by classes of rows, the head's runs). That its frames are the numpy
 evaluations' is ``test_same_results.test_apply_parameters_as_the_unplanned_evaluation``."""
+import itertools
+
 import numpy as np
 
 import facecore as fc
@@ -43,7 +45,7 @@ def test_sums_by_class_hold_every_field_of_a_row_in_field_order():
     classes, rows, field_ptr, cols, units = frame_plan._Sum(fields, np.arange(6)).arrays
     # row 1: fields a, c; row 3: a, b; row 5: b, each its own class
     found = {int(rows[a]): (cols[field_ptr[g]:field_ptr[g + 1]].tolist(), b - a)
-             for g, (a, b) in enumerate(zip(classes, classes[1:]))}
+             for g, (a, b) in enumerate(itertools.pairwise(classes))}
     assert found == {1: ([0, 2], 1), 3: ([0, 1], 1), 5: ([1], 1)}
     assert sorted(rows.tolist()) == [1, 3, 5] and len(units) == 3 * 5
     from facecore.animation import frame_kernel
@@ -64,7 +66,7 @@ def test_sums_by_class_on_a_real_face():
     classes, rows, field_ptr, cols, units = frame_plan._Sum(fields, np.arange(rig.n)).arrays
     assert len(np.unique(rows)) == len(rows) == len(np.unique(np.concatenate([f[1] for f in fields])))
     offset = 0
-    for g, (a, b) in enumerate(zip(classes, classes[1:])):
+    for g, (a, b) in enumerate(itertools.pairwise(classes)):
         class_rows, class_cols = rows[a:b], cols[field_ptr[g]:field_ptr[g + 1]]
         assert (np.diff(class_cols) > 0).all()
         for j in range(len(fields)):
