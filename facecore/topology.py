@@ -18,10 +18,27 @@ def edges(faces: np.ndarray) -> np.ndarray:
 
     faces : (F, 3) int  ->  (E, 2) int64 with edges[:, 0] < edges[:, 1], sorted
     """
-    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    e = np.sort(e, axis=1)
-    e = e[e[:, 0] != e[:, 1]]
-    return np.unique(e, axis=0)
+    first = np.concatenate([faces[:, 0], faces[:, 1], faces[:, 2]])
+    second = np.concatenate([faces[:, 1], faces[:, 2], faces[:, 0]])
+    lo, hi = np.minimum(first, second), np.maximum(first, second)
+    keep = lo != hi
+    lo, hi = lo[keep], hi[keep]
+    if not len(lo):
+        return np.empty((0, 2), dtype=faces.dtype)
+    # unique rows as unique int64 keys lo * n + hi, sorted, then kept where they change: the
+    # same rows in the same (lexicographic) order as a row-wise np.sort and np.unique(axis=0),
+    # which took 0.5-0.9 s on ICT (each inbetween actor's rig recomputes its edges); numpy
+    # 2.4's np.unique of the keys alone still took 0.2 s, a plain sort 3 ms
+    n = int(hi.max()) + 1
+    keys = np.sort(lo.astype(np.int64) * n + hi)
+    changes = np.empty(len(keys), dtype=bool)
+    changes[0] = True
+    np.not_equal(keys[1:], keys[:-1], out=changes[1:])
+    keys = keys[changes]
+    out = np.empty((len(keys), 2), dtype=faces.dtype)
+    np.floor_divide(keys, n, out=out[:, 0], casting="unsafe")
+    np.remainder(keys, n, out=out[:, 1], casting="unsafe")
+    return out
 
 
 def border_vertices(faces: np.ndarray, n_vertices: int) -> np.ndarray:

@@ -451,3 +451,19 @@ def test_frame_with_normals_written_in_place_is_the_frame_as_before(ada):
             mesh.GetPointData().GetNormals().Modified()
         old = renderer.frame()
     np.testing.assert_array_equal(new, old)
+
+
+def test_edges_as_before(ada):
+    """``topology.edges`` by sorted int64 keys gives the rows np.unique(axis=0) gave, in the same
+    order and of the faces' integer type: a real mesh, its faces as int32, faces naming a
+    corner twice, a single degenerate face and none."""
+    from reference import topology_v0
+
+    from facecore.topology import edges
+
+    rng = np.random.default_rng(7)
+    cases = [np.asarray(ada.faces), np.asarray(ada.faces).astype(np.int32), rng.integers(0, 40, (300, 3)),
+             np.array([[0, 0, 0]]), np.zeros((0, 3), dtype=np.int64)]
+    for faces in cases:
+        ours, old = edges(faces), topology_v0.edges(faces)
+        assert ours.dtype == old.dtype and ours.shape == old.shape and np.array_equal(ours, old)
